@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(asbench VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: timings are the product.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ASBENCH_WERROR "Treat warnings as errors" OFF)
+option(ASBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ASBENCH_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Wnull-dereference)
+if(ASBENCH_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(ASBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Vulkan REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(glm REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_program(SPIRV_VAL spirv-val REQUIRED)
+find_program(SPIRV_OPT spirv-opt REQUIRED)
+
+# Where the binary finds its SPIR-V and cases unless told otherwise.
+set(ASBENCH_SPIRV_DIR "${CMAKE_BINARY_DIR}/spirv")
+set(ASBENCH_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
+
+add_subdirectory(shaders)
+add_subdirectory(harness)
+
+enable_testing()
+include(GoogleTest)
+add_subdirectory(tests)

@@ -1,0 +1,11 @@
+# One library per stage, in data-flow order. Each stage depends only on the stages before it.
+add_subdirectory(io)
+add_subdirectory(model)
+add_subdirectory(scene)
+add_subdirectory(reference)
+add_subdirectory(compare)
+add_subdirectory(measure)
+add_subdirectory(probes)
+add_subdirectory(vulkan)
+add_subdirectory(report)
+add_subdirectory(runner)

@@ -1,0 +1,279 @@
+// The case model: what a case file says, as plain data. No JSON, no Vulkan.
+// Produced by the loader (case_loader.hpp), consumed by the scene stage.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace asb::model {
+
+enum class Tier { quick, full, stress, perf };
+
+// Device capabilities a case may require; a device lacking one skips the case.
+enum class Feature {
+    ray_tracing_pipeline,
+    ray_query,
+    position_fetch,
+    ray_tracing_maintenance1,
+    primitive_culling,
+    host_commands,
+};
+
+// Numeric values equal the Vulkan enums' so no table is needed at the device seam,
+// but nothing here depends on the Vulkan headers.
+enum class VertexFormat : uint32_t {
+    r32g32b32_sfloat = 106,
+    r32g32_sfloat = 103,
+    r16g16b16a16_sfloat = 97,
+    r16g16b16a16_snorm = 91,
+    r16g16_sfloat = 83,
+    r16g16_snorm = 77,
+};
+enum class IndexType : uint32_t { uint16 = 0, uint32 = 1, none = 1000165000 };
+
+// Bit values as VkGeometryFlagBitsKHR.
+namespace geometry_flag {
+inline constexpr uint32_t opaque = 0x1;
+inline constexpr uint32_t no_duplicate_any_hit = 0x2;
+}  // namespace geometry_flag
+
+// Bit values as VkBuildAccelerationStructureFlagBitsKHR.
+namespace build_flag {
+inline constexpr uint32_t allow_update = 0x1;
+inline constexpr uint32_t allow_compaction = 0x2;
+inline constexpr uint32_t prefer_fast_trace = 0x4;
+inline constexpr uint32_t prefer_fast_build = 0x8;
+inline constexpr uint32_t low_memory = 0x10;
+inline constexpr uint32_t allow_data_access = 0x800;
+}  // namespace build_flag
+
+// Bit values as VkGeometryInstanceFlagBitsKHR.
+namespace instance_flag {
+inline constexpr uint32_t triangle_facing_cull_disable = 0x1;
+inline constexpr uint32_t triangle_flip_facing = 0x2;
+inline constexpr uint32_t force_opaque = 0x4;
+inline constexpr uint32_t force_no_opaque = 0x8;
+}  // namespace instance_flag
+
+// Bit values as the SPIR-V / GLSL ray flags.
+namespace ray_flag {
+inline constexpr uint32_t opaque = 0x1;
+inline constexpr uint32_t no_opaque = 0x2;
+inline constexpr uint32_t terminate_on_first_hit = 0x4;
+inline constexpr uint32_t skip_closest_hit_shader = 0x8;
+inline constexpr uint32_t cull_back_facing_triangles = 0x10;
+inline constexpr uint32_t cull_front_facing_triangles = 0x20;
+inline constexpr uint32_t cull_opaque = 0x40;
+inline constexpr uint32_t cull_no_opaque = 0x80;
+inline constexpr uint32_t skip_triangles = 0x100;
+inline constexpr uint32_t skip_aabbs = 0x200;
+}  // namespace ray_flag
+
+// Bit values as VkPipelineCreateFlagBits.
+namespace pipeline_flag {
+inline constexpr uint32_t skip_triangles = 0x1000;
+inline constexpr uint32_t skip_aabbs = 0x2000;
+}  // namespace pipeline_flag
+
+// 3x4 row-major affine transform, as VkTransformMatrixKHR.
+using Matrix3x4 = std::array<float, 12>;
+inline constexpr Matrix3x4 identity_3x4 = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+
+using Vec3 = std::array<float, 3>;
+
+// A procedural generator call: a kind ("grid", "icosphere", ...) and its named numeric
+// parameters. The scene stage owns the list of kinds and checks the parameters; the loader
+// checks them against the same table (scene/generators.hpp).
+struct GeneratorCall {
+    std::string kind;
+    std::map<std::string, double> params;
+    uint64_t seed = 1;
+};
+
+struct InlineTriangles {
+    std::vector<Vec3> positions;  // may hold NaN (written as "nan" in JSON) to make primitives inactive
+    std::vector<uint32_t> indices;  // empty with index_type none
+};
+struct MeshFile {
+    std::string path;  // as written; relative paths are resolved against the case file's folder
+    std::optional<std::string> mesh_name;  // pick one mesh/shape of the file; all of them otherwise
+};
+using TriangleSource = std::variant<InlineTriangles, GeneratorCall, MeshFile>;
+
+// Triangle order applied by the scene after generation (perf cases must say which).
+enum class PrimitiveOrder { as_generated, spatially_sorted, shuffled };
+
+struct TriangleGeometry {
+    TriangleSource source;
+    VertexFormat vertex_format = VertexFormat::r32g32b32_sfloat;
+    uint32_t vertex_stride = 0;  // 0: tightly packed for the format
+    IndexType index_type = IndexType::uint32;
+    std::optional<Matrix3x4> transform;  // geometry transform (transformData)
+    PrimitiveOrder order = PrimitiveOrder::as_generated;
+    uint64_t order_seed = 1;
+};
+
+// The procedural shape that the intersection probe reports inside each AABB; the reference
+// computes the same shape.
+enum class AabbShape { box, sphere };
+
+struct Aabb {
+    std::array<float, 6> min_max;  // minX minY minZ maxX maxY maxZ; minX may be NaN (inactive)
+};
+struct AabbGeometry {
+    std::variant<std::vector<Aabb>, GeneratorCall> source;
+    AabbShape shape = AabbShape::box;
+    uint32_t stride = 24;  // bytes between VkAabbPositionsKHR, a multiple of 8, >= 24
+};
+
+// VkAccelerationStructureBuildRangeInfoKHR, with the primitive count optional (all of them).
+struct RangeInfo {
+    std::optional<uint32_t> primitive_count;
+    uint32_t primitive_offset = 0;  // bytes
+    uint32_t first_vertex = 0;
+    uint32_t transform_offset = 0;  // bytes
+};
+
+struct Geometry {
+    std::string name;
+    std::variant<TriangleGeometry, AabbGeometry> data;
+    uint32_t flags = 0;  // geometry_flag bits
+    RangeInfo range;
+};
+
+// One MODE_UPDATE step of a BLAS: every listed geometry gets new positions.
+struct GeometryUpdate {
+    std::string geometry;  // a geometry of the BLAS
+    // Either new inline positions (same count) or a deformation of the built positions.
+    std::variant<std::vector<Vec3>, GeneratorCall> change;
+};
+struct UpdateStep {
+    std::vector<GeometryUpdate> geometries;
+};
+
+struct Blas {
+    std::string name;
+    std::vector<std::string> geometries;  // names of Geometry entries, in build order
+    uint32_t build_flags = build_flag::prefer_fast_trace;
+    bool compact = false;
+    std::vector<UpdateStep> updates;
+    bool serialize = false;  // serialization round trip where supported
+};
+
+struct Instance {
+    Matrix3x4 transform = identity_3x4;
+    uint32_t custom_index = 0;  // 24 bits
+    uint32_t mask = 0xFF;  // 8 bits
+    uint32_t sbt_offset = 0;  // 24 bits
+    uint32_t flags = 0;  // instance_flag bits
+    std::optional<std::string> blas;  // nullopt: null reference (inactive instance)
+};
+
+// Generated instances ("grid", "scatter"), each referring to one BLAS.
+struct InstanceGenerator {
+    GeneratorCall call;
+    Instance prototype;  // blas, flags, mask, sbt offset; transform composed with the generated one
+};
+
+// One TLAS frame after the first: new instance transforms, applied as an update or a rebuild.
+struct TlasFrame {
+    GeneratorCall motion;  // "orbit", "jitter", ... applied to every instance
+};
+
+struct Tlas {
+    std::vector<std::variant<Instance, InstanceGenerator>> instances;
+    uint32_t build_flags = build_flag::prefer_fast_trace;
+    std::vector<TlasFrame> frames;
+    bool frames_as_update = false;  // MODE_UPDATE (needs allow_update) rather than rebuilds
+};
+
+struct Ray {
+    Vec3 origin{};
+    Vec3 direction{0, 0, -1};
+    float tmin = 0.0f;
+    float tmax = 1e30f;
+};
+
+struct RayBatch {
+    std::string name;
+    std::variant<std::vector<Ray>, GeneratorCall> rays;
+    std::optional<float> tmin;  // overrides for generated rays
+    std::optional<float> tmax;
+    uint32_t flags = 0;  // ray_flag bits
+    uint32_t cull_mask = 0xFF;
+    uint32_t sbt_offset = 0;
+    uint32_t sbt_stride = 1;
+    uint32_t miss_index = 0;
+    uint32_t pipeline_flags = 0;  // pipeline_flag bits of the pipeline this batch is traced with
+};
+
+// Any-hit behaviour of a hit group, deterministic so the reference can follow it.
+enum class AnyHitAction {
+    accept,  // record and accept
+    ignore,  // ignoreIntersectionEXT
+    terminate,  // terminateRayEXT
+    ignore_even_primitives,  // ignore when gl_PrimitiveID is even, accept otherwise
+};
+
+struct HitGroup {
+    bool closest_hit = true;
+    bool any_hit = false;
+    AnyHitAction any_hit_action = AnyHitAction::accept;
+    bool intersection = false;  // needed for AABB geometry reached through this group
+};
+
+struct ShaderBindingTable {
+    std::vector<HitGroup> hit_groups{HitGroup{}};
+    uint32_t miss_shaders = 1;
+};
+
+// What the probes record per ray.
+enum class ProbeSet {
+    hit,  // hit/miss, t, primitive, instance, custom index, geometry index, hit kind
+    builtins,  // every built-in in every stage that runs
+    any_hit_log,  // per-ray log of any-hit and intersection invocations
+};
+
+enum class Api { pipeline, ray_query };
+
+enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization };
+
+struct Tolerances {
+    std::optional<double> k_pos;  // T_pos multiplier (64 strict .. 256 lenient)
+    std::optional<double> t_abs;  // absolute floor on T_t
+    std::optional<double> bary_abs;  // absolute floor on T_bary
+    bool strict = false;  // watertightness and SHOULD rules fail instead of warn
+};
+
+struct Check {
+    std::vector<ProbeSet> probes{ProbeSet::hit};
+    std::vector<Api> apis{Api::pipeline};
+    std::vector<Metric> timed;  // empty: nothing is timed beyond one measurement of each step
+    std::optional<uint32_t> reference_sample;  // check a seeded sample of this many rays
+    Tolerances tolerances;
+};
+
+struct Case {
+    std::string file;  // the path it was loaded from
+    std::string name;
+    std::string description;
+    std::vector<std::string> tags;
+    Tier tier = Tier::quick;
+    std::vector<Feature> requires_features;
+    std::vector<Geometry> geometries;
+    std::vector<Blas> blases;
+    Tlas tlas;
+    std::vector<RayBatch> ray_batches;
+    ShaderBindingTable sbt;
+    Check check;
+};
+
+std::string_view to_string(Tier);
+std::string_view to_string(Feature);
+
+}  // namespace asb::model

@@ -1,0 +1,97 @@
+// The result of a run: every case's verdict, builds, timings and ledger, plus the device
+// identity. The one data model that the report, the baseline and merge read and write.
+// No Vulkan.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "compare/verdict.hpp"
+#include "measure/timing.hpp"
+
+namespace asb::runner {
+
+inline constexpr int results_schema_version = 1;
+
+struct DeviceIdentity {
+    std::string name;  // VkPhysicalDeviceProperties::deviceName
+    std::string driver_name;  // VkPhysicalDeviceDriverProperties::driverName
+    std::string driver_info;
+    std::string driver_version;  // decoded the vendor's way
+    uint32_t vendor_id = 0, device_id = 0;
+    std::string api_version;
+    std::string driver_uuid;  // hex
+    // The key baselines are filed under: "<device>-<driver-version>", lower case, [a-z0-9._-].
+    std::string baseline_key;
+};
+
+enum class Verdict { passed, failed, skipped, error, crashed, timed_out, expected_failure, unexpected_pass };
+
+// One acceleration-structure build (or compaction / update / serialization step).
+struct BuildRecord {
+    std::string structure;  // BLAS name or "tlas"
+    std::string operation;  // "build", "update", "compact", "serialize", "deserialize", "batched_build"
+    uint32_t build_flags = 0;
+    uint32_t geometry_count = 0;
+    uint64_t primitive_count = 0;
+    uint64_t acceleration_structure_size = 0;  // vkGetAccelerationStructureBuildSizesKHR
+    uint64_t build_scratch_size = 0;
+    uint64_t update_scratch_size = 0;
+    std::optional<uint64_t> compacted_size;  // from the query, when compaction was asked for
+    std::optional<uint64_t> serialized_size;
+    std::optional<double> device_seconds;  // one measurement (timestamps) when not timed repeatedly
+};
+
+// Counts of the work a case caused; tests check them against the case's needs.
+struct WorkLedger {
+    uint64_t structures_built = 0;
+    uint64_t structures_reused = 0;  // served by content hash from an earlier build in the run
+    uint64_t shaders_compiled = 0;  // shader modules created
+    uint64_t pipelines_created = 0;
+    uint64_t pipeline_cache_hits = 0;
+    uint64_t bytes_allocated = 0;
+    uint64_t queries_issued = 0;  // by type name below
+    std::map<std::string, uint64_t> queries_by_type;
+    uint64_t reference_cache_hits = 0;
+    uint64_t reference_computed = 0;
+    std::vector<std::string> skipped;  // "compaction: not asked for", ...
+};
+
+struct CaseResult {
+    std::string name;
+    std::string file;
+    std::string tier;
+    std::vector<std::string> tags;
+    Verdict verdict = Verdict::error;
+    std::string reason;  // why skipped / failed / expected failure
+    std::vector<compare::BatchVerdict> batches;
+    std::vector<BuildRecord> builds;
+    std::map<std::string, measure::TimingStats> timings;  // "blas_build:<name>", "tlas_build", "trace:<batch>", ...
+    std::map<std::string, double> metrics;  // derived: "blas_build_triangles_per_second:<name>", "trace_rays_per_second:<batch>", "bytes_per_triangle:<name>", "compaction_ratio:<name>", "update_over_rebuild:<name>", ...
+    std::map<std::string, std::string> facts;  // measured driver facts: "compaction": "compacted size equals original size"
+    WorkLedger ledger;
+    double wall_seconds = 0;
+    double device_seconds = 0;  // sum of timed device work
+    double harness_overhead_seconds = 0;  // wall minus device work
+    std::vector<std::string> validation_messages;
+};
+
+struct RunResult {
+    int schema_version = results_schema_version;
+    std::string run_id;  // "YYYYmmdd-HHMMSS-<device>"
+    std::string started_utc;  // ISO 8601
+    double duration_seconds = 0;
+    bool complete = true;  // false when interrupted
+    std::string command_line;
+    std::string asbench_version;
+    DeviceIdentity device;
+    std::vector<CaseResult> cases;
+};
+
+std::string_view to_string(Verdict);
+std::optional<Verdict> verdict_from_string(std::string_view);
+
+}  // namespace asb::runner

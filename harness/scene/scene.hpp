@@ -1,0 +1,132 @@
+// The scene: concrete CPU geometry and rays, as the exact bytes the device is given.
+// Built from a case model by build_scene(); read by the Vulkan stage (uploads the bytes) and,
+// independently, by the reference (decodes the same bytes). No JSON, no Vulkan.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/case_model.hpp"
+
+namespace asb::scene {
+
+using model::AabbShape;
+using model::IndexType;
+using model::Matrix3x4;
+using model::VertexFormat;
+
+// Bytes the device reads for a triangle geometry. Offsets are already applied the way
+// VkAccelerationStructureBuildRangeInfoKHR says: the device reads from
+// vertex_bytes / index_bytes / transform_bytes at the given offsets.
+struct TriangleGeometry {
+    VertexFormat vertex_format = VertexFormat::r32g32b32_sfloat;
+    uint32_t vertex_stride = 12;
+    uint32_t vertex_count = 0;  // maxVertex = vertex_count - 1 (0 when empty)
+    std::vector<std::byte> vertex_bytes;
+    IndexType index_type = IndexType::uint32;
+    std::vector<std::byte> index_bytes;  // empty with IndexType::none
+    std::vector<std::byte> transform_bytes;  // empty: no transformData; else holds a VkTransformMatrixKHR at transform_offset
+};
+
+struct AabbGeometry {
+    uint32_t stride = 24;
+    std::vector<std::byte> aabb_bytes;  // VkAabbPositionsKHR records, `stride` apart, from primitive_offset
+    AabbShape shape = AabbShape::box;
+};
+
+struct Geometry {
+    std::string name;
+    bool is_triangles = true;
+    TriangleGeometry triangles;  // valid when is_triangles
+    AabbGeometry aabbs;  // valid otherwise
+    uint32_t flags = 0;  // model::geometry_flag bits
+    // VkAccelerationStructureBuildRangeInfoKHR
+    uint32_t primitive_count = 0;
+    uint32_t primitive_offset = 0;
+    uint32_t first_vertex = 0;
+    uint32_t transform_offset = 0;
+};
+
+// The BLAS content after update step k: only vertex / AABB bytes (and transform values) change.
+struct BlasState {
+    std::vector<Geometry> geometries;
+};
+
+struct Blas {
+    std::string name;
+    uint32_t build_flags = 0;
+    bool compact = false;
+    bool serialize = false;
+    BlasState built;  // as first built
+    std::vector<BlasState> updates;  // after each MODE_UPDATE step, in order
+    uint64_t content_hash = 0;  // of `built` and build flags: identical inputs share one build
+};
+
+// VkAccelerationStructureInstanceKHR, with the BLAS as an index (-1: null reference).
+struct Instance {
+    Matrix3x4 transform = model::identity_3x4;
+    uint32_t custom_index = 0;  // low 24 bits used
+    uint32_t mask = 0xFF;  // low 8 bits used
+    uint32_t sbt_offset = 0;  // low 24 bits used
+    uint32_t flags = 0;  // model::instance_flag bits, low 8 bits used
+    int32_t blas = -1;
+};
+
+struct Tlas {
+    uint32_t build_flags = 0;
+    std::vector<Instance> instances;  // frame 0
+    std::vector<std::vector<Instance>> frames;  // later frames, same count
+    bool frames_as_update = false;
+};
+
+struct Ray {
+    float origin[3];
+    float tmin;
+    float direction[3];
+    float tmax;
+};
+static_assert(sizeof(Ray) == 32, "Ray is uploaded as-is (std430 vec4 pairs)");
+
+struct RayBatch {
+    std::string name;
+    std::vector<Ray> rays;
+    uint32_t launch_width = 0;  // launch size; width * height == rays.size()
+    uint32_t launch_height = 1;
+    uint32_t flags = 0;
+    uint32_t cull_mask = 0xFF;
+    uint32_t sbt_offset = 0;
+    uint32_t sbt_stride = 1;
+    uint32_t miss_index = 0;
+    uint32_t pipeline_flags = 0;
+    uint64_t content_hash = 0;  // of the rays and the trace parameters
+};
+
+struct Scene {
+    std::string case_name;
+    std::vector<Blas> blases;
+    Tlas tlas;
+    std::vector<RayBatch> batches;
+    model::ShaderBindingTable sbt;
+    bool has_triangles = false;
+    bool has_aabbs = false;
+    uint64_t total_triangles = 0;
+    uint64_t total_aabbs = 0;
+};
+
+// Thrown for content that is valid JSON but cannot be turned into a scene (a mesh file that
+// is missing, a generator parameter out of range, ...). `pointer` is the JSON pointer of the
+// case entry at fault.
+struct SceneError {
+    std::string pointer;
+    std::string message;
+};
+
+// Expands generators, reads mesh files (relative to case_dir), encodes vertex formats and
+// lays out the device bytes. Throws SceneError.
+Scene build_scene(const model::Case& c, const std::filesystem::path& case_dir);
+
+}  // namespace asb::scene

@@ -1,0 +1,1 @@
+# shaders: filled by the probes stage
