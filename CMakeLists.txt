@@ -14,14 +14,19 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(ASBENCH_WERROR "Treat warnings as errors" OFF)
 option(ASBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ASBENCH_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(ASBENCH_STATIC_RUNTIME "Link libstdc++ and libgcc statically (scripts/bundle)" OFF)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Wnull-dereference)
+add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-Wall;-Wextra;-Wpedantic;-Wshadow;-Wnon-virtual-dtor;-Wcast-align>")
 if(ASBENCH_WERROR)
   add_compile_options(-Werror)
 endif()
 if(ASBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(ASBENCH_STATIC_RUNTIME)
+  add_link_options(-static-libstdc++ -static-libgcc)
 endif()
 
 find_package(Threads REQUIRED)
@@ -43,6 +48,10 @@ set(ASBENCH_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
 
 add_subdirectory(shaders)
 add_subdirectory(harness)
+
+if(ASBENCH_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 enable_testing()
 include(GoogleTest)

@@ -91,17 +91,26 @@ using Vec3 = std::array<float, 3>;
 // checks them against the same table (scene/generators.hpp).
 struct GeneratorCall {
     std::string kind;
-    std::map<std::string, double> params;
+    std::map<std::string, double> params;  // every parameter of the kind: the loader fills in defaults
     uint64_t seed = 1;
+    // at_primitives / at_edges / at_vertices rays: the geometry aimed at (empty: the first
+    // geometry of the case). Added by the model stage; the loader checks that it exists.
+    std::string target_geometry;
+
+    bool operator==(const GeneratorCall&) const = default;
 };
 
 struct InlineTriangles {
     std::vector<Vec3> positions;  // may hold NaN (written as "nan" in JSON) to make primitives inactive
     std::vector<uint32_t> indices;  // empty with index_type none
+
+    bool operator==(const InlineTriangles&) const = default;
 };
 struct MeshFile {
     std::string path;  // as written; relative paths are resolved against the case file's folder
     std::optional<std::string> mesh_name;  // pick one mesh/shape of the file; all of them otherwise
+
+    bool operator==(const MeshFile&) const = default;
 };
 using TriangleSource = std::variant<InlineTriangles, GeneratorCall, MeshFile>;
 
@@ -116,6 +125,8 @@ struct TriangleGeometry {
     std::optional<Matrix3x4> transform;  // geometry transform (transformData)
     PrimitiveOrder order = PrimitiveOrder::as_generated;
     uint64_t order_seed = 1;
+
+    bool operator==(const TriangleGeometry&) const = default;
 };
 
 // The procedural shape that the intersection probe reports inside each AABB; the reference
@@ -124,11 +135,15 @@ enum class AabbShape { box, sphere };
 
 struct Aabb {
     std::array<float, 6> min_max;  // minX minY minZ maxX maxY maxZ; minX may be NaN (inactive)
+
+    bool operator==(const Aabb&) const = default;
 };
 struct AabbGeometry {
     std::variant<std::vector<Aabb>, GeneratorCall> source;
     AabbShape shape = AabbShape::box;
     uint32_t stride = 24;  // bytes between VkAabbPositionsKHR, a multiple of 8, >= 24
+
+    bool operator==(const AabbGeometry&) const = default;
 };
 
 // VkAccelerationStructureBuildRangeInfoKHR, with the primitive count optional (all of them).
@@ -137,6 +152,8 @@ struct RangeInfo {
     uint32_t primitive_offset = 0;  // bytes
     uint32_t first_vertex = 0;
     uint32_t transform_offset = 0;  // bytes
+
+    bool operator==(const RangeInfo&) const = default;
 };
 
 struct Geometry {
@@ -144,6 +161,8 @@ struct Geometry {
     std::variant<TriangleGeometry, AabbGeometry> data;
     uint32_t flags = 0;  // geometry_flag bits
     RangeInfo range;
+
+    bool operator==(const Geometry&) const = default;
 };
 
 // One MODE_UPDATE step of a BLAS: every listed geometry gets new positions.
@@ -151,9 +170,13 @@ struct GeometryUpdate {
     std::string geometry;  // a geometry of the BLAS
     // Either new inline positions (same count) or a deformation of the built positions.
     std::variant<std::vector<Vec3>, GeneratorCall> change;
+
+    bool operator==(const GeometryUpdate&) const = default;
 };
 struct UpdateStep {
     std::vector<GeometryUpdate> geometries;
+
+    bool operator==(const UpdateStep&) const = default;
 };
 
 struct Blas {
@@ -163,6 +186,8 @@ struct Blas {
     bool compact = false;
     std::vector<UpdateStep> updates;
     bool serialize = false;  // serialization round trip where supported
+
+    bool operator==(const Blas&) const = default;
 };
 
 struct Instance {
@@ -172,17 +197,23 @@ struct Instance {
     uint32_t sbt_offset = 0;  // 24 bits
     uint32_t flags = 0;  // instance_flag bits
     std::optional<std::string> blas;  // nullopt: null reference (inactive instance)
+
+    bool operator==(const Instance&) const = default;
 };
 
 // Generated instances ("grid", "scatter"), each referring to one BLAS.
 struct InstanceGenerator {
     GeneratorCall call;
     Instance prototype;  // blas, flags, mask, sbt offset; transform composed with the generated one
+
+    bool operator==(const InstanceGenerator&) const = default;
 };
 
 // One TLAS frame after the first: new instance transforms, applied as an update or a rebuild.
 struct TlasFrame {
     GeneratorCall motion;  // "orbit", "jitter", ... applied to every instance
+
+    bool operator==(const TlasFrame&) const = default;
 };
 
 struct Tlas {
@@ -190,6 +221,8 @@ struct Tlas {
     uint32_t build_flags = build_flag::prefer_fast_trace;
     std::vector<TlasFrame> frames;
     bool frames_as_update = false;  // MODE_UPDATE (needs allow_update) rather than rebuilds
+
+    bool operator==(const Tlas&) const = default;
 };
 
 struct Ray {
@@ -197,6 +230,8 @@ struct Ray {
     Vec3 direction{0, 0, -1};
     float tmin = 0.0f;
     float tmax = 1e30f;
+
+    bool operator==(const Ray&) const = default;
 };
 
 struct RayBatch {
@@ -210,6 +245,8 @@ struct RayBatch {
     uint32_t sbt_stride = 1;
     uint32_t miss_index = 0;
     uint32_t pipeline_flags = 0;  // pipeline_flag bits of the pipeline this batch is traced with
+
+    bool operator==(const RayBatch&) const = default;
 };
 
 // Any-hit behaviour of a hit group, deterministic so the reference can follow it.
@@ -225,11 +262,15 @@ struct HitGroup {
     bool any_hit = false;
     AnyHitAction any_hit_action = AnyHitAction::accept;
     bool intersection = false;  // needed for AABB geometry reached through this group
+
+    bool operator==(const HitGroup&) const = default;
 };
 
 struct ShaderBindingTable {
     std::vector<HitGroup> hit_groups{HitGroup{}};
     uint32_t miss_shaders = 1;
+
+    bool operator==(const ShaderBindingTable&) const = default;
 };
 
 // What the probes record per ray.
@@ -248,6 +289,8 @@ struct Tolerances {
     std::optional<double> t_abs;  // absolute floor on T_t
     std::optional<double> bary_abs;  // absolute floor on T_bary
     bool strict = false;  // watertightness and SHOULD rules fail instead of warn
+
+    bool operator==(const Tolerances&) const = default;
 };
 
 struct Check {
@@ -256,6 +299,8 @@ struct Check {
     std::vector<Metric> timed;  // empty: nothing is timed beyond one measurement of each step
     std::optional<uint32_t> reference_sample;  // check a seeded sample of this many rays
     Tolerances tolerances;
+
+    bool operator==(const Check&) const = default;
 };
 
 struct Case {
@@ -271,6 +316,8 @@ struct Case {
     std::vector<RayBatch> ray_batches;
     ShaderBindingTable sbt;
     Check check;
+
+    bool operator==(const Case&) const = default;
 };
 
 std::string_view to_string(Tier);

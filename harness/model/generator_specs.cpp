@@ -29,8 +29,11 @@ constexpr std::array fan_params{
     P{"radius", 1e-30, big, 1, false, false, "distance of the rim vertices from the centre"},
 };
 constexpr std::array subdivided_square_params{
-    P{"triangles", 2, 1 << 16, 64, true, true, "target triangle count, by random point insertion (no T-junctions)"},
+    P{"triangles", 2, 1 << 16, 64, true, true,
+      "target triangle count, by random point insertion (no T-junctions)"},
     P{"size", 1e-30, big, 2, false, false, "edge length of the square in z = 0"},
+    P{"z_variation", 0, big, 0, false, false,
+      "inserted points get a seeded z in [-z_variation, z_variation] (0: flat)"},
 };
 constexpr std::array degenerate_params{
     P{"count", 1, 1 << 20, 16, true, false, "triangles of each degenerate kind interleaved with valid ones"},
@@ -72,7 +75,8 @@ constexpr std::array aimed_params{
     P{"count", 0, 1 << 26, 0, true, false, "rays (0: one per target)"},
     P{"distance", 1e-30, big, 2, false, false, "distance of the origin from the target along the normal"},
     P{"angle_degrees", 0, 90, 0, false, false, "angle between the ray and the surface normal"},
-    P{"offset", -big, big, 0, false, false, "extra offset added to every target coordinate (far-from-origin tests)"},
+    P{"offset", -big, big, 0, false, false,
+      "extra offset added to every target coordinate (far-from-origin tests)"},
 };
 
 // Instance generators.
@@ -101,31 +105,47 @@ constexpr std::array orbit_params{
 };
 
 constexpr std::array specs{
-    GeneratorSpec{GeneratorUse::triangles, "grid", "a regular nx by ny grid of quads split into two triangles each", grid_params},
-    GeneratorSpec{GeneratorUse::triangles, "icosphere", "a subdivided icosahedron, closed and consistently wound", icosphere_params},
+    GeneratorSpec{GeneratorUse::triangles, "grid",
+                  "a regular nx by ny grid of quads split into two triangles each", grid_params},
+    GeneratorSpec{GeneratorUse::triangles, "icosphere",
+                  "a subdivided icosahedron, closed and consistently wound", icosphere_params},
     GeneratorSpec{GeneratorUse::triangles, "soup", "seeded random triangles in a cube", soup_params},
-    GeneratorSpec{GeneratorUse::triangles, "closed_fan", "a closed fan of `valence` triangles in z = 0 around the origin", fan_params},
-    GeneratorSpec{GeneratorUse::triangles, "subdivided_square", "a square split by seeded random point insertion", subdivided_square_params},
-    GeneratorSpec{GeneratorUse::triangles, "degenerate_mix", "valid triangles interleaved with zero-area, collinear, repeated-index and NaN-x ones", degenerate_params},
+    GeneratorSpec{GeneratorUse::triangles, "closed_fan",
+                  "a closed fan of `valence` triangles in z = 0 around the origin", fan_params},
+    GeneratorSpec{GeneratorUse::triangles, "subdivided_square",
+                  "a square split by seeded random point insertion", subdivided_square_params},
+    GeneratorSpec{GeneratorUse::triangles, "degenerate_mix",
+                  "valid triangles interleaved with zero-area, collinear, repeated-index and NaN-x ones",
+                  degenerate_params},
     GeneratorSpec{GeneratorUse::aabbs, "box_grid", "an nx by ny grid of boxes in z = 0", box_grid_params},
     GeneratorSpec{GeneratorUse::aabbs, "box_scatter", "seeded random boxes in a cube", box_scatter_params},
-    GeneratorSpec{GeneratorUse::rays, "camera", "a pinhole camera looking at the scene centre", camera_params},
-    GeneratorSpec{GeneratorUse::rays, "ortho_grid", "a grid of parallel rays along -z over the scene", ortho_params},
+    GeneratorSpec{GeneratorUse::rays, "camera", "a pinhole camera looking at the scene centre",
+                  camera_params},
+    GeneratorSpec{GeneratorUse::rays, "ortho_grid", "a grid of parallel rays along -z over the scene",
+                  ortho_params},
     GeneratorSpec{GeneratorUse::rays, "random", "seeded random origins and directions", random_ray_params},
-    GeneratorSpec{GeneratorUse::rays, "at_primitives", "rays aimed at the centroid of each primitive of a geometry", aimed_params},
-    GeneratorSpec{GeneratorUse::rays, "at_edges", "rays aimed at the midpoint of each edge of a geometry (exact in fp32)", aimed_params},
+    GeneratorSpec{GeneratorUse::rays, "at_primitives",
+                  "rays aimed at the centroid of each primitive of a geometry", aimed_params},
+    GeneratorSpec{GeneratorUse::rays, "at_edges",
+                  "rays aimed at the midpoint of each edge of a geometry (exact in fp32)", aimed_params},
     GeneratorSpec{GeneratorUse::rays, "at_vertices", "rays aimed at each vertex of a geometry", aimed_params},
     GeneratorSpec{GeneratorUse::instances, "grid", "instances on a square grid", instance_grid_params},
-    GeneratorSpec{GeneratorUse::instances, "scatter", "seeded random positions, rotations about +y and scales", scatter_params},
-    GeneratorSpec{GeneratorUse::deformation, "wave", "z += amplitude * sin(2 pi (x + y) / wavelength + phase + step)", wave_params},
-    GeneratorSpec{GeneratorUse::deformation, "jitter", "seeded random displacement of every vertex", jitter_params},
+    GeneratorSpec{GeneratorUse::instances, "scatter",
+                  "seeded random positions, rotations about +y and scales", scatter_params},
+    GeneratorSpec{GeneratorUse::deformation, "wave",
+                  "z += amplitude * sin(2 pi (x + y) / wavelength + phase + step)", wave_params},
+    GeneratorSpec{GeneratorUse::deformation, "jitter", "seeded random displacement of every vertex",
+                  jitter_params},
     GeneratorSpec{GeneratorUse::motion, "orbit", "rotate every instance about +y", orbit_params},
-    GeneratorSpec{GeneratorUse::motion, "jitter", "seeded random translation of every instance", jitter_params},
+    GeneratorSpec{GeneratorUse::motion, "jitter", "seeded random translation of every instance",
+                  jitter_params},
 };
 
 }  // namespace
 
-std::span<const GeneratorSpec> generator_specs() { return specs; }
+std::span<const GeneratorSpec> generator_specs() {
+    return specs;
+}
 
 const GeneratorSpec* find_generator(GeneratorUse use, std::string_view kind) {
     for (const auto& s : specs)
@@ -135,12 +155,18 @@ const GeneratorSpec* find_generator(GeneratorUse use, std::string_view kind) {
 
 std::string_view to_string(GeneratorUse use) {
     switch (use) {
-        case GeneratorUse::triangles: return "triangles";
-        case GeneratorUse::aabbs: return "aabbs";
-        case GeneratorUse::rays: return "rays";
-        case GeneratorUse::instances: return "instances";
-        case GeneratorUse::deformation: return "deformation";
-        case GeneratorUse::motion: return "motion";
+        case GeneratorUse::triangles:
+            return "triangles";
+        case GeneratorUse::aabbs:
+            return "aabbs";
+        case GeneratorUse::rays:
+            return "rays";
+        case GeneratorUse::instances:
+            return "instances";
+        case GeneratorUse::deformation:
+            return "deformation";
+        case GeneratorUse::motion:
+            return "motion";
     }
     return "?";
 }

@@ -23,9 +23,10 @@ struct HitRecord {
     uint32_t custom_index;
     uint32_t geometry_index;
     uint32_t hit_kind;
-    uint32_t hit_group;  // shader-record index of the hit group whose closest-hit ran
-    uint32_t miss_shader;  // shader-record index of the miss shader that ran
-    float barycentrics[2];  // hit attribute (triangles: barycentrics; AABBs: what the intersection probe reported)
+    uint32_t hit_group;     // shader-record index of the hit group whose closest-hit ran
+    uint32_t miss_shader;   // shader-record index of the miss shader that ran
+    float barycentrics[2];  // hit attribute (triangles: barycentrics; AABBs: what the intersection probe
+                            // reported)
     uint32_t any_hit_invocations;
     uint32_t intersection_invocations;
     uint32_t last_any_hit_primitive;  // primitive of the last any-hit (useful with SkipClosestHit)
@@ -54,11 +55,11 @@ struct StageBuiltins {
     float object_origin[3];
     float object_direction[3];
     float tmin;
-    float tmax;  // gl_RayTmaxEXT
-    float hit_t;  // gl_HitTEXT (any-hit, closest-hit)
-    float attributes[2];  // hit attribute: barycentrics or the procedural attribute
-    float object_to_world[12];  // gl_ObjectToWorldEXT (mat4x3), column-major: 4 columns of 3
-    float world_to_object[12];  // gl_WorldToObjectEXT (mat4x3)
+    float tmax;                     // gl_RayTmaxEXT
+    float hit_t;                    // gl_HitTEXT (any-hit, closest-hit)
+    float attributes[2];            // hit attribute: barycentrics or the procedural attribute
+    float object_to_world[12];      // gl_ObjectToWorldEXT (mat4x3), column-major: 4 columns of 3
+    float world_to_object[12];      // gl_WorldToObjectEXT (mat4x3)
     float object_to_world_3x4[12];  // gl_ObjectToWorld3x4EXT (mat3x4), column-major: 3 columns of 4
     float world_to_object_3x4[12];  // gl_WorldToObject3x4EXT
     uint32_t pad;

@@ -1,1 +1,12 @@
-# filled by the report stage
+# The report stage: results.json, summary.md, junit.xml, report.html, progress output, merge.
+add_library(asb_report STATIC
+  detail.cpp
+  results_json.cpp
+  summary.cpp
+  junit.cpp
+  html.cpp
+  folder.cpp
+  merge.cpp
+  progress.cpp)
+target_include_directories(asb_report PUBLIC ${CMAKE_SOURCE_DIR}/harness)
+target_link_libraries(asb_report PUBLIC asb_io PRIVATE nlohmann_json::nlohmann_json)

@@ -1,1 +1,14 @@
-# filled by the runner stage
+# The runner: orchestrates one case through every stage, and the asbench command line.
+add_library(asb_runner STATIC device_pool.cpp case_runner.cpp)
+target_include_directories(asb_runner PUBLIC ${CMAKE_SOURCE_DIR}/harness)
+target_link_libraries(asb_runner PUBLIC asb_probes asb_vulkan asb_reference asb_compare asb_measure asb_scene asb_model
+                                        asb_io Threads::Threads)
+
+add_executable(asbench main.cpp)
+target_link_libraries(asbench PRIVATE asb_runner asb_report asb_baseline CLI11::CLI11)
+target_compile_definitions(asbench PRIVATE
+  ASBENCH_DEFAULT_SPIRV_DIR="${ASBENCH_SPIRV_DIR}"
+  ASBENCH_DEFAULT_SOURCE_DIR="${ASBENCH_SOURCE_DIR}"
+  ASBENCH_VERSION="${PROJECT_VERSION}")
+add_dependencies(asbench asb_spirv)
+set_target_properties(asbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

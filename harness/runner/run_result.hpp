@@ -17,7 +17,7 @@ namespace asb::runner {
 inline constexpr int results_schema_version = 1;
 
 struct DeviceIdentity {
-    std::string name;  // VkPhysicalDeviceProperties::deviceName
+    std::string name;         // VkPhysicalDeviceProperties::deviceName
     std::string driver_name;  // VkPhysicalDeviceDriverProperties::driverName
     std::string driver_info;
     std::string driver_version;  // decoded the vendor's way
@@ -49,7 +49,7 @@ struct BuildRecord {
 struct WorkLedger {
     uint64_t structures_built = 0;
     uint64_t structures_reused = 0;  // served by content hash from an earlier build in the run
-    uint64_t shaders_compiled = 0;  // shader modules created
+    uint64_t shaders_compiled = 0;   // shader modules created
     uint64_t pipelines_created = 0;
     uint64_t pipeline_cache_hits = 0;
     uint64_t bytes_allocated = 0;
@@ -69,19 +69,23 @@ struct CaseResult {
     std::string reason;  // why skipped / failed / expected failure
     std::vector<compare::BatchVerdict> batches;
     std::vector<BuildRecord> builds;
-    std::map<std::string, measure::TimingStats> timings;  // "blas_build:<name>", "tlas_build", "trace:<batch>", ...
-    std::map<std::string, double> metrics;  // derived: "blas_build_triangles_per_second:<name>", "trace_rays_per_second:<batch>", "bytes_per_triangle:<name>", "compaction_ratio:<name>", "update_over_rebuild:<name>", ...
-    std::map<std::string, std::string> facts;  // measured driver facts: "compaction": "compacted size equals original size"
+    std::map<std::string, measure::TimingStats>
+        timings;  // "blas_build:<name>", "tlas_build", "trace:<batch>", ...
+    std::map<std::string, double>
+        metrics;  // derived: "blas_build_triangles_per_second:<name>", "trace_rays_per_second:<batch>",
+                  // "bytes_per_triangle:<name>", "compaction_ratio:<name>", "update_over_rebuild:<name>", ...
+    std::map<std::string, std::string>
+        facts;  // measured driver facts: "compaction": "compacted size equals original size"
     WorkLedger ledger;
     double wall_seconds = 0;
-    double device_seconds = 0;  // sum of timed device work
+    double device_seconds = 0;            // sum of timed device work
     double harness_overhead_seconds = 0;  // wall minus device work
     std::vector<std::string> validation_messages;
 };
 
 struct RunResult {
     int schema_version = results_schema_version;
-    std::string run_id;  // "YYYYmmdd-HHMMSS-<device>"
+    std::string run_id;       // "YYYYmmdd-HHMMSS-<device>"
     std::string started_utc;  // ISO 8601
     double duration_seconds = 0;
     bool complete = true;  // false when interrupted

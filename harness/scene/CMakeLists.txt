@@ -1,1 +1,21 @@
-# filled by the scene stage
+# Scene stage: case model -> CPU geometry and rays as the exact bytes the device reads.
+# tinygltf is compiled into gltf_reader.cpp (header-only use, without its stb image codecs), so
+# only its header is needed, not Debian's libtinygltf.so (which pulls in libstb).
+find_path(ASBENCH_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+
+add_library(asb_scene STATIC
+  scene.cpp
+  generators.cpp
+  ray_generators.cpp
+  encoding.cpp
+  content_hash.cpp
+  mesh_file.cpp
+  gltf_reader.cpp
+)
+target_include_directories(asb_scene PUBLIC ${CMAKE_SOURCE_DIR}/harness)
+target_include_directories(asb_scene SYSTEM PRIVATE ${ASBENCH_TINYGLTF_INCLUDE_DIR})
+target_link_libraries(asb_scene
+  PUBLIC asb_model
+  PRIVATE tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+# Generated values must be bit-identical on every machine: no fused multiply-add contraction.
+target_compile_options(asb_scene PRIVATE -ffp-contract=off)

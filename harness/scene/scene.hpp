@@ -29,7 +29,8 @@ struct TriangleGeometry {
     std::vector<std::byte> vertex_bytes;
     IndexType index_type = IndexType::uint32;
     std::vector<std::byte> index_bytes;  // empty with IndexType::none
-    std::vector<std::byte> transform_bytes;  // empty: no transformData; else holds a VkTransformMatrixKHR at transform_offset
+    std::vector<std::byte>
+        transform_bytes;  // empty: no transformData; else holds a VkTransformMatrixKHR at transform_offset
 };
 
 struct AabbGeometry {
@@ -42,8 +43,8 @@ struct Geometry {
     std::string name;
     bool is_triangles = true;
     TriangleGeometry triangles;  // valid when is_triangles
-    AabbGeometry aabbs;  // valid otherwise
-    uint32_t flags = 0;  // model::geometry_flag bits
+    AabbGeometry aabbs;          // valid otherwise
+    uint32_t flags = 0;          // model::geometry_flag bits
     // VkAccelerationStructureBuildRangeInfoKHR
     uint32_t primitive_count = 0;
     uint32_t primitive_offset = 0;
@@ -61,24 +62,24 @@ struct Blas {
     uint32_t build_flags = 0;
     bool compact = false;
     bool serialize = false;
-    BlasState built;  // as first built
+    BlasState built;                 // as first built
     std::vector<BlasState> updates;  // after each MODE_UPDATE step, in order
-    uint64_t content_hash = 0;  // of `built` and build flags: identical inputs share one build
+    uint64_t content_hash = 0;       // of `built` and build flags: identical inputs share one build
 };
 
 // VkAccelerationStructureInstanceKHR, with the BLAS as an index (-1: null reference).
 struct Instance {
     Matrix3x4 transform = model::identity_3x4;
     uint32_t custom_index = 0;  // low 24 bits used
-    uint32_t mask = 0xFF;  // low 8 bits used
-    uint32_t sbt_offset = 0;  // low 24 bits used
-    uint32_t flags = 0;  // model::instance_flag bits, low 8 bits used
+    uint32_t mask = 0xFF;       // low 8 bits used
+    uint32_t sbt_offset = 0;    // low 24 bits used
+    uint32_t flags = 0;         // model::instance_flag bits, low 8 bits used
     int32_t blas = -1;
 };
 
 struct Tlas {
     uint32_t build_flags = 0;
-    std::vector<Instance> instances;  // frame 0
+    std::vector<Instance> instances;            // frame 0
     std::vector<std::vector<Instance>> frames;  // later frames, same count
     bool frames_as_update = false;
 };

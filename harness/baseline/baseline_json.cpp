@@ -1,0 +1,278 @@
+// Baseline files: JSON text in and out, with errors that say which file and which field.
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "baseline/baseline.hpp"
+#include "io/atomic_file.hpp"
+
+namespace asb::baseline {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+constexpr std::string_view format_name = "asbench-baseline";
+
+Json double_to_json(double value) {
+    if (std::isnan(value)) return "nan";
+    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+    return value;
+}
+
+Json exact_to_json(const ExactValue& value) {
+    if (const uint64_t* integer = std::get_if<uint64_t>(&value)) return *integer;
+    return double_to_json(std::get<double>(value));
+}
+
+Json timing_to_json(const TimingSummary& summary) {
+    Json samples = Json::array();
+    for (double sample : summary.samples) samples.push_back(double_to_json(sample));
+    return Json{{"sample_count", summary.sample_count},
+                {"median", double_to_json(summary.median)},
+                {"mad", double_to_json(summary.mad)},
+                {"ci_low", double_to_json(summary.ci_low)},
+                {"ci_high", double_to_json(summary.ci_high)},
+                {"ci_coverage", double_to_json(summary.ci_coverage)},
+                {"relative_error", double_to_json(summary.relative_error)},
+                {"samples", std::move(samples)}};
+}
+
+Json case_to_json(const BaselineCase& entry) {
+    Json metrics = Json::object(), facts = Json::object(), timings = Json::object();
+    for (const auto& [name, value] : entry.exact_metrics) metrics[name] = exact_to_json(value);
+    for (const auto& [name, value] : entry.facts) facts[name] = value;
+    for (const auto& [name, summary] : entry.timings) timings[name] = timing_to_json(summary);
+    return Json{{"verdict", std::string(runner::to_string(entry.verdict))},
+                {"reason", entry.reason},
+                {"exact_metrics", std::move(metrics)},
+                {"facts", std::move(facts)},
+                {"timings", std::move(timings)}};
+}
+
+// Reads one JSON value with the path to it, so that every error names the file and the field.
+class Reader {
+  public:
+    Reader(std::string_view source, const Json& value, std::string path)
+        : source_(source), value_(value), path_(std::move(path)) {}
+
+    [[noreturn]] void fail(const std::string& what) const {
+        throw BaselineError(std::string(source_) + ": " + (path_.empty() ? "" : path_ + ": ") + what);
+    }
+
+    const Json& value() const { return value_; }
+
+    Reader member(std::string_view name) const {
+        require_object();
+        auto found = value_.find(name);
+        if (found == value_.end()) fail("missing \"" + std::string(name) + "\"");
+        return Reader(source_, *found, child_path(name));
+    }
+    bool has(std::string_view name) const {
+        require_object();
+        return value_.contains(name);
+    }
+
+    // Every member of an object, in file order, with its path.
+    template <typename Visit>
+    void for_each_member(Visit visit) const {
+        require_object();
+        for (auto it = value_.begin(); it != value_.end(); ++it)
+            visit(it.key(), Reader(source_, it.value(), child_path("\"" + it.key() + "\"")));
+    }
+    template <typename Visit>
+    void for_each_element(Visit visit) const {
+        if (!value_.is_array()) fail("expected an array, found " + std::string(value_.type_name()));
+        for (size_t i = 0; i < value_.size(); ++i)
+            visit(Reader(source_, value_[i], path_ + "[" + std::to_string(i) + "]"));
+    }
+
+    std::string string() const {
+        if (!value_.is_string()) fail("expected a string, found " + std::string(value_.type_name()));
+        return value_.get<std::string>();
+    }
+    uint64_t unsigned_integer() const {
+        if (!value_.is_number_unsigned()) fail("expected a non-negative integer, found " + describe_value());
+        return value_.get<uint64_t>();
+    }
+    int integer() const {
+        if (!value_.is_number_integer()) fail("expected an integer, found " + describe_value());
+        int64_t number = value_.get<int64_t>();
+        if (number < std::numeric_limits<int>::min() || number > std::numeric_limits<int>::max())
+            fail("integer out of range: " + value_.dump());
+        return static_cast<int>(number);
+    }
+    double real() const {
+        if (value_.is_number()) return value_.get<double>();
+        if (value_.is_string()) {
+            const auto& text = value_.get_ref<const std::string&>();
+            if (text == "nan") return std::numeric_limits<double>::quiet_NaN();
+            if (text == "inf") return std::numeric_limits<double>::infinity();
+            if (text == "-inf") return -std::numeric_limits<double>::infinity();
+        }
+        fail("expected a number (or \"inf\", \"-inf\", \"nan\"), found " + describe_value());
+    }
+    ExactValue exact() const {
+        if (value_.is_number_unsigned()) return value_.get<uint64_t>();
+        if (value_.is_number_integer()) fail("negative integers are not exact metrics: " + value_.dump());
+        return real();
+    }
+
+  private:
+    void require_object() const {
+        if (!value_.is_object()) fail("expected an object, found " + std::string(value_.type_name()));
+    }
+    std::string child_path(std::string_view name) const {
+        return path_.empty() ? std::string(name) : path_ + "." + std::string(name);
+    }
+    std::string describe_value() const {
+        std::string text = value_.dump();
+        if (text.size() > 40) text = text.substr(0, 37) + "...";
+        return std::string(value_.type_name()) + " " + text;
+    }
+
+    std::string_view source_;
+    const Json& value_;
+    std::string path_;
+};
+
+TimingSummary read_timing(const Reader& reader) {
+    TimingSummary summary;
+    summary.sample_count = reader.member("sample_count").unsigned_integer();
+    summary.median = reader.member("median").real();
+    summary.mad = reader.member("mad").real();
+    summary.ci_low = reader.member("ci_low").real();
+    summary.ci_high = reader.member("ci_high").real();
+    summary.ci_coverage = reader.member("ci_coverage").real();
+    summary.relative_error = reader.member("relative_error").real();
+    Reader samples = reader.member("samples");
+    samples.for_each_element([&](const Reader& sample) { summary.samples.push_back(sample.real()); });
+    if (summary.samples.size() > summary.sample_count)
+        samples.fail("holds " + std::to_string(summary.samples.size()) + " samples, more than sample_count " +
+                     std::to_string(summary.sample_count));
+    return summary;
+}
+
+BaselineCase read_case(const Reader& reader) {
+    BaselineCase entry;
+    Reader verdict = reader.member("verdict");
+    std::string verdict_name = verdict.string();
+    std::optional<runner::Verdict> parsed = runner::verdict_from_string(verdict_name);
+    if (!parsed) verdict.fail("unknown verdict \"" + verdict_name + "\"");
+    entry.verdict = *parsed;
+    entry.reason = reader.member("reason").string();
+    reader.member("exact_metrics").for_each_member([&](const std::string& name, const Reader& value) {
+        entry.exact_metrics.emplace(name, value.exact());
+    });
+    reader.member("facts").for_each_member(
+        [&](const std::string& name, const Reader& value) { entry.facts.emplace(name, value.string()); });
+    reader.member("timings").for_each_member([&](const std::string& name, const Reader& value) {
+        entry.timings.emplace(name, read_timing(value));
+    });
+    return entry;
+}
+
+uint32_t read_uint32(const Reader& reader) {
+    uint64_t value = reader.unsigned_integer();
+    if (value > std::numeric_limits<uint32_t>::max())
+        reader.fail("does not fit 32 bits: " + std::to_string(value));
+    return static_cast<uint32_t>(value);
+}
+
+}  // namespace
+
+std::string to_json_text(const Baseline& baseline) {
+    const runner::DeviceIdentity& device = baseline.device;
+    Json expected = Json::object(), cases = Json::object();
+    for (const auto& [name, reason] : baseline.expected_failures) expected[name] = reason;
+    for (const auto& [name, entry] : baseline.cases) cases[name] = case_to_json(entry);
+    Json document{{"schema_version", baseline.schema_version},
+                  {"format", format_name},
+                  {"baseline_key", baseline.baseline_key},
+                  {"device",
+                   {{"name", device.name},
+                    {"driver_name", device.driver_name},
+                    {"driver_info", device.driver_info},
+                    {"driver_version", device.driver_version},
+                    {"vendor_id", device.vendor_id},
+                    {"device_id", device.device_id},
+                    {"api_version", device.api_version},
+                    {"driver_uuid", device.driver_uuid}}},
+                  {"source_run",
+                   {{"run_id", baseline.source_run_id},
+                    {"started_utc", baseline.source_started_utc},
+                    {"asbench_version", baseline.asbench_version}}},
+                  {"expected_failures", std::move(expected)},
+                  {"cases", std::move(cases)}};
+    return document.dump(2) + "\n";
+}
+
+Baseline parse_baseline(std::string_view json_text, std::string_view source) {
+    Json document;
+    try {
+        document = Json::parse(json_text.begin(), json_text.end());
+    } catch (const Json::parse_error& error) {
+        throw BaselineError(std::string(source) + ": not valid JSON: " + error.what());
+    }
+    Reader root(source, document, "");
+    if (!document.is_object())
+        root.fail("expected a baseline object, found " + std::string(document.type_name()));
+    Baseline baseline;
+    if (!root.has("schema_version")) root.fail("missing \"schema_version\": not an asbench baseline");
+    Reader version = root.member("schema_version");
+    baseline.schema_version = version.integer();
+    if (baseline.schema_version > baseline_schema_version)
+        version.fail("version " + std::to_string(baseline.schema_version) +
+                     " is newer than this asbench reads (" + std::to_string(baseline_schema_version) + ")");
+    if (baseline.schema_version < 1)
+        version.fail("version " + std::to_string(baseline.schema_version) + " is invalid");
+    Reader format = root.member("format");
+    if (format.string() != format_name)
+        format.fail("expected \"" + std::string(format_name) + "\", found \"" + format.string() + "\"");
+
+    baseline.baseline_key = root.member("baseline_key").string();
+    Reader device = root.member("device");
+    baseline.device.name = device.member("name").string();
+    baseline.device.driver_name = device.member("driver_name").string();
+    baseline.device.driver_info = device.member("driver_info").string();
+    baseline.device.driver_version = device.member("driver_version").string();
+    baseline.device.vendor_id = read_uint32(device.member("vendor_id"));
+    baseline.device.device_id = read_uint32(device.member("device_id"));
+    baseline.device.api_version = device.member("api_version").string();
+    baseline.device.driver_uuid = device.member("driver_uuid").string();
+    baseline.device.baseline_key = baseline.baseline_key;
+    Reader source_run = root.member("source_run");
+    baseline.source_run_id = source_run.member("run_id").string();
+    baseline.source_started_utc = source_run.member("started_utc").string();
+    baseline.asbench_version = source_run.member("asbench_version").string();
+    root.member("expected_failures").for_each_member([&](const std::string& name, const Reader& reason) {
+        baseline.expected_failures.emplace(name, reason.string());
+    });
+    root.member("cases").for_each_member([&](const std::string& name, const Reader& entry) {
+        baseline.cases.emplace(name, read_case(entry));
+    });
+    return baseline;
+}
+
+void write_baseline(const Baseline& baseline, const std::filesystem::path& path) {
+    std::string text = to_json_text(baseline);
+    try {
+        io::write_file_atomically(path, text);
+    } catch (const std::exception& error) {
+        throw BaselineError("cannot write baseline " + path.string() + ": " + error.what());
+    }
+}
+
+Baseline read_baseline(const std::filesystem::path& path) {
+    std::error_code status;
+    if (std::filesystem::is_directory(path, status)) throw BaselineError(path.string() + ": is a directory");
+    std::ifstream file(path, std::ios::binary);
+    if (!file) throw BaselineError(path.string() + ": cannot open baseline file");
+    std::ostringstream text;
+    text << file.rdbuf();
+    if (file.bad()) throw BaselineError(path.string() + ": cannot read baseline file");
+    return parse_baseline(text.str(), path.string());
+}
+
+}  // namespace asb::baseline

@@ -1,0 +1,587 @@
+#include "compare/compare.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <tuple>
+#include <vector>
+
+namespace asb::compare {
+
+namespace {
+
+using reference::Candidate;
+using reference::ExpectedBatch;
+using reference::ExpectedRay;
+using reference::Obligation;
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string fmt(const char* f, double a) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, a);
+    return buf;
+}
+std::string num(double v) {
+    return fmt("%.9g", v);
+}
+std::string hex(uint32_t v) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "0x%x", v);
+    return buf;
+}
+
+bool same_bits(float a, float b) {
+    return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b);
+}
+
+double ulps(double observed, double expected) {
+    const float e = static_cast<float>(expected);
+    float next = std::nextafter(std::abs(e), std::numeric_limits<float>::infinity());
+    const double ulp = static_cast<double>(next) - std::abs(static_cast<double>(e));
+    return std::abs(observed - expected) / (ulp > 0 ? ulp : std::numeric_limits<float>::denorm_min());
+}
+
+std::string candidate_name(const Candidate& c) {
+    return "(instance " + std::to_string(c.instance_id) + ", geometry " + std::to_string(c.geometry_index) +
+           ", primitive " + std::to_string(c.primitive_id) + ", t " + num(c.t) + " +- " + num(c.t_tol) + ")";
+}
+
+struct Judge {
+    const ExpectedBatch& ex;
+    const scene::RayBatch& batch;
+    const probes::BatchRecords& rec;
+    const CompareOptions& opt;
+    bool strict;
+    BatchVerdict v;
+    std::map<std::string, std::vector<double>> ulp_samples;
+    uint32_t mismatching_rays = 0;
+
+    // Per-ray state.
+    const ExpectedRay* ray = nullptr;
+    const Candidate* committed_candidate = nullptr;  // the matched committed hit of the hit record
+    std::vector<Mismatch> ray_mismatches;
+    bool ray_failed = false;
+
+    void report(const std::string& stage, const std::string& field, const std::string& rule,
+                const std::string& expected, const std::string& observed,
+                Severity severity = Severity::failure) {
+        Mismatch m;
+        m.ray = ray->ray;
+        m.stage = stage;
+        m.field = field;
+        m.rule = rule;
+        m.expected = expected;
+        m.observed = observed;
+        m.severity = severity;
+        if (severity == Severity::failure) {
+            ++v.failures;
+            ++v.failures_by_rule[rule];
+            ray_failed = true;
+        } else {
+            ++v.warnings;
+        }
+        ray_mismatches.push_back(std::move(m));
+    }
+    void watertight_violation(const std::string& stage, const std::string& field, const std::string& expected,
+                              const std::string& observed) {
+        ++v.watertight_violations;
+        report(stage, field, "R2.1 watertightness", expected, observed,
+               strict ? Severity::failure : Severity::warning);
+    }
+
+    void stat(const std::string& field, double observed, double expected) {
+        ErrorStats& s = v.errors[field];
+        ++s.count;
+        const double abs_err = std::abs(observed - expected);
+        s.max_abs = std::max(s.max_abs, abs_err);
+        if (expected != 0) s.max_rel = std::max(s.max_rel, abs_err / std::abs(expected));
+        const double u = ulps(observed, expected);
+        s.max_ulps = std::max(s.max_ulps, u);
+        ulp_samples[field].push_back(u);
+    }
+
+    void check_value(const std::string& stage, const std::string& field, const std::string& rule,
+                     double observed, double expected, double tol) {
+        stat(field, observed, expected);
+        if (!(std::abs(observed - expected) <= tol))
+            report(stage, field, rule, num(expected) + " +- " + num(tol), num(observed));
+    }
+    void check_exact(const std::string& stage, const std::string& field, const std::string& rule,
+                     uint32_t observed, uint32_t expected) {
+        if (observed != expected)
+            report(stage, field, rule, std::to_string(expected), std::to_string(observed));
+    }
+    void check_bits(const std::string& stage, const std::string& field, const std::string& rule,
+                    float observed, float expected) {
+        if (!same_bits(observed, expected))
+            report(stage, field, rule, num(expected) + " (bit-exact)", num(observed));
+    }
+
+    std::span<const Candidate> candidates() const {
+        return {ex.candidates.data() + ray->first_candidate, ray->candidate_count};
+    }
+
+    // The acceptable candidate with these ids (closest t when several roots are listed).
+    const Candidate* find_acceptable(uint32_t inst, uint32_t geo, uint32_t prim, double t) const {
+        const Candidate* best = nullptr;
+        for (const Candidate& c : candidates()) {
+            if (!c.acceptable || c.instance_id != inst || c.geometry_index != geo || c.primitive_id != prim)
+                continue;
+            if (!best || std::abs(c.t - t) < std::abs(best->t - t)) best = &c;
+        }
+        return best;
+    }
+    const Candidate* find_candidate(uint32_t inst, uint32_t geo, uint32_t prim, double t) const {
+        const Candidate* best = nullptr;
+        for (const Candidate& c : candidates()) {
+            if (c.instance_id != inst || c.geometry_index != geo || c.primitive_id != prim || !c.exists)
+                continue;
+            if (!best || std::abs(c.t - t) < std::abs(best->t - t)) best = &c;
+        }
+        return best;
+    }
+
+    std::string acceptable_text() const {
+        std::string s = ray->miss_allowed ? "miss" : "";
+        for (const Candidate& c : candidates()) {
+            if (!c.acceptable) continue;
+            if (!s.empty()) s += " | ";
+            s += candidate_name(c);
+            if (s.size() > 400) {
+                s += " | ...";
+                break;
+            }
+        }
+        return s.empty() ? "nothing (no outcome)" : s;
+    }
+
+    // Why a hit on (inst, geo, prim) cannot be the committed one.
+    std::string rule_for_unacceptable(uint32_t inst, uint32_t geo, uint32_t prim, double t) const {
+        if (inst >= ex.instances.size()) return "R6 InstanceId range";
+        const auto& ei = ex.instances[inst];
+        if (!ei.active) return "R3 inactive instance";
+        if (!ei.visible) return "R3 instance mask";
+        if (ei.blas >= 0 && static_cast<size_t>(ei.blas) < ex.blases.size()) {
+            const auto& eb = ex.blases[static_cast<size_t>(ei.blas)];
+            if (geo >= eb.geometries.size()) return "R6 GeometryIndex range";
+            const auto& g = eb.geometries[geo];
+            if (prim >= g.primitive_count) return "R6 PrimitiveId range";
+            if (std::binary_search(g.inactive.begin(), g.inactive.end(), prim)) return "R3 inactive";
+            if (!g.reachable) return "R5.3 skip triangles/AABBs";
+        }
+        if (const Candidate* c = find_candidate(inst, geo, prim, t)) {
+            if (c->dropped != reference::DropReason::none) return reference::rule_of(c->dropped);
+        }
+        return "R5.5 closest hit";
+    }
+
+    void check_instance_data(const std::string& stage, uint32_t inst_id, const probes::StageBuiltins& b,
+                             const scene::Ray& r) {
+        if (inst_id >= ex.instances.size()) return;
+        const auto& ei = ex.instances[inst_id];
+        check_exact(stage, "custom_index", "R6 InstanceCustomIndex", b.custom_index, ei.custom_index);
+        const reference::ObjectRay oray = reference::object_ray(ei, r);
+        for (int a = 0; a < 3; ++a) {
+            check_value(stage, "object_origin", "R1.4 object ray", b.object_origin[a], oray.origin[a],
+                        oray.origin_tol);
+            check_value(stage, "object_direction", "R1.4 object ray", b.object_direction[a],
+                        oray.direction[a], oray.direction_tol);
+        }
+        for (int row = 0; row < 3; ++row)
+            for (int col = 0; col < 4; ++col) {
+                const double m = ei.o2w[4 * row + col], w = ei.w2o[4 * row + col],
+                             wt = ei.w2o_tol[4 * row + col];
+                check_value(stage, "object_to_world", "R1.4 ObjectToWorld", b.object_to_world[col * 3 + row],
+                            m, ei.o2w_tol);
+                check_value(stage, "world_to_object", "R1.4 WorldToObject", b.world_to_object[col * 3 + row],
+                            w, wt);
+                check_value(stage, "object_to_world_3x4", "R1.4 ObjectToWorld3x4",
+                            b.object_to_world_3x4[row * 4 + col], m, ei.o2w_tol);
+                check_value(stage, "world_to_object_3x4", "R1.4 WorldToObject3x4",
+                            b.world_to_object_3x4[row * 4 + col], w, wt);
+            }
+    }
+
+    void check_ray_inputs(const std::string& stage, const probes::StageBuiltins& b, const scene::Ray& r) {
+        for (int a = 0; a < 3; ++a) {
+            check_bits(stage, "world_origin", "R1.4 WorldRayOrigin", b.world_origin[a], r.origin[a]);
+            check_bits(stage, "world_direction", "R1.4 WorldRayDirection", b.world_direction[a],
+                       r.direction[a]);
+        }
+        check_bits(stage, "tmin", "R6 RayTmin", b.tmin, r.tmin);
+        check_exact(stage, "incoming_flags", "R6 IncomingRayFlags", b.incoming_flags, batch.flags);
+        if (b.cull_mask != 0)
+            check_exact(stage, "cull_mask", "R6 CullMask", b.cull_mask, batch.cull_mask & 0xFF);
+    }
+
+    void check_launch(const std::string& stage, const probes::StageBuiltins& b) {
+        const uint32_t w = std::max(batch.launch_width, 1u);
+        const uint32_t id[3] = {ray->ray % w, ray->ray / w, 0};
+        const uint32_t size[3] = {batch.launch_width, batch.launch_height, 1};
+        for (int a = 0; a < 3; ++a) {
+            check_exact(stage, "launch_id", "R6 LaunchId", b.launch_id[a], id[a]);
+            check_exact(stage, "launch_size", "R6 LaunchSize", b.launch_size[a], size[a]);
+        }
+    }
+
+    void check_hit_attributes(const std::string& stage, const Candidate& c, const float attr[2]) {
+        const std::string rule = c.is_aabb ? "R4 hit attributes" : "R2.5 barycentrics";
+        check_value(stage, c.is_aabb ? "attributes" : "barycentrics", rule, attr[0], c.attr[0], c.attr_tol);
+        check_value(stage, c.is_aabb ? "attributes" : "barycentrics", rule, attr[1], c.attr[1], c.attr_tol);
+        if (!c.is_aabb) {
+            const double tol = c.attr_tol;
+            if (attr[0] < -tol || attr[1] < -tol || double{attr[0]} + attr[1] > 1 + tol)
+                report(stage, "barycentrics", rule, "u, v >= -T_bary and u + v <= 1 + T_bary",
+                       num(attr[0]) + ", " + num(attr[1]));
+        }
+    }
+
+    // Returns the committed t and whether the committed hit terminated the ray.
+    std::pair<double, bool> check_hit_record(const scene::Ray& r) {
+        const probes::HitRecord& h = rec.hits[ray->ray];
+        const bool skip_chit = batch.flags & model::ray_flag::skip_closest_hit_shader;
+        const bool first_hit = batch.flags & model::ray_flag::terminate_on_first_hit;
+        double committed = inf;
+        bool terminated = false;
+        if (h.outcome == probes::outcome_closest_hit) {
+            ++v.hits_observed;
+            check_exact("record", "closest_hit_invocations", "R5.5 exactly one closest-hit or miss",
+                        h.closest_hit_invocations, 1);
+            check_exact("record", "miss_invocations", "R5.5 exactly one closest-hit or miss",
+                        h.miss_invocations, 0);
+            committed = h.t;
+            const Candidate* c = find_acceptable(h.instance_id, h.geometry_index, h.primitive_id, h.t);
+            if (c == nullptr) {
+                report("closest_hit", "primitive",
+                       rule_for_unacceptable(h.instance_id, h.geometry_index, h.primitive_id, h.t),
+                       acceptable_text(),
+                       "(instance " + std::to_string(h.instance_id) + ", geometry " +
+                           std::to_string(h.geometry_index) + ", primitive " +
+                           std::to_string(h.primitive_id) + ", t " + num(h.t) + ")");
+                return {committed, first_hit};
+            }
+            terminated = first_hit || c->any_hit == reference::AnyHitBehaviour::terminate;
+            committed_candidate = c;
+            if (skip_chit)
+                report("record", "outcome", "R5.5 SkipClosestHitShader", "no closest-hit", "closest-hit ran");
+            if (!c->has_closest_hit)
+                report("record", "outcome", "R5.5 closest-hit unused", "no closest-hit (hit group has none)",
+                       "closest-hit ran");
+            check_value("closest_hit", "t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t", h.t, c->t,
+                        c->t_tol);
+            if (h.instance_id < ex.instances.size())
+                check_exact("closest_hit", "custom_index", "R6 InstanceCustomIndex", h.custom_index,
+                            ex.instances[h.instance_id].custom_index);
+            if (!reference::accepts_hit_kind(c->hit_kind_mask, h.hit_kind))
+                report("closest_hit", "hit_kind", "R2.3 hit kind", "mask " + hex(c->hit_kind_mask),
+                       hex(h.hit_kind));
+            check_exact("closest_hit", "hit_group", "R5.6 SBT hit group", h.hit_group, c->hit_group);
+            check_hit_attributes("closest_hit", *c, h.barycentrics);
+            if (h.t > ray->watertight_t + 2 * c->t_tol && c->watertight_group == 0)
+                watertight_violation(
+                    "closest_hit", "t",
+                    "a hit at t <= " + num(ray->watertight_t) + " (shared edge / closed fan)", num(h.t));
+        } else if (h.outcome == probes::outcome_miss) {
+            check_exact("record", "miss_invocations", "R5.5 exactly one closest-hit or miss",
+                        h.miss_invocations, 1);
+            check_exact("record", "closest_hit_invocations", "R5.5 exactly one closest-hit or miss",
+                        h.closest_hit_invocations, 0);
+            check_exact("miss", "miss_shader", "R5.6 SBT miss index", h.miss_shader, ray->miss_shader);
+            if (!ray->miss_allowed)
+                report("record", "outcome", "R5.5 miss", acceptable_text(), "miss");
+            else if (ray->watertight_t < inf)
+                watertight_violation(
+                    "record", "outcome",
+                    "a hit at t <= " + num(ray->watertight_t) + " (shared edge / closed fan)", "miss");
+        } else if (h.outcome == probes::outcome_unwritten) {
+            bool allowed = false;
+            double t_low = inf;
+            for (const Candidate& c : candidates()) {
+                if (c.acceptable && (skip_chit || !c.has_closest_hit)) {
+                    allowed = true;
+                    t_low = std::min(t_low, c.t - c.t_tol);
+                    if (c.any_hit == reference::AnyHitBehaviour::terminate) terminated = true;
+                }
+            }
+            terminated = terminated || first_hit;
+            committed = t_low;
+            if (!allowed)
+                report("record", "outcome", "R5.5 exactly one closest-hit or miss", acceptable_text(),
+                       "neither closest-hit nor miss ran");
+            check_exact("record", "closest_hit_invocations", "R5.5 exactly one closest-hit or miss",
+                        h.closest_hit_invocations, 0);
+            check_exact("record", "miss_invocations", "R5.5 exactly one closest-hit or miss",
+                        h.miss_invocations, 0);
+        } else {
+            report("record", "outcome", "R5.5 exactly one closest-hit or miss", "1 (closest-hit) or 2 (miss)",
+                   std::to_string(h.outcome));
+        }
+        // Invocation counts against the R5.4 / R4 obligations.
+        uint32_t must_any_hit = 0, may_any_hit = 0, must_isec = 0;
+        bool all_no_duplicate = true;
+        for (const Candidate& c : candidates()) {
+            const Obligation o = reference::any_hit_obligation(*ray, ex, c, committed, terminated);
+            if (o == Obligation::must) ++must_any_hit;
+            if (o != Obligation::must_not)
+                ++may_any_hit, all_no_duplicate = all_no_duplicate && c.no_duplicate_any_hit;
+            if (reference::intersection_required(*ray, c, committed, terminated)) ++must_isec;
+        }
+        (void)r;
+        if (h.any_hit_invocations < must_any_hit)
+            report("record", "any_hit_invocations", "R5.4 any-hit MUST", ">= " + std::to_string(must_any_hit),
+                   std::to_string(h.any_hit_invocations));
+        const bool complete = ray->candidates_complete_to >= r.tmax;
+        if (complete && all_no_duplicate && h.any_hit_invocations > may_any_hit)
+            report("record", "any_hit_invocations",
+                   may_any_hit ? "R5.3 NO_DUPLICATE_ANY_HIT" : "R5.4 any-hit MUST NOT",
+                   "<= " + std::to_string(may_any_hit), std::to_string(h.any_hit_invocations));
+        if (h.intersection_invocations < must_isec)
+            report("record", "intersection_invocations", "R4 intersection MUST",
+                   ">= " + std::to_string(must_isec), std::to_string(h.intersection_invocations));
+        return {committed, terminated};
+    }
+
+    void check_builtins(const scene::Ray& r) {
+        const probes::BuiltinsRecord& br = rec.builtins[ray->ray];
+        const auto& rg = br.stage[static_cast<int>(probes::Stage::raygen)];
+        check_exact("raygen", "invocations", "R6 LaunchId", rg.invocations, 1);
+        check_launch("raygen", rg);
+        const auto& ms = br.stage[static_cast<int>(probes::Stage::miss)];
+        if (ms.invocations > 0) {
+            check_launch("miss", ms);
+            check_ray_inputs("miss", ms, r);
+            check_bits("miss", "tmax", "R6 miss RayTmax", ms.tmax, r.tmax);
+            if (!ray->miss_allowed)
+                report("miss", "invocations", "R5.5 miss", acceptable_text(), "miss shader ran");
+        }
+        const auto& ch = br.stage[static_cast<int>(probes::Stage::closest_hit)];
+        if (ch.invocations > 0) {
+            check_launch("closest_hit", ch);
+            check_ray_inputs("closest_hit", ch, r);
+            const Candidate* c =
+                find_acceptable(ch.instance_id, ch.geometry_index, ch.primitive_id, ch.hit_t);
+            if (!c) {
+                report("closest_hit", "primitive",
+                       rule_for_unacceptable(ch.instance_id, ch.geometry_index, ch.primitive_id, ch.hit_t),
+                       acceptable_text(),
+                       "(instance " + std::to_string(ch.instance_id) + ", geometry " +
+                           std::to_string(ch.geometry_index) + ", primitive " +
+                           std::to_string(ch.primitive_id) + ")");
+            } else {
+                check_value("closest_hit", "hit_t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t",
+                            ch.hit_t, c->t, c->t_tol);
+                check_bits("closest_hit", "tmax", "R6 RayTmax (alias of HitT)", ch.tmax, ch.hit_t);
+                if (!reference::accepts_hit_kind(c->hit_kind_mask, ch.hit_kind))
+                    report("closest_hit", "hit_kind", "R2.3 hit kind", "mask " + hex(c->hit_kind_mask),
+                           hex(ch.hit_kind));
+                check_hit_attributes("closest_hit", *c, ch.attributes);
+                check_instance_data("closest_hit", ch.instance_id, ch, r);
+            }
+        }
+        const auto& ah = br.stage[static_cast<int>(probes::Stage::any_hit)];
+        if (ah.invocations > 0) {
+            check_launch("any_hit", ah);
+            check_ray_inputs("any_hit", ah, r);
+            const Candidate* c = find_candidate(ah.instance_id, ah.geometry_index, ah.primitive_id, ah.hit_t);
+            if (!c || c->any_hit == reference::AnyHitBehaviour::not_run) {
+                if (!(ah.hit_t > ray->candidates_complete_to))
+                    report("any_hit", "primitive", "R5.4 any-hit MUST NOT", "a listed non-opaque candidate",
+                           "(instance " + std::to_string(ah.instance_id) + ", geometry " +
+                               std::to_string(ah.geometry_index) + ", primitive " +
+                               std::to_string(ah.primitive_id) + ", t " + num(ah.hit_t) + ")");
+            } else {
+                check_value("any_hit", "hit_t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t", ah.hit_t,
+                            c->t, c->t_tol);
+                check_bits("any_hit", "tmax", "R6 RayTmax (alias of HitT)", ah.tmax, ah.hit_t);
+                if (!reference::accepts_hit_kind(c->hit_kind_mask, ah.hit_kind))
+                    report("any_hit", "hit_kind", "R2.3 hit kind", "mask " + hex(c->hit_kind_mask),
+                           hex(ah.hit_kind));
+                check_hit_attributes("any_hit", *c, ah.attributes);
+                check_instance_data("any_hit", ah.instance_id, ah, r);
+            }
+        }
+        const auto& is = br.stage[static_cast<int>(probes::Stage::intersection)];
+        if (is.invocations > 0) {
+            check_launch("intersection", is);
+            check_ray_inputs("intersection", is, r);
+            check_intersection_target("intersection", is.instance_id, is.geometry_index, is.primitive_id);
+            if (!(is.tmax >= r.tmin && is.tmax <= r.tmax))
+                report("intersection", "tmax", "R6 RayTmax (intersection)",
+                       "[" + num(r.tmin) + ", " + num(r.tmax) + "]", num(is.tmax));
+            check_instance_data("intersection", is.instance_id, is, r);
+        }
+    }
+
+    void check_intersection_target(const std::string& stage, uint32_t inst, uint32_t geo, uint32_t prim) {
+        std::string why;
+        if (inst >= ex.instances.size() || !ex.instances[inst].visible) {
+            why = "instance not visible";
+        } else {
+            const auto& ei = ex.instances[inst];
+            const auto& eb = ex.blases.at(static_cast<size_t>(ei.blas));
+            if (geo >= eb.geometries.size() || !eb.geometries[geo].is_aabb)
+                why = "not an AABB geometry";
+            else if (!eb.geometries[geo].reachable)
+                why = "AABBs skipped";
+            else if (prim >= eb.geometries[geo].primitive_count)
+                why = "primitive out of range";
+            else if (std::binary_search(eb.geometries[geo].inactive.begin(),
+                                        eb.geometries[geo].inactive.end(), prim))
+                why = "inactive AABB";
+        }
+        if (!why.empty())
+            report(stage, "primitive", "R4 intersection MUST NOT", "an active, visible, reachable AABB",
+                   "(instance " + std::to_string(inst) + ", geometry " + std::to_string(geo) +
+                       ", primitive " + std::to_string(prim) + "): " + why);
+    }
+
+    void check_log(const scene::Ray& r, double committed, bool terminated) {
+        const probes::InvocationLog& log = rec.logs[ray->ray];
+        const uint32_t n = std::min(log.count, probes::log_capacity);
+        const bool overflow = log.count > probes::log_capacity;
+        std::map<std::tuple<uint32_t, uint32_t, uint32_t>, uint32_t> any_hit_count;
+        std::map<std::tuple<uint32_t, uint32_t, uint32_t>, bool> intersected;
+        std::map<uint32_t, std::vector<uint32_t>> group_hits;  // watertight group -> primitives with any-hit
+        for (uint32_t i = 0; i < n; ++i) {
+            const probes::LogEntry& e = log.entries[i];
+            const uint32_t kind = e.kind_and_geometry >> 24, geo = e.kind_and_geometry & 0xFFFFFF;
+            const auto key = std::make_tuple(e.instance_id, geo, e.primitive_id);
+            if (kind == probes::log_kind_any_hit) {
+                ++any_hit_count[key];
+                const Candidate* c = find_candidate(e.instance_id, geo, e.primitive_id, e.t);
+                const Obligation o = c ? reference::any_hit_obligation(*ray, ex, *c, committed, terminated)
+                                       : Obligation::must_not;
+                if (o == Obligation::must_not) {
+                    if (!c && e.t > ray->candidates_complete_to) continue;  // beyond the listed range: MAY
+                    report("any_hit", "log", "R5.4 any-hit MUST NOT", "no any-hit for this candidate",
+                           "(instance " + std::to_string(e.instance_id) + ", geometry " +
+                               std::to_string(geo) + ", primitive " + std::to_string(e.primitive_id) +
+                               ", t " + num(e.t) + ")");
+                    continue;
+                }
+                check_value("any_hit", "log_t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t", e.t, c->t,
+                            c->t_tol);
+                if (c->watertight_group) {
+                    auto& hits = group_hits[c->watertight_group];
+                    if (std::find(hits.begin(), hits.end(), c->primitive_id + (c->geometry_index << 24)) ==
+                        hits.end())
+                        hits.push_back(c->primitive_id + (c->geometry_index << 24));
+                }
+            } else if (kind == probes::log_kind_intersection) {
+                intersected[key] = true;
+                check_intersection_target("intersection", e.instance_id, geo, e.primitive_id);
+            } else {
+                report("record", "log", "probe log kind", "1 (any-hit) or 2 (intersection)",
+                       std::to_string(kind));
+            }
+        }
+        for (const auto& [key, count] : any_hit_count) {
+            const Candidate* c = find_candidate(std::get<0>(key), std::get<1>(key), std::get<2>(key), 0);
+            if (c && c->no_duplicate_any_hit && count > 1)
+                report("any_hit", "log", "R5.3 NO_DUPLICATE_ANY_HIT", "at most 1 any-hit per primitive",
+                       std::to_string(count));
+        }
+        for (const auto& [group, prims] : group_hits)
+            if (prims.size() > 1)
+                watertight_violation("any_hit", "log", "one candidate per shared edge / closed fan",
+                                     std::to_string(prims.size()) + " triangles of one group");
+        if (overflow) {
+            ++v.log_overflows;
+            return;
+        }
+        if (const Candidate* c = committed_candidate) {
+            const auto key = std::make_tuple(c->instance_id, c->geometry_index, c->primitive_id);
+            if (c->any_hit != reference::AnyHitBehaviour::not_run && !any_hit_count.count(key))
+                report("any_hit", "log", "R5.4 any-hit MUST",
+                       "an any-hit for the committed " + candidate_name(*c), "none logged");
+            if (c->is_aabb && !intersected.count(key))
+                report("intersection", "log", "R4 intersection MUST",
+                       "an intersection for the committed " + candidate_name(*c), "none logged");
+        }
+        for (const Candidate& c : candidates()) {
+            const auto key = std::make_tuple(c.instance_id, c.geometry_index, c.primitive_id);
+            if (reference::any_hit_obligation(*ray, ex, c, committed, terminated) == Obligation::must &&
+                !any_hit_count.count(key))
+                report("any_hit", "log", "R5.4 any-hit MUST", "an any-hit for " + candidate_name(c),
+                       "none logged");
+            if (reference::intersection_required(*ray, c, committed, terminated) && !intersected.count(key))
+                report("intersection", "log", "R4 intersection MUST",
+                       "an intersection for " + candidate_name(c), "none logged");
+        }
+        (void)r;
+    }
+
+    void run() {
+        v.batch = ex.batch;
+        v.rays = ex.ray_count;
+        for (const ExpectedRay& er : ex.rays) {
+            ray = &er;
+            committed_candidate = nullptr;
+            ray_mismatches.clear();
+            ray_failed = false;
+            if (er.undefined) {
+                ++v.rays_skipped_undefined;
+                continue;
+            }
+            if (er.ray >= batch.rays.size()) continue;
+            ++v.rays_checked;
+            if (er.acceptable_count + (er.miss_allowed ? 1u : 0u) > 1) ++v.rays_ambiguous;
+            if (!er.miss_allowed) ++v.hits_expected;
+            const scene::Ray& r = batch.rays[er.ray];
+            double committed = -inf;
+            bool terminated = true;
+            if (er.ray < rec.hits.size()) std::tie(committed, terminated) = check_hit_record(r);
+            if (er.ray < rec.builtins.size()) check_builtins(r);
+            if (er.ray < rec.logs.size()) check_log(r, committed, terminated);
+            if (!ray_mismatches.empty() && mismatching_rays < opt.max_mismatching_rays) {
+                ++mismatching_rays;
+                const std::string repro = reproduce_string(batch, er.ray);
+                for (auto& m : ray_mismatches) {
+                    m.reproduce = repro;
+                    v.first_mismatches.push_back(std::move(m));
+                }
+            }
+        }
+        for (auto& [field, samples] : ulp_samples) {
+            ErrorStats& s = v.errors[field];
+            auto pct = [&](double p) {
+                const size_t k = std::min(samples.size() - 1,
+                                          static_cast<size_t>(p * static_cast<double>(samples.size())));
+                std::nth_element(samples.begin(), samples.begin() + static_cast<long>(k), samples.end());
+                return samples[k];
+            };
+            s.p50_ulps = pct(0.5), s.p90_ulps = pct(0.9), s.p99_ulps = pct(0.99);
+        }
+    }
+};
+
+}  // namespace
+
+std::string reproduce_string(const scene::RayBatch& batch, uint32_t ray) {
+    const scene::Ray& r = batch.rays.at(ray);
+    char buf[512];
+    std::snprintf(
+        buf, sizeof buf,
+        "batch=%s ray=%u origin=(%.9g, %.9g, %.9g) direction=(%.9g, %.9g, %.9g) tmin=%.9g tmax=%.9g "
+        "flags=0x%x cull_mask=0x%x sbt_offset=%u sbt_stride=%u miss_index=%u pipeline_flags=0x%x",
+        batch.name.c_str(), ray, r.origin[0], r.origin[1], r.origin[2], r.direction[0], r.direction[1],
+        r.direction[2], r.tmin, r.tmax, batch.flags, batch.cull_mask, batch.sbt_offset, batch.sbt_stride,
+        batch.miss_index, batch.pipeline_flags);
+    return buf;
+}
+
+BatchVerdict compare_batch(const reference::ExpectedBatch& expected, const scene::RayBatch& batch,
+                           const probes::BatchRecords& records, const CompareOptions& options) {
+    Judge j{expected, batch, records, options, options.strict.value_or(expected.tolerances.strict),
+            {},       {},    0,       nullptr, nullptr,
+            {},       false};
+    j.run();
+    return std::move(j.v);
+}
+
+}  // namespace asb::compare

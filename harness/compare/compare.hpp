@@ -1,0 +1,31 @@
+// The comparator: judges what the device probes wrote (probes/record.hpp) against the set of
+// acceptable outcomes the reference computed (reference/reference.hpp), field by field, naming the
+// rule of /work/shared/docs/oracles.md that each field answers to. No Vulkan, no JSON.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "compare/verdict.hpp"
+#include "probes/record.hpp"
+#include "reference/reference.hpp"
+#include "scene/scene.hpp"
+
+namespace asb::compare {
+
+struct CompareOptions {
+    uint32_t max_mismatching_rays = 20;  // rays kept in full in BatchVerdict::first_mismatches
+    std::optional<bool> strict;          // overrides the tolerance model's strict flag (SHOULD rules fail)
+};
+
+// Judges every ray of `expected` (the checked sample) against the records. Empty record vectors
+// (probe sets not run) are not judged. Rays with UNDEF inputs are counted, not judged.
+BatchVerdict compare_batch(const reference::ExpectedBatch& expected, const scene::RayBatch& batch,
+                           const probes::BatchRecords& records, const CompareOptions& options = {});
+
+// The `reproduce` string of a ray: origin, direction, tmin, tmax (%.9g), flags, cull mask,
+// SBT offset/stride, miss index and the batch name.
+std::string reproduce_string(const scene::RayBatch& batch, uint32_t ray);
+
+}  // namespace asb::compare

@@ -1,0 +1,536 @@
+#include "model/json_document.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <system_error>
+
+namespace asb::model::json {
+
+std::string escape_pointer_token(std::string_view token) {
+    std::string out;
+    out.reserve(token.size());
+    for (char c : token) {
+        if (c == '~')
+            out += "~0";
+        else if (c == '/')
+            out += "~1";
+        else
+            out += c;
+    }
+    return out;
+}
+
+std::string child_pointer(std::string_view parent, std::string_view key) {
+    std::string out(parent);
+    out += '/';
+    out += escape_pointer_token(key);
+    return out;
+}
+
+std::string child_pointer(std::string_view parent, std::size_t index) {
+    std::string out(parent);
+    out += '/';
+    out += std::to_string(index);
+    return out;
+}
+
+namespace {
+
+std::string_view parent_of(std::string_view pointer) {
+    const auto slash = pointer.rfind('/');
+    if (slash == std::string_view::npos) return {};
+    return pointer.substr(0, slash);
+}
+
+}  // namespace
+
+TextPosition Document::position_of(std::string_view pointer) const {
+    std::string_view current = pointer;
+    while (true) {
+        if (auto it = value_positions.find(std::string(current)); it != value_positions.end())
+            return it->second;
+        if (current.empty()) return {};
+        current = parent_of(current);
+    }
+}
+
+TextPosition Document::key_position_of(std::string_view pointer) const {
+    if (auto it = key_positions.find(std::string(pointer)); it != key_positions.end()) return it->second;
+    return position_of(pointer);
+}
+
+namespace {
+
+struct SyntaxError {
+    TextPosition position;
+    std::string pointer;
+    std::string message;
+};
+
+std::string describe_character(std::string_view text, std::size_t offset) {
+    if (offset >= text.size()) return "end of file";
+    const auto c = static_cast<unsigned char>(text[offset]);
+    if (c == '\n') return "a line break";
+    if (c == '\t') return "a tab";
+    if (c < 0x20 || c == 0x7f) {
+        static constexpr char hex[] = "0123456789abcdef";
+        return std::string("control character 0x") + hex[c >> 4] + hex[c & 15];
+    }
+    if (c >= 0x80) return "a non-ASCII character";
+    return std::string("'") + static_cast<char>(c) + "'";
+}
+
+class Reader {
+  public:
+    Reader(std::string_view text, Document& document, std::vector<ReadError>& errors)
+        : text_(text), document_(document), errors_(errors) {}
+
+    void read_root() {
+        skip_whitespace();
+        if (at_end()) fail_here("expected a JSON value, found end of file (the file is empty)");
+        read_value(document_.root, "", 0, true);
+        skip_whitespace();
+        if (!at_end())
+            fail_here("expected end of file after the JSON value, found " +
+                      describe_character(text_, offset_));
+    }
+
+  private:
+    [[noreturn]] void fail_at(TextPosition position, std::string message) {
+        throw SyntaxError{position, context_pointer_, std::move(message)};
+    }
+    [[noreturn]] void fail_here(std::string message) { fail_at(position_, std::move(message)); }
+
+    bool at_end() const { return offset_ >= text_.size(); }
+    char peek() const { return text_[offset_]; }
+
+    void advance() {
+        const auto c = static_cast<unsigned char>(text_[offset_]);
+        ++offset_;
+        if (c == '\n') {
+            ++position_.line;
+            position_.column = 1;
+        } else if ((c & 0xC0) != 0x80) {
+            ++position_.column;  // columns count code points: continuation bytes do not start one
+        }
+    }
+
+    void skip_whitespace() {
+        while (!at_end()) {
+            const char c = peek();
+            if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+                advance();
+            } else if (c == '/' && offset_ + 1 < text_.size() &&
+                       (text_[offset_ + 1] == '/' || text_[offset_ + 1] == '*')) {
+                fail_here("comments are not allowed in JSON");
+            } else {
+                break;
+            }
+        }
+    }
+
+    void record_value(const std::string& pointer, TextPosition position, bool recording) {
+        if (recording) document_.value_positions.emplace(pointer, position);
+    }
+
+    void read_value(nlohmann::json& out, const std::string& pointer, int depth, bool recording) {
+        if (depth > max_nesting_depth)
+            fail_here("nesting deeper than " + std::to_string(max_nesting_depth) + " levels");
+        if (at_end()) fail_here("expected a JSON value, found end of file");
+        const TextPosition start = position_;
+        record_value(pointer, start, recording);
+        context_pointer_ = pointer;
+        const char c = peek();
+        switch (c) {
+            case '{':
+                read_object(out, pointer, depth, recording);
+                return;
+            case '[':
+                read_array(out, pointer, depth, recording);
+                return;
+            case '"':
+                out = read_string();
+                return;
+            case 't':
+                read_literal("true");
+                out = true;
+                return;
+            case 'f':
+                read_literal("false");
+                out = false;
+                return;
+            case 'n':
+                read_literal("null");
+                out = nullptr;
+                return;
+            default:
+                break;
+        }
+        if (c == '-' || (c >= '0' && c <= '9')) {
+            read_number(out);
+            return;
+        }
+        if (c == ']' || c == '}')
+            fail_here("expected a JSON value, found '" + std::string(1, c) + "' (trailing comma?)");
+        if (c == '\'') fail_here("expected a JSON value, found ''' (JSON strings use double quotes)");
+        fail_here("expected a JSON value, found " + describe_character(text_, offset_));
+    }
+
+    void read_literal(std::string_view word) {
+        const TextPosition start = position_;
+        std::size_t length = 0;
+        while (offset_ + length < text_.size() &&
+               std::isalnum(static_cast<unsigned char>(text_[offset_ + length])))
+            ++length;
+        if (text_.substr(offset_, length) != word)
+            fail_at(start, "expected a JSON value, found '" +
+                               std::string(text_.substr(offset_, std::min<std::size_t>(length, 20))) +
+                               "' (literals are true, false and null; strings need double quotes)");
+        for (std::size_t i = 0; i < length; ++i) advance();
+    }
+
+    void read_object(nlohmann::json& out, const std::string& pointer, int depth, bool recording) {
+        const TextPosition open = position_;
+        advance();  // {
+        out = nlohmann::json::object();
+        skip_whitespace();
+        if (!at_end() && peek() == '}') {
+            advance();
+            return;
+        }
+        while (true) {
+            skip_whitespace();
+            if (at_end()) fail_at(open, "unterminated object: '{' is never closed");
+            if (peek() != '"') {
+                if (peek() == '}') fail_here("expected a member name after ',', found '}' (trailing comma)");
+                fail_here("expected a member name in double quotes, found " +
+                          describe_character(text_, offset_));
+            }
+            const TextPosition key_start = position_;
+            std::string key = read_string();
+            skip_whitespace();
+            if (at_end() || peek() != ':')
+                fail_here("expected ':' after member name \"" + key + "\", found " +
+                          describe_character(text_, offset_));
+            advance();
+            skip_whitespace();
+            const std::string member_pointer = child_pointer(pointer, key);
+            if (out.contains(key)) {
+                if (recording) {
+                    const TextPosition first = document_.key_positions.at(member_pointer);
+                    errors_.push_back(ReadError{key_start, member_pointer,
+                                                "duplicate key \"" + key + "\" (first defined at line " +
+                                                    std::to_string(first.line) + ", column " +
+                                                    std::to_string(first.column) + ")"});
+                }
+                nlohmann::json ignored;
+                read_value(ignored, member_pointer, depth + 1, false);
+            } else {
+                if (recording) document_.key_positions.emplace(member_pointer, key_start);
+                nlohmann::json& slot = out[key];
+                read_value(slot, member_pointer, depth + 1, recording);
+            }
+            skip_whitespace();
+            if (at_end()) fail_at(open, "unterminated object: '{' is never closed");
+            if (peek() == ',') {
+                advance();
+                continue;
+            }
+            if (peek() == '}') {
+                advance();
+                return;
+            }
+            fail_here("expected ',' or '}' after the value of \"" + key + "\", found " +
+                      describe_character(text_, offset_));
+        }
+    }
+
+    void read_array(nlohmann::json& out, const std::string& pointer, int depth, bool recording) {
+        const TextPosition open = position_;
+        advance();  // [
+        out = nlohmann::json::array();
+        skip_whitespace();
+        if (!at_end() && peek() == ']') {
+            advance();
+            return;
+        }
+        while (true) {
+            skip_whitespace();
+            if (at_end()) fail_at(open, "unterminated array: '[' is never closed");
+            if (peek() == ']') fail_here("expected a value after ',', found ']' (trailing comma)");
+            nlohmann::json element;
+            read_value(element, child_pointer(pointer, out.size()), depth + 1, recording);
+            out.push_back(std::move(element));
+            skip_whitespace();
+            if (at_end()) fail_at(open, "unterminated array: '[' is never closed");
+            if (peek() == ',') {
+                advance();
+                continue;
+            }
+            if (peek() == ']') {
+                advance();
+                return;
+            }
+            fail_here("expected ',' or ']' after array element " + std::to_string(out.size() - 1) +
+                      ", found " + describe_character(text_, offset_));
+        }
+    }
+
+    static void append_utf8(std::string& out, uint32_t code_point) {
+        if (code_point < 0x80) {
+            out += static_cast<char>(code_point);
+        } else if (code_point < 0x800) {
+            out += static_cast<char>(0xC0 | (code_point >> 6));
+            out += static_cast<char>(0x80 | (code_point & 0x3F));
+        } else if (code_point < 0x10000) {
+            out += static_cast<char>(0xE0 | (code_point >> 12));
+            out += static_cast<char>(0x80 | ((code_point >> 6) & 0x3F));
+            out += static_cast<char>(0x80 | (code_point & 0x3F));
+        } else {
+            out += static_cast<char>(0xF0 | (code_point >> 18));
+            out += static_cast<char>(0x80 | ((code_point >> 12) & 0x3F));
+            out += static_cast<char>(0x80 | ((code_point >> 6) & 0x3F));
+            out += static_cast<char>(0x80 | (code_point & 0x3F));
+        }
+    }
+
+    uint32_t read_hex4() {
+        uint32_t value = 0;
+        for (int i = 0; i < 4; ++i) {
+            if (at_end()) fail_here("unterminated \\u escape: expected 4 hex digits, found end of file");
+            const char c = peek();
+            uint32_t digit = 0;
+            if (c >= '0' && c <= '9')
+                digit = static_cast<uint32_t>(c - '0');
+            else if (c >= 'a' && c <= 'f')
+                digit = static_cast<uint32_t>(c - 'a' + 10);
+            else if (c >= 'A' && c <= 'F')
+                digit = static_cast<uint32_t>(c - 'A' + 10);
+            else
+                fail_here("invalid \\u escape: expected a hex digit, found " +
+                          describe_character(text_, offset_));
+            value = value * 16 + digit;
+            advance();
+        }
+        return value;
+    }
+
+    // Validates one UTF-8 sequence starting at offset_ and copies it.
+    void copy_utf8_sequence(std::string& out) {
+        const auto lead = static_cast<unsigned char>(peek());
+        int length = 0;
+        uint32_t code_point = 0;
+        if (lead >= 0xC2 && lead <= 0xDF) {
+            length = 2;
+            code_point = lead & 0x1F;
+        } else if (lead >= 0xE0 && lead <= 0xEF) {
+            length = 3;
+            code_point = lead & 0x0F;
+        } else if (lead >= 0xF0 && lead <= 0xF4) {
+            length = 4;
+            code_point = lead & 0x07;
+        } else {
+            fail_here("invalid UTF-8 byte in string");
+        }
+        if (offset_ + static_cast<std::size_t>(length) > text_.size())
+            fail_here("truncated UTF-8 sequence in string");
+        for (int i = 1; i < length; ++i) {
+            const auto c = static_cast<unsigned char>(text_[offset_ + static_cast<std::size_t>(i)]);
+            if ((c & 0xC0) != 0x80) fail_here("invalid UTF-8 sequence in string");
+            code_point = (code_point << 6) | (c & 0x3F);
+        }
+        const bool overlong = (length == 3 && code_point < 0x800) || (length == 4 && code_point < 0x10000);
+        if (overlong || code_point > 0x10FFFF || (code_point >= 0xD800 && code_point <= 0xDFFF))
+            fail_here("invalid UTF-8 sequence in string");
+        out.append(text_.substr(offset_, static_cast<std::size_t>(length)));
+        for (int i = 0; i < length; ++i) advance();
+    }
+
+    std::string read_string() {
+        const TextPosition open = position_;
+        advance();  // "
+        std::string out;
+        while (true) {
+            if (at_end()) fail_at(open, "unterminated string: the closing '\"' is missing");
+            const auto c = static_cast<unsigned char>(peek());
+            if (c == '"') {
+                advance();
+                return out;
+            }
+            if (c == '\n') fail_at(open, "unterminated string: a line break before the closing '\"'");
+            if (c < 0x20) fail_here("control character in string (write it as a \\u escape)");
+            if (c >= 0x80) {
+                copy_utf8_sequence(out);
+                continue;
+            }
+            if (c != '\\') {
+                out += static_cast<char>(c);
+                advance();
+                continue;
+            }
+            const TextPosition escape_start = position_;
+            advance();
+            if (at_end()) fail_at(open, "unterminated string: the closing '\"' is missing");
+            const char e = peek();
+            switch (e) {
+                case '"':
+                    out += '"';
+                    break;
+                case '\\':
+                    out += '\\';
+                    break;
+                case '/':
+                    out += '/';
+                    break;
+                case 'b':
+                    out += '\b';
+                    break;
+                case 'f':
+                    out += '\f';
+                    break;
+                case 'n':
+                    out += '\n';
+                    break;
+                case 'r':
+                    out += '\r';
+                    break;
+                case 't':
+                    out += '\t';
+                    break;
+                case 'u': {
+                    advance();
+                    uint32_t code_point = read_hex4();
+                    if (code_point >= 0xDC00 && code_point <= 0xDFFF)
+                        fail_at(escape_start,
+                                "invalid \\u escape: a low surrogate without a high surrogate before it");
+                    if (code_point >= 0xD800 && code_point <= 0xDBFF) {
+                        if (offset_ + 1 >= text_.size() || text_[offset_] != '\\' ||
+                            text_[offset_ + 1] != 'u')
+                            fail_at(escape_start,
+                                    "invalid \\u escape: a high surrogate must be followed by a \\u low "
+                                    "surrogate");
+                        advance();
+                        advance();
+                        const uint32_t low = read_hex4();
+                        if (low < 0xDC00 || low > 0xDFFF)
+                            fail_at(escape_start,
+                                    "invalid \\u escape: a high surrogate must be followed by a \\u low "
+                                    "surrogate");
+                        code_point = 0x10000 + ((code_point - 0xD800) << 10) + (low - 0xDC00);
+                    }
+                    append_utf8(out, code_point);
+                    continue;
+                }
+                default:
+                    fail_at(escape_start,
+                            "invalid escape '\\" + describe_character(text_, offset_).substr(1) +
+                                " in string (valid: \\\" \\\\ \\/ \\b \\f \\n \\r \\t \\uXXXX)");
+            }
+            advance();
+        }
+    }
+
+    void read_number(nlohmann::json& out) {
+        const TextPosition start = position_;
+        const std::size_t begin = offset_;
+        auto digit_here = [&] { return !at_end() && peek() >= '0' && peek() <= '9'; };
+        bool is_integer = true;
+        if (peek() == '-') advance();
+        if (!digit_here())
+            fail_here("invalid number: expected a digit after '-', found " +
+                      describe_character(text_, offset_));
+        if (peek() == '0') {
+            advance();
+            if (digit_here()) fail_at(start, "invalid number: leading zeros are not allowed");
+        } else {
+            while (digit_here()) advance();
+        }
+        if (!at_end() && peek() == '.') {
+            is_integer = false;
+            advance();
+            if (!digit_here())
+                fail_here("invalid number: expected a digit after '.', found " +
+                          describe_character(text_, offset_));
+            while (digit_here()) advance();
+        }
+        if (!at_end() && (peek() == 'e' || peek() == 'E')) {
+            is_integer = false;
+            advance();
+            if (!at_end() && (peek() == '+' || peek() == '-')) advance();
+            if (!digit_here())
+                fail_here("invalid number: expected a digit in the exponent, found " +
+                          describe_character(text_, offset_));
+            while (digit_here()) advance();
+        }
+        if (!at_end() && (std::isalpha(static_cast<unsigned char>(peek())) || peek() == '_'))
+            fail_here("invalid number: unexpected " + describe_character(text_, offset_) +
+                      " after the digits");
+        const std::string_view digits = text_.substr(begin, offset_ - begin);
+        if (is_integer) {
+            if (digits[0] == '-') {
+                int64_t value = 0;
+                const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+                if (ec == std::errc() && end == digits.data() + digits.size()) {
+                    out = value;
+                    return;
+                }
+            } else {
+                uint64_t value = 0;
+                const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+                if (ec == std::errc() && end == digits.data() + digits.size()) {
+                    out = value;
+                    return;
+                }
+            }
+        }
+        double value = 0;
+        const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+        if (ec == std::errc::result_out_of_range) {
+            // Underflow to zero is harmless; overflow is not representable.
+            bool exponent_negative = false;
+            const auto e = digits.find_first_of("eE");
+            if (e != std::string_view::npos && e + 1 < digits.size() && digits[e + 1] == '-')
+                exponent_negative = true;
+            if (!exponent_negative)
+                fail_at(start, "number " + std::string(digits) + " is out of range of a double");
+            out = digits[0] == '-' ? -0.0 : 0.0;
+            return;
+        }
+        if (ec != std::errc() || end != digits.data() + digits.size() || !std::isfinite(value))
+            fail_at(start, "number " + std::string(digits) + " is out of range of a double");
+        out = value;
+    }
+
+    std::string_view text_;
+    Document& document_;
+    std::vector<ReadError>& errors_;
+    std::size_t offset_ = 0;
+    TextPosition position_{};
+    std::string context_pointer_;
+};
+
+}  // namespace
+
+ReadResult read_document(std::string_view text) {
+    ReadResult result;
+    Document document;
+    // Skip a UTF-8 byte order mark.
+    if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+        static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF)
+        text.remove_prefix(3);
+    try {
+        Reader reader(text, document, result.errors);
+        reader.read_root();
+    } catch (const SyntaxError& error) {
+        result.errors.push_back(ReadError{error.position, error.pointer, error.message});
+        return result;
+    }
+    result.document = std::move(document);
+    return result;
+}
+
+}  // namespace asb::model::json

@@ -1,0 +1,143 @@
+#include "probes/tracer.hpp"
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace asb::probes {
+
+const vk::ShaderModule& SpirvLibrary::module(vk::Device& device, const std::string& name) {
+    auto it = modules_.find(name);
+    if (it != modules_.end()) return *it->second;
+    auto path = dir_ / (name + ".spv");
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in)
+        throw std::runtime_error("cannot read SPIR-V module " + path.string() +
+                                 " (build the asb_spirv target)");
+    auto size = static_cast<size_t>(in.tellg());
+    if (size == 0 || size % 4 != 0)
+        throw std::runtime_error("SPIR-V module " + path.string() + " is malformed");
+    std::vector<uint32_t> words(size / 4);
+    in.seekg(0);
+    in.read(reinterpret_cast<char*>(words.data()), static_cast<std::streamsize>(size));
+    auto m = std::make_unique<vk::ShaderModule>(device, words);
+    ++created_;
+    return *modules_.emplace(name, std::move(m)).first->second;
+}
+
+std::vector<uint32_t> aabb_table_words(const std::vector<const scene::BlasState*>& blas_states,
+                                       const std::vector<scene::Instance>& instances) {
+    std::vector<uint32_t> words(std::max<size_t>(instances.size(), 1), 0);
+    std::vector<uint32_t> blas_base(blas_states.size(), 0);
+    for (size_t b = 0; b < blas_states.size(); ++b) {
+        if (!blas_states[b]) continue;
+        const auto& geoms = blas_states[b]->geometries;
+        blas_base[b] = static_cast<uint32_t>(words.size());
+        size_t table = words.size();
+        words.resize(words.size() + 2 * geoms.size(), 0);
+        for (size_t g = 0; g < geoms.size(); ++g) {
+            const auto& geom = geoms[g];
+            words[table + 2 * g] = static_cast<uint32_t>(words.size());
+            words[table + 2 * g + 1] = geom.is_triangles ? 0u : static_cast<uint32_t>(geom.aabbs.shape);
+            if (geom.is_triangles) continue;
+            for (uint32_t p = 0; p < geom.primitive_count; ++p) {
+                size_t at = geom.primitive_offset + static_cast<size_t>(p) * geom.aabbs.stride;
+                uint32_t box[6];
+                std::memcpy(box, geom.aabbs.aabb_bytes.data() + at, sizeof box);
+                words.insert(words.end(), box, box + 6);
+            }
+        }
+    }
+    for (size_t i = 0; i < instances.size(); ++i)
+        if (instances[i].blas >= 0) words[i] = blas_base.at(static_cast<size_t>(instances[i].blas));
+    return words;
+}
+
+BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::RayTracingPipeline& pipeline,
+                         const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer* aabb_table)
+    : device_(device),
+      commands_(commands),
+      pipeline_(pipeline),
+      batch_(batch),
+      needs_(needs),
+      aabb_table_(aabb_table),
+      timestamps_(device, 1) {
+    const size_t n = std::max<size_t>(batch.rays.size(), 1);
+    auto ray_bytes = std::span(reinterpret_cast<const std::byte*>(batch.rays.data()),
+                               batch.rays.size() * sizeof(scene::Ray));
+    rays_ = vk::make_buffer_with(device, commands, ray_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    hits_ = vk::Buffer(device, n * sizeof(HitRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    std::vector<std::pair<uint32_t, const vk::Buffer*>> bindings{{1, &rays_}, {2, &hits_}};
+    if (needs.builtins) {
+        builtins_ = vk::Buffer(device, n * sizeof(BuiltinsRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        bindings.push_back({3, &builtins_});
+    }
+    if (needs.log) {
+        logs_ = vk::Buffer(device, n * sizeof(InvocationLog), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        bindings.push_back({4, &logs_});
+    }
+    if (needs.intersection) {
+        if (!aabb_table) throw std::logic_error("an intersection probe needs the AABB table");
+        bindings.push_back({5, aabb_table});
+    }
+    bindings_ = std::move(bindings);
+}
+
+BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas) {
+    const auto& fn = device_.fn();
+    // Descriptors are written per trace: the pipeline may be shared with other batches.
+    pipeline_.write_descriptors(tlas, bindings_);
+    auto start = std::chrono::steady_clock::now();
+    VkCommandBuffer cmd = commands_.begin();
+    timestamps_.reset(cmd);
+    for (const vk::Buffer* b : {&hits_, &builtins_, &logs_})
+        if (*b) fn.vkCmdFillBuffer(cmd, b->handle(), 0, VK_WHOLE_SIZE, 0);
+    vk::barrier(device_, cmd,
+                VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
+                VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
+                VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
+                VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                    VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_.handle());
+    VkDescriptorSet set = pipeline_.descriptor_set();
+    fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_.layout(), 0, 1, &set, 0,
+                               nullptr);
+    uint32_t push[6] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
+                        batch_.sbt_stride, batch_.miss_index, static_cast<uint32_t>(batch_.rays.size())};
+    fn.vkCmdPushConstants(cmd, pipeline_.layout(),
+                          VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_MISS_BIT_KHR |
+                              VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR |
+                              VK_SHADER_STAGE_INTERSECTION_BIT_KHR,
+                          0, sizeof push, push);
+    uint32_t t = timestamps_.begin(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
+    if (!batch_.rays.empty())
+        fn.vkCmdTraceRaysKHR(cmd, &pipeline_.raygen_region(), &pipeline_.miss_region(),
+                             &pipeline_.hit_region(), &pipeline_.callable_region(), batch_.launch_width,
+                             batch_.launch_height, 1);
+    timestamps_.end(cmd, t, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
+    vk::barrier(device_, cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, VK_ACCESS_SHADER_WRITE_BIT,
+                VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
+                VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_HOST_READ_BIT);
+    commands_.submit_and_wait("vkQueueSubmit (trace rays)");
+    Timing timing;
+    timing.cpu_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    timing.device_seconds = timestamps_.seconds().at(0);
+    return timing;
+}
+
+BatchRecords BatchTracer::read_back() {
+    BatchRecords out;
+    const size_t n = batch_.rays.size();
+    auto copy_into = [&](auto& vec, const vk::Buffer& buffer) {
+        auto bytes = vk::download(device_, commands_, buffer);
+        vec.resize(n);
+        std::memcpy(vec.data(), bytes.data(), n * sizeof(vec[0]));
+    };
+    copy_into(out.hits, hits_);
+    if (builtins_) copy_into(out.builtins, builtins_);
+    if (logs_) copy_into(out.logs, logs_);
+    return out;
+}
+
+}  // namespace asb::probes

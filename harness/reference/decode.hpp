@@ -1,0 +1,47 @@
+// Decoding of the device input bytes (R7.3) and the BVH used by the reference. Internal to
+// asb_reference but exposed so the tests can check decoding directly.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "scene/scene.hpp"
+
+namespace asb::reference {
+
+float half_to_float(uint16_t h);
+float snorm16_to_float(int16_t c);  // max(c / 32767, -1)
+
+// One geometry of a BLAS state after decode, in BLAS (object) space, in double.
+struct DecodedGeometry {
+    bool is_aabb = false;
+    uint32_t flags = 0;
+    model::AabbShape shape = model::AabbShape::box;
+    // triangles: 9 doubles per primitive (V0, V1, V2 after the geometry transform);
+    // AABBs: 6 doubles per primitive (lo, hi).
+    std::vector<double> data;
+    std::vector<uint8_t> active;      // NaN x (R3) -> 0
+    std::vector<uint8_t> degenerate;  // zero area (R2.6) -> 1 (triangles)
+    uint32_t primitive_count = 0;
+};
+
+std::vector<DecodedGeometry> decode_blas(const scene::BlasState& state);
+
+// Reads the vertex of index `vertex_index` as the device does (formats of R7.2, stride).
+void decode_vertex(const scene::TriangleGeometry& g, uint64_t vertex_index, float out[3]);
+void decode_vertex_at(const scene::TriangleGeometry& g, uint64_t byte_offset, float out[3]);
+
+// A binned-SAH BVH over boxes. Leaves reference `items` ranges.
+struct Bvh {
+    struct Node {
+        double lo[3], hi[3];
+        uint32_t first;  // leaf: first item; interior: left child (right = first + 1)
+        uint32_t count;  // 0: interior
+        uint32_t axis;   // interior: the split axis (left holds the smaller centroids)
+    };
+    std::vector<Node> nodes;
+    std::vector<uint32_t> items;
+    void build(const std::vector<double>& boxes /* 6 per item: lo, hi */);
+};
+
+}  // namespace asb::reference

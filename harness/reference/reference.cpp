@@ -1,0 +1,1027 @@
+#include "reference/reference.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include <sys/mman.h>
+
+#include "reference/decode.hpp"
+
+namespace asb::reference {
+
+namespace {
+
+constexpr double eps32 = 1.0 / 8388608.0;  // 2^-23
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+double dot3(const double* a, const double* b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+void cross3(const double* a, const double* b, double* out) {
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+double max_abs3(const double* a) {
+    return std::max({std::abs(a[0]), std::abs(a[1]), std::abs(a[2])});
+}
+
+// A ray with its ray-space basis (e1, e2 orthonormal, perpendicular to d).
+struct RayFrame {
+    double o[3], d[3];
+    double inv_d[3];
+    double d_len2 = 0, d_len = 0;
+    double e1[3], e2[3];
+};
+
+RayFrame make_frame(const double o[3], const double d[3]) {
+    RayFrame f;
+    for (int a = 0; a < 3; ++a) f.o[a] = o[a], f.d[a] = d[a], f.inv_d[a] = 1.0 / d[a];
+    f.d_len2 = dot3(d, d);
+    f.d_len = std::sqrt(f.d_len2);
+    const double dn[3] = {d[0] / f.d_len, d[1] / f.d_len, d[2] / f.d_len};
+    int smallest = 0;
+    for (int a = 1; a < 3; ++a)
+        if (std::abs(dn[a]) < std::abs(dn[smallest])) smallest = a;
+    double axis[3] = {0, 0, 0};
+    axis[smallest] = 1;
+    cross3(dn, axis, f.e1);
+    const double l = std::sqrt(dot3(f.e1, f.e1));
+    for (double& c : f.e1) c /= l;
+    cross3(dn, f.e1, f.e2);
+    return f;
+}
+
+TriangleHit intersect_in_frame(const RayFrame& f, const double* v0, const double* v1, const double* v2) {
+    TriangleHit h;
+    const double* v[3] = {v0, v1, v2};
+    double p[3][2], z[3];
+    for (int i = 0; i < 3; ++i) {
+        const double r[3] = {v[i][0] - f.o[0], v[i][1] - f.o[1], v[i][2] - f.o[2]};
+        p[i][0] = dot3(r, f.e1);
+        p[i][1] = dot3(r, f.e2);
+        z[i] = dot3(r, f.d) / f.d_len2;
+    }
+    auto cross2 = [](const double* a, const double* b) { return a[0] * b[1] - a[1] * b[0]; };
+    const double w0 = cross2(p[1], p[2]), w1 = cross2(p[2], p[0]), w2 = cross2(p[0], p[1]);
+    const double sum = w0 + w1 + w2;
+    const double e1[3] = {v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2]};
+    const double e2[3] = {v2[0] - v0[0], v2[1] - v0[1], v2[2] - v0[2]};
+    double n[3];
+    cross3(e1, e2, n);
+    h.n_dot_d = dot3(n, f.d);
+    const double n_len = std::sqrt(dot3(n, n));
+    h.cos_theta = n_len > 0 ? h.n_dot_d / (n_len * f.d_len) : 0.0;
+    if (sum == 0 || n_len == 0) return h;
+    h.plane_hit = true;
+    const double b0 = w0 / sum, b1 = w1 / sum, b2 = w2 / sum;
+    h.u = b1;
+    h.v = b2;
+    h.t = b0 * z[0] + b1 * z[1] + b2 * z[2];
+    auto len2 = [](const double* a, const double* b) {
+        const double dx = a[0] - b[0], dy = a[1] - b[1];
+        return std::sqrt(dx * dx + dy * dy);
+    };
+    const double l0 = len2(p[1], p[2]), l1 = len2(p[2], p[0]), l2 = len2(p[0], p[1]);
+    const double area2 = std::abs(sum);
+    h.edge_distance[0] = l0 > 0 ? b0 * area2 / l0 : -inf;  // edge V1-V2
+    h.edge_distance[1] = l1 > 0 ? b1 * area2 / l1 : -inf;  // edge V2-V0
+    h.edge_distance[2] = l2 > 0 ? b2 * area2 / l2 : -inf;  // edge V0-V1
+    h.min_altitude = area2 / std::max({l0, l1, l2});
+    return h;
+}
+
+// Cheap conservative rejection: the ray passes farther than `pad` (x1e3 when grazing) outside an edge.
+bool triangle_rejected(const RayFrame& f, const double* v, double pad, double face) {
+    double p[3][2];
+    for (int i = 0; i < 3; ++i) {
+        const double r[3] = {v[3 * i] - f.o[0], v[3 * i + 1] - f.o[1], v[3 * i + 2] - f.o[2]};
+        p[i][0] = dot3(r, f.e1);
+        p[i][1] = dot3(r, f.e2);
+    }
+    const double w[3] = {p[1][0] * p[2][1] - p[1][1] * p[2][0], p[2][0] * p[0][1] - p[2][1] * p[0][0],
+                         p[0][0] * p[1][1] - p[0][1] * p[1][0]};
+    const double sum = w[0] + w[1] + w[2];
+    if (sum == 0) return false;
+    const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
+    const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
+    double n[3];
+    cross3(e1, e2, n);
+    const double nd = dot3(n, f.d);
+    const bool grazing = nd * nd <= face * face * dot3(n, n) * f.d_len2;
+    const double band = grazing ? pad * 1e3 : pad;
+    for (int i = 0; i < 3; ++i) {
+        const double s = sum > 0 ? w[i] : -w[i];
+        if (s >= 0) continue;
+        const double* a = p[(i + 1) % 3];
+        const double* b = p[(i + 2) % 3];
+        const double l2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
+        if (s * s > band * band * l2) return true;
+    }
+    return false;
+}
+
+struct Slab {
+    bool hit = false;
+    double t_enter = -inf, t_exit = inf;
+    double near_t[3] = {-inf, -inf, -inf};
+};
+Slab slab(const RayFrame& f, const double* lo, const double* hi, double pad) {
+    Slab s;
+    for (int a = 0; a < 3; ++a) {
+        const double l = lo[a] - pad, h = hi[a] + pad;
+        if (l > h) return s;
+        if (f.d[a] == 0) {
+            if (f.o[a] < l || f.o[a] > h) return s;
+            continue;
+        }
+        double t0 = (l - f.o[a]) * f.inv_d[a], t1 = (h - f.o[a]) * f.inv_d[a];
+        if (t0 > t1) std::swap(t0, t1);
+        s.near_t[a] = t0;
+        s.t_enter = std::max(s.t_enter, t0);
+        s.t_exit = std::min(s.t_exit, t1);
+    }
+    s.hit = s.t_enter <= s.t_exit;
+    return s;
+}
+
+bool node_hit(const RayFrame& f, const double* lo, const double* hi, double pad, double t_lo, double t_hi) {
+    double te = t_lo, tx = t_hi;
+    for (int a = 0; a < 3; ++a) {
+        const double l = lo[a] - pad, h = hi[a] + pad;
+        if (f.d[a] == 0) {
+            if (f.o[a] < l || f.o[a] > h) return false;
+            continue;
+        }
+        double t0 = (l - f.o[a]) * f.inv_d[a], t1 = (h - f.o[a]) * f.inv_d[a];
+        if (t0 > t1) std::swap(t0, t1);
+        te = std::max(te, t0);
+        tx = std::min(tx, t1);
+    }
+    return te <= tx;
+}
+
+struct RefBlas {
+    std::vector<DecodedGeometry> geometries;
+    std::vector<uint32_t> item_geometry, item_primitive;
+    Bvh bvh;
+    double max_abs = 0;  // over all active vertex / box coordinates
+    double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+    bool empty() const { return item_geometry.empty(); }
+};
+
+struct RefInstance {
+    uint32_t index = 0;
+    const RefBlas* blas = nullptr;
+    double m[12];     // row-major
+    double inv[9];    // L^-1 row-major
+    double inv_t[3];  // -L^-1 T
+    double kappa = 1, inv_norm = 1;
+};
+
+uint64_t splitmix(uint64_t& state) {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+bool finite_ray(const scene::Ray& r) {
+    for (int a = 0; a < 3; ++a)
+        if (!std::isfinite(r.origin[a]) || !std::isfinite(r.direction[a])) return false;
+    if (std::isnan(r.tmin) || std::isnan(r.tmax) || r.tmin < 0 || r.tmax < r.tmin) return false;
+    return r.direction[0] != 0 || r.direction[1] != 0 || r.direction[2] != 0;
+}
+
+// Large output buffers: ask for transparent huge pages (fewer page faults, which are costly in VMs).
+// Advisory only; without THP support this does nothing.
+template <typename T>
+void reserve_huge(std::vector<T>& v, size_t count) {
+    v.reserve(count);
+    constexpr uintptr_t huge = uintptr_t{2} << 20;
+    const auto begin = reinterpret_cast<uintptr_t>(v.data());
+    const uintptr_t first = (begin + huge - 1) & ~(huge - 1);
+    const uintptr_t last = (begin + count * sizeof(T)) & ~(huge - 1);
+    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+}
+
+}  // namespace
+
+std::vector<uint32_t> acceptable(const ExpectedBatch& b, const ExpectedRay& r) {
+    std::vector<uint32_t> out;
+    out.reserve(r.acceptable_count);
+    for (uint32_t k = r.first_candidate; k < r.first_candidate + r.candidate_count; ++k)
+        if (b.candidates[k].acceptable) out.push_back(k);
+    return out;
+}
+
+uint32_t hit_kind_bit(uint32_t hit_kind) {
+    if (hit_kind == hit_kind_front_facing) return 1u << 8;
+    if (hit_kind == hit_kind_back_facing) return 1u << 9;
+    return hit_kind < 8 ? 1u << hit_kind : 0u;
+}
+
+const char* rule_of(DropReason r) {
+    switch (r) {
+        case DropReason::none:
+            return "R5.5 closest hit";
+        case DropReason::face_culled:
+            return "R5.3 face culling";
+        case DropReason::opacity_culled:
+            return "R5.3 opacity culling";
+        case DropReason::ignored:
+            return "R5.4 any-hit ignore";
+        case DropReason::no_intersection_shader:
+            return "R4 intersection shader";
+    }
+    return "R5.5 closest hit";
+}
+
+ResolvedTolerances resolve(const model::Tolerances& t) {
+    ResolvedTolerances r;
+    r.strict = t.strict;
+    r.k_pos = t.k_pos.value_or(t.strict ? 64.0 : 256.0);
+    r.t_abs = t.t_abs.value_or(0.0);
+    r.bary_abs = t.bary_abs.value_or(1e-3);
+    return r;
+}
+
+SceneState initial_state(const scene::Scene& s) {
+    SceneState st;
+    st.scene = &s;
+    for (const auto& b : s.blases) st.blas_states.push_back(&b.built);
+    st.instances = &s.tlas.instances;
+    return st;
+}
+
+TriangleHit intersect_triangle(const double o[3], const double d[3], const double v0[3], const double v1[3],
+                               const double v2[3]) {
+    return intersect_in_frame(make_frame(o, d), v0, v1, v2);
+}
+
+ObjectRay object_ray(const ExpectedInstance& inst, const scene::Ray& r) {
+    ObjectRay out;
+    double omag = 0, dmag = 0, tmag = 0;
+    for (int i = 0; i < 3; ++i) {
+        out.origin[i] = inst.w2o[4 * i + 3];
+        out.direction[i] = 0;
+        for (int c = 0; c < 3; ++c) {
+            out.origin[i] += inst.w2o[4 * i + c] * r.origin[c];
+            out.direction[i] += inst.w2o[4 * i + c] * r.direction[c];
+        }
+        omag = std::max(omag, std::abs(double{r.origin[i]}));
+        dmag = std::max(dmag, std::abs(double{r.direction[i]}));
+        tmag = std::max(tmag, std::abs(inst.o2w[4 * i + 3]));
+    }
+    const double scale = 16 * eps32 * inst.kappa * inst.inv_norm;
+    constexpr double floor_tol = 4.0 / 1048576.0;
+    out.origin_tol = std::max(scale * (omag + tmag), floor_tol);
+    out.direction_tol = std::max(scale * dmag, floor_tol);
+    return out;
+}
+
+Obligation any_hit_obligation(const ExpectedRay& ray, const ExpectedBatch&, const Candidate& c,
+                              double committed_t, bool terminated) {
+    if (c.any_hit == AnyHitBehaviour::not_run || !c.exists) return Obligation::must_not;
+    if (c.dropped == DropReason::face_culled || c.dropped == DropReason::opacity_culled ||
+        c.dropped == DropReason::no_intersection_shader)
+        return c.drop_certain ? Obligation::must_not : Obligation::may;
+    if (!c.certain || terminated || ray.undefined) return Obligation::may;
+    return c.t < committed_t - c.t_tol ? Obligation::must : Obligation::may;
+}
+
+bool intersection_required(const ExpectedRay& ray, const Candidate& c, double committed_t, bool terminated) {
+    if (!c.is_aabb || c.box_touch != 1 || terminated || ray.undefined) return false;
+    if (c.dropped == DropReason::no_intersection_shader || c.dropped == DropReason::opacity_culled)
+        return false;
+    return c.box_entry < committed_t - c.t_tol;
+}
+
+struct ReferenceScene::Impl {
+    const scene::Scene* scene = nullptr;
+    std::vector<RefBlas> blases;  // by scene blas index
+    std::vector<int> blas_present;
+    std::vector<RefInstance> instances;  // active, non-empty
+    std::vector<scene::Instance> raw_instances;
+    Bvh tlas;
+    std::vector<double> instance_lo, instance_hi;  // 3 per tlas item
+
+    struct TraceContext {
+        const scene::RayBatch* batch;
+        ResolvedTolerances tol;
+        std::vector<ExpectedBlas>* blas_tables;
+        bool skip_triangles, skip_aabbs, no_shrink;
+    };
+
+    void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
+                   std::vector<Candidate>& cands) const;
+    void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
+                             double& t_far, std::vector<Candidate>& cands, bool& undefined) const;
+    void watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f, size_t first,
+                    std::vector<Candidate>& cands, uint32_t ray_index, double& watertight_t) const;
+};
+
+ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique<Impl>()) {
+    if (state.scene == nullptr || state.instances == nullptr)
+        throw std::invalid_argument("reference: incomplete SceneState");
+    Impl& im = *impl_;
+    im.scene = state.scene;
+    im.raw_instances = *state.instances;
+    im.blases.resize(state.blas_states.size());
+    for (size_t b = 0; b < state.blas_states.size(); ++b) {
+        if (state.blas_states[b] == nullptr) continue;
+        RefBlas& rb = im.blases[b];
+        rb.geometries = decode_blas(*state.blas_states[b]);
+        std::vector<double> boxes;
+        for (uint32_t g = 0; g < rb.geometries.size(); ++g) {
+            const auto& geo = rb.geometries[g];
+            for (uint32_t j = 0; j < geo.primitive_count; ++j) {
+                if (!geo.active[j] || geo.degenerate[j]) continue;
+                double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+                const int per = geo.is_aabb ? 6 : 9;
+                const double* v = &geo.data[size_t{j} * per];
+                const int points = geo.is_aabb ? 2 : 3;
+                for (int k = 0; k < points; ++k)
+                    for (int a = 0; a < 3; ++a) {
+                        lo[a] = std::min(lo[a], v[3 * k + a]);
+                        hi[a] = std::max(hi[a], v[3 * k + a]);
+                        rb.max_abs = std::max(rb.max_abs, std::abs(v[3 * k + a]));
+                    }
+                for (int a = 0; a < 3; ++a) {
+                    boxes.push_back(lo[a]);
+                    rb.lo[a] = std::min(rb.lo[a], lo[a]);
+                    rb.hi[a] = std::max(rb.hi[a], hi[a]);
+                }
+                for (int a = 0; a < 3; ++a) boxes.push_back(hi[a]);
+                rb.item_geometry.push_back(g);
+                rb.item_primitive.push_back(j);
+            }
+        }
+        rb.bvh.build(boxes);
+    }
+    std::vector<double> boxes;
+    for (uint32_t i = 0; i < im.raw_instances.size(); ++i) {
+        const auto& si = im.raw_instances[i];
+        if (si.blas < 0 || static_cast<size_t>(si.blas) >= im.blases.size()) continue;
+        const RefBlas& rb = im.blases[static_cast<size_t>(si.blas)];
+        if (rb.empty()) continue;
+        RefInstance ri;
+        ri.index = i;
+        ri.blas = &rb;
+        for (int k = 0; k < 12; ++k) ri.m[k] = si.transform[k];
+        const double* m = ri.m;
+        const double a = m[0], b = m[1], c = m[2], d = m[4], e = m[5], f = m[6], g = m[8], h = m[9],
+                     k = m[10];
+        const double det = a * (e * k - f * h) - b * (d * k - f * g) + c * (d * h - e * g);
+        if (det == 0 || !std::isfinite(det)) continue;  // not invertible: invalid usage, never hit
+        const double inv[9] = {(e * k - f * h) / det, (c * h - b * k) / det, (b * f - c * e) / det,
+                               (f * g - d * k) / det, (a * k - c * g) / det, (c * d - a * f) / det,
+                               (d * h - e * g) / det, (b * g - a * h) / det, (a * e - b * d) / det};
+        std::memcpy(ri.inv, inv, sizeof inv);
+        double norm = 0, inv_norm = 0;
+        for (int r = 0; r < 3; ++r) {
+            norm = std::max(norm, std::abs(m[4 * r]) + std::abs(m[4 * r + 1]) + std::abs(m[4 * r + 2]));
+            inv_norm = std::max(inv_norm,
+                                std::abs(inv[3 * r]) + std::abs(inv[3 * r + 1]) + std::abs(inv[3 * r + 2]));
+            ri.inv_t[r] = -(inv[3 * r] * m[3] + inv[3 * r + 1] * m[7] + inv[3 * r + 2] * m[11]);
+        }
+        ri.kappa = norm * inv_norm;
+        ri.inv_norm = inv_norm;
+        // World bounds of the 8 transformed corners.
+        double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+        for (int corner = 0; corner < 8; ++corner) {
+            const double p[3] = {corner & 1 ? rb.hi[0] : rb.lo[0], corner & 2 ? rb.hi[1] : rb.lo[1],
+                                 corner & 4 ? rb.hi[2] : rb.lo[2]};
+            for (int r = 0; r < 3; ++r) {
+                const double w = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+                lo[r] = std::min(lo[r], w);
+                hi[r] = std::max(hi[r], w);
+            }
+        }
+        for (int r = 0; r < 3; ++r) boxes.push_back(lo[r]);
+        for (int r = 0; r < 3; ++r) boxes.push_back(hi[r]);
+        im.instances.push_back(ri);
+    }
+    im.tlas.build(boxes);
+    im.instance_lo.resize(boxes.size() / 2);
+    im.instance_hi.resize(boxes.size() / 2);
+    for (size_t i = 0; i < boxes.size() / 6; ++i)
+        for (int a = 0; a < 3; ++a)
+            im.instance_lo[3 * i + a] = boxes[6 * i + a], im.instance_hi[3 * i + a] = boxes[6 * i + 3 + a];
+}
+
+ReferenceScene::~ReferenceScene() = default;
+
+uint64_t ReferenceScene::active_primitive_count() const {
+    uint64_t n = 0;
+    for (const auto& b : impl_->blases) n += b.item_geometry.size();
+    return n;
+}
+
+void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const RefInstance& inst,
+                                               const scene::Ray& ray, double& t_far,
+                                               std::vector<Candidate>& cands, bool& undefined) const {
+    const scene::Instance& si = raw_instances[inst.index];
+    const RefBlas& rb = *inst.blas;
+    const auto& sbt = scene->sbt;
+    const scene::RayBatch& batch = *ctx.batch;
+    const uint32_t flags = batch.flags;
+    double o[3], d[3];
+    for (int r = 0; r < 3; ++r) {
+        o[r] = inst.inv_t[r];
+        d[r] = 0;
+        for (int c = 0; c < 3; ++c)
+            o[r] += inst.inv[3 * r + c] * ray.origin[c], d[r] += inst.inv[3 * r + c] * ray.direction[c];
+    }
+    if (d[0] == 0 && d[1] == 0 && d[2] == 0) return;
+    const RayFrame f = make_frame(o, d);
+    const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
+    const double o_abs = max_abs3(o);
+    // Bound on T_pos for anything inside the BLAS: S <= |o| + 2 max|V| (|t d| <= |o| + max|V| inside).
+    const double pad = k_eps_kappa * 2 * (o_abs + rb.max_abs) + 1e-300;
+    const double t_band = 1e3 * pad / f.d_len;
+    const double tmin = ray.tmin, tmax0 = ray.tmax;
+    const uint32_t inst_flags = si.flags & 0xFF;
+    const bool cull_disable = inst_flags & model::instance_flag::triangle_facing_cull_disable;
+    const bool flip = inst_flags & model::instance_flag::triangle_flip_facing;
+
+    uint32_t stack[128];
+    int sp = 0;
+    if (!rb.bvh.nodes.empty()) stack[sp++] = 0;
+    while (sp > 0) {
+        const Bvh::Node& node = rb.bvh.nodes[stack[--sp]];
+        if (!node_hit(f, node.lo, node.hi, pad, tmin - t_band, t_far + t_band)) continue;
+        if (node.count == 0) {
+            const bool left_first = f.d[node.axis] >= 0;
+            stack[sp++] = left_first ? node.first + 1 : node.first;
+            stack[sp++] = left_first ? node.first : node.first + 1;
+            continue;
+        }
+        for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+            const uint32_t item = rb.bvh.items[i];
+            const uint32_t g = rb.item_geometry[item], j = rb.item_primitive[item];
+            const DecodedGeometry& geo = rb.geometries[g];
+            if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
+            if (!geo.is_aabb && triangle_rejected(f, &geo.data[size_t{j} * 9], pad, ctx.tol.face)) continue;
+            Candidate c;
+            c.instance_id = inst.index;
+            c.geometry_index = g;
+            c.primitive_id = j;
+            c.is_aabb = geo.is_aabb;
+            c.hit_group =
+                (si.sbt_offset & 0xFFFFFF) + g * (batch.sbt_stride & 0xF) + (batch.sbt_offset & 0xF);
+            c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
+            bool opaque = geo.flags & model::geometry_flag::opaque;
+            if (inst_flags & model::instance_flag::force_opaque) opaque = true;
+            if (inst_flags & model::instance_flag::force_no_opaque) opaque = false;
+            if (flags & model::ray_flag::opaque) opaque = true;
+            if (flags & model::ray_flag::no_opaque) opaque = false;
+            const model::HitGroup* hg =
+                c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;
+            std::optional<Candidate>
+                second_root;  // a sphere whose root choice is ambiguous gives two entries
+            if (!geo.is_aabb) {
+                const double* v = &geo.data[size_t{j} * 9];
+                const TriangleHit h = intersect_in_frame(f, v, v + 3, v + 6);
+                if (!h.plane_hit) continue;
+                const double S = std::max(
+                    {o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
+                const double t_pos = k_eps_kappa * S;
+                const bool grazing = std::abs(h.cos_theta) <= ctx.tol.face;
+                double t_tol =
+                    t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
+                t_tol = std::max(t_tol, ctx.tol.t_abs);
+                const double md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
+                if (md < -t_pos && !grazing) continue;
+                if (grazing && md < -t_pos * 1e3) continue;
+                if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
+                c.t = h.t;
+                c.t_tol = t_tol;
+                c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
+                c.attr[0] = h.u;
+                c.attr[1] = h.v;
+                c.attr_tol = std::max(ctx.tol.bary_abs, t_pos / h.min_altitude);
+                const bool front = (h.n_dot_d < 0) != flip;
+                c.hit_kind_mask =
+                    grazing ? (hit_kind_bit(hit_kind_front_facing) | hit_kind_bit(hit_kind_back_facing))
+                            : hit_kind_bit(front ? hit_kind_front_facing : hit_kind_back_facing);
+                if (!cull_disable) {
+                    const bool cull_back = flags & model::ray_flag::cull_back_facing_triangles;
+                    const bool cull_front = flags & model::ray_flag::cull_front_facing_triangles;
+                    if ((cull_back || cull_front) && grazing) {
+                        c.dropped = DropReason::face_culled;
+                        c.drop_certain = 0;
+                    } else if ((cull_back && !front) || (cull_front && front)) {
+                        c.dropped = DropReason::face_culled;
+                    }
+                }
+            } else {
+                const double* box = &geo.data[size_t{j} * 6];
+                const double S = std::max({o_abs, max_abs3(box), max_abs3(box + 3)});
+                const double t_pos = k_eps_kappa * S;
+                const Slab enlarged = slab(f, box, box + 3, t_pos);
+                if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0))
+                    continue;
+                const Slab exact = slab(f, box, box + 3, 0);
+                const Slab shrunk = slab(f, box, box + 3, -t_pos);
+                const bool exact_touch =
+                    exact.hit && std::max(exact.t_enter, tmin) <= std::min(exact.t_exit, tmax0);
+                const bool robust =
+                    shrunk.hit && std::max(shrunk.t_enter, tmin) < std::min(shrunk.t_exit, tmax0);
+                c.box_touch = robust ? 1 : 2;
+                c.box_entry = std::max(exact_touch ? exact.t_enter : enlarged.t_enter, tmin);
+                c.t_tol = std::max(t_pos / f.d_len, ctx.tol.t_abs);  // until a shape report refines it
+                c.exists = 0;
+                if (hg == nullptr || !hg->intersection) {
+                    c.dropped = DropReason::no_intersection_shader;
+                } else if (geo.shape == model::AabbShape::box) {
+                    if (exact_touch || enlarged.hit) {
+                        const Slab& s = exact_touch ? exact : enlarged;
+                        int axis = 0;
+                        for (int a = 1; a < 3; ++a)
+                            if (s.near_t[a] > s.near_t[axis]) axis = a;
+                        const double t_hit = std::max(s.t_enter, tmin);
+                        const double dmin = std::max(std::abs(f.d[axis]), 1e-300);
+                        const double tol = t_pos / dmin + 4 * eps32 * std::abs(t_hit) + ctx.tol.t_abs;
+                        c.t = t_hit;
+                        c.t_tol = tol;
+                        uint32_t kinds = 0;
+                        if (s.t_enter < tmin + tol) kinds |= hit_kind_bit(hit_kind_box_inside);
+                        if (s.t_enter > tmin - tol)
+                            for (int a = 0; a < 3; ++a)
+                                if (f.d[a] != 0 && s.near_t[a] >= s.t_enter - t_pos / std::abs(f.d[a]) - tol)
+                                    kinds |= hit_kind_bit(2 * a + (f.d[a] < 0 ? 1 : 0));
+                        c.hit_kind_mask = kinds;
+                        const bool kind_fixed = std::popcount(kinds) == 1;
+                        const int kind_axis = s.t_enter < tmin ? -1 : axis;
+                        double p[3], q[3];
+                        double attr_tol = 0;
+                        for (int a = 0; a < 3; ++a) {
+                            p[a] = f.o[a] + t_hit * f.d[a];
+                            const double ext = box[3 + a] - box[a];
+                            q[a] = ext > 0 ? (p[a] - box[a]) / ext : 0.0;
+                            if (ext > 0)
+                                attr_tol = std::max(attr_tol, (t_pos + std::abs(f.d[a]) * tol) / ext);
+                        }
+                        if (kind_axis < 0) {
+                            c.attr[0] = q[0], c.attr[1] = q[1];
+                        } else {
+                            c.attr[0] = q[(kind_axis + 1) % 3], c.attr[1] = q[(kind_axis + 2) % 3];
+                        }
+                        c.attr_tol = kind_fixed ? attr_tol + 1e-6 : 2.0;  // tied faces: attributes unchecked
+                        const bool hit_exact = exact_touch;
+                        c.exists = 1;
+                        c.certain = robust && hit_exact && t_hit < tmax0 - tol &&
+                                    (shrunk.t_exit - shrunk.t_enter) > 0 && exact.t_exit > tmin + tol;
+                    }
+                } else {
+                    double cen[3], oc[3];
+                    double r = inf;
+                    for (int a = 0; a < 3; ++a) {
+                        cen[a] = 0.5 * (box[a] + box[3 + a]);
+                        r = std::min(r, 0.5 * (box[3 + a] - box[a]));
+                        oc[a] = f.o[a] - cen[a];
+                    }
+                    const double aa = f.d_len2, bb = dot3(oc, f.d), kk = dot3(oc, oc) - r * r;
+                    const double disc = bb * bb - aa * kk;
+                    const double oc_len = std::sqrt(dot3(oc, oc));
+                    const double db = f.d_len * t_pos, dk = 2 * oc_len * t_pos + t_pos * t_pos;
+                    const double ddisc = 2 * std::abs(bb) * db + aa * dk +
+                                         8 * eps32 * (bb * bb + aa * (oc_len * oc_len + r * r));
+                    if (disc >= -ddisc && r > 0) {
+                        const double sq = std::sqrt(std::max(disc, 0.0));
+                        const double dsq = std::min(ddisc / (2 * std::max(sq, 1e-300)), std::sqrt(ddisc));
+                        const double roots[2] = {(-bb - sq) / aa, (-bb + sq) / aa};
+                        const bool disc_certain = disc > ddisc;
+                        double tol[2];
+                        bool possible[2], certain[2];
+                        for (int root = 0; root < 2; ++root) {
+                            tol[root] = (db + dsq) / aa + 4 * eps32 * std::abs(roots[root]) + ctx.tol.t_abs;
+                            possible[root] =
+                                roots[root] >= tmin - tol[root] && roots[root] <= tmax0 + tol[root];
+                            certain[root] = disc_certain && roots[root] > tmin + tol[root] &&
+                                            roots[root] < tmax0 - tol[root];
+                        }
+                        possible[1] = possible[1] && !certain[0];
+                        certain[1] = certain[1] && !possible[0];
+                        certain[0] = certain[0] && true;
+                        bool first_root = true;
+                        for (int root = 0; root < 2; ++root) {
+                            if (!possible[root]) continue;
+                            Candidate alt = c;
+                            alt.exists = 1;
+                            alt.certain = certain[root];
+                            alt.t = roots[root];
+                            alt.t_tol = tol[root];
+                            alt.hit_kind_mask = hit_kind_bit(static_cast<uint32_t>(root));
+                            for (int ax = 0; ax < 2; ++ax)
+                                alt.attr[ax] = (f.o[ax] + roots[root] * f.d[ax] - cen[ax]) / r;
+                            alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + 1e-6;
+                            if (first_root) {
+                                c = alt;
+                                first_root = false;
+                            } else {
+                                alt.box_touch = 0;  // the intersection obligation stays with the first entry
+                                second_root = alt;
+                            }
+                        }
+                    }
+                }
+                if (c.dropped == DropReason::none &&
+                    (((flags & model::ray_flag::cull_opaque) && opaque) ||
+                     ((flags & model::ray_flag::cull_no_opaque) && !opaque))) {
+                    c.dropped = DropReason::opacity_culled;
+                }
+            }
+            if (!geo.is_aabb && c.dropped == DropReason::none &&
+                (((flags & model::ray_flag::cull_opaque) && opaque) ||
+                 ((flags & model::ray_flag::cull_no_opaque) && !opaque)))
+                c.dropped = DropReason::opacity_culled;
+            if (hg == nullptr) {
+                undefined = true;
+                continue;
+            }
+            c.has_closest_hit = hg->closest_hit;
+            if (!opaque && hg->any_hit) {
+                switch (hg->any_hit_action) {
+                    case model::AnyHitAction::accept:
+                        c.any_hit = AnyHitBehaviour::accept;
+                        break;
+                    case model::AnyHitAction::ignore:
+                        c.any_hit = AnyHitBehaviour::ignore;
+                        break;
+                    case model::AnyHitAction::terminate:
+                        c.any_hit = AnyHitBehaviour::terminate;
+                        break;
+                    case model::AnyHitAction::ignore_even_primitives:
+                        c.any_hit = (j % 2 == 0) ? AnyHitBehaviour::ignore : AnyHitBehaviour::accept;
+                        break;
+                }
+            }
+            c.confirmed = c.exists && c.any_hit != AnyHitBehaviour::ignore;
+            if (c.exists && c.dropped == DropReason::none && c.any_hit == AnyHitBehaviour::ignore)
+                c.dropped = DropReason::ignored;
+            if (second_root) {
+                Candidate alt = *second_root;
+                alt.has_closest_hit = c.has_closest_hit;
+                alt.any_hit = c.any_hit;
+                alt.dropped = c.dropped;
+                alt.confirmed = c.confirmed;
+                cands.push_back(alt);
+            }
+            if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
+                const double cap = 1e3 * pad / f.d_len + 1e-6 * std::abs(c.t) + ctx.tol.t_abs;
+                t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
+            }
+            cands.push_back(c);
+        }
+    }
+}
+
+void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f,
+                                      size_t first, std::vector<Candidate>& cands, uint32_t ray_index,
+                                      double& watertight_t) const {
+    // Triangles of this instance that are ambiguous only through the edge band.
+    struct Near {
+        size_t cand;
+        const double* v;
+        int near_edges;  // bit e: within T_pos of edge e (edge e is opposite vertex e)
+        double sign;
+    };
+    std::vector<Near> near;
+    const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
+    for (size_t k = first; k < cands.size(); ++k) {
+        const Candidate& c = cands[k];
+        if (c.is_aabb || c.certain || c.instance_id != inst.index) continue;
+        const DecodedGeometry& geo = inst.blas->geometries[c.geometry_index];
+        const double* v = &geo.data[size_t{c.primitive_id} * 9];
+        const TriangleHit h = intersect_in_frame(f, v, v + 3, v + 6);
+        if (std::abs(h.cos_theta) <= ctx.tol.face) continue;
+        const double S = std::max(
+            {max_abs3(f.o), max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(f.d)});
+        const double t_pos = k_eps_kappa * S;
+        if (!(c.t > ctx.batch->rays[ray_index].tmin + c.t_tol &&
+              c.t < ctx.batch->rays[ray_index].tmax - c.t_tol))
+            continue;
+        int mask = 0;
+        for (int e = 0; e < 3; ++e)
+            if (std::abs(h.edge_distance[e]) <= t_pos) mask |= 1 << e;
+        if (mask == 0) continue;
+        near.push_back({k, v, mask, h.n_dot_d < 0 ? -1.0 : 1.0});
+    }
+    if (near.size() < 2) return;
+    auto same = [](const double* a, const double* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; };
+    uint32_t next_group = 1;
+    for (const Candidate& c : cands) next_group = std::max(next_group, c.watertight_group + 1);
+    auto assign = [&](const std::vector<size_t>& members) {
+        const uint32_t group = next_group++;
+        bool all_confirmed = true;
+        double t_group = 0;
+        for (size_t m : members) {
+            Candidate& c = cands[near[m].cand];
+            c.watertight_group = group;
+            all_confirmed = all_confirmed && c.confirmed && c.dropped == DropReason::none;
+            t_group = std::max(t_group, c.t + c.t_tol);
+        }
+        if (all_confirmed) watertight_t = std::min(watertight_t, t_group);
+    };
+    // Shared edges: exactly one near edge in both triangles, the same two positions.
+    for (size_t a = 0; a < near.size(); ++a) {
+        if (std::popcount(static_cast<unsigned>(near[a].near_edges)) != 1 ||
+            cands[near[a].cand].watertight_group)
+            continue;
+        const int ea = std::countr_zero(static_cast<unsigned>(near[a].near_edges));
+        const double* a0 = near[a].v + 3 * ((ea + 1) % 3);
+        const double* a1 = near[a].v + 3 * ((ea + 2) % 3);
+        std::vector<size_t> partners;
+        for (size_t b = 0; b < near.size(); ++b) {
+            if (b == a || std::popcount(static_cast<unsigned>(near[b].near_edges)) != 1) continue;
+            const int eb = std::countr_zero(static_cast<unsigned>(near[b].near_edges));
+            const double* b0 = near[b].v + 3 * ((eb + 1) % 3);
+            const double* b1 = near[b].v + 3 * ((eb + 2) % 3);
+            if ((same(a0, b0) && same(a1, b1)) || (same(a0, b1) && same(a1, b0))) partners.push_back(b);
+        }
+        if (partners.size() != 1) continue;
+        const size_t b = partners[0];
+        // Consistent orientation: same winding seen from the ray, third vertices on opposite sides
+        // (which, for a common edge and the same winding, means the edge is traversed in opposite order).
+        if (near[a].sign != near[b].sign) continue;
+        const int eb = std::countr_zero(static_cast<unsigned>(near[b].near_edges));
+        const double* b0 = near[b].v + 3 * ((eb + 1) % 3);
+        if (!same(a0, near[b].v + 3 * ((eb + 2) % 3)) || !same(a1, b0)) continue;
+        assign({a, b});
+    }
+    // Closed fans: triangles near two edges (so near the vertex between them) sharing that vertex.
+    for (size_t a = 0; a < near.size(); ++a) {
+        if (std::popcount(static_cast<unsigned>(near[a].near_edges)) != 2 ||
+            cands[near[a].cand].watertight_group)
+            continue;
+        const int vertex = std::countr_zero(
+            static_cast<unsigned>(~near[a].near_edges & 7));  // the edge not near is opposite it
+        const double* centre = near[a].v + 3 * vertex;
+        std::vector<size_t> fan;
+        for (size_t b = 0; b < near.size(); ++b) {
+            for (int k = 0; k < 3; ++k)
+                if (same(near[b].v + 3 * k, centre)) {
+                    fan.push_back(b);
+                    break;
+                }
+        }
+        if (fan.size() < 3) continue;
+        // Every edge through the centre (given by its other endpoint) must occur exactly twice,
+        // once in each direction (consistent winding), and all windings must agree.
+        struct Edge {
+            const double* other;
+            int dir;
+        };
+        std::vector<Edge> edges;
+        bool ok = true;
+        for (size_t m : fan) {
+            if (near[m].sign != near[a].sign || cands[near[m].cand].watertight_group) ok = false;
+            int ci = 0;
+            for (int k = 0; k < 3; ++k)
+                if (same(near[m].v + 3 * k, centre)) ci = k;
+            edges.push_back({near[m].v + 3 * ((ci + 1) % 3), +1});
+            edges.push_back({near[m].v + 3 * ((ci + 2) % 3), -1});
+        }
+        if (!ok) continue;
+        for (const Edge& e : edges) {
+            int forward = 0, backward = 0;
+            for (const Edge& o2 : edges)
+                if (same(o2.other, e.other)) (o2.dir > 0 ? forward : backward)++;
+            if (forward != 1 || backward != 1) ok = false;
+        }
+        if (!ok) continue;
+        // Connectivity: walk the cycle from the first triangle.
+        uint64_t seen_bits[16] = {};  // fans larger than 1024 triangles are not checked
+        if (fan.size() > 1024) continue;
+        size_t cur = 0, visited = 0;
+        while (!(seen_bits[cur / 64] >> (cur % 64) & 1)) {
+            seen_bits[cur / 64] |= uint64_t{1} << (cur % 64);
+            ++visited;
+            int ci = 0;
+            for (int k = 0; k < 3; ++k)
+                if (same(near[fan[cur]].v + 3 * k, centre)) ci = k;
+            const double* next_edge = near[fan[cur]].v + 3 * ((ci + 2) % 3);
+            for (size_t m = 0; m < fan.size(); ++m) {
+                int cm = 0;
+                for (int k = 0; k < 3; ++k)
+                    if (same(near[fan[m]].v + 3 * k, centre)) cm = k;
+                if (same(near[fan[m]].v + 3 * ((cm + 1) % 3), next_edge)) cur = m;
+            }
+        }
+        if (visited != fan.size()) continue;
+        assign(fan);
+    }
+}
+
+void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
+                                     std::vector<Candidate>& cands) const {
+    const scene::Ray& ray = ctx.batch->rays[index];
+    out.ray = index;
+    out.miss_shader = ctx.batch->miss_index & 0xFFFF;
+    out.first_candidate = static_cast<uint32_t>(cands.size());
+    out.watertight_t = inf;
+    if (!finite_ray(ray) || out.miss_shader >= scene->sbt.miss_shaders) {
+        out.undefined = 1;
+        return;
+    }
+    const uint32_t cull_mask = ctx.batch->cull_mask & 0xFF;
+    double t_far = ray.tmax;
+    const size_t first = cands.size();
+    bool undefined = false;
+    if (!instances.empty() && cull_mask != 0) {
+        double o[3], d[3];
+        for (int a = 0; a < 3; ++a) o[a] = ray.origin[a], d[a] = ray.direction[a];
+        const RayFrame wf = make_frame(o, d);
+        const double world_pad = 1e-5 * (max_abs3(o) + 1.0);
+        uint32_t stack[128];
+        int sp = 0;
+        stack[sp++] = 0;
+        while (sp > 0) {
+            const Bvh::Node& node = tlas.nodes[stack[--sp]];
+            const double band = 1e-3 * (std::abs(t_far) + 1.0);
+            if (!node_hit(wf, node.lo, node.hi, world_pad * (1 + max_abs3(node.lo) + max_abs3(node.hi)),
+                          ray.tmin - band, t_far + band))
+                continue;
+            if (node.count == 0) {
+                stack[sp++] = node.first + 1;
+                stack[sp++] = node.first;
+                continue;
+            }
+            for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+                const RefInstance& inst = instances[tlas.items[i]];
+                if ((raw_instances[inst.index].mask & cull_mask) == 0) continue;
+                const size_t inst_first = cands.size();
+                instance_candidates(ctx, inst, ray, t_far, cands, undefined);
+                if (cands.size() - inst_first >= 2) {
+                    double oo[3], dd[3];
+                    for (int r = 0; r < 3; ++r) {
+                        oo[r] = inst.inv_t[r];
+                        dd[r] = 0;
+                        for (int c = 0; c < 3; ++c)
+                            oo[r] += inst.inv[3 * r + c] * ray.origin[c],
+                                dd[r] += inst.inv[3 * r + c] * ray.direction[c];
+                    }
+                    watertight(ctx, inst, make_frame(oo, dd), inst_first, cands, index, out.watertight_t);
+                }
+            }
+        }
+    }
+    out.candidates_complete_to = ctx.no_shrink ? ray.tmax : t_far;
+    out.candidate_count = static_cast<uint32_t>(cands.size() - first);
+    if (undefined) {
+        out.undefined = 1;
+        return;
+    }
+    // The acceptable committed hits (R5.5).
+    double t_best = inf, tol_best = 0;
+    bool any_terminate = false;
+    for (size_t k = first; k < cands.size(); ++k) {
+        const Candidate& c = cands[k];
+        const bool viable = c.exists && c.confirmed && (c.dropped == DropReason::none || !c.drop_certain);
+        if (!viable) continue;
+        if (c.any_hit == AnyHitBehaviour::terminate) any_terminate = true;
+        if (c.certain && c.dropped == DropReason::none && c.t < t_best) t_best = c.t, tol_best = c.t_tol;
+    }
+    const bool first_hit = ctx.batch->flags & model::ray_flag::terminate_on_first_hit;
+    out.miss_allowed = t_best == inf;
+    out.terminate_possible = first_hit || any_terminate;
+    for (size_t k = first; k < cands.size(); ++k) {
+        Candidate& c = cands[k];
+        const bool viable = c.exists && c.confirmed && (c.dropped == DropReason::none || !c.drop_certain);
+        if (!viable) continue;
+        const bool close = c.t <= t_best + 2 * std::max(c.t_tol, tol_best);
+        if (first_hit || close || c.any_hit == AnyHitBehaviour::terminate) {
+            c.acceptable = 1;
+            ++out.acceptable_count;
+        }
+    }
+}
+
+ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& options) const {
+    ExpectedBatch out;
+    out.batch = batch.name;
+    out.ray_count = batch.rays.size();
+    out.flags = batch.flags;
+    out.cull_mask = batch.cull_mask;
+    out.pipeline_flags = batch.pipeline_flags;
+    out.launch_width = batch.launch_width;
+    out.launch_height = batch.launch_height;
+    out.miss_shader_count = impl_->scene->sbt.miss_shaders;
+    out.tolerances = resolve(options.tolerances);
+    Impl::TraceContext ctx{};
+    ctx.batch = &batch;
+    ctx.tol = out.tolerances;
+    ctx.skip_triangles = (batch.flags & model::ray_flag::skip_triangles) ||
+                         (batch.pipeline_flags & model::pipeline_flag::skip_triangles);
+    ctx.skip_aabbs = (batch.flags & model::ray_flag::skip_aabbs) ||
+                     (batch.pipeline_flags & model::pipeline_flag::skip_aabbs);
+    ctx.no_shrink = batch.flags & model::ray_flag::terminate_on_first_hit;
+    for (const auto& hg : impl_->scene->sbt.hit_groups)
+        if (hg.any_hit && hg.any_hit_action == model::AnyHitAction::terminate) ctx.no_shrink = true;
+
+    // Instance table.
+    for (uint32_t i = 0; i < impl_->raw_instances.size(); ++i) {
+        const auto& si = impl_->raw_instances[i];
+        ExpectedInstance ei;
+        ei.active = si.blas >= 0;
+        ei.visible = ei.active && (si.mask & batch.cull_mask & 0xFF) != 0;
+        ei.custom_index = si.custom_index & 0xFFFFFF;
+        ei.sbt_offset = si.sbt_offset & 0xFFFFFF;
+        ei.flags = si.flags & 0xFF;
+        ei.blas = si.blas;
+        double max_m = 0;
+        for (int k = 0; k < 12; ++k)
+            ei.o2w[k] = si.transform[k], max_m = std::max(max_m, std::abs(ei.o2w[k]));
+        ei.o2w_tol = 2 * max_m * eps32;
+        for (const auto& ri : impl_->instances)
+            if (ri.index == i) {
+                ei.kappa = ri.kappa;
+                ei.inv_norm = ri.inv_norm;
+                double tmag = std::max({std::abs(ri.m[3]), std::abs(ri.m[7]), std::abs(ri.m[11])});
+                for (int r = 0; r < 3; ++r) {
+                    for (int c = 0; c < 3; ++c) ei.w2o[4 * r + c] = ri.inv[3 * r + c];
+                    ei.w2o[4 * r + 3] = ri.inv_t[r];
+                }
+                const double scale = 16 * eps32 * ri.kappa * ri.inv_norm;
+                for (int k = 0; k < 12; ++k)
+                    ei.w2o_tol[k] = std::max(scale * (k % 4 == 3 ? tmag : 1.0), 4.0 / 1048576.0);
+                break;
+            }
+        out.instances.push_back(ei);
+    }
+    for (const auto& rb : impl_->blases) {
+        ExpectedBlas eb;
+        for (const auto& g : rb.geometries) {
+            ExpectedGeometry eg;
+            eg.is_aabb = g.is_aabb;
+            eg.reachable = g.is_aabb ? !ctx.skip_aabbs : !ctx.skip_triangles;
+            eg.primitive_count = g.primitive_count;
+            for (uint32_t j = 0; j < g.primitive_count; ++j)
+                if (!g.active[j]) eg.inactive.push_back(j);
+            eb.geometries.push_back(std::move(eg));
+        }
+        out.blases.push_back(std::move(eb));
+    }
+
+    // The rays to check.
+    std::vector<uint32_t> selected;
+    const auto n = static_cast<uint32_t>(batch.rays.size());
+    if (options.sample && *options.sample < n) {
+        std::vector<uint32_t> all(n);
+        for (uint32_t i = 0; i < n; ++i) all[i] = i;
+        uint64_t state = options.sample_seed;
+        for (uint32_t i = 0; i < *options.sample; ++i) {
+            const uint32_t j = i + static_cast<uint32_t>(splitmix(state) % (n - i));
+            std::swap(all[i], all[j]);
+        }
+        selected.assign(all.begin(), all.begin() + *options.sample);
+        std::sort(selected.begin(), selected.end());
+    } else {
+        selected.resize(n);
+        for (uint32_t i = 0; i < n; ++i) selected[i] = i;
+    }
+    unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+    constexpr size_t chunk = 2048;
+    const size_t chunks = (selected.size() + chunk - 1) / chunk;
+    threads = static_cast<unsigned>(std::min<size_t>(threads, std::max<size_t>(chunks, 1)));
+    // Rays are written in place. Each worker traces a chunk into its own reused scratch list, then
+    // appends it to the batch list under a lock (a ray's candidates stay contiguous; chunks may land
+    // in any order). Writing the output once keeps page faults, costly here, to one pass.
+    reserve_huge(out.rays, selected.size());
+    out.rays.resize(selected.size());
+    reserve_huge(out.candidates, selected.size() + selected.size() / 4);
+    std::mutex append_lock;
+    std::atomic<size_t> next{0};
+    auto worker = [&]() {
+        std::vector<Candidate> scratch;
+        for (size_t c = next++; c < chunks; c = next++) {
+            scratch.clear();
+            const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
+            for (size_t i = begin; i < end; ++i) impl_->trace_ray(ctx, selected[i], out.rays[i], scratch);
+            uint32_t base;
+            {
+                const std::lock_guard<std::mutex> guard(append_lock);
+                base = static_cast<uint32_t>(out.candidates.size());
+                out.candidates.insert(out.candidates.end(), scratch.begin(), scratch.end());
+            }
+            for (size_t i = begin; i < end; ++i) out.rays[i].first_candidate += base;
+        }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    return out;
+}
+
+}  // namespace asb::reference

@@ -1,0 +1,195 @@
+// junit.xml: what CI reads.
+
+#include <cstdio>
+#include <map>
+
+#include "report/detail.hpp"
+#include "report/report.hpp"
+
+namespace asb::report {
+
+namespace {
+
+using runner::CaseResult;
+using runner::RunResult;
+using runner::Verdict;
+
+constexpr std::size_t mismatches_in_failure = 10;
+
+// XML 1.0 text or attribute value. Characters XML cannot carry at all (controls other than tab,
+// newline, carriage return) are written visibly as "\xNN"; in attributes tab, newline and carriage
+// return become character references so that they survive attribute normalisation.
+std::string xml_escape(std::string_view text, bool attribute) {
+    std::string out;
+    for (char c : detail::sanitize_utf8(text)) {
+        const auto byte = static_cast<unsigned char>(c);
+        switch (c) {
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += attribute ? "&quot;" : "\"";
+                break;
+            case '\'':
+                out += attribute ? "&apos;" : "'";
+                break;
+            case '\t':
+                out += attribute ? "&#9;" : "\t";
+                break;
+            case '\n':
+                out += attribute ? "&#10;" : "\n";
+                break;
+            case '\r':
+                out += "&#13;";
+                break;
+            default:
+                if (byte < 0x20) {
+                    char escaped[8];
+                    std::snprintf(escaped, sizeof escaped, "\\x%02X", byte);
+                    out += escaped;
+                } else {
+                    out += c;
+                }
+        }
+    }
+    return out;
+}
+
+std::string attr(std::string_view name, std::string_view value) {
+    return std::string(" ") + std::string(name) + "=\"" + xml_escape(value, true) + "\"";
+}
+
+std::string seconds_attr(double seconds) {
+    return attr("time", detail::format_double("%.6f", seconds >= 0 ? seconds : 0.0));
+}
+
+struct SuiteCounts {
+    std::size_t tests = 0, failures = 0, errors = 0, skipped = 0;
+    double seconds = 0;
+};
+
+bool is_failure(Verdict verdict) {
+    return verdict == Verdict::failed || verdict == Verdict::crashed || verdict == Verdict::timed_out ||
+           verdict == Verdict::unexpected_pass;
+}
+
+void count(SuiteCounts& counts, const CaseResult& case_result) {
+    ++counts.tests;
+    counts.seconds += case_result.wall_seconds;
+    if (is_failure(case_result.verdict)) ++counts.failures;
+    if (case_result.verdict == Verdict::error) ++counts.errors;
+    if (case_result.verdict == Verdict::skipped) ++counts.skipped;
+}
+
+std::string counts_attrs(const SuiteCounts& counts) {
+    return attr("tests", std::to_string(counts.tests)) + attr("failures", std::to_string(counts.failures)) +
+           attr("errors", std::to_string(counts.errors)) + attr("skipped", std::to_string(counts.skipped)) +
+           seconds_attr(counts.seconds);
+}
+
+std::string problem_body(const CaseResult& case_result) {
+    std::string body = std::string(detail::verdict_name(case_result.verdict));
+    if (!case_result.reason.empty()) body += ": " + case_result.reason;
+    body += "\n";
+    const auto lines = detail::first_mismatch_lines(case_result, mismatches_in_failure, true);
+    for (const auto& line : lines) body += line + "\n";
+    for (const auto& message : case_result.validation_messages) body += "validation: " + message + "\n";
+    return body;
+}
+
+std::string testcase_xml(const CaseResult& case_result) {
+    const std::string tier = case_result.tier.empty() ? std::string("untiered") : case_result.tier;
+    std::string out = "    <testcase" + attr("name", case_result.name) +
+                      attr("classname", "asbench." + tier) + attr("file", case_result.file) +
+                      seconds_attr(case_result.wall_seconds);
+    const std::string message = case_result.reason.empty()
+                                    ? std::string(detail::verdict_name(case_result.verdict))
+                                    : case_result.reason;
+    const std::string type(detail::verdict_name(case_result.verdict));
+    if (is_failure(case_result.verdict)) {
+        out += ">\n      <failure" + attr("message", message) + attr("type", type) + ">" +
+               xml_escape(problem_body(case_result), false) + "</failure>\n    </testcase>\n";
+    } else if (case_result.verdict == Verdict::error) {
+        out += ">\n      <error" + attr("message", message) + attr("type", type) + ">" +
+               xml_escape(problem_body(case_result), false) + "</error>\n    </testcase>\n";
+    } else if (case_result.verdict == Verdict::skipped) {
+        out += ">\n      <skipped" + attr("message", message) + "/>\n    </testcase>\n";
+    } else if (case_result.verdict == Verdict::expected_failure) {
+        out += ">\n      <system-out>" + xml_escape("expected failure: " + case_result.reason, false) +
+               "</system-out>\n    </testcase>\n";
+    } else {
+        out += "/>\n";
+    }
+    return out;
+}
+
+}  // namespace
+
+std::string junit_xml(const RunResult& run) {
+    std::vector<std::string> tiers;
+    std::map<std::string, SuiteCounts> suite_counts;
+    SuiteCounts total;
+    for (const auto& case_result : run.cases) {
+        const std::string tier = case_result.tier.empty() ? std::string("untiered") : case_result.tier;
+        if (!suite_counts.count(tier)) tiers.push_back(tier);
+        count(suite_counts[tier], case_result);
+        count(total, case_result);
+    }
+    if (!run.complete) {
+        ++total.tests;
+        ++total.errors;
+    }
+
+    std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+    out += "<testsuites" + attr("name", "asbench " + run.run_id) + counts_attrs(total) + ">\n";
+    auto properties = [&run]() {
+        std::string text = "    <properties>\n";
+        auto property = [&text](std::string_view name, std::string_view value) {
+            text += "      <property" + attr("name", name) + attr("value", value) + "/>\n";
+        };
+        property("run_id", run.run_id);
+        property("complete", run.complete ? "true" : "false");
+        property("started_utc", run.started_utc);
+        property("device", run.device.name);
+        property("driver", run.device.driver_name + " " + run.device.driver_version);
+        property("baseline_key", run.device.baseline_key);
+        property("asbench_version", run.asbench_version);
+        text += "    </properties>\n";
+        return text;
+    };
+    for (const auto& tier : tiers) {
+        out += "  <testsuite" + attr("name", tier) + counts_attrs(suite_counts[tier]) +
+               attr("timestamp", run.started_utc) + ">\n";
+        out += properties();
+        for (const auto& case_result : run.cases) {
+            const std::string case_tier =
+                case_result.tier.empty() ? std::string("untiered") : case_result.tier;
+            if (case_tier == tier) out += testcase_xml(case_result);
+        }
+        out += "  </testsuite>\n";
+    }
+    if (!run.complete) {
+        SuiteCounts run_counts;
+        run_counts.tests = 1;
+        run_counts.errors = 1;
+        out += "  <testsuite" + attr("name", "asbench.run") + counts_attrs(run_counts) +
+               attr("timestamp", run.started_utc) + ">\n";
+        out += properties();
+        const std::string message =
+            "the run was interrupted: INCOMPLETE, " + std::to_string(run.cases.size()) + " case(s) finished";
+        out += "    <testcase" + attr("name", "run_complete") + attr("classname", "asbench.run") +
+               seconds_attr(0) + ">\n      <error" + attr("message", message) + attr("type", "incomplete") +
+               ">" + xml_escape(message, false) + "</error>\n    </testcase>\n";
+        out += "  </testsuite>\n";
+    }
+    out += "</testsuites>\n";
+    return out;
+}
+
+}  // namespace asb::report

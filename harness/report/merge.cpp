@@ -1,0 +1,131 @@
+// Merging shard results of one device into one run.
+
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
+#include <map>
+#include <stdexcept>
+
+#include "report/report.hpp"
+
+namespace asb::report {
+
+namespace {
+
+using runner::DeviceIdentity;
+using runner::RunResult;
+
+bool same_device(const DeviceIdentity& a, const DeviceIdentity& b) {
+    return a.name == b.name && a.driver_name == b.driver_name && a.driver_info == b.driver_info &&
+           a.driver_version == b.driver_version && a.vendor_id == b.vendor_id && a.device_id == b.device_id &&
+           a.api_version == b.api_version && a.driver_uuid == b.driver_uuid &&
+           a.baseline_key == b.baseline_key;
+}
+
+std::string describe(const DeviceIdentity& device) {
+    return "\"" + device.name + "\" driver \"" + device.driver_name + " " + device.driver_version +
+           "\" uuid " + device.driver_uuid;
+}
+
+// Seconds since the epoch of "YYYY-MM-DDTHH:MM:SS[.fraction]Z" (or +00:00); none for anything else.
+std::optional<double> parse_utc(const std::string& text) {
+    int year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0, consumed = 0;
+    if (std::sscanf(text.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d%n", &year, &month, &day, &hour, &minute, &second,
+                    &consumed) != 6 ||
+        consumed != 19) {
+        return std::nullopt;
+    }
+    std::size_t position = 19;
+    double fraction = 0;
+    if (position < text.size() && text[position] == '.') {
+        double scale = 0.1;
+        ++position;
+        const std::size_t digits_start = position;
+        while (position < text.size() && text[position] >= '0' && text[position] <= '9') {
+            fraction += (text[position] - '0') * scale;
+            scale /= 10;
+            ++position;
+        }
+        if (position == digits_start) return std::nullopt;
+    }
+    const std::string zone = text.substr(position);
+    if (zone != "Z" && zone != "+00:00") return std::nullopt;
+    if (month < 1 || month > 12 || day < 1 || day > 31 || hour > 23 || minute > 59 || second > 60)
+        return std::nullopt;
+    std::tm calendar{};
+    calendar.tm_year = year - 1900;
+    calendar.tm_mon = month - 1;
+    calendar.tm_mday = day;
+    calendar.tm_hour = hour;
+    calendar.tm_min = minute;
+    calendar.tm_sec = second;
+    return static_cast<double>(timegm(&calendar)) + fraction;
+}
+
+}  // namespace
+
+RunResult merge_runs(const std::vector<RunResult>& shards) {
+    if (shards.empty()) throw std::invalid_argument("merge: no shard results to merge");
+
+    // The earliest shard (by start time when all read, else the first) gives the run identity.
+    std::vector<std::optional<double>> starts;
+    bool all_times = true;
+    for (const auto& shard : shards) {
+        starts.push_back(parse_utc(shard.started_utc));
+        all_times = all_times && starts.back().has_value();
+    }
+    std::size_t earliest = 0;
+    if (all_times) {
+        for (std::size_t i = 1; i < shards.size(); ++i) {
+            if (*starts[i] < *starts[earliest]) earliest = i;
+        }
+    }
+
+    const RunResult& first = shards[earliest];
+    RunResult merged;
+    merged.schema_version = runner::results_schema_version;
+    merged.run_id = first.run_id;
+    merged.started_utc = first.started_utc;
+    merged.asbench_version = first.asbench_version;
+    merged.device = first.device;
+    merged.complete = true;
+
+    std::map<std::string, std::size_t> shard_of_case;
+    double duration_sum = 0, end = 0;
+    for (std::size_t i = 0; i < shards.size(); ++i) {
+        const auto& shard = shards[i];
+        if (!same_device(shard.device, first.device)) {
+            throw std::invalid_argument("merge: shard " + std::to_string(i) + " (" + shard.run_id +
+                                        ") ran on " + describe(shard.device) + ", shard " +
+                                        std::to_string(earliest) + " (" + first.run_id + ") on " +
+                                        describe(first.device));
+        }
+        if (shard.asbench_version != first.asbench_version) {
+            throw std::invalid_argument("merge: shard " + std::to_string(i) + " is asbench " +
+                                        shard.asbench_version + ", shard " + std::to_string(earliest) +
+                                        " is " + first.asbench_version);
+        }
+        for (const auto& case_result : shard.cases) {
+            auto [where, inserted] = shard_of_case.emplace(case_result.name, i);
+            if (!inserted) {
+                throw std::invalid_argument("merge: case \"" + case_result.name + "\" is in shard " +
+                                            std::to_string(where->second) + " and in shard " +
+                                            std::to_string(i));
+            }
+            merged.cases.push_back(case_result);
+        }
+        merged.complete = merged.complete && shard.complete;
+        duration_sum += shard.duration_seconds;
+        if (all_times) end = std::max(end, *starts[i] + shard.duration_seconds);
+        if (!shard.command_line.empty() &&
+            merged.command_line.find(shard.command_line) == std::string::npos) {
+            merged.command_line += (merged.command_line.empty() ? "" : "\n") + shard.command_line;
+        }
+    }
+    merged.duration_seconds = all_times ? end - *starts[earliest] : duration_sum;
+    std::sort(merged.cases.begin(), merged.cases.end(),
+              [](const runner::CaseResult& a, const runner::CaseResult& b) { return a.name < b.name; });
+    return merged;
+}
+
+}  // namespace asb::report

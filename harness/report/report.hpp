@@ -1,0 +1,98 @@
+// The report stage: everything a person or CI reads after a run. Turns runner::RunResult into
+// results.json (the versioned schema documented in reports/README.md), summary.md, junit.xml and
+// one self-contained report.html, and reads results.json back. No JSON library in this header.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "runner/run_result.hpp"
+
+namespace asb::report {
+
+// One line of the comparison against a baseline, as the report shows it. The lead maps the
+// baseline comparison onto this; the report only displays it.
+struct BaselineChangeLine {
+    std::string case_name;  // may name a case absent from the run (e.g. "case removed")
+    std::string kind;       // "verdict", "timing", "size", "coverage", ...
+    std::string text;       // what changed, for a person
+    bool regression = false;
+};
+
+// ---- results.json ----
+
+// The whole RunResult as JSON (schema runner::results_schema_version). Doubles are written so that
+// they read back bit-exact; NaN and infinities are written as the strings "nan", "inf", "-inf".
+std::string results_to_json(const runner::RunResult& run);
+
+// Reads what results_to_json wrote. Throws std::runtime_error naming file_label and the JSON pointer
+// of the offending value when the text is not JSON, a required field is missing or has the wrong
+// type, a verdict name is unknown, or schema_version is not runner::results_schema_version.
+runner::RunResult results_from_json(std::string_view text, const std::string& file_label);
+
+// ---- summary.md ----
+
+// A Markdown summary: run identity, verdict counts, a table of case, verdict, key metrics (build
+// rate, trace rate, structure size, compaction ratio, timing error reached) and, when `changes` is
+// not null, the change against the baseline; then the reasons and first mismatches of every case
+// that did not pass, and the list of changes.
+std::string summary_markdown(const runner::RunResult& run, const std::vector<BaselineChangeLine>* changes);
+
+// ---- junit.xml ----
+
+// JUnit XML: a <testsuite> per tier (in order of first appearance), a <testcase> per case.
+// failed, crashed, timed_out, unexpected_pass => <failure> with the reason and first mismatches;
+// error => <error>; skipped => <skipped>; passed and expected_failure pass. An incomplete run adds
+// a testsuite "asbench.run" holding one <error> testcase "run_complete", so CI cannot read an
+// interrupted run as green.
+std::string junit_xml(const runner::RunResult& run);
+
+// ---- report.html ----
+
+struct HtmlOptions {
+    // Chart.js (UMD build) to inline. Empty: look for Debian's libjs-chart.js in its usual places
+    // (default_chartjs_candidates()). When no file is found the page still renders its tables and
+    // says that the plots need libjs-chart.js.
+    std::filesystem::path chartjs_path;
+};
+
+// Where the report looks for Chart.js when HtmlOptions::chartjs_path is empty, in order.
+std::vector<std::filesystem::path> default_chartjs_candidates();
+
+// One self-contained, offline page comparing `runs` side by side (e.g. lavapipe and a GPU).
+// All data lives in <script type="application/json" id="asbench-data">; every plot is a
+// <canvas id="plot-..." data-plot="..."> drawn by the page's own script, which sets
+// window.asbenchRendered (charts drawn) and window.asbenchErrors (errors caught) when done.
+std::string report_html(const std::vector<runner::RunResult>& runs,
+                        const std::vector<BaselineChangeLine>* changes, const HtmlOptions& options = {});
+
+// ---- the report folder ----
+
+struct ReportFolderOptions {
+    HtmlOptions html;
+};
+
+// Writes <reports_dir>/<run_id>/{results.json, summary.md, junit.xml, report.html}, each file
+// atomically, then points <reports_dir>/latest at <run_id> (a relative symlink, replaced atomically
+// by renaming latest.tmp over it). Returns the run's folder. Throws std::runtime_error when run_id
+// cannot name a folder ("", ".", "..", "latest", "latest.tmp", or containing '/' or NUL) or a write
+// fails.
+std::filesystem::path write_report_folder(const std::filesystem::path& reports_dir,
+                                          const runner::RunResult& run,
+                                          const std::vector<BaselineChangeLine>* changes,
+                                          const ReportFolderOptions& options = {});
+
+// ---- merge ----
+
+// Combines shard results of one device into one run: cases concatenated and sorted by name, complete
+// only if every shard is. The run_id and started_utc are the earliest shard's; duration spans the
+// earliest start to the latest end when every started_utc reads as ISO 8601 UTC, else it is the sum
+// of the shards' durations; distinct command lines are joined by newlines. Throws
+// std::invalid_argument when there are no shards, two shards hold a case of the same name, the
+// device identities differ, or the asbench versions differ.
+runner::RunResult merge_runs(const std::vector<runner::RunResult>& shards);
+
+}  // namespace asb::report

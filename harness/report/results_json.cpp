@@ -1,0 +1,534 @@
+// results.json: writing and reading the versioned schema documented in reports/README.md.
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "report/detail.hpp"
+#include "report/report.hpp"
+
+namespace asb::report {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+using runner::BuildRecord;
+using runner::CaseResult;
+using runner::DeviceIdentity;
+using runner::RunResult;
+using runner::WorkLedger;
+
+// ---- writing ----
+
+Json double_to_json(double value) {
+    if (std::isnan(value)) return "nan";
+    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+    return value;
+}
+
+template <typename T>
+Json optional_to_json(const std::optional<T>& value) {
+    if (!value) return nullptr;
+    if constexpr (std::is_floating_point_v<T>) {
+        return double_to_json(*value);
+    } else {
+        return *value;
+    }
+}
+
+Json doubles_to_json(const std::vector<double>& values) {
+    Json array = Json::array();
+    for (double value : values) array.push_back(double_to_json(value));
+    return array;
+}
+
+Json device_to_json(const DeviceIdentity& device) {
+    return Json{{"name", device.name},
+                {"driver_name", device.driver_name},
+                {"driver_info", device.driver_info},
+                {"driver_version", device.driver_version},
+                {"vendor_id", device.vendor_id},
+                {"device_id", device.device_id},
+                {"api_version", device.api_version},
+                {"driver_uuid", device.driver_uuid},
+                {"baseline_key", device.baseline_key}};
+}
+
+Json mismatch_to_json(const compare::Mismatch& mismatch) {
+    return Json{{"ray", mismatch.ray},
+                {"stage", mismatch.stage},
+                {"field", mismatch.field},
+                {"rule", mismatch.rule},
+                {"expected", mismatch.expected},
+                {"observed", mismatch.observed},
+                {"severity", detail::severity_name(mismatch.severity)},
+                {"reproduce", mismatch.reproduce}};
+}
+
+Json error_stats_to_json(const compare::ErrorStats& stats) {
+    return Json{{"count", stats.count},
+                {"max_abs", double_to_json(stats.max_abs)},
+                {"max_rel", double_to_json(stats.max_rel)},
+                {"max_ulps", double_to_json(stats.max_ulps)},
+                {"p50_ulps", double_to_json(stats.p50_ulps)},
+                {"p90_ulps", double_to_json(stats.p90_ulps)},
+                {"p99_ulps", double_to_json(stats.p99_ulps)}};
+}
+
+Json batch_to_json(const compare::BatchVerdict& batch) {
+    Json errors = Json::object();
+    for (const auto& [field, stats] : batch.errors) errors[field] = error_stats_to_json(stats);
+    Json mismatches = Json::array();
+    for (const auto& mismatch : batch.first_mismatches) mismatches.push_back(mismatch_to_json(mismatch));
+    Json failures_by_rule = Json::object();
+    for (const auto& [rule, count] : batch.failures_by_rule) failures_by_rule[rule] = count;
+    return Json{{"batch", batch.batch},
+                {"rays", batch.rays},
+                {"rays_checked", batch.rays_checked},
+                {"rays_ambiguous", batch.rays_ambiguous},
+                {"rays_skipped_undefined", batch.rays_skipped_undefined},
+                {"failures", batch.failures},
+                {"warnings", batch.warnings},
+                {"watertight_violations", batch.watertight_violations},
+                {"hits_expected", batch.hits_expected},
+                {"hits_observed", batch.hits_observed},
+                {"failures_by_rule", std::move(failures_by_rule)},
+                {"errors", std::move(errors)},
+                {"first_mismatches", std::move(mismatches)}};
+}
+
+Json build_to_json(const BuildRecord& build) {
+    return Json{{"structure", build.structure},
+                {"operation", build.operation},
+                {"build_flags", build.build_flags},
+                {"geometry_count", build.geometry_count},
+                {"primitive_count", build.primitive_count},
+                {"acceleration_structure_size", build.acceleration_structure_size},
+                {"build_scratch_size", build.build_scratch_size},
+                {"update_scratch_size", build.update_scratch_size},
+                {"compacted_size", optional_to_json(build.compacted_size)},
+                {"serialized_size", optional_to_json(build.serialized_size)},
+                {"device_seconds", optional_to_json(build.device_seconds)}};
+}
+
+Json timing_to_json(const measure::TimingStats& stats) {
+    return Json{{"samples", doubles_to_json(stats.samples)},
+                {"outliers", stats.outliers},
+                {"warmups", stats.warmups},
+                {"median", double_to_json(stats.median)},
+                {"mad", double_to_json(stats.mad)},
+                {"ci_low", double_to_json(stats.ci_low)},
+                {"ci_high", double_to_json(stats.ci_high)},
+                {"relative_error", double_to_json(stats.relative_error)},
+                {"time_spent", double_to_json(stats.time_spent)},
+                {"target_reached", stats.target_reached},
+                {"cpu_wall_median", double_to_json(stats.cpu_wall_median)}};
+}
+
+Json ledger_to_json(const WorkLedger& ledger) {
+    Json queries = Json::object();
+    for (const auto& [type, count] : ledger.queries_by_type) queries[type] = count;
+    return Json{{"structures_built", ledger.structures_built},
+                {"structures_reused", ledger.structures_reused},
+                {"shaders_compiled", ledger.shaders_compiled},
+                {"pipelines_created", ledger.pipelines_created},
+                {"pipeline_cache_hits", ledger.pipeline_cache_hits},
+                {"bytes_allocated", ledger.bytes_allocated},
+                {"queries_issued", ledger.queries_issued},
+                {"queries_by_type", std::move(queries)},
+                {"reference_cache_hits", ledger.reference_cache_hits},
+                {"reference_computed", ledger.reference_computed},
+                {"skipped", ledger.skipped}};
+}
+
+Json case_to_json(const CaseResult& case_result) {
+    Json batches = Json::array();
+    for (const auto& batch : case_result.batches) batches.push_back(batch_to_json(batch));
+    Json builds = Json::array();
+    for (const auto& build : case_result.builds) builds.push_back(build_to_json(build));
+    Json timings = Json::object();
+    for (const auto& [key, stats] : case_result.timings) timings[key] = timing_to_json(stats);
+    Json metrics = Json::object();
+    for (const auto& [key, value] : case_result.metrics) metrics[key] = double_to_json(value);
+    Json facts = Json::object();
+    for (const auto& [key, value] : case_result.facts) facts[key] = value;
+    return Json{{"name", case_result.name},
+                {"file", case_result.file},
+                {"tier", case_result.tier},
+                {"tags", case_result.tags},
+                {"verdict", detail::verdict_name(case_result.verdict)},
+                {"reason", case_result.reason},
+                {"batches", std::move(batches)},
+                {"builds", std::move(builds)},
+                {"timings", std::move(timings)},
+                {"metrics", std::move(metrics)},
+                {"facts", std::move(facts)},
+                {"ledger", ledger_to_json(case_result.ledger)},
+                {"wall_seconds", double_to_json(case_result.wall_seconds)},
+                {"device_seconds", double_to_json(case_result.device_seconds)},
+                {"harness_overhead_seconds", double_to_json(case_result.harness_overhead_seconds)},
+                {"validation_messages", case_result.validation_messages}};
+}
+
+// ---- reading ----
+
+std::string escape_pointer_token(std::string_view token) {
+    std::string escaped;
+    for (char c : token) {
+        if (c == '~') {
+            escaped += "~0";
+        } else if (c == '/') {
+            escaped += "~1";
+        } else {
+            escaped += c;
+        }
+    }
+    return escaped;
+}
+
+std::string type_name(const Json& value) {
+    if (value.is_number_unsigned()) return "unsigned integer";
+    if (value.is_number_integer()) return "integer";
+    if (value.is_number_float()) return "number";
+    return value.type_name();
+}
+
+// Reads values out of a parsed document, naming the file and JSON pointer in every error.
+class Reader {
+  public:
+    explicit Reader(const std::string& file_label) : file_label_(file_label) {}
+
+    [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
+        throw std::runtime_error(file_label_ + ": " + (pointer.empty() ? std::string("/") : pointer) + ": " +
+                                 what);
+    }
+
+    // A member that must be present.
+    const Json& member(const Json& object, const std::string& pointer, const char* key) const {
+        require_object(object, pointer);
+        auto found = object.find(key);
+        if (found == object.end()) fail(pointer, std::string("missing required key \"") + key + "\"");
+        return *found;
+    }
+
+    void require_object(const Json& value, const std::string& pointer) const {
+        if (!value.is_object()) fail(pointer, "expected an object, got " + type_name(value));
+    }
+    void require_array(const Json& value, const std::string& pointer) const {
+        if (!value.is_array()) fail(pointer, "expected an array, got " + type_name(value));
+    }
+
+    std::string string_at(const Json& object, const std::string& pointer, const char* key) const {
+        return as_string(member(object, pointer, key), child(pointer, key));
+    }
+    std::string as_string(const Json& value, const std::string& pointer) const {
+        if (!value.is_string()) fail(pointer, "expected a string, got " + type_name(value));
+        return value.get<std::string>();
+    }
+
+    bool bool_at(const Json& object, const std::string& pointer, const char* key) const {
+        const Json& value = member(object, pointer, key);
+        if (!value.is_boolean()) fail(child(pointer, key), "expected true or false, got " + type_name(value));
+        return value.get<bool>();
+    }
+
+    uint64_t as_u64(const Json& value, const std::string& pointer) const {
+        if (value.is_number_unsigned()) return value.get<uint64_t>();
+        if (value.is_number_integer()) fail(pointer, "expected an unsigned integer, got a negative integer");
+        fail(pointer, "expected an unsigned integer, got " + type_name(value));
+    }
+    uint64_t u64_at(const Json& object, const std::string& pointer, const char* key) const {
+        return as_u64(member(object, pointer, key), child(pointer, key));
+    }
+    uint32_t as_u32(const Json& value, const std::string& pointer) const {
+        const uint64_t wide = as_u64(value, pointer);
+        if (wide > std::numeric_limits<uint32_t>::max()) fail(pointer, "value does not fit 32 bits");
+        return static_cast<uint32_t>(wide);
+    }
+    uint32_t u32_at(const Json& object, const std::string& pointer, const char* key) const {
+        return as_u32(member(object, pointer, key), child(pointer, key));
+    }
+
+    double as_double(const Json& value, const std::string& pointer) const {
+        if (value.is_number()) return value.get<double>();
+        if (value.is_string()) {
+            const auto& text = value.get_ref<const std::string&>();
+            if (text == "nan") return std::numeric_limits<double>::quiet_NaN();
+            if (text == "inf") return std::numeric_limits<double>::infinity();
+            if (text == "-inf") return -std::numeric_limits<double>::infinity();
+            fail(pointer, "expected a number or \"nan\", \"inf\", \"-inf\", got the string \"" + text + "\"");
+        }
+        fail(pointer, "expected a number, got " + type_name(value));
+    }
+    double double_at(const Json& object, const std::string& pointer, const char* key) const {
+        return as_double(member(object, pointer, key), child(pointer, key));
+    }
+
+    // Optional values: absent or null means none.
+    template <typename T, typename Convert>
+    std::optional<T> optional_at(const Json& object, const std::string& pointer, const char* key,
+                                 Convert convert) const {
+        require_object(object, pointer);
+        auto found = object.find(key);
+        if (found == object.end() || found->is_null()) return std::nullopt;
+        return convert(*found, child(pointer, key));
+    }
+
+    std::vector<std::string> strings_at(const Json& object, const std::string& pointer,
+                                        const char* key) const {
+        const Json& array = member(object, pointer, key);
+        const std::string here = child(pointer, key);
+        require_array(array, here);
+        std::vector<std::string> values;
+        for (std::size_t i = 0; i < array.size(); ++i) values.push_back(as_string(array[i], index(here, i)));
+        return values;
+    }
+
+    // Each member of an object-valued key, with its pointer.
+    template <typename Visit>
+    void for_each_member(const Json& object, const std::string& pointer, const char* key, Visit visit) const {
+        const Json& map = member(object, pointer, key);
+        const std::string here = child(pointer, key);
+        require_object(map, here);
+        for (auto it = map.begin(); it != map.end(); ++it) visit(it.key(), it.value(), child(here, it.key()));
+    }
+
+    template <typename Visit>
+    void for_each_element(const Json& object, const std::string& pointer, const char* key,
+                          Visit visit) const {
+        const Json& array = member(object, pointer, key);
+        const std::string here = child(pointer, key);
+        require_array(array, here);
+        for (std::size_t i = 0; i < array.size(); ++i) visit(array[i], index(here, i));
+    }
+
+    static std::string child(const std::string& pointer, std::string_view key) {
+        return pointer + "/" + escape_pointer_token(key);
+    }
+    static std::string index(const std::string& pointer, std::size_t i) {
+        return pointer + "/" + std::to_string(i);
+    }
+
+  private:
+    const std::string& file_label_;
+};
+
+DeviceIdentity device_from_json(const Reader& reader, const Json& object, const std::string& pointer) {
+    DeviceIdentity device;
+    device.name = reader.string_at(object, pointer, "name");
+    device.driver_name = reader.string_at(object, pointer, "driver_name");
+    device.driver_info = reader.string_at(object, pointer, "driver_info");
+    device.driver_version = reader.string_at(object, pointer, "driver_version");
+    device.vendor_id = reader.u32_at(object, pointer, "vendor_id");
+    device.device_id = reader.u32_at(object, pointer, "device_id");
+    device.api_version = reader.string_at(object, pointer, "api_version");
+    device.driver_uuid = reader.string_at(object, pointer, "driver_uuid");
+    device.baseline_key = reader.string_at(object, pointer, "baseline_key");
+    return device;
+}
+
+compare::Mismatch mismatch_from_json(const Reader& reader, const Json& object, const std::string& pointer) {
+    compare::Mismatch mismatch;
+    mismatch.ray = reader.u32_at(object, pointer, "ray");
+    mismatch.stage = reader.string_at(object, pointer, "stage");
+    mismatch.field = reader.string_at(object, pointer, "field");
+    mismatch.rule = reader.string_at(object, pointer, "rule");
+    mismatch.expected = reader.string_at(object, pointer, "expected");
+    mismatch.observed = reader.string_at(object, pointer, "observed");
+    const std::string severity = reader.string_at(object, pointer, "severity");
+    const auto parsed = detail::severity_from_name(severity);
+    if (!parsed) reader.fail(Reader::child(pointer, "severity"), "unknown severity \"" + severity + "\"");
+    mismatch.severity = *parsed;
+    mismatch.reproduce = reader.string_at(object, pointer, "reproduce");
+    return mismatch;
+}
+
+compare::ErrorStats error_stats_from_json(const Reader& reader, const Json& object,
+                                          const std::string& pointer) {
+    compare::ErrorStats stats;
+    stats.count = reader.u64_at(object, pointer, "count");
+    stats.max_abs = reader.double_at(object, pointer, "max_abs");
+    stats.max_rel = reader.double_at(object, pointer, "max_rel");
+    stats.max_ulps = reader.double_at(object, pointer, "max_ulps");
+    stats.p50_ulps = reader.double_at(object, pointer, "p50_ulps");
+    stats.p90_ulps = reader.double_at(object, pointer, "p90_ulps");
+    stats.p99_ulps = reader.double_at(object, pointer, "p99_ulps");
+    return stats;
+}
+
+compare::BatchVerdict batch_from_json(const Reader& reader, const Json& object, const std::string& pointer) {
+    compare::BatchVerdict batch;
+    batch.batch = reader.string_at(object, pointer, "batch");
+    batch.rays = reader.u64_at(object, pointer, "rays");
+    batch.rays_checked = reader.u64_at(object, pointer, "rays_checked");
+    batch.rays_ambiguous = reader.u64_at(object, pointer, "rays_ambiguous");
+    batch.rays_skipped_undefined = reader.u64_at(object, pointer, "rays_skipped_undefined");
+    batch.failures = reader.u64_at(object, pointer, "failures");
+    batch.warnings = reader.u64_at(object, pointer, "warnings");
+    batch.watertight_violations = reader.u64_at(object, pointer, "watertight_violations");
+    batch.hits_expected = reader.u64_at(object, pointer, "hits_expected");
+    batch.hits_observed = reader.u64_at(object, pointer, "hits_observed");
+    reader.for_each_member(object, pointer, "failures_by_rule",
+                           [&](const std::string& rule, const Json& value, const std::string& here) {
+                               batch.failures_by_rule[rule] = reader.as_u64(value, here);
+                           });
+    reader.for_each_member(object, pointer, "errors",
+                           [&](const std::string& field, const Json& value, const std::string& here) {
+                               batch.errors[field] = error_stats_from_json(reader, value, here);
+                           });
+    reader.for_each_element(object, pointer, "first_mismatches",
+                            [&](const Json& value, const std::string& here) {
+                                batch.first_mismatches.push_back(mismatch_from_json(reader, value, here));
+                            });
+    return batch;
+}
+
+BuildRecord build_from_json(const Reader& reader, const Json& object, const std::string& pointer) {
+    BuildRecord build;
+    build.structure = reader.string_at(object, pointer, "structure");
+    build.operation = reader.string_at(object, pointer, "operation");
+    build.build_flags = reader.u32_at(object, pointer, "build_flags");
+    build.geometry_count = reader.u32_at(object, pointer, "geometry_count");
+    build.primitive_count = reader.u64_at(object, pointer, "primitive_count");
+    build.acceleration_structure_size = reader.u64_at(object, pointer, "acceleration_structure_size");
+    build.build_scratch_size = reader.u64_at(object, pointer, "build_scratch_size");
+    build.update_scratch_size = reader.u64_at(object, pointer, "update_scratch_size");
+    auto u64 = [&](const Json& value, const std::string& here) { return reader.as_u64(value, here); };
+    auto real = [&](const Json& value, const std::string& here) { return reader.as_double(value, here); };
+    build.compacted_size = reader.optional_at<uint64_t>(object, pointer, "compacted_size", u64);
+    build.serialized_size = reader.optional_at<uint64_t>(object, pointer, "serialized_size", u64);
+    build.device_seconds = reader.optional_at<double>(object, pointer, "device_seconds", real);
+    return build;
+}
+
+measure::TimingStats timing_from_json(const Reader& reader, const Json& object, const std::string& pointer) {
+    measure::TimingStats stats;
+    reader.for_each_element(object, pointer, "samples", [&](const Json& value, const std::string& here) {
+        stats.samples.push_back(reader.as_double(value, here));
+    });
+    reader.for_each_element(object, pointer, "outliers", [&](const Json& value, const std::string& here) {
+        stats.outliers.push_back(reader.as_u32(value, here));
+    });
+    stats.warmups = reader.u32_at(object, pointer, "warmups");
+    stats.median = reader.double_at(object, pointer, "median");
+    stats.mad = reader.double_at(object, pointer, "mad");
+    stats.ci_low = reader.double_at(object, pointer, "ci_low");
+    stats.ci_high = reader.double_at(object, pointer, "ci_high");
+    stats.relative_error = reader.double_at(object, pointer, "relative_error");
+    stats.time_spent = reader.double_at(object, pointer, "time_spent");
+    stats.target_reached = reader.bool_at(object, pointer, "target_reached");
+    stats.cpu_wall_median = reader.double_at(object, pointer, "cpu_wall_median");
+    return stats;
+}
+
+WorkLedger ledger_from_json(const Reader& reader, const Json& object, const std::string& pointer) {
+    WorkLedger ledger;
+    ledger.structures_built = reader.u64_at(object, pointer, "structures_built");
+    ledger.structures_reused = reader.u64_at(object, pointer, "structures_reused");
+    ledger.shaders_compiled = reader.u64_at(object, pointer, "shaders_compiled");
+    ledger.pipelines_created = reader.u64_at(object, pointer, "pipelines_created");
+    ledger.pipeline_cache_hits = reader.u64_at(object, pointer, "pipeline_cache_hits");
+    ledger.bytes_allocated = reader.u64_at(object, pointer, "bytes_allocated");
+    ledger.queries_issued = reader.u64_at(object, pointer, "queries_issued");
+    reader.for_each_member(object, pointer, "queries_by_type",
+                           [&](const std::string& type, const Json& value, const std::string& here) {
+                               ledger.queries_by_type[type] = reader.as_u64(value, here);
+                           });
+    ledger.reference_cache_hits = reader.u64_at(object, pointer, "reference_cache_hits");
+    ledger.reference_computed = reader.u64_at(object, pointer, "reference_computed");
+    ledger.skipped = reader.strings_at(object, pointer, "skipped");
+    return ledger;
+}
+
+CaseResult case_from_json(const Reader& reader, const Json& object, const std::string& pointer) {
+    CaseResult case_result;
+    case_result.name = reader.string_at(object, pointer, "name");
+    case_result.file = reader.string_at(object, pointer, "file");
+    case_result.tier = reader.string_at(object, pointer, "tier");
+    case_result.tags = reader.strings_at(object, pointer, "tags");
+    const std::string verdict = reader.string_at(object, pointer, "verdict");
+    const auto parsed = detail::verdict_from_name(verdict);
+    if (!parsed) reader.fail(Reader::child(pointer, "verdict"), "unknown verdict \"" + verdict + "\"");
+    case_result.verdict = *parsed;
+    case_result.reason = reader.string_at(object, pointer, "reason");
+    reader.for_each_element(object, pointer, "batches", [&](const Json& value, const std::string& here) {
+        case_result.batches.push_back(batch_from_json(reader, value, here));
+    });
+    reader.for_each_element(object, pointer, "builds", [&](const Json& value, const std::string& here) {
+        case_result.builds.push_back(build_from_json(reader, value, here));
+    });
+    reader.for_each_member(object, pointer, "timings",
+                           [&](const std::string& key, const Json& value, const std::string& here) {
+                               case_result.timings[key] = timing_from_json(reader, value, here);
+                           });
+    reader.for_each_member(object, pointer, "metrics",
+                           [&](const std::string& key, const Json& value, const std::string& here) {
+                               case_result.metrics[key] = reader.as_double(value, here);
+                           });
+    reader.for_each_member(object, pointer, "facts",
+                           [&](const std::string& key, const Json& value, const std::string& here) {
+                               case_result.facts[key] = reader.as_string(value, here);
+                           });
+    case_result.ledger =
+        ledger_from_json(reader, reader.member(object, pointer, "ledger"), Reader::child(pointer, "ledger"));
+    case_result.wall_seconds = reader.double_at(object, pointer, "wall_seconds");
+    case_result.device_seconds = reader.double_at(object, pointer, "device_seconds");
+    case_result.harness_overhead_seconds = reader.double_at(object, pointer, "harness_overhead_seconds");
+    case_result.validation_messages = reader.strings_at(object, pointer, "validation_messages");
+    return case_result;
+}
+
+}  // namespace
+
+std::string results_to_json(const RunResult& run) {
+    Json cases = Json::array();
+    for (const auto& case_result : run.cases) cases.push_back(case_to_json(case_result));
+    Json document{{"schema_version", run.schema_version},
+                  {"run_id", run.run_id},
+                  {"started_utc", run.started_utc},
+                  {"duration_seconds", double_to_json(run.duration_seconds)},
+                  {"complete", run.complete},
+                  {"command_line", run.command_line},
+                  {"asbench_version", run.asbench_version},
+                  {"device", device_to_json(run.device)},
+                  {"cases", std::move(cases)}};
+    // Invalid UTF-8 (a driver string, say) is replaced by U+FFFD rather than failing the report.
+    return document.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
+}
+
+RunResult results_from_json(std::string_view text, const std::string& file_label) {
+    Json document;
+    try {
+        document = Json::parse(text.begin(), text.end());
+    } catch (const Json::parse_error& error) {
+        throw std::runtime_error(file_label + ": not valid JSON (byte " + std::to_string(error.byte) +
+                                 "): " + error.what());
+    }
+    const Reader reader(file_label);
+    const std::string root;
+    const Json& version = reader.member(document, root, "schema_version");
+    if (!version.is_number_integer()) {
+        reader.fail("/schema_version", "expected an integer, got " + type_name(version));
+    }
+    if (version.get<int64_t>() != runner::results_schema_version) {
+        reader.fail("/schema_version", "schema version " + std::to_string(version.get<int64_t>()) +
+                                           " is not supported (this asbench reads version " +
+                                           std::to_string(runner::results_schema_version) + ")");
+    }
+    RunResult run;
+    run.schema_version = runner::results_schema_version;
+    run.run_id = reader.string_at(document, root, "run_id");
+    run.started_utc = reader.string_at(document, root, "started_utc");
+    run.duration_seconds = reader.double_at(document, root, "duration_seconds");
+    run.complete = reader.bool_at(document, root, "complete");
+    run.command_line = reader.string_at(document, root, "command_line");
+    run.asbench_version = reader.string_at(document, root, "asbench_version");
+    run.device = device_from_json(reader, reader.member(document, root, "device"), "/device");
+    reader.for_each_element(document, root, "cases", [&](const Json& value, const std::string& here) {
+        run.cases.push_back(case_from_json(reader, value, here));
+    });
+    return run;
+}
+
+}  // namespace asb::report

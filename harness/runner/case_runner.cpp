@@ -1,0 +1,525 @@
+#include "runner/case_runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "compare/compare.hpp"
+#include "io/atomic_file.hpp"
+#include "measure/repeat.hpp"
+#include "measure/statistics.hpp"
+#include "probes/shader_variants.hpp"
+#include "reference/reference.hpp"
+#include "scene/scene.hpp"
+
+namespace asb::runner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+template <class T>
+bool contains(const std::vector<T>& v, const T& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+std::string hex64(uint64_t v) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+    return buf;
+}
+
+// One BLAS on the device: its inputs for the current state and the structure traced.
+struct DeviceBlas {
+    vk::BuildInputs inputs;
+    vk::BuildSizes sizes;
+    std::shared_ptr<vk::AccelerationStructure> structure;
+};
+
+// Records one build of `inputs` into `dst` and returns its GPU time.
+double timed_build(DeviceSession& ds, const vk::BuildInputs& inputs, VkBuildAccelerationStructureModeKHR mode,
+                   const vk::AccelerationStructure* src, vk::AccelerationStructure& dst,
+                   VkDeviceSize scratch_size, double* cpu_seconds = nullptr) {
+    VkDeviceAddress scratch = ds.scratch.reserve(scratch_size);
+    vk::Timestamps ts(ds.device, 1);
+    auto start = Clock::now();
+    VkCommandBuffer cmd = ds.commands.begin();
+    ts.reset(cmd);
+    vk::cmd_build_barrier(ds.device, cmd);
+    uint32_t t = ts.begin(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    vk::cmd_build(ds.device, cmd, inputs, mode, src, dst, scratch);
+    ts.end(cmd, t, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    ds.commands.submit_and_wait("vkQueueSubmit (acceleration structure build)");
+    if (cpu_seconds) *cpu_seconds = since(start);
+    return ts.seconds().at(0);
+}
+
+BuildRecord build_record(const std::string& structure, const char* operation, const vk::BuildInputs& inputs,
+                         const vk::BuildSizes& sizes) {
+    BuildRecord r;
+    r.structure = structure;
+    r.operation = operation;
+    r.build_flags = inputs.flags;
+    r.geometry_count = static_cast<uint32_t>(inputs.geometries.size());
+    r.primitive_count = inputs.primitive_count;
+    r.acceleration_structure_size = sizes.acceleration_structure;
+    r.build_scratch_size = sizes.build_scratch;
+    r.update_scratch_size = sizes.update_scratch;
+    return r;
+}
+
+std::vector<VkDeviceAddress> blas_addresses(const std::vector<DeviceBlas>& blases) {
+    std::vector<VkDeviceAddress> out;
+    for (const auto& b : blases) out.push_back(b.structure ? b.structure->address() : 0);
+    return out;
+}
+
+// The reference result of one trace, from the disk cache when the same inputs were traced before.
+class ReferenceCache {
+  public:
+    ReferenceCache(std::filesystem::path dir, WorkLedger& ledger) : dir_(std::move(dir)), ledger_(ledger) {}
+
+    reference::ExpectedBatch get(const reference::SceneState& state, const scene::RayBatch& batch,
+                                 const reference::TraceOptions& options) {
+        uint64_t key = reference::content_key(state, batch, options);
+        auto path = dir_.empty() ? std::filesystem::path() : dir_ / (hex64(key) + ".bin");
+        if (!path.empty()) {
+            std::ifstream in(path, std::ios::binary);
+            if (in) {
+                std::vector<char> data((std::istreambuf_iterator<char>(in)), {});
+                try {
+                    auto expected = reference::from_bytes(std::as_bytes(std::span(data)));
+                    if (expected.content_key == key) {
+                        ++ledger_.reference_cache_hits;
+                        return expected;
+                    }
+                } catch (const std::exception&) {  // stale or damaged: recompute and replace
+                }
+            }
+        }
+        if (!scene_ || scene_state_key_ != &state) {
+            scene_ = std::make_unique<reference::ReferenceScene>(state);
+            scene_state_key_ = &state;
+        }
+        auto expected = scene_->trace(batch, options);
+        ++ledger_.reference_computed;
+        if (!path.empty()) {
+            auto bytes = reference::to_bytes(expected);
+            std::string content(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+            try {
+                io::write_file_atomically(path, content);
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "asbench: warning: reference cache not written: %s\n", e.what());
+            }
+        }
+        return expected;
+    }
+
+  private:
+    std::filesystem::path dir_;
+    WorkLedger& ledger_;
+    std::unique_ptr<reference::ReferenceScene> scene_;
+    const reference::SceneState* scene_state_key_ = nullptr;
+};
+
+uint32_t any_hit_action_code(model::AnyHitAction a) {
+    switch (a) {
+        case model::AnyHitAction::accept:
+            return 0;
+        case model::AnyHitAction::ignore:
+            return 1;
+        case model::AnyHitAction::terminate:
+            return 2;
+        case model::AnyHitAction::ignore_even_primitives:
+            return 3;
+    }
+    return 0;
+}
+
+}  // namespace
+
+vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities& caps, std::string& missing) {
+    vk::DeviceFeatures f;
+    std::vector<std::string> lacks;
+    auto require = [&](bool available, const char* what) {
+        if (!available) lacks.push_back(what);
+        return available;
+    };
+    for (auto feature : c.requires_features) {
+        switch (feature) {
+            case model::Feature::ray_tracing_pipeline:
+                require(caps.ray_tracing_pipeline, "ray tracing pipeline");
+                break;
+            case model::Feature::ray_query:
+                f.ray_query = require(caps.ray_query, "ray query");
+                break;
+            case model::Feature::position_fetch:
+                f.position_fetch = require(caps.position_fetch, "VK_KHR_ray_tracing_position_fetch");
+                require(
+                    false,
+                    "a GL_EXT_ray_tracing_position_fetch probe (Debian 12's glslang 12 cannot compile it)");
+                break;
+            case model::Feature::ray_tracing_maintenance1:
+                f.maintenance1 = require(caps.maintenance1, "VK_KHR_ray_tracing_maintenance1");
+                break;
+            case model::Feature::primitive_culling:
+                f.primitive_culling = require(caps.primitive_culling, "rayTraversalPrimitiveCulling");
+                break;
+            case model::Feature::host_commands:
+                require(caps.host_commands, "accelerationStructureHostCommands");
+                break;
+        }
+    }
+    for (const auto& b : c.ray_batches)
+        if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
+            f.primitive_culling =
+                require(caps.primitive_culling, "rayTraversalPrimitiveCulling (Skip* ray flags)");
+    if (contains(c.check.apis, model::Api::ray_query)) {
+        f.ray_query = require(caps.ray_query, "ray query");
+        lacks.push_back("ray-query probes (this build traces through ray-tracing pipelines only)");
+    }
+    // gl_CullMaskEXT is recorded wherever the device can report it.
+    if (contains(c.check.probes, model::ProbeSet::builtins) && caps.maintenance1) f.maintenance1 = true;
+    missing.clear();
+    for (const auto& l : lacks) missing += (missing.empty() ? "device lacks " : ", ") + l;
+    return f;
+}
+
+CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path, DevicePool& pool,
+                    const RunOptions& options) {
+    const auto wall_start = Clock::now();
+    CaseResult r;
+    r.name = c.name;
+    r.file = case_path.string();
+    r.tier = std::string(model::to_string(c.tier));
+    r.tags = c.tags;
+
+    std::string missing;
+    const auto& caps = pool.physical().caps;
+    vk::DeviceFeatures features = needed_features(c, caps, missing);
+    if (!missing.empty()) {
+        r.verdict = Verdict::skipped;
+        r.reason = missing;
+        r.wall_seconds = since(wall_start);
+        return r;
+    }
+
+    scene::Scene s;
+    try {
+        s = scene::build_scene(c, case_path.parent_path());
+    } catch (const scene::SceneError& e) {
+        r.verdict = Verdict::error;
+        r.reason = case_path.string() + ": " + e.pointer + ": " + e.message;
+        r.wall_seconds = since(wall_start);
+        return r;
+    }
+
+    DeviceSession& ds = pool.session(features);
+    vk::Device& dev = ds.device;
+    const uint64_t bytes_before = dev.bytes_allocated.load();
+    const uint64_t modules_before = ds.spirv.modules_created();
+    WorkLedger& ledger = r.ledger;
+    double device_seconds = 0;
+
+    measure::RepeatOptions repeat;
+    repeat.target_relative_error = options.target_relative_error;
+    repeat.time_budget_seconds = options.time_budget_seconds;
+    repeat.warmups = options.warmups;
+    const bool time_blas = contains(c.check.timed, model::Metric::blas_build);
+    const bool time_tlas = contains(c.check.timed, model::Metric::tlas_build);
+    const bool time_trace = contains(c.check.timed, model::Metric::trace);
+
+    // BLASes.
+    std::vector<DeviceBlas> blases(s.blases.size());
+    for (size_t i = 0; i < s.blases.size(); ++i) {
+        const auto& sb = s.blases[i];
+        auto& db = blases[i];
+        db.inputs = vk::make_blas_inputs(dev, ds.commands, sb.built, sb.build_flags);
+        db.sizes = vk::query_build_sizes(dev, db.inputs);
+        auto rec = build_record(sb.name, "build", db.inputs, db.sizes);
+        const bool shareable = !time_blas && !sb.compact && !sb.serialize && sb.updates.empty();
+        if (shareable) {
+            auto it = ds.blas_by_content.find(sb.content_hash);
+            if (it != ds.blas_by_content.end()) {
+                db.structure = it->second;
+                ++ledger.structures_reused;
+                rec.operation = "reused";
+                r.builds.push_back(rec);
+                continue;
+            }
+        }
+        db.structure = std::make_shared<vk::AccelerationStructure>(
+            dev, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, db.sizes.acceleration_structure);
+        rec.device_seconds = timed_build(ds, db.inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
+                                         nullptr, *db.structure, db.sizes.build_scratch);
+        device_seconds += *rec.device_seconds;
+        ++ledger.structures_built;
+        if (time_blas) {
+            auto stats = measure::measure_adaptively(
+                [&] {
+                    double cpu = 0;
+                    double gpu = timed_build(ds, db.inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
+                                             nullptr, *db.structure, db.sizes.build_scratch, &cpu);
+                    return measure::Sample{gpu, cpu};
+                },
+                repeat);
+            device_seconds += stats.time_spent;
+            if (stats.median > 0)
+                r.metrics["blas_build_triangles_per_second:" + sb.name] =
+                    static_cast<double>(db.inputs.primitive_count) / stats.median;
+            r.timings["blas_build:" + sb.name] = std::move(stats);
+        }
+        if (db.inputs.primitive_count > 0)
+            r.metrics["bytes_per_primitive:" + sb.name] =
+                static_cast<double>(db.sizes.acceleration_structure) /
+                static_cast<double>(db.inputs.primitive_count);
+        r.builds.push_back(rec);
+        if (shareable) ds.blas_by_content.emplace(sb.content_hash, db.structure);
+
+        if (sb.compact) {
+            VkDeviceSize compacted = vk::query_property(
+                dev, ds.commands, *db.structure, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR);
+            ++ledger.queries_issued;
+            ++ledger.queries_by_type["compacted_size"];
+            double copy_seconds = 0;
+            auto compacted_as = std::make_shared<vk::AccelerationStructure>(
+                vk::compact(dev, ds.commands, *db.structure, compacted, &copy_seconds));
+            db.structure = std::move(compacted_as);  // the original is destroyed here
+            auto crec = build_record(sb.name, "compact", db.inputs, db.sizes);
+            crec.compacted_size = compacted;
+            crec.device_seconds = copy_seconds;
+            device_seconds += copy_seconds;
+            r.builds.push_back(crec);
+            double ratio =
+                static_cast<double>(compacted) / static_cast<double>(db.sizes.acceleration_structure);
+            r.metrics["compaction_ratio:" + sb.name] = ratio;
+            if (compacted == db.sizes.acceleration_structure)
+                r.facts["compaction:" + sb.name] =
+                    "compacted size equals the original size (" + std::to_string(compacted) + " bytes)";
+        } else {
+            ledger.skipped.push_back("compaction of " + sb.name + ": not asked for");
+        }
+        if (sb.serialize) {
+            auto ser = vk::serialize_round_trip(dev, ds.commands, *db.structure);
+            ledger.queries_issued += 1;
+            ++ledger.queries_by_type["serialization_size"];
+            auto srec = build_record(sb.name, "serialize", db.inputs, db.sizes);
+            srec.serialized_size = ser.serialized_size;
+            srec.device_seconds = ser.serialize_seconds + ser.deserialize_seconds;
+            r.builds.push_back(srec);
+            r.facts["serialization:" + sb.name] =
+                std::string("driver UUID in header ") +
+                (ser.header_driver_uuid_matches ? "matches" : "DIFFERS") + ", size field " +
+                (ser.header_size_matches ? "matches" : "DIFFERS") + ", compatibility " +
+                (ser.compatible ? "COMPATIBLE" : "INCOMPATIBLE");
+            if (!ser.header_driver_uuid_matches || !ser.header_size_matches || !ser.compatible)
+                r.reason += "serialization header of " + sb.name + " violates R7.6; ";
+            if (ser.deserialized)
+                db.structure = std::make_shared<vk::AccelerationStructure>(std::move(ser.deserialized));
+        }
+    }
+
+    // TLAS.
+    std::vector<scene::Instance> device_instances = s.tlas.instances;
+    if (options.corrupt_device_instance_transform && !device_instances.empty())
+        device_instances[0].transform[3] += 1.0f;
+    auto addresses = blas_addresses(blases);
+    auto tlas_inputs =
+        vk::make_tlas_inputs(dev, ds.commands, device_instances, addresses, s.tlas.build_flags);
+    auto tlas_sizes = vk::query_build_sizes(dev, tlas_inputs);
+    vk::AccelerationStructure tlas(dev, VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR,
+                                   tlas_sizes.acceleration_structure);
+    auto tlas_rec = build_record("tlas", "build", tlas_inputs, tlas_sizes);
+    tlas_rec.device_seconds = timed_build(ds, tlas_inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
+                                          nullptr, tlas, tlas_sizes.build_scratch);
+    device_seconds += *tlas_rec.device_seconds;
+    ++ledger.structures_built;
+    r.builds.push_back(tlas_rec);
+    if (time_tlas) {
+        auto stats = measure::measure_adaptively(
+            [&] {
+                double cpu = 0;
+                double gpu = timed_build(ds, tlas_inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
+                                         nullptr, tlas, tlas_sizes.build_scratch, &cpu);
+                return measure::Sample{gpu, cpu};
+            },
+            repeat);
+        device_seconds += stats.time_spent;
+        if (stats.median > 0)
+            r.metrics["tlas_build_instances_per_second"] =
+                static_cast<double>(tlas_inputs.primitive_count) / stats.median;
+        r.timings["tlas_build"] = std::move(stats);
+    }
+
+    // Pipelines, one per distinct pipeline-flag set among the batches.
+    auto needs = probes::probe_needs(c, s.has_aabbs, features.maintenance1);
+    auto shaders = probes::shader_set(needs);
+    std::vector<vk::HitGroupShaders> groups;
+    for (const auto& h : s.sbt.hit_groups) {
+        vk::HitGroupShaders g;
+        g.procedural = h.intersection && needs.intersection;
+        g.intersection = g.procedural;
+        g.closest_hit = h.closest_hit;
+        g.any_hit = h.any_hit;
+        g.any_hit_action = any_hit_action_code(h.any_hit_action);
+        groups.push_back(g);
+    }
+    std::map<uint32_t, std::unique_ptr<vk::RayTracingPipeline>> pipelines;
+    auto pipeline_for = [&](uint32_t flags) -> const vk::RayTracingPipeline& {
+        auto it = pipelines.find(flags);
+        if (it != pipelines.end()) return *it->second;
+        vk::PipelineDescription d;
+        d.raygen = &ds.spirv.module(dev, shaders.raygen);
+        d.miss = &ds.spirv.module(dev, shaders.miss);
+        d.closest_hit = &ds.spirv.module(dev, shaders.closest_hit);
+        if (shaders.any_hit) d.any_hit = &ds.spirv.module(dev, *shaders.any_hit);
+        if (shaders.intersection) d.intersection = &ds.spirv.module(dev, *shaders.intersection);
+        d.hit_groups = groups;
+        d.miss_shaders = s.sbt.miss_shaders;
+        d.flags = flags;
+        d.bindings = {needs.builtins, needs.log, needs.intersection};
+        auto p = std::make_unique<vk::RayTracingPipeline>(dev, ds.commands, d, ds.pipeline_cache.handle());
+        ++ledger.pipelines_created;
+        return *pipelines.emplace(flags, std::move(p)).first->second;
+    };
+    if (!needs.intersection) ledger.skipped.push_back("intersection shader: no AABB geometry reached");
+    if (!needs.any_hit) ledger.skipped.push_back("any-hit shader: no hit group asks for one");
+    if (!needs.builtins) ledger.skipped.push_back("built-in probes: not asked for");
+
+    ReferenceCache reference_cache(
+        options.cache_dir.empty() ? std::filesystem::path() : options.cache_dir / "reference", ledger);
+    reference::TraceOptions trace_options;
+    trace_options.tolerances = c.check.tolerances;
+    if (options.strict) trace_options.tolerances.strict = true;
+    trace_options.sample = c.check.reference_sample;
+    compare::CompareOptions compare_options;
+    compare_options.max_mismatching_rays = options.max_mismatches;
+    if (options.strict) compare_options.strict = true;
+
+    // Traces every batch against the current TLAS and compares with the reference of `state`.
+    auto trace_and_compare = [&](const reference::SceneState& state, const std::string& suffix, bool timed) {
+        std::unique_ptr<vk::Buffer> aabb_table;
+        if (needs.intersection) {
+            auto words = probes::aabb_table_words(state.blas_states, *state.instances);
+            aabb_table = std::make_unique<vk::Buffer>(vk::make_buffer_with(
+                dev, ds.commands, std::as_bytes(std::span(words)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
+        }
+        for (const auto& batch : s.batches) {
+            const auto& pipeline = pipeline_for(batch.pipeline_flags);
+            probes::BatchTracer tracer(dev, ds.commands, pipeline, batch, needs, aabb_table.get());
+            auto timing = tracer.trace(tlas.handle());
+            device_seconds += timing.device_seconds;
+            auto records = tracer.read_back();
+            if (timed && time_trace) {
+                auto stats = measure::measure_adaptively(
+                    [&] {
+                        auto t = tracer.trace(tlas.handle());
+                        return measure::Sample{t.device_seconds, t.cpu_seconds};
+                    },
+                    repeat);
+                device_seconds += stats.time_spent;
+                if (stats.median > 0)
+                    r.metrics["trace_rays_per_second:" + batch.name] =
+                        static_cast<double>(batch.rays.size()) / stats.median;
+                r.timings["trace:" + batch.name] = std::move(stats);
+            } else if (timed) {
+                auto single = measure::summarize({timing.device_seconds});
+                single.cpu_wall_median = timing.cpu_seconds;
+                r.timings["trace:" + batch.name] = std::move(single);
+            }
+            ledger.queries_issued += tracer.timestamps_issued();
+            ledger.queries_by_type["timestamp"] += tracer.timestamps_issued();
+            auto expected = reference_cache.get(state, batch, trace_options);
+            auto verdict = compare::compare_batch(expected, batch, records, compare_options);
+            verdict.batch = batch.name + suffix;
+            r.batches.push_back(std::move(verdict));
+        }
+    };
+
+    auto state = reference::initial_state(s);
+    trace_and_compare(state, "", true);
+
+    // BLAS updates (MODE_UPDATE), each against a full rebuild of the same data; every step traced.
+    for (size_t i = 0; i < s.blases.size(); ++i) {
+        const auto& sb = s.blases[i];
+        auto& db = blases[i];
+        for (size_t k = 0; k < sb.updates.size(); ++k) {
+            auto inputs = vk::make_blas_inputs(dev, ds.commands, sb.updates[k], sb.build_flags);
+            auto sizes = vk::query_build_sizes(dev, inputs);
+            auto urec = build_record(sb.name, "update", inputs, sizes);
+            urec.device_seconds = timed_build(ds, inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_UPDATE_KHR,
+                                              db.structure.get(), *db.structure, sizes.update_scratch);
+            vk::AccelerationStructure rebuilt(dev, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR,
+                                              sizes.acceleration_structure);
+            double rebuild = timed_build(ds, inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr,
+                                         rebuilt, sizes.build_scratch);
+            device_seconds += *urec.device_seconds + rebuild;
+            if (rebuild > 0)
+                r.metrics["update_over_rebuild:" + sb.name + "#" + std::to_string(k + 1)] =
+                    *urec.device_seconds / rebuild;
+            r.builds.push_back(urec);
+            db.inputs = std::move(inputs);
+            // The TLAS refers to the BLAS by address, which an in-place update keeps; rebuild it
+            // so its bounds cover the moved geometry.
+            timed_build(ds, tlas_inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr, tlas,
+                        tlas_sizes.build_scratch);
+            state.blas_states[i] = &sb.updates[k];
+            trace_and_compare(state, "@" + sb.name + "#update" + std::to_string(k + 1), false);
+        }
+    }
+
+    // TLAS frames: new instance transforms as an update or a rebuild.
+    for (size_t f = 0; f < s.tlas.frames.size(); ++f) {
+        vk::update_tlas_instances(dev, ds.commands, tlas_inputs, s.tlas.frames[f], addresses);
+        bool as_update = s.tlas.frames_as_update;
+        auto frec = build_record("tlas", as_update ? "update" : "build", tlas_inputs, tlas_sizes);
+        frec.device_seconds = timed_build(ds, tlas_inputs,
+                                          as_update ? VK_BUILD_ACCELERATION_STRUCTURE_MODE_UPDATE_KHR
+                                                    : VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
+                                          as_update ? &tlas : nullptr, tlas,
+                                          as_update ? tlas_sizes.update_scratch : tlas_sizes.build_scratch);
+        device_seconds += *frec.device_seconds;
+        r.builds.push_back(frec);
+        state.instances = &s.tlas.frames[f];
+        trace_and_compare(state, "@frame" + std::to_string(f + 1), false);
+    }
+
+    ledger.shaders_compiled = ds.spirv.modules_created() - modules_before;
+    ledger.bytes_allocated = dev.bytes_allocated.load() - bytes_before;
+    r.validation_messages = pool.instance().validation_messages().drain();
+
+    uint64_t failures = 0, warnings = 0;
+    std::string first;
+    for (const auto& b : r.batches) {
+        failures += b.failures;
+        warnings += b.warnings;
+        if (first.empty() && !b.first_mismatches.empty()) {
+            const auto& m = b.first_mismatches.front();
+            if (m.severity == compare::Severity::failure)
+                first = b.batch + " ray " + std::to_string(m.ray) + " " + m.stage + "." + m.field + " (" +
+                        m.rule + "): expected " + m.expected + ", observed " + m.observed;
+        }
+    }
+    if (!r.validation_messages.empty()) {
+        r.verdict = Verdict::failed;
+        r.reason += std::to_string(r.validation_messages.size()) +
+                    " validation message(s): " + r.validation_messages[0];
+    } else if (failures > 0 || !r.reason.empty()) {
+        r.verdict = Verdict::failed;
+        r.reason += std::to_string(failures) + " mismatch(es); first: " + first;
+    } else {
+        r.verdict = Verdict::passed;
+        if (warnings > 0) r.reason = std::to_string(warnings) + " quality warning(s)";
+    }
+    r.device_seconds = device_seconds;
+    r.wall_seconds = since(wall_start);
+    r.harness_overhead_seconds = std::max(0.0, r.wall_seconds - device_seconds);
+    return r;
+}
+
+}  // namespace asb::runner

@@ -1,0 +1,105 @@
+#include "runner/device_pool.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+
+namespace asb::runner {
+namespace {
+
+std::string hex(const uint8_t* bytes, size_t n) {
+    std::string s;
+    char buf[3];
+    for (size_t i = 0; i < n; ++i) {
+        std::snprintf(buf, sizeof buf, "%02x", bytes[i]);
+        s += buf;
+    }
+    return s;
+}
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s;
+}
+
+}  // namespace
+
+std::string baseline_key(const vk::Capabilities& caps) {
+    // llvmpipe's device name carries the LLVM version and vector width; the driver name is the device.
+    std::string device = caps.driver_name == "llvmpipe" ? "lavapipe" : caps.device_name;
+    std::string key = lower(device + "-" + caps.driver_version);
+    std::string out;
+    for (char c : key) {
+        bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_';
+        char mapped = ok ? c : '-';
+        if (mapped == '-' && !out.empty() && out.back() == '-') continue;
+        out += mapped;
+    }
+    while (!out.empty() && out.back() == '-') out.pop_back();
+    return out;
+}
+
+DeviceSession::DeviceSession(const vk::Instance& instance, const vk::Instance::PhysicalDevice& physical,
+                             const vk::DeviceFeatures& features, const std::filesystem::path& cache_dir,
+                             const std::filesystem::path& spirv_dir)
+    : device(instance, physical, features),
+      commands(device),
+      scratch(device),
+      pipeline_cache(device, cache_dir.empty()
+                                 ? std::filesystem::path()
+                                 : cache_dir / ("pipelines-" + baseline_key(physical.caps) + "-" +
+                                                hex(physical.caps.device_uuid, VK_UUID_SIZE) + ".bin")),
+      spirv(spirv_dir) {}
+
+DevicePool::DevicePool(bool validation, const std::string& selector, std::filesystem::path cache_dir,
+                       std::filesystem::path spirv_dir)
+    : instance_(validation), cache_dir_(std::move(cache_dir)), spirv_dir_(std::move(spirv_dir)) {
+    const auto& devices = instance_.physical_devices();
+    if (devices.empty())
+        throw std::runtime_error("no Vulkan 1.2 device is visible (is mesa-vulkan-drivers installed?)");
+    if (!selector.empty()) {
+        bool numeric =
+            std::all_of(selector.begin(), selector.end(), [](unsigned char c) { return std::isdigit(c); });
+        if (numeric) {
+            size_t i = std::stoul(selector);
+            if (i >= devices.size())
+                throw std::runtime_error("--device " + selector + ": only " + std::to_string(devices.size()) +
+                                         " device(s) (see `asbench devices`)");
+            physical_ = &devices[i];
+        } else {
+            for (const auto& d : devices)
+                if (lower(d.caps.device_name).find(lower(selector)) != std::string::npos ||
+                    lower(d.caps.driver_name).find(lower(selector)) != std::string::npos) {
+                    physical_ = &d;
+                    break;
+                }
+            if (!physical_)
+                throw std::runtime_error("--device " + selector +
+                                         ": no device matches (see `asbench devices`)");
+        }
+    } else {
+        for (const auto& d : devices)
+            if (d.caps.driver_name == "llvmpipe" && d.caps.acceleration_structure) physical_ = &d;
+        if (!physical_)
+            for (const auto& d : devices)
+                if (d.caps.acceleration_structure && d.caps.ray_tracing_pipeline) {
+                    physical_ = &d;
+                    break;
+                }
+        if (!physical_) physical_ = &devices.front();
+    }
+    if (!physical_->caps.acceleration_structure || !physical_->caps.ray_tracing_pipeline)
+        throw std::runtime_error(physical_->caps.device_name +
+                                 " has no VK_KHR_acceleration_structure and VK_KHR_ray_tracing_pipeline "
+                                 "(lavapipe needs Mesa >= 25 from bookworm-backports: run scripts/setup)");
+}
+
+DeviceSession& DevicePool::session(const vk::DeviceFeatures& features) {
+    auto it = sessions_.find(features);
+    if (it != sessions_.end()) return *it->second;
+    auto s = std::make_unique<DeviceSession>(instance_, *physical_, features, cache_dir_, spirv_dir_);
+    return *sessions_.emplace(features, std::move(s)).first->second;
+}
+
+}  // namespace asb::runner

@@ -1,0 +1,504 @@
+// asbench: the command line. Subcommands devices, validate, run, report, baseline, merge.
+// Exit codes: 0 all passed; 1 a case failed or regressed; 2 usage or input error;
+// 3 device or environment error.
+#include <unistd.h>
+
+#include <fnmatch.h>
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+
+#include "baseline/baseline.hpp"
+#include "io/atomic_file.hpp"
+#include "model/case_loader.hpp"
+#include "report/progress.hpp"
+#include "report/report.hpp"
+#include "runner/case_runner.hpp"
+#include "runner/device_pool.hpp"
+
+namespace fs = std::filesystem;
+using namespace asb;
+
+namespace {
+
+constexpr int exit_ok = 0, exit_failed = 1, exit_input = 2, exit_device = 3;
+
+#ifndef ASBENCH_DEFAULT_SPIRV_DIR
+#define ASBENCH_DEFAULT_SPIRV_DIR ""
+#endif
+#ifndef ASBENCH_DEFAULT_SOURCE_DIR
+#define ASBENCH_DEFAULT_SOURCE_DIR ""
+#endif
+#ifndef ASBENCH_VERSION
+#define ASBENCH_VERSION "0"
+#endif
+
+volatile std::sig_atomic_t interrupted = 0;
+void on_interrupt(int) {
+    interrupted = 1;
+}
+
+fs::path executable_dir() {
+    std::error_code ec;
+    auto p = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? fs::path() : p.parent_path();
+}
+
+// The first existing of: the option, $ENV, next to the executable, the build tree's default.
+fs::path locate(const std::string& option, const char* env, const fs::path& beside_exe,
+                const fs::path& built_in) {
+    if (!option.empty()) return option;
+    if (const char* e = std::getenv(env); e && *e) return e;
+    if (!beside_exe.empty() && fs::exists(beside_exe)) return beside_exe;
+    return built_in;
+}
+
+fs::path default_cases_dir() {
+    return locate("", "ASBENCH_CASES_DIR", executable_dir() / "cases",
+                  fs::path(ASBENCH_DEFAULT_SOURCE_DIR) / "cases");
+}
+
+// Case files named or found under named folders; `scenes/` folders hold included pieces.
+std::vector<fs::path> collect_cases(const std::vector<std::string>& args, std::vector<std::string>& errors) {
+    std::vector<fs::path> out;
+    std::vector<std::string> inputs = args;
+    if (inputs.empty()) inputs.push_back(default_cases_dir().string());
+    for (const auto& a : inputs) {
+        std::error_code ec;
+        if (fs::is_directory(a, ec)) {
+            std::vector<fs::path> found;
+            for (auto it = fs::recursive_directory_iterator(a, ec); it != fs::recursive_directory_iterator();
+                 ++it) {
+                if (it->is_directory() && it->path().filename() == "scenes") {
+                    it.disable_recursion_pending();
+                    continue;
+                }
+                if (it->is_regular_file() && it->path().extension() == ".json" &&
+                    it->path().filename() != "schema.json")
+                    found.push_back(it->path());
+            }
+            std::sort(found.begin(), found.end());
+            out.insert(out.end(), found.begin(), found.end());
+        } else if (fs::exists(a, ec)) {
+            out.emplace_back(a);
+        } else {
+            errors.push_back(a + ": no such file or folder");
+        }
+    }
+    return out;
+}
+
+std::string utc_now(const char* format) {
+    std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[64];
+    std::strftime(buf, sizeof buf, format, &tm);
+    return buf;
+}
+
+std::string hex(const uint8_t* bytes, size_t n) {
+    std::string s;
+    char buf[3];
+    for (size_t i = 0; i < n; ++i) {
+        std::snprintf(buf, sizeof buf, "%02x", bytes[i]);
+        s += buf;
+    }
+    return s;
+}
+
+runner::DeviceIdentity identity_of(const vk::Capabilities& caps) {
+    runner::DeviceIdentity id;
+    id.name = caps.device_name;
+    id.driver_name = caps.driver_name;
+    id.driver_info = caps.driver_info;
+    id.driver_version = caps.driver_version;
+    id.vendor_id = caps.vendor_id;
+    id.device_id = caps.device_id;
+    id.api_version = caps.api_version;
+    id.driver_uuid = hex(caps.driver_uuid, VK_UUID_SIZE);
+    id.baseline_key = runner::baseline_key(caps);
+    return id;
+}
+
+std::string read_text(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in) throw std::runtime_error(p.string() + ": cannot read");
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+const char* yes(bool b) {
+    return b ? "yes" : "no";
+}
+
+int cmd_devices() {
+    vk::Instance instance(false);
+    const auto& devices = instance.physical_devices();
+    if (devices.empty()) {
+        std::fprintf(stderr, "asbench: no Vulkan 1.2 device is visible\n");
+        return exit_device;
+    }
+    for (size_t i = 0; i < devices.size(); ++i) {
+        const auto& c = devices[i].caps;
+        std::printf("[%zu] %s\n", i, c.device_name.c_str());
+        std::printf("    driver: %s %s (%s), Vulkan %s, vendor 0x%04x device 0x%04x\n", c.driver_name.c_str(),
+                    c.driver_version.c_str(), c.driver_info.c_str(), c.api_version.c_str(), c.vendor_id,
+                    c.device_id);
+        std::printf("    baseline key: %s\n", runner::baseline_key(c).c_str());
+        std::printf("    acceleration structure: %s, ray tracing pipeline: %s, ray query: %s\n",
+                    yes(c.acceleration_structure), yes(c.ray_tracing_pipeline), yes(c.ray_query));
+        std::printf(
+            "    position fetch: %s, ray tracing maintenance1: %s, primitive culling: %s, host commands: "
+            "%s\n",
+            yes(c.position_fetch), yes(c.maintenance1), yes(c.primitive_culling), yes(c.host_commands));
+        std::printf(
+            "    shader group handle size %u, handle alignment %u, base alignment %u, max recursion depth "
+            "%u\n",
+            c.shader_group_handle_size, c.shader_group_handle_alignment, c.shader_group_base_alignment,
+            c.max_ray_recursion_depth);
+        std::printf(
+            "    scratch offset alignment %u, max primitives %llu, max instances %llu, max geometries %llu\n",
+            c.min_scratch_offset_alignment, static_cast<unsigned long long>(c.max_primitive_count),
+            static_cast<unsigned long long>(c.max_instance_count),
+            static_cast<unsigned long long>(c.max_geometry_count));
+        std::printf("    timestamp period %g ns, valid bits %u\n", static_cast<double>(c.timestamp_period),
+                    c.timestamp_valid_bits);
+    }
+    return exit_ok;
+}
+
+int cmd_validate(const std::vector<std::string>& args) {
+    std::vector<std::string> errors;
+    auto files = collect_cases(args, errors);
+    for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
+    size_t bad = 0;
+    for (const auto& f : files) {
+        auto result = model::load_case_file(f);
+        if (result.errors.empty()) {
+            std::printf("%s: ok (%s)\n", f.string().c_str(), result.value->name.c_str());
+        } else {
+            ++bad;
+            for (const auto& d : result.errors)
+                std::fprintf(stderr, "%s\n", model::format_diagnostic(d).c_str());
+        }
+    }
+    return (bad > 0 || !errors.empty()) ? exit_input : exit_ok;
+}
+
+struct RunArgs {
+    std::vector<std::string> cases;
+    std::string tier = "quick";
+    std::vector<std::string> filters;
+    std::string device;
+    bool validate = false;
+    std::string baseline;
+    bool no_baseline = false;
+    std::string reports_dir;
+    std::string baselines_dir;
+    std::string cache_dir;
+    std::string spirv_dir;
+    double target_error = 0.02;
+    double time_budget = 2.0;
+    bool strict = false;
+    bool quiet = false, verbose = false;
+    std::string shard;
+    bool test_corrupt_instance = false;
+};
+
+int cmd_run(const RunArgs& a) {
+    std::vector<std::string> errors;
+    auto files = collect_cases(a.cases, errors);
+    uint32_t shard_k = 0, shard_n = 1;
+    if (!a.shard.empty()) {
+        if (std::sscanf(a.shard.c_str(), "%u/%u", &shard_k, &shard_n) != 2 || shard_n == 0 ||
+            shard_k >= shard_n)
+            errors.push_back("--shard " + a.shard + ": expected K/N with 0 <= K < N");
+    }
+    // Load every case first: bad input stops the run before any device work.
+    std::vector<std::pair<fs::path, model::Case>> cases;
+    for (const auto& f : files) {
+        auto result = model::load_case_file(f);
+        if (!result.errors.empty()) {
+            for (const auto& d : result.errors) errors.push_back(model::format_diagnostic(d));
+            continue;
+        }
+        cases.emplace_back(f, std::move(*result.value));
+    }
+    if (!errors.empty()) {
+        for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
+        std::fprintf(stderr, "asbench: %zu error(s); nothing was run\n", errors.size());
+        return exit_input;
+    }
+    std::vector<std::pair<fs::path, model::Case>> selected;
+    for (auto& [path, c] : cases) {
+        if (a.tier != "all" && std::string(model::to_string(c.tier)) != a.tier) continue;
+        if (!a.filters.empty()) {
+            bool match = false;
+            for (const auto& g : a.filters) match = match || fnmatch(g.c_str(), c.name.c_str(), 0) == 0;
+            if (!match) continue;
+        }
+        selected.emplace_back(path, std::move(c));
+    }
+    std::sort(selected.begin(), selected.end(),
+              [](auto& x, auto& y) { return x.second.name < y.second.name; });
+    for (size_t i = 1; i < selected.size(); ++i)
+        if (selected[i].second.name == selected[i - 1].second.name) {
+            std::fprintf(stderr, "%s: case name \"%s\" is also used by %s\n",
+                         selected[i].first.string().c_str(), selected[i].second.name.c_str(),
+                         selected[i - 1].first.string().c_str());
+            return exit_input;
+        }
+    if (shard_n > 1) {  // deterministic: by position in the name-sorted list
+        std::vector<std::pair<fs::path, model::Case>> mine;
+        for (size_t i = 0; i < selected.size(); ++i)
+            if (i % shard_n == shard_k) mine.push_back(std::move(selected[i]));
+        selected = std::move(mine);
+    }
+
+    const fs::path source(ASBENCH_DEFAULT_SOURCE_DIR);
+    fs::path spirv =
+        locate(a.spirv_dir, "ASBENCH_SPIRV_DIR", executable_dir() / "spirv", ASBENCH_DEFAULT_SPIRV_DIR);
+    fs::path cache = a.cache_dir.empty()
+                         ? (std::getenv("ASBENCH_CACHE_DIR") ? fs::path(std::getenv("ASBENCH_CACHE_DIR"))
+                                                             : fs::path(".cache/asbench"))
+                         : fs::path(a.cache_dir);
+    fs::path reports = a.reports_dir.empty() ? fs::path("reports") : fs::path(a.reports_dir);
+    fs::path baselines =
+        a.baselines_dir.empty()
+            ? locate("", "ASBENCH_BASELINES_DIR", executable_dir() / "baselines", source / "baselines")
+            : fs::path(a.baselines_dir);
+
+    std::unique_ptr<runner::DevicePool> pool;
+    try {
+        pool = std::make_unique<runner::DevicePool>(a.validate, a.device, cache, spirv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "asbench: %s\n", e.what());
+        return exit_device;
+    }
+
+    runner::RunResult run;
+    run.device = identity_of(pool->physical().caps);
+    run.started_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
+    run.run_id = utc_now("%Y%m%d-%H%M%S") + "-" + run.device.baseline_key +
+                 (shard_n > 1 ? "-shard" + std::to_string(shard_k) + "of" + std::to_string(shard_n) : "");
+    run.asbench_version = ASBENCH_VERSION;
+    run.command_line = "asbench run";
+    for (const auto& c : a.cases) run.command_line += " " + c;
+    run.command_line += " --tier " + a.tier;
+
+    runner::RunOptions options;
+    options.target_relative_error = a.target_error;
+    options.time_budget_seconds = a.time_budget;
+    options.strict = a.strict;
+    options.cache_dir = cache;
+    options.corrupt_device_instance_transform = a.test_corrupt_instance;
+
+    std::signal(SIGINT, on_interrupt);
+    auto verbosity = a.quiet     ? report::Verbosity::quiet
+                     : a.verbose ? report::Verbosity::verbose
+                                 : report::Verbosity::normal;
+    report::ProgressReporter progress(stdout, ::isatty(STDOUT_FILENO) != 0, verbosity);
+    auto start = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < selected.size(); ++i) {
+        if (interrupted) {
+            run.complete = false;
+            break;
+        }
+        const auto& [path, c] = selected[i];
+        progress.case_started(c.name, i, selected.size());
+        runner::CaseResult result;
+        try {
+            result = runner::run_case(c, path, *pool, options);
+        } catch (const std::exception& e) {
+            result.name = c.name;
+            result.file = path.string();
+            result.tier = std::string(model::to_string(c.tier));
+            result.verdict = runner::Verdict::error;
+            result.reason = e.what();
+            auto msgs = pool->instance().validation_messages().drain();
+            result.validation_messages = msgs;
+        }
+        progress.case_finished(result);
+        run.cases.push_back(std::move(result));
+    }
+    run.duration_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    // Baseline: the one named, or the committed one of this device and driver.
+    std::vector<report::BaselineChangeLine> lines;
+    bool regressed = false;
+    bool have_baseline = false;
+    if (!a.no_baseline) {
+        fs::path bpath =
+            a.baseline.empty() ? baseline::baseline_path(baselines, run.device) : fs::path(a.baseline);
+        if (fs::exists(bpath)) {
+            try {
+                auto b = baseline::read_baseline(bpath);
+                baseline::apply_expected_failures(b, run);
+                baseline::CompareOptions copts;
+                copts.timing = measure::regression_options_for(pool->physical().caps.is_cpu);
+                auto cmp = baseline::compare_with_baseline(b, run, copts);
+                have_baseline = true;
+                regressed = cmp.regressed;
+                for (const auto& ch : cmp.changes)
+                    lines.push_back({ch.case_name, std::string(baseline::to_string(ch.kind)),
+                                     baseline::describe(ch), ch.regressed});
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "asbench: %s\n", e.what());
+                return exit_input;
+            }
+        } else if (!a.baseline.empty()) {
+            std::fprintf(stderr, "asbench: --baseline %s: no such file\n", a.baseline.c_str());
+            return exit_input;
+        }
+    }
+
+    fs::path folder;
+    try {
+        folder = report::write_report_folder(reports, run, have_baseline ? &lines : nullptr);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "asbench: %s\n", e.what());
+        return exit_device;
+    }
+    progress.finish(run, folder);
+    for (const auto& l : lines)
+        if (l.regression || verbosity == report::Verbosity::verbose)
+            std::printf("%s %s\n", l.regression ? "REGRESSION" : "change", l.text.c_str());
+
+    bool failed = !run.complete || regressed;
+    for (const auto& c : run.cases)
+        failed = failed || c.verdict == runner::Verdict::failed || c.verdict == runner::Verdict::error ||
+                 c.verdict == runner::Verdict::crashed || c.verdict == runner::Verdict::timed_out;
+    return failed ? exit_failed : exit_ok;
+}
+
+std::vector<runner::RunResult> read_results(const std::vector<std::string>& files) {
+    std::vector<runner::RunResult> runs;
+    for (const auto& f : files) {
+        fs::path p = f;
+        if (fs::is_directory(p)) p /= "results.json";
+        runs.push_back(report::results_from_json(read_text(p), p.string()));
+    }
+    return runs;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"asbench: tests and benchmarks of Vulkan ray-tracing acceleration structures"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", ASBENCH_VERSION);
+
+    auto* devices =
+        app.add_subcommand("devices", "List Vulkan devices with their ray-tracing features and properties");
+
+    std::vector<std::string> validate_files;
+    auto* validate = app.add_subcommand("validate", "Check case files without touching a device");
+    validate->add_option("cases", validate_files, "case files or folders (default: the cases folder)");
+
+    RunArgs ra;
+    auto* run = app.add_subcommand("run", "Run cases on a device and write a report");
+    run->add_option("cases", ra.cases, "case files or folders (default: the cases folder)");
+    run->add_option("--tier", ra.tier, "quick, full, stress, perf or all")
+        ->check(CLI::IsMember({"quick", "full", "stress", "perf", "all"}))
+        ->capture_default_str();
+    run->add_option("--filter", ra.filters, "run only cases whose name matches this glob (repeatable)");
+    run->add_option("--device", ra.device, "device index or name substring (default: lavapipe when present)");
+    run->add_flag("--validate", ra.validate,
+                  "run under VK_LAYER_KHRONOS_validation; every message fails its case");
+    run->add_option("--baseline", ra.baseline,
+                    "baseline file (default: baselines/<device>-<driver>.json if present)");
+    run->add_flag("--no-baseline", ra.no_baseline, "do not compare with a baseline");
+    run->add_option("--reports", ra.reports_dir, "reports folder (default: reports)");
+    run->add_option("--baselines", ra.baselines_dir, "baselines folder");
+    run->add_option("--cache-dir", ra.cache_dir,
+                    "reference-result and pipeline cache (default: .cache/asbench)");
+    run->add_option("--spirv-dir", ra.spirv_dir, "compiled probes");
+    run->add_option("--target-error", ra.target_error, "relative error of the median to reach per timing")
+        ->check(CLI::Range(1e-5, 1.0))
+        ->capture_default_str();
+    run->add_option("--time-budget", ra.time_budget, "seconds per timed metric")
+        ->check(CLI::Range(0.0, 3600.0))
+        ->capture_default_str();
+    run->add_flag("--strict", ra.strict, "SHOULD rules (watertightness) fail instead of warn");
+    run->add_flag("-q,--quiet", ra.quiet, "only what did not pass");
+    run->add_flag("-v,--verbose", ra.verbose, "every change against the baseline");
+    run->add_option("--shard", ra.shard, "run shard K of N (K/N, 0-based) of the selected cases");
+    run->add_flag("--test-corrupt-instance-transform", ra.test_corrupt_instance,
+                  "test hook: shift instance 0 on the device side only, so the comparison must fail")
+        ->group("");
+
+    std::vector<std::string> report_inputs;
+    std::string report_out = "report.html";
+    auto* rep = app.add_subcommand("report", "Regenerate the HTML page from one or more results.json files");
+    rep->add_option("results", report_inputs, "results.json files or run folders")->required();
+    rep->add_option("-o,--output", report_out, "output page")->capture_default_str();
+
+    std::vector<std::string> merge_inputs;
+    std::string merge_reports = "reports";
+    auto* merge = app.add_subcommand("merge", "Combine shard results into one report");
+    merge->add_option("results", merge_inputs, "results.json files or run folders of the shards")->required();
+    merge->add_option("--reports", merge_reports, "reports folder")->capture_default_str();
+
+    std::string baseline_input, baseline_dir, baseline_file;
+    bool allow_failures = false;
+    auto* base = app.add_subcommand("baseline", "Manage baselines");
+    base->require_subcommand(1);
+    auto* update = base->add_subcommand("update", "Write the baseline of a run, atomically");
+    update->add_option("results", baseline_input, "results.json or run folder (default: reports/latest)");
+    update->add_option("--baselines", baseline_dir, "baselines folder (default: baselines)");
+    update->add_option("--output", baseline_file,
+                       "baseline file (default: <baselines>/<device>-<driver>.json)");
+    update->add_flag("--allow-failures", allow_failures, "accept a run with unexpected failures");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        int rc = app.exit(e);
+        return rc == 0 ? exit_ok : exit_input;
+    }
+
+    try {
+        if (*devices) return cmd_devices();
+        if (*validate) return cmd_validate(validate_files);
+        if (*run) return cmd_run(ra);
+        if (*rep) {
+            auto runs = read_results(report_inputs);
+            io::write_file_atomically(report_out, report::report_html(runs, nullptr));
+            std::printf("wrote %s (%zu run(s))\n", report_out.c_str(), runs.size());
+            return exit_ok;
+        }
+        if (*merge) {
+            auto merged = report::merge_runs(read_results(merge_inputs));
+            auto folder = report::write_report_folder(merge_reports, merged, nullptr);
+            std::printf("merged %zu shard(s) into %s\n", merge_inputs.size(), folder.string().c_str());
+            return exit_ok;
+        }
+        if (*update) {
+            auto runs =
+                read_results({baseline_input.empty() ? std::string("reports/latest") : baseline_input});
+            const auto& r = runs.front();
+            fs::path dir = baseline_dir.empty() ? fs::path("baselines") : fs::path(baseline_dir);
+            fs::path path =
+                baseline_file.empty() ? baseline::baseline_path(dir, r.device) : fs::path(baseline_file);
+            baseline::Baseline b =
+                fs::exists(path) ? baseline::update_baseline(baseline::read_baseline(path), r, allow_failures)
+                                 : baseline::from_run(r, allow_failures);
+            baseline::write_baseline(b, path);
+            std::printf("wrote %s (%zu case(s))\n", path.string().c_str(), b.cases.size());
+            return exit_ok;
+        }
+    } catch (const vk::VulkanError& e) {
+        std::fprintf(stderr, "asbench: %s\n", e.what());
+        return exit_device;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "asbench: %s\n", e.what());
+        return exit_input;
+    }
+    return exit_input;
+}

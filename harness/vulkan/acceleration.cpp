@@ -1,0 +1,340 @@
+#include "vulkan/acceleration.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+namespace asb::vk {
+namespace {
+
+constexpr VkBufferUsageFlags input_usage =
+    VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR |
+    VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
+
+std::span<const std::byte> bytes_of(const std::vector<std::byte>& v) {
+    return {v.data(), v.size()};
+}
+
+VkAccelerationStructureInstanceKHR to_vk_instance(const scene::Instance& in,
+                                                  const std::vector<VkDeviceAddress>& blas_addresses) {
+    VkAccelerationStructureInstanceKHR out{};
+    std::memcpy(out.transform.matrix, in.transform.data(), sizeof(out.transform.matrix));
+    out.instanceCustomIndex = in.custom_index & 0xFFFFFFu;
+    out.mask = in.mask & 0xFFu;
+    out.instanceShaderBindingTableRecordOffset = in.sbt_offset & 0xFFFFFFu;
+    out.flags = in.flags & 0xFFu;
+    out.accelerationStructureReference = in.blas < 0 ? 0 : blas_addresses.at(static_cast<size_t>(in.blas));
+    return out;
+}
+
+std::vector<std::byte> instance_bytes(const std::vector<scene::Instance>& instances,
+                                      const std::vector<VkDeviceAddress>& blas_addresses) {
+    std::vector<std::byte> bytes(instances.size() * sizeof(VkAccelerationStructureInstanceKHR));
+    for (size_t i = 0; i < instances.size(); ++i) {
+        auto vi = to_vk_instance(instances[i], blas_addresses);
+        std::memcpy(bytes.data() + i * sizeof vi, &vi, sizeof vi);
+    }
+    return bytes;
+}
+
+VkBuildAccelerationStructureFlagsKHR vk_build_flags(uint32_t flags) {
+    // model::build_flag values are VkBuildAccelerationStructureFlagBitsKHR values.
+    return static_cast<VkBuildAccelerationStructureFlagsKHR>(flags);
+}
+
+}  // namespace
+
+AccelerationStructure::AccelerationStructure(Device& device, VkAccelerationStructureTypeKHR type,
+                                             VkDeviceSize size)
+    : device_(&device),
+      buffer_(
+          device, std::max<VkDeviceSize>(size, 256),
+          VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_STORAGE_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT),
+      type_(type),
+      size_(size) {
+    VkAccelerationStructureCreateInfoKHR info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_CREATE_INFO_KHR};
+    info.buffer = buffer_.handle();
+    info.offset = 0;  // a multiple of 256 (VUID-VkAccelerationStructureCreateInfoKHR-offset-03734)
+    info.size = size;
+    info.type = type;
+    check(device.fn().vkCreateAccelerationStructureKHR(device.handle(), &info, nullptr, &handle_),
+          "vkCreateAccelerationStructureKHR");
+    VkAccelerationStructureDeviceAddressInfoKHR ai{
+        VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_DEVICE_ADDRESS_INFO_KHR};
+    ai.accelerationStructure = handle_;
+    address_ = device.fn().vkGetAccelerationStructureDeviceAddressKHR(device.handle(), &ai);
+}
+
+AccelerationStructure& AccelerationStructure::operator=(AccelerationStructure&& o) noexcept {
+    if (this != &o) {
+        this->~AccelerationStructure();
+        device_ = std::exchange(o.device_, nullptr);
+        buffer_ = std::move(o.buffer_);
+        handle_ = std::exchange(o.handle_, VK_NULL_HANDLE);
+        type_ = o.type_;
+        address_ = std::exchange(o.address_, 0);
+        size_ = std::exchange(o.size_, 0);
+    }
+    return *this;
+}
+
+AccelerationStructure::~AccelerationStructure() {
+    if (device_ && handle_)
+        device_->fn().vkDestroyAccelerationStructureKHR(device_->handle(), handle_, nullptr);
+    handle_ = VK_NULL_HANDLE;
+    buffer_ = Buffer();
+    device_ = nullptr;
+}
+
+BuildInputs make_blas_inputs(Device& device, Commands& commands, const scene::BlasState& state,
+                             uint32_t build_flags) {
+    BuildInputs in;
+    in.type = VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR;
+    in.flags = vk_build_flags(build_flags);
+    in.buffers.reserve(state.geometries.size() * 3);
+    for (const auto& g : state.geometries) {
+        VkAccelerationStructureGeometryKHR vg{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
+        vg.flags = static_cast<VkGeometryFlagsKHR>(g.flags);
+        if (g.is_triangles) {
+            const auto& t = g.triangles;
+            vg.geometryType = VK_GEOMETRY_TYPE_TRIANGLES_KHR;
+            auto& tri = vg.geometry.triangles;
+            tri.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_TRIANGLES_DATA_KHR;
+            tri.vertexFormat = static_cast<VkFormat>(t.vertex_format);
+            tri.vertexStride = t.vertex_stride;
+            tri.maxVertex = t.vertex_count > 0 ? t.vertex_count - 1 : 0;
+            tri.indexType = static_cast<VkIndexType>(t.index_type);
+            in.buffers.push_back(make_buffer_with(device, commands, bytes_of(t.vertex_bytes), input_usage));
+            tri.vertexData.deviceAddress = in.buffers.back().address();
+            if (t.index_type != model::IndexType::none) {
+                in.buffers.push_back(
+                    make_buffer_with(device, commands, bytes_of(t.index_bytes), input_usage));
+                tri.indexData.deviceAddress = in.buffers.back().address();
+            }
+            if (!t.transform_bytes.empty()) {
+                in.buffers.push_back(
+                    make_buffer_with(device, commands, bytes_of(t.transform_bytes), input_usage));
+                tri.transformData.deviceAddress = in.buffers.back().address();
+            }
+        } else {
+            vg.geometryType = VK_GEOMETRY_TYPE_AABBS_KHR;
+            auto& aabbs = vg.geometry.aabbs;
+            aabbs.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_AABBS_DATA_KHR;
+            aabbs.stride = g.aabbs.stride;
+            in.buffers.push_back(
+                make_buffer_with(device, commands, bytes_of(g.aabbs.aabb_bytes), input_usage));
+            aabbs.data.deviceAddress = in.buffers.back().address();
+        }
+        in.geometries.push_back(vg);
+        in.ranges.push_back({g.primitive_count, g.primitive_offset, g.first_vertex, g.transform_offset});
+        in.primitive_count += g.primitive_count;
+    }
+    return in;
+}
+
+BuildInputs make_tlas_inputs(Device& device, Commands& commands,
+                             const std::vector<scene::Instance>& instances,
+                             const std::vector<VkDeviceAddress>& blas_addresses, uint32_t build_flags) {
+    BuildInputs in;
+    in.type = VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR;
+    in.flags = vk_build_flags(build_flags);
+    auto bytes = instance_bytes(instances, blas_addresses);
+    in.buffers.push_back(make_buffer_with(device, commands, bytes, input_usage));
+    VkAccelerationStructureGeometryKHR vg{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
+    vg.geometryType = VK_GEOMETRY_TYPE_INSTANCES_KHR;
+    vg.geometry.instances.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_INSTANCES_DATA_KHR;
+    vg.geometry.instances.arrayOfPointers = VK_FALSE;
+    vg.geometry.instances.data.deviceAddress = in.buffers.back().address();
+    in.geometries.push_back(vg);
+    in.ranges.push_back({static_cast<uint32_t>(instances.size()), 0, 0, 0});
+    in.primitive_count = instances.size();
+    return in;
+}
+
+void update_tlas_instances(Device& device, Commands& commands, BuildInputs& inputs,
+                           const std::vector<scene::Instance>& instances,
+                           const std::vector<VkDeviceAddress>& blas_addresses) {
+    auto bytes = instance_bytes(instances, blas_addresses);
+    if (instances.size() != inputs.ranges.at(0).primitiveCount)
+        throw std::logic_error("a TLAS frame must keep the instance count");
+    upload(device, commands, inputs.buffers.at(0), bytes);
+}
+
+BuildSizes query_build_sizes(Device& device, const BuildInputs& inputs) {
+    VkAccelerationStructureBuildGeometryInfoKHR info{
+        VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+    info.type = inputs.type;
+    info.flags = inputs.flags;
+    info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
+    info.geometryCount = static_cast<uint32_t>(inputs.geometries.size());
+    info.pGeometries = inputs.geometries.data();
+    std::vector<uint32_t> max_counts;
+    for (const auto& r : inputs.ranges) max_counts.push_back(r.primitiveCount);
+    VkAccelerationStructureBuildSizesInfoKHR sizes{
+        VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_SIZES_INFO_KHR};
+    device.fn().vkGetAccelerationStructureBuildSizesKHR(
+        device.handle(), VK_ACCELERATION_STRUCTURE_BUILD_TYPE_DEVICE_KHR, &info, max_counts.data(), &sizes);
+    return {sizes.accelerationStructureSize, sizes.buildScratchSize, sizes.updateScratchSize};
+}
+
+VkDeviceAddress Scratch::reserve(VkDeviceSize size) {
+    VkDeviceSize alignment = std::max<VkDeviceSize>(device_.caps().min_scratch_offset_alignment, 1);
+    peak_ = std::max(peak_, size);
+    VkDeviceSize needed = std::max<VkDeviceSize>(size, 256) + alignment;
+    if (!buffer_ || buffer_.size() < needed)
+        buffer_ = Buffer(device_, needed,
+                         VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT);
+    return align_up(buffer_.address(), alignment);
+}
+
+void cmd_build(Device& device, VkCommandBuffer cmd, const BuildInputs& inputs,
+               VkBuildAccelerationStructureModeKHR mode, const AccelerationStructure* src,
+               AccelerationStructure& dst, VkDeviceAddress scratch) {
+    VkAccelerationStructureBuildGeometryInfoKHR info{
+        VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+    info.type = inputs.type;
+    info.flags = inputs.flags;
+    info.mode = mode;
+    info.srcAccelerationStructure = src ? src->handle() : VK_NULL_HANDLE;
+    info.dstAccelerationStructure = dst.handle();
+    info.geometryCount = static_cast<uint32_t>(inputs.geometries.size());
+    info.pGeometries = inputs.geometries.data();
+    info.scratchData.deviceAddress = scratch;
+    const VkAccelerationStructureBuildRangeInfoKHR* ranges = inputs.ranges.data();
+    device.fn().vkCmdBuildAccelerationStructuresKHR(cmd, 1, &info, &ranges);
+}
+
+void cmd_build_batch(Device& device, VkCommandBuffer cmd, const std::vector<const BuildInputs*>& inputs,
+                     const std::vector<AccelerationStructure*>& dsts,
+                     const std::vector<VkDeviceAddress>& scratch) {
+    std::vector<VkAccelerationStructureBuildGeometryInfoKHR> infos(inputs.size());
+    std::vector<const VkAccelerationStructureBuildRangeInfoKHR*> ranges(inputs.size());
+    for (size_t i = 0; i < inputs.size(); ++i) {
+        auto& info = infos[i];
+        info = {VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
+        info.type = inputs[i]->type;
+        info.flags = inputs[i]->flags;
+        info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
+        info.dstAccelerationStructure = dsts[i]->handle();
+        info.geometryCount = static_cast<uint32_t>(inputs[i]->geometries.size());
+        info.pGeometries = inputs[i]->geometries.data();
+        info.scratchData.deviceAddress = scratch[i];
+        ranges[i] = inputs[i]->ranges.data();
+    }
+    device.fn().vkCmdBuildAccelerationStructuresKHR(cmd, static_cast<uint32_t>(infos.size()), infos.data(),
+                                                    ranges.data());
+}
+
+void cmd_build_barrier(Device& device, VkCommandBuffer cmd) {
+    barrier(device, cmd,
+            VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_TRANSFER_BIT,
+            VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR | VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR |
+                VK_ACCESS_TRANSFER_WRITE_BIT,
+            VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_TRANSFER_BIT,
+            VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR |
+                VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
+}
+
+void cmd_trace_barrier(Device& device, VkCommandBuffer cmd) {
+    barrier(device, cmd,
+            VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_TRANSFER_BIT,
+            VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR | VK_ACCESS_TRANSFER_WRITE_BIT,
+            VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
+            VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR | VK_ACCESS_SHADER_READ_BIT |
+                VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+VkDeviceSize query_property(Device& device, Commands& commands, const AccelerationStructure& as,
+                            VkQueryType type) {
+    QueryPool pool(device, type, 1);
+    VkCommandBuffer cmd = commands.begin();
+    device.fn().vkCmdResetQueryPool(cmd, pool.handle(), 0, 1);
+    cmd_build_barrier(device, cmd);
+    VkAccelerationStructureKHR handle = as.handle();
+    device.fn().vkCmdWriteAccelerationStructuresPropertiesKHR(cmd, 1, &handle, type, pool.handle(), 0);
+    commands.submit_and_wait("vkQueueSubmit (acceleration structure property query)");
+    return pool.results(0, 1)[0];
+}
+
+AccelerationStructure compact(Device& device, Commands& commands, const AccelerationStructure& src,
+                              VkDeviceSize compacted_size, double* device_seconds) {
+    AccelerationStructure dst(device, src.type(), compacted_size);
+    Timestamps ts(device, 1);
+    VkCommandBuffer cmd = commands.begin();
+    ts.reset(cmd);
+    cmd_build_barrier(device, cmd);
+    uint32_t t = ts.begin(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    VkCopyAccelerationStructureInfoKHR copy{VK_STRUCTURE_TYPE_COPY_ACCELERATION_STRUCTURE_INFO_KHR};
+    copy.src = src.handle();
+    copy.dst = dst.handle();
+    copy.mode = VK_COPY_ACCELERATION_STRUCTURE_MODE_COMPACT_KHR;
+    device.fn().vkCmdCopyAccelerationStructureKHR(cmd, &copy);
+    ts.end(cmd, t, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    commands.submit_and_wait("vkQueueSubmit (compaction copy)");
+    if (device_seconds) *device_seconds = ts.seconds().at(0);
+    return dst;
+}
+
+SerializationResult serialize_round_trip(Device& device, Commands& commands,
+                                         const AccelerationStructure& src) {
+    SerializationResult result;
+    result.serialized_size =
+        query_property(device, commands, src, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SERIALIZATION_SIZE_KHR);
+    // dst.deviceAddress must be aligned to 256 (VUID-vkCmdCopyAccelerationStructureToMemoryKHR-pInfo-03740).
+    Buffer memory(device, result.serialized_size + 256,
+                  VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT | VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    VkDeviceAddress aligned = align_up(memory.address(), 256);
+    VkDeviceSize offset = aligned - memory.address();
+
+    Timestamps ts(device, 1);
+    VkCommandBuffer cmd = commands.begin();
+    ts.reset(cmd);
+    cmd_build_barrier(device, cmd);
+    uint32_t t = ts.begin(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    VkCopyAccelerationStructureToMemoryInfoKHR to{
+        VK_STRUCTURE_TYPE_COPY_ACCELERATION_STRUCTURE_TO_MEMORY_INFO_KHR};
+    to.src = src.handle();
+    to.dst.deviceAddress = aligned;
+    to.mode = VK_COPY_ACCELERATION_STRUCTURE_MODE_SERIALIZE_KHR;
+    device.fn().vkCmdCopyAccelerationStructureToMemoryKHR(cmd, &to);
+    ts.end(cmd, t, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    cmd_build_barrier(device, cmd);
+    barrier(device, cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, VK_ACCESS_TRANSFER_WRITE_BIT,
+            VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+            VK_ACCESS_HOST_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT);
+    commands.submit_and_wait("vkQueueSubmit (serialize)");
+    result.serialize_seconds = ts.seconds().at(0);
+
+    auto bytes = download(device, commands, memory);
+    const std::byte* header = bytes.data() + offset;
+    const auto& caps = device.caps();
+    result.header_driver_uuid_matches = std::memcmp(header, caps.driver_uuid, VK_UUID_SIZE) == 0;
+    uint64_t total_size = 0, deserialized_size = 0;
+    std::memcpy(&total_size, header + 2 * VK_UUID_SIZE, 8);
+    std::memcpy(&deserialized_size, header + 2 * VK_UUID_SIZE + 8, 8);
+    result.header_size_matches = total_size == result.serialized_size;
+
+    VkAccelerationStructureVersionInfoKHR version{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_VERSION_INFO_KHR};
+    version.pVersionData = reinterpret_cast<const uint8_t*>(header);
+    VkAccelerationStructureCompatibilityKHR compat = VK_ACCELERATION_STRUCTURE_COMPATIBILITY_INCOMPATIBLE_KHR;
+    device.fn().vkGetDeviceAccelerationStructureCompatibilityKHR(device.handle(), &version, &compat);
+    result.compatible = compat == VK_ACCELERATION_STRUCTURE_COMPATIBILITY_COMPATIBLE_KHR;
+    if (!result.compatible || deserialized_size == 0) return result;
+
+    result.deserialized = AccelerationStructure(device, src.type(), deserialized_size);
+    cmd = commands.begin();
+    ts.reset(cmd);
+    t = ts.begin(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    VkCopyMemoryToAccelerationStructureInfoKHR from{
+        VK_STRUCTURE_TYPE_COPY_MEMORY_TO_ACCELERATION_STRUCTURE_INFO_KHR};
+    from.src.deviceAddress = aligned;
+    from.dst = result.deserialized.handle();
+    from.mode = VK_COPY_ACCELERATION_STRUCTURE_MODE_DESERIALIZE_KHR;
+    device.fn().vkCmdCopyMemoryToAccelerationStructureKHR(cmd, &from);
+    ts.end(cmd, t, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+    commands.submit_and_wait("vkQueueSubmit (deserialize)");
+    result.deserialize_seconds = ts.seconds().at(0);
+    return result;
+}
+
+}  // namespace asb::vk

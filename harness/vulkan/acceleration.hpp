@@ -1,0 +1,117 @@
+// Acceleration structures: creation, device inputs from the scene, size queries, builds,
+// compaction, updates and serialization. Knows the scene's bytes, nothing of JSON.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "scene/scene.hpp"
+#include "vulkan/resources.hpp"
+
+namespace asb::vk {
+
+class AccelerationStructure {
+  public:
+    AccelerationStructure() = default;
+    AccelerationStructure(Device& device, VkAccelerationStructureTypeKHR type, VkDeviceSize size);
+    ~AccelerationStructure();
+    AccelerationStructure(AccelerationStructure&& o) noexcept { *this = std::move(o); }
+    AccelerationStructure& operator=(AccelerationStructure&& o) noexcept;
+    AccelerationStructure(const AccelerationStructure&) = delete;
+    AccelerationStructure& operator=(const AccelerationStructure&) = delete;
+
+    VkAccelerationStructureKHR handle() const { return handle_; }
+    VkDeviceAddress address() const { return address_; }
+    VkDeviceSize size() const { return size_; }
+    VkAccelerationStructureTypeKHR type() const { return type_; }
+    explicit operator bool() const { return handle_ != VK_NULL_HANDLE; }
+
+  private:
+    Device* device_ = nullptr;
+    Buffer buffer_;
+    VkAccelerationStructureKHR handle_ = VK_NULL_HANDLE;
+    VkAccelerationStructureTypeKHR type_ = VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR;
+    VkDeviceAddress address_ = 0;
+    VkDeviceSize size_ = 0;
+};
+
+// The device-side description of a build: geometries pointing at uploaded buffers.
+struct BuildInputs {
+    VkAccelerationStructureTypeKHR type = VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR;
+    VkBuildAccelerationStructureFlagsKHR flags = 0;
+    std::vector<Buffer> buffers;  // owns the input data
+    std::vector<VkAccelerationStructureGeometryKHR> geometries;
+    std::vector<VkAccelerationStructureBuildRangeInfoKHR> ranges;
+    uint64_t primitive_count = 0;
+};
+
+// BLAS inputs from one state of a scene BLAS (the first build or an update step).
+BuildInputs make_blas_inputs(Device& device, Commands& commands, const scene::BlasState& state,
+                             uint32_t build_flags);
+// TLAS inputs from instances; blas_addresses[i] is the address of scene BLAS i.
+BuildInputs make_tlas_inputs(Device& device, Commands& commands,
+                             const std::vector<scene::Instance>& instances,
+                             const std::vector<VkDeviceAddress>& blas_addresses, uint32_t build_flags);
+// Replaces the instance data of TLAS inputs in place (for frames).
+void update_tlas_instances(Device& device, Commands& commands, BuildInputs& inputs,
+                           const std::vector<scene::Instance>& instances,
+                           const std::vector<VkDeviceAddress>& blas_addresses);
+
+struct BuildSizes {
+    VkDeviceSize acceleration_structure = 0;
+    VkDeviceSize build_scratch = 0;
+    VkDeviceSize update_scratch = 0;
+};
+BuildSizes query_build_sizes(Device& device, const BuildInputs& inputs);
+
+// One scratch buffer reused across builds, grown to the largest need; records the peak.
+class Scratch {
+  public:
+    explicit Scratch(Device& device) : device_(device) {}
+    // Address of at least `size` bytes aligned to minAccelerationStructureScratchOffsetAlignment.
+    VkDeviceAddress reserve(VkDeviceSize size);
+    VkDeviceSize peak() const { return peak_; }
+
+  private:
+    Device& device_;
+    Buffer buffer_;
+    VkDeviceSize peak_ = 0;
+};
+
+// Records one build (mode BUILD or UPDATE) of `inputs` into dst (src for updates).
+void cmd_build(Device& device, VkCommandBuffer cmd, const BuildInputs& inputs,
+               VkBuildAccelerationStructureModeKHR mode, const AccelerationStructure* src,
+               AccelerationStructure& dst, VkDeviceAddress scratch);
+// Records several BLAS builds in one vkCmdBuildAccelerationStructuresKHR call.
+void cmd_build_batch(Device& device, VkCommandBuffer cmd, const std::vector<const BuildInputs*>& inputs,
+                     const std::vector<AccelerationStructure*>& dsts,
+                     const std::vector<VkDeviceAddress>& scratch);
+
+// Barrier: AS writes finished before AS reads/writes by later builds, copies and queries.
+void cmd_build_barrier(Device& device, VkCommandBuffer cmd);
+// Barrier: AS writes finished before ray-tracing shaders read the structure.
+void cmd_trace_barrier(Device& device, VkCommandBuffer cmd);
+
+// Property query (compacted or serialization size) of one structure, read back after submit.
+VkDeviceSize query_property(Device& device, Commands& commands, const AccelerationStructure& as,
+                            VkQueryType type);
+
+// Compacts `src` into a new structure of exactly the queried size.
+AccelerationStructure compact(Device& device, Commands& commands, const AccelerationStructure& src,
+                              VkDeviceSize compacted_size, double* device_seconds);
+
+// Serialization round trip; the header checks are reported, not thrown.
+struct SerializationResult {
+    AccelerationStructure deserialized;
+    VkDeviceSize serialized_size = 0;
+    bool header_driver_uuid_matches = false;
+    bool header_size_matches = false;
+    bool compatible = false;
+    double serialize_seconds = 0;
+    double deserialize_seconds = 0;
+};
+SerializationResult serialize_round_trip(Device& device, Commands& commands,
+                                         const AccelerationStructure& src);
+
+}  // namespace asb::vk

@@ -1,0 +1,105 @@
+// Ray-tracing pipelines: shader modules, the descriptor layout the probes use, the pipeline
+// with its shader groups, the shader binding table, and an on-disk pipeline cache.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "vulkan/resources.hpp"
+
+namespace asb::vk {
+
+class ShaderModule {
+  public:
+    ShaderModule(Device& device, std::span<const uint32_t> spirv);
+    ~ShaderModule();
+    ShaderModule(const ShaderModule&) = delete;
+    ShaderModule& operator=(const ShaderModule&) = delete;
+    VkShaderModule handle() const { return module_; }
+
+  private:
+    Device& device_;
+    VkShaderModule module_ = VK_NULL_HANDLE;
+};
+
+// A VkPipelineCache loaded from and saved to a file (per device and driver).
+class PipelineCache {
+  public:
+    PipelineCache(Device& device, std::filesystem::path file);
+    ~PipelineCache();  // saves atomically; errors are reported on stderr, not thrown
+    PipelineCache(const PipelineCache&) = delete;
+    PipelineCache& operator=(const PipelineCache&) = delete;
+    VkPipelineCache handle() const { return cache_; }
+    size_t loaded_bytes() const { return loaded_bytes_; }
+
+  private:
+    Device& device_;
+    std::filesystem::path file_;
+    VkPipelineCache cache_ = VK_NULL_HANDLE;
+    size_t loaded_bytes_ = 0;
+};
+
+struct HitGroupShaders {
+    bool procedural = false;  // VK_RAY_TRACING_SHADER_GROUP_TYPE_PROCEDURAL_HIT_GROUP_KHR
+    bool closest_hit = true;
+    bool any_hit = false;
+    bool intersection = false;
+    uint32_t any_hit_action = 0;  // written into the shader record
+};
+
+// Descriptor bindings of the probe set: 0 TLAS, 1 rays, 2 hit records, 3 built-ins,
+// 4 invocation log, 5 AABB table. Only the bindings a pipeline uses are declared.
+struct ProbeBindings {
+    bool builtins = false;
+    bool log = false;
+    bool aabb_table = false;
+};
+
+struct PipelineDescription {
+    const ShaderModule* raygen = nullptr;
+    const ShaderModule* miss = nullptr;
+    const ShaderModule* closest_hit = nullptr;
+    const ShaderModule* any_hit = nullptr;  // null when no group uses it
+    const ShaderModule* intersection = nullptr;
+    std::vector<HitGroupShaders> hit_groups;
+    uint32_t miss_shaders = 1;
+    VkPipelineCreateFlags flags = 0;  // skip triangles / skip AABBs
+    ProbeBindings bindings;
+    uint32_t push_constant_bytes = 24;
+};
+
+class RayTracingPipeline {
+  public:
+    RayTracingPipeline(Device& device, Commands& commands, const PipelineDescription& description,
+                       VkPipelineCache cache);
+    ~RayTracingPipeline();
+    RayTracingPipeline(const RayTracingPipeline&) = delete;
+    RayTracingPipeline& operator=(const RayTracingPipeline&) = delete;
+
+    VkPipeline handle() const { return pipeline_; }
+    VkPipelineLayout layout() const { return layout_; }
+    VkDescriptorSet descriptor_set() const { return set_; }
+    const VkStridedDeviceAddressRegionKHR& raygen_region() const { return raygen_; }
+    const VkStridedDeviceAddressRegionKHR& miss_region() const { return miss_; }
+    const VkStridedDeviceAddressRegionKHR& hit_region() const { return hit_; }
+    const VkStridedDeviceAddressRegionKHR& callable_region() const { return callable_; }
+
+    // Binds the TLAS (binding 0) and storage buffers (by binding number) to the set.
+    void write_descriptors(VkAccelerationStructureKHR tlas,
+                           const std::vector<std::pair<uint32_t, const Buffer*>>& buffers) const;
+
+  private:
+    Device& device_;
+    VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    VkPipeline pipeline_ = VK_NULL_HANDLE;
+    Buffer sbt_;
+    VkStridedDeviceAddressRegionKHR raygen_{}, miss_{}, hit_{}, callable_{};
+};
+
+}  // namespace asb::vk

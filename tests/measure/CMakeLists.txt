@@ -1,0 +1,6 @@
+add_executable(test_measure test_measure.cpp)
+target_link_libraries(test_measure PRIVATE asb_measure GTest::gtest_main)
+gtest_discover_tests(test_measure)
+
+add_executable(bench_measure bench_measure.cpp)
+target_link_libraries(bench_measure PRIVATE asb_measure benchmark::benchmark)

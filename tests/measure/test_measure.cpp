@@ -1,0 +1,345 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "measure/repeat.hpp"
+#include "measure/statistics.hpp"
+
+namespace asb::measure {
+namespace {
+
+std::vector<double> lognormal_samples(std::mt19937_64& generator, size_t count, double median, double sigma) {
+    std::lognormal_distribution<double> distribution(std::log(median), sigma);
+    std::vector<double> samples(count);
+    for (double& sample : samples) sample = distribution(generator);
+    return samples;
+}
+
+std::vector<double> scaled(std::vector<double> samples, double factor) {
+    for (double& sample : samples) sample *= factor;
+    return samples;
+}
+
+TimingStats stats_of(std::vector<double> samples) {
+    return summarize(std::move(samples));
+}
+
+// ---- summarize on hand-computable samples ----
+
+TEST(Summarize, MedianMadAndIntervalOfOneToTen) {
+    // Sorted 1..10: median (5 + 6) / 2; |x - 5.5| = 4.5 3.5 2.5 1.5 .5 .5 1.5 2.5 3.5 4.5 -> MAD 2.5.
+    // Bin(10, 1/2): P(B <= 1) = 11/1024 <= 0.025 < P(B <= 2) = 56/1024, so ranks 2 and 9.
+    TimingStats stats = summarize({7, 3, 10, 1, 5, 9, 2, 8, 6, 4});
+    EXPECT_DOUBLE_EQ(stats.median, 5.5);
+    EXPECT_DOUBLE_EQ(stats.mad, 2.5);
+    EXPECT_DOUBLE_EQ(stats.ci_low, 2);
+    EXPECT_DOUBLE_EQ(stats.ci_high, 9);
+    EXPECT_DOUBLE_EQ(stats.ci_coverage, 1 - 22.0 / 1024);
+    EXPECT_DOUBLE_EQ(stats.relative_error, 3.5 / 5.5);
+    EXPECT_TRUE(stats.outliers.empty());
+    EXPECT_EQ(stats.samples, (std::vector<double>{7, 3, 10, 1, 5, 9, 2, 8, 6, 4}));  // order kept
+}
+
+TEST(Summarize, SixSamplesIsTheSmallestNinetyFivePercentInterval) {
+    // n = 6: [x(1), x(6)] covers with 1 - 2/64; n = 5: 1 - 2/32 = 0.9375 < 0.95.
+    TimingStats six = summarize({3, 1, 2, 6, 5, 4});
+    EXPECT_DOUBLE_EQ(six.ci_low, 1);
+    EXPECT_DOUBLE_EQ(six.ci_high, 6);
+    EXPECT_DOUBLE_EQ(six.ci_coverage, 62.0 / 64);
+    EXPECT_DOUBLE_EQ(six.relative_error, 2.5 / 3.5);
+
+    TimingStats five = summarize({3, 1, 2, 5, 4});
+    EXPECT_DOUBLE_EQ(five.median, 3);
+    EXPECT_DOUBLE_EQ(five.ci_low, 1);
+    EXPECT_DOUBLE_EQ(five.ci_high, 5);
+    EXPECT_DOUBLE_EQ(five.ci_coverage, 1 - 2.0 / 32);
+    EXPECT_TRUE(std::isinf(five.relative_error));
+
+    TimingStats none = summarize({});
+    EXPECT_TRUE(std::isinf(none.relative_error));
+    EXPECT_EQ(none.median, 0);
+}
+
+TEST(Summarize, TukeyFencesFlagButKeepOutliers) {
+    // Sorted 1 10 11 12 13 14 100: Q1 = 10.5, Q3 = 13.5 (type 7), IQR 3, fences 6 and 18.
+    TimingStats stats = summarize({10, 100, 11, 12, 1, 13, 14});
+    EXPECT_EQ(stats.outliers, (std::vector<uint32_t>{1, 4}));
+    EXPECT_EQ(stats.samples.size(), 7u);
+    EXPECT_DOUBLE_EQ(stats.median, 12);
+}
+
+TEST(MedianInterval, MatchesPublishedTableAndApproximation) {
+    MedianInterval hundred = median_interval_ranks(100);  // the classic table: x(40), x(61)
+    ASSERT_TRUE(hundred.exists);
+    EXPECT_EQ(hundred.lower_rank, 40u);
+    EXPECT_EQ(hundred.upper_rank, 61u);
+    EXPECT_GE(hundred.coverage, 0.95);
+    EXPECT_FALSE(median_interval_ranks(5).exists);
+    EXPECT_TRUE(median_interval_ranks(6).exists);
+    for (size_t n : {200u, 1000u, 5000u}) {
+        MedianInterval exact = median_interval_ranks(n, confidence_95, IntervalMethod::exact_binomial);
+        MedianInterval approximate =
+            median_interval_ranks(n, confidence_95, IntervalMethod::normal_approximation);
+        EXPECT_LE(std::abs(static_cast<long>(exact.lower_rank) - static_cast<long>(approximate.lower_rank)),
+                  1)
+            << n;
+        EXPECT_NEAR(exact.coverage, approximate.coverage, 0.01) << n;
+        EXPECT_GE(exact.coverage, 0.95) << n;
+    }
+    EXPECT_NEAR(binomial_cdf(1, 10, 0.5), 11.0 / 1024, 1e-15);
+    EXPECT_NEAR(binomial_cdf(2, 20, 0.1), 0.6769268, 1e-7);  // 0.9^20 + 20 .1 .9^19 + 190 .01 .9^18
+}
+
+// The true median exp(mu) of a lognormal lies inside the interval in (coverage) of the trials;
+// the count must fall inside the central 99.9% of Bin(trials, coverage).
+TEST(Summarize, IntervalCoversTheTrueMedianAtTheStatedRate) {
+    const uint64_t trials = 2000;
+    const double true_median = 1e-3;
+    std::mt19937_64 generator(20240611);
+    for (size_t n : {6u, 10u, 25u, 60u}) {
+        uint64_t covered = 0;
+        double coverage = 0;
+        for (uint64_t trial = 0; trial < trials; ++trial) {
+            TimingStats stats = summarize(lognormal_samples(generator, n, true_median, 0.5));
+            coverage = stats.ci_coverage;
+            if (stats.ci_low <= true_median && true_median <= stats.ci_high) ++covered;
+        }
+        ASSERT_GE(coverage, 0.95);
+        EXPECT_GE(covered, binomial_quantile(0.0005, trials, coverage)) << "n = " << n;
+        EXPECT_LE(covered, binomial_quantile(0.9995, trials, coverage)) << "n = " << n;
+    }
+}
+
+// ---- Mann-Whitney U ----
+
+TEST(MannWhitney, ExactPValuesOfHandCheckedExamples) {
+    // Complete separation, 3 + 3: one ordering of C(6, 3) = 20 has U = 0, p = 2 / 20.
+    MannWhitneyResult separated = mann_whitney_u({1, 2, 3}, {4, 5, 6});
+    EXPECT_TRUE(separated.exact);
+    EXPECT_DOUBLE_EQ(separated.u_first, 0);
+    EXPECT_DOUBLE_EQ(separated.p_value, 0.1);
+    // Interleaved: U = 3 (3>2, 5>2, 5>4); counts of U = 0..3 for 3 + 3 are 1 1 2 3: p = 2 * 7/20.
+    MannWhitneyResult interleaved = mann_whitney_u({1, 3, 5}, {2, 4, 6});
+    EXPECT_DOUBLE_EQ(interleaved.u_first, 3);
+    EXPECT_DOUBLE_EQ(interleaved.p_value, 0.7);
+    // 4 + 4 separated: 2 / C(8, 4) = 2/70, the same whichever sample comes first.
+    EXPECT_DOUBLE_EQ(mann_whitney_u({1, 2, 3, 4}, {5, 6, 7, 8}).p_value, 2.0 / 70);
+    EXPECT_DOUBLE_EQ(mann_whitney_u({5, 6, 7, 8}, {1, 2, 3, 4}).p_value, 2.0 / 70);
+    EXPECT_NEAR(mann_whitney_u({5, 6, 7, 8}, {1, 2, 3, 4}).p_value, mann_whitney_min_p_value(4, 4), 1e-15);
+    // 20 + 20 separated: the extreme tail of the counted distribution.
+    std::vector<double> low, high;
+    for (int i = 0; i < 20; ++i) low.push_back(i), high.push_back(100 + i);
+    MannWhitneyResult extreme = mann_whitney_u(low, high);
+    EXPECT_TRUE(extreme.exact);
+    EXPECT_NEAR(extreme.p_value / mann_whitney_min_p_value(20, 20), 1, 1e-9);
+}
+
+TEST(MannWhitney, NormalApproximationWithTiesByHand) {
+    // a = 1 2 2 3 4, b = 3 3 5 6 7 8: midranks give R1 = 18, U1 = 18 - 15 = 3; ties: 2 (x2), 3 (x3),
+    // sum t^3 - t = 6 + 24 = 30; var = 30/12 (12 - 30/110) = 29.3182; z = (12 - 0.5) / 5.41463 =
+    // 2.123877; p = erfc(z / sqrt 2) = 0.0336804.
+    MannWhitneyResult result = mann_whitney_u({1, 2, 2, 3, 4}, {3, 3, 5, 6, 7, 8});
+    EXPECT_FALSE(result.exact);
+    EXPECT_TRUE(result.ties);
+    EXPECT_DOUBLE_EQ(result.u_first, 3);
+    EXPECT_NEAR(result.z, 2.12387681214761, 1e-10);
+    EXPECT_NEAR(result.p_value, 0.03368044581929329, 1e-12);
+    EXPECT_THROW(mann_whitney_u({1, 2, 2}, {3, 4, 5}, TestMethod::exact), std::invalid_argument);
+    EXPECT_DOUBLE_EQ(mann_whitney_u({2, 2, 2}, {2, 2, 2}).p_value, 1);
+}
+
+TEST(MannWhitney, ExactAndApproximateBranchesAgree) {
+    std::mt19937_64 generator(7);
+    std::normal_distribution<double> noise(0, 1);
+    for (int trial = 0; trial < 40; ++trial) {
+        std::vector<double> first(20), second(18);
+        for (double& x : first) x = noise(generator);
+        for (double& x : second) x = noise(generator) + 0.05 * trial;  // from no shift to a large one
+        MannWhitneyResult exact = mann_whitney_u(first, second, TestMethod::exact);
+        MannWhitneyResult approximate = mann_whitney_u(first, second, TestMethod::normal_approximation);
+        ASSERT_TRUE(exact.exact);
+        ASSERT_FALSE(approximate.exact);
+        EXPECT_DOUBLE_EQ(exact.u_first, approximate.u_first);
+        EXPECT_NEAR(exact.p_value, approximate.p_value, 0.01) << "trial " << trial;
+        EXPECT_TRUE(mann_whitney_u(first, second).exact);  // automatic picks exact at 20 + 18
+    }
+}
+
+TEST(HodgesLehmann, MedianOfPairwiseDifferences) {
+    // b - a over {1,2,3} x {2,3,4,10}: -1 0 0 1 1 1 2 2 3 7 8 9 -> (1 + 2) / 2.
+    EXPECT_DOUBLE_EQ(hodges_lehmann_shift({1, 2, 3}, {2, 3, 4, 10}), 1.5);
+}
+
+// ---- regression verdicts: slowdown injection ----
+
+TEST(CompareTimings, InjectedSlowdownsAreRegressions) {
+    std::mt19937_64 generator(99);
+    TimingStats baseline = stats_of(lognormal_samples(generator, 30, 1e-3, 0.05));
+    std::vector<double> unchanged = lognormal_samples(generator, 30, 1e-3, 0.05);
+    const RegressionOptions gpu = regression_options_for(false);
+
+    TimingChange twice = compare_timings(baseline, stats_of(scaled(unchanged, 2.0)), gpu);
+    EXPECT_EQ(twice.verdict, ChangeVerdict::regression);
+    EXPECT_LT(twice.p_value, 1e-6);
+    EXPECT_NEAR(twice.relative_change, 1.0, 0.1);
+
+    TimingChange ten_percent = compare_timings(baseline, stats_of(scaled(unchanged, 1.1)), gpu);
+    EXPECT_EQ(ten_percent.verdict, ChangeVerdict::regression);
+    EXPECT_NEAR(ten_percent.relative_change, 0.1, 0.04);
+
+    TimingChange cpu_ten_percent =
+        compare_timings(baseline, stats_of(scaled(unchanged, 1.1)), regression_options_for(true));
+    EXPECT_EQ(cpu_ten_percent.verdict, ChangeVerdict::regression);
+
+    EXPECT_EQ(compare_timings(baseline, stats_of(scaled(unchanged, 0.5)), gpu).verdict,
+              ChangeVerdict::improvement);
+}
+
+TEST(CompareTimings, SignificantButSmallChangesStayUnchanged) {
+    // 1% slower with very little noise: p is tiny, but 1% is below both thresholds.
+    std::mt19937_64 generator(5);
+    TimingStats baseline = stats_of(lognormal_samples(generator, 200, 1e-3, 0.002));
+    TimingStats current = stats_of(scaled(lognormal_samples(generator, 200, 1e-3, 0.002), 1.01));
+    TimingChange change = compare_timings(baseline, current, regression_options_for(false));
+    EXPECT_LT(change.p_value, 1e-10);
+    EXPECT_EQ(change.verdict, ChangeVerdict::unchanged);
+    RegressionOptions strict;
+    strict.relative_threshold = 0.005;
+    EXPECT_EQ(compare_timings(baseline, current, strict).verdict, ChangeVerdict::regression);
+}
+
+TEST(CompareTimings, TooFewSamplesAreInsufficientData) {
+    TimingStats five = summarize({1, 1.1, 1.2, 1.3, 1.4});
+    TimingStats slow = summarize({5, 5.1, 5.2, 5.3, 5.4, 5.5});
+    EXPECT_EQ(compare_timings(five, slow).verdict, ChangeVerdict::insufficient_data);
+    // 4 + 4 cannot reach p < 0.01 (the smallest p is 2/70) even when asked to try.
+    RegressionOptions permissive;
+    permissive.min_samples = 1;
+    EXPECT_EQ(
+        compare_timings(summarize({1, 1.1, 1.2, 1.3}), summarize({5, 5.1, 5.2, 5.3}), permissive).verdict,
+        ChangeVerdict::insufficient_data);
+    EXPECT_EQ(
+        compare_timings(summarize({1, 1.1, 1.2, 1.3, 1.4}), summarize({5, 5.1, 5.2, 5.3, 5.4}), permissive)
+            .verdict,
+        ChangeVerdict::regression);
+}
+
+// Unchanged distribution, many seeded reruns: the U test alone (threshold 0) may reject in about
+// alpha of them; allow up to the 99.9% quantile of Bin(trials, alpha). The threshold only removes.
+TEST(CompareTimings, FalsePositiveRateOfUnchangedRunsIsBoundedByAlpha) {
+    const uint64_t trials = 1000;
+    std::mt19937_64 generator(123456);
+    for (size_t n : {15u, 40u}) {  // exact branch and normal branch
+        RegressionOptions test_only;
+        test_only.relative_threshold = 0;
+        uint64_t rejected = 0, flagged = 0;
+        for (uint64_t trial = 0; trial < trials; ++trial) {
+            TimingStats baseline = stats_of(lognormal_samples(generator, n, 1e-3, 0.3));
+            TimingStats current = stats_of(lognormal_samples(generator, n, 1e-3, 0.3));
+            if (compare_timings(baseline, current, test_only).verdict != ChangeVerdict::unchanged) ++rejected;
+            if (compare_timings(baseline, current, regression_options_for(false)).verdict !=
+                ChangeVerdict::unchanged)
+                ++flagged;
+        }
+        EXPECT_LE(rejected, binomial_quantile(0.999, trials, test_only.alpha)) << "n = " << n;
+        EXPECT_LE(flagged, rejected) << "n = " << n;
+    }
+}
+
+// ---- adaptive repetition with synthetic samples ----
+
+struct SyntheticSource {
+    std::mt19937_64 generator;
+    std::lognormal_distribution<double> distribution;
+    double overhead_seconds;  // wall time beyond the device time
+    double total_wall = 0;
+    uint32_t calls = 0;
+    Sample operator()() {
+        ++calls;
+        double device = distribution(generator);
+        Sample sample{device, device + overhead_seconds};
+        total_wall += sample.cpu_wall_seconds;
+        return sample;
+    }
+};
+
+TEST(MeasureAdaptively, LowNoiseStopsAtTheTarget) {
+    SyntheticSource source{std::mt19937_64(1), std::lognormal_distribution<double>(std::log(1e-3), 0.04),
+                           1e-5};
+    RepeatOptions options;
+    TimingStats stats = measure_adaptively(std::ref(source), options);
+    EXPECT_TRUE(stats.target_reached);
+    EXPECT_LE(stats.relative_error, options.target_relative_error);
+    EXPECT_GE(stats.samples.size(), options.min_repetitions);
+    EXPECT_LT(stats.samples.size(), 200u);
+    EXPECT_LT(stats.time_spent, options.time_budget_seconds);
+    EXPECT_DOUBLE_EQ(stats.time_spent, source.total_wall);
+    EXPECT_EQ(source.calls, stats.samples.size() + options.warmups);
+    EXPECT_EQ(stats.warmups, options.warmups);
+    EXPECT_NEAR(stats.cpu_wall_median, stats.median + 1e-5, 1e-12);
+    // One curve point per repetition from the minimum on; only the last reaches the target.
+    ASSERT_EQ(stats.error_curve.size(), stats.samples.size() - options.min_repetitions + 1);
+    for (size_t i = 0; i < stats.error_curve.size(); ++i) {
+        EXPECT_EQ(stats.error_curve[i].repetitions, options.min_repetitions + i);
+        if (i + 1 < stats.error_curve.size()) {
+            EXPECT_GT(stats.error_curve[i].relative_error, 0.02);
+        }
+        if (i > 0) {
+            EXPECT_GT(stats.error_curve[i].time_spent, stats.error_curve[i - 1].time_spent);
+        }
+    }
+    EXPECT_DOUBLE_EQ(stats.error_curve.back().relative_error, stats.relative_error);
+    EXPECT_DOUBLE_EQ(stats.error_curve.back().time_spent, stats.time_spent);
+}
+
+TEST(MeasureAdaptively, HighNoiseStopsAtTheBudget) {
+    SyntheticSource source{std::mt19937_64(2), std::lognormal_distribution<double>(std::log(1e-3), 1.5), 0};
+    RepeatOptions options;
+    options.time_budget_seconds = 0.05;
+    options.max_repetitions = 100000;
+    std::vector<double> costs;
+    auto recording = [&] {
+        Sample sample = source();
+        costs.push_back(sample.cpu_wall_seconds);
+        return sample;
+    };
+    TimingStats stats = measure_adaptively(recording, options);
+    EXPECT_FALSE(stats.target_reached);
+    EXPECT_GT(stats.relative_error, options.target_relative_error);
+    EXPECT_GE(stats.time_spent, options.time_budget_seconds);
+    EXPECT_LT(stats.time_spent - costs.back(), options.time_budget_seconds);  // stopped at the first excess
+    EXPECT_DOUBLE_EQ(stats.time_spent, source.total_wall);
+    EXPECT_GT(stats.samples.size(), options.min_repetitions);
+    for (const ErrorCurvePoint& point : stats.error_curve) EXPECT_GT(point.relative_error, 0.02);
+}
+
+TEST(MeasureAdaptively, WarmupsExcludedAndLimitsRespected) {
+    uint32_t calls = 0;
+    auto first_slow = [&] {
+        ++calls;
+        // The warm-up is slow; the rest spread over +-50%, far too wide for 2% after 50 repetitions.
+        double device = calls == 1 ? 1.0 : 1e-3 * (1 + 0.5 * std::sin(static_cast<double>(calls)));
+        return Sample{device, device};
+    };
+    RepeatOptions options;
+    options.max_repetitions = 50;
+    options.time_budget_seconds = 1e9;
+    TimingStats capped = measure_adaptively(first_slow, options);
+    EXPECT_EQ(capped.samples.size(), 50u);
+    EXPECT_FALSE(capped.target_reached);
+    for (double sample : capped.samples) EXPECT_LT(sample, 0.5);
+    EXPECT_GT(capped.time_spent, 1.0);  // the warm-up counts against the budget
+
+    calls = 0;
+    RepeatOptions no_budget;
+    no_budget.time_budget_seconds = 0;
+    TimingStats minimum = measure_adaptively(first_slow, no_budget);
+    EXPECT_EQ(minimum.samples.size(), no_budget.min_repetitions);  // the minimum is always taken
+    EXPECT_EQ(minimum.error_curve.size(), 1u);
+}
+
+}  // namespace
+}  // namespace asb::measure

@@ -1,0 +1,238 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "model/case_loader.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace asb::model;
+
+const fs::path test_dir = ASBENCH_MODEL_TEST_DIR;
+
+std::string all_messages(const LoadResult& result) {
+    std::string out;
+    for (const auto& d : result.errors) out += format_diagnostic(d) + "\n";
+    return out;
+}
+
+// One expected diagnostic: "[@file-suffix ]line:column: /pointer: message substring".
+struct Expected {
+    std::string file_suffix;
+    int line = 0;
+    int column = 0;
+    std::string pointer;
+    std::string message;
+};
+
+Expected parse_expected(std::string line) {
+    Expected e;
+    if (line.rfind('@', 0) == 0) {
+        const auto space = line.find(' ');
+        e.file_suffix = line.substr(1, space - 1);
+        line = line.substr(space + 1);
+    }
+    std::istringstream in(line);
+    char colon = 0;
+    in >> e.line >> colon >> e.column >> colon;
+    in.get();  // space
+    std::string rest;
+    std::getline(in, rest);
+    const auto separator = rest.find(": ");
+    e.pointer = rest.substr(0, separator);
+    if (e.pointer == "/") e.pointer.clear();
+    e.message = rest.substr(separator + 2);
+    return e;
+}
+
+bool matches(const Diagnostic& d, const Expected& e) {
+    if (!e.file_suffix.empty() &&
+        (d.file.size() < e.file_suffix.size() ||
+         d.file.compare(d.file.size() - e.file_suffix.size(), e.file_suffix.size(), e.file_suffix) != 0))
+        return false;
+    if (e.file_suffix.empty() && d.file.find("/parts/") != std::string::npos) return false;
+    return d.line == e.line && d.column == e.column && d.pointer == e.pointer &&
+           d.message.find(e.message) != std::string::npos;
+}
+
+std::vector<fs::path> json_files(const fs::path& dir) {
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(dir))
+        if (entry.is_regular_file() && entry.path().extension() == ".json") files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+TEST(BadCases, CorpusIsLargeEnough) {
+    EXPECT_GE(json_files(test_dir / "bad_cases").size(), 45u);
+}
+
+TEST(BadCases, EachFileGivesExactlyTheExpectedDiagnostics) {
+    for (const auto& file : json_files(test_dir / "bad_cases")) {
+        SCOPED_TRACE(file.filename().string());
+        fs::path expected_file = file;
+        expected_file.replace_extension(".expected");
+        std::ifstream in(expected_file);
+        ASSERT_TRUE(in) << "missing " << expected_file;
+        std::vector<Expected> expected;
+        for (std::string line; std::getline(in, line);)
+            if (!line.empty()) expected.push_back(parse_expected(line));
+        ASSERT_FALSE(expected.empty());
+        const LoadResult result = load_case_file(file);
+        EXPECT_FALSE(result.value);
+        EXPECT_EQ(result.errors.size(), expected.size()) << all_messages(result);
+        for (const auto& e : expected) {
+            const bool found = std::any_of(result.errors.begin(), result.errors.end(),
+                                           [&](const Diagnostic& d) { return matches(d, e); });
+            EXPECT_TRUE(found) << "expected " << e.line << ":" << e.column << ": " << e.pointer << ": "
+                               << e.message << "\ngot:\n"
+                               << all_messages(result);
+        }
+    }
+}
+
+TEST(GoodCases, EveryGoodCaseLoads) {
+    const auto files = json_files(test_dir / "good_cases");
+    EXPECT_GE(files.size(), 3u);
+    for (const auto& file : files) {
+        const LoadResult result = load_case_file(file);
+        EXPECT_TRUE(result.value) << all_messages(result);
+        EXPECT_TRUE(result.errors.empty());
+    }
+}
+
+TEST(Loader, MinimalCaseGetsDefaults) {
+    const auto result = load_case_text(R"({
+      "geometries": [{"name": "tri", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}],
+      "ray_batches": [{"rays": [{"origin": [0.2, 0.2, 1], "direction": [0, 0, -1]}]}]
+    })",
+                                       "dir/minimal.json", ".");
+    ASSERT_TRUE(result.value) << all_messages(result);
+    const Case& c = *result.value;
+    EXPECT_EQ(c.name, "minimal");
+    EXPECT_EQ(c.file, "dir/minimal.json");
+    EXPECT_EQ(c.tier, Tier::quick);
+    ASSERT_EQ(c.blases.size(), 1u);
+    EXPECT_EQ(c.blases[0].name, "tri");
+    EXPECT_EQ(c.blases[0].geometries, std::vector<std::string>{"tri"});
+    EXPECT_EQ(c.blases[0].build_flags, build_flag::prefer_fast_trace);
+    ASSERT_EQ(c.tlas.instances.size(), 1u);
+    const auto& instance = std::get<Instance>(c.tlas.instances[0]);
+    EXPECT_EQ(instance.blas, std::optional<std::string>("tri"));
+    EXPECT_EQ(instance.transform, identity_3x4);
+    EXPECT_EQ(instance.mask, 0xFFu);
+    const auto& t = std::get<TriangleGeometry>(c.geometries[0].data);
+    EXPECT_EQ(t.index_type, IndexType::none);
+    ASSERT_EQ(c.ray_batches.size(), 1u);
+    EXPECT_EQ(c.ray_batches[0].name, "batch0");
+    const auto& rays = std::get<std::vector<Ray>>(c.ray_batches[0].rays);
+    EXPECT_FLOAT_EQ(rays[0].tmax, 1e30f);
+    EXPECT_EQ(c.sbt.hit_groups.size(), 1u);
+    EXPECT_EQ(c.check.apis, std::vector<Api>{Api::pipeline});
+}
+
+TEST(Loader, TransformShorthandComposesTranslateRotateScale) {
+    const auto result = load_case_text(R"({"name": "t",
+      "geometries": [{"name": "tri", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}],
+      "tlas": {"instances": [{"transform": {"translate": [1, 2, 3], "rotate_degrees": [0, 0, 90], "scale": 2}}]}})",
+                                       "t.json", ".");
+    ASSERT_TRUE(result.value) << all_messages(result);
+    const auto& m = std::get<Instance>(result.value->tlas.instances[0]).transform;
+    // Rz(90) * 2: x -> 2y, y -> -2x.
+    const float expected[12] = {0, -2, 0, 1, 2, 0, 0, 2, 0, 0, 2, 3};
+    for (int i = 0; i < 12; ++i) EXPECT_NEAR(m[static_cast<std::size_t>(i)], expected[i], 1e-6) << i;
+}
+
+TEST(Loader, RotationOrderIsXThenYThenZ) {
+    const auto result = load_case_text(R"({"name": "t",
+      "geometries": [{"name": "tri", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}],
+      "tlas": {"instances": [{"transform": {"rotate_degrees": [90, 90, 0]}}]}})",
+                                       "t.json", ".");
+    ASSERT_TRUE(result.value) << all_messages(result);
+    const auto& m = std::get<Instance>(result.value->tlas.instances[0]).transform;
+    // Ry(90) * Rx(90) applied to +y: Rx takes +y to +z, Ry takes +z to +x.
+    EXPECT_NEAR(m[0 * 4 + 1], 1, 1e-6);
+    EXPECT_NEAR(m[1 * 4 + 1], 0, 1e-6);
+    EXPECT_NEAR(m[2 * 4 + 1], 0, 1e-6);
+}
+
+TEST(Loader, GeneratorDefaultsAreFilledFromTheTable) {
+    const auto result = load_case_text(R"({"name": "g",
+      "geometries": [{"name": "s", "generator": {"kind": "icosphere", "radius": 3, "seed": 7}}]})",
+                                       "g.json", ".");
+    ASSERT_TRUE(result.value) << all_messages(result);
+    const auto& call =
+        std::get<GeneratorCall>(std::get<TriangleGeometry>(result.value->geometries[0].data).source);
+    EXPECT_EQ(call.kind, "icosphere");
+    EXPECT_EQ(call.seed, 7u);
+    EXPECT_DOUBLE_EQ(call.params.at("radius"), 3.0);
+    const GeneratorSpec* spec = find_generator(GeneratorUse::triangles, "icosphere");
+    ASSERT_NE(spec, nullptr);
+    for (const auto& p : spec->params) EXPECT_EQ(call.params.count(std::string(p.name)), 1u) << p.name;
+}
+
+TEST(Loader, MissingFileIsADiagnosticNotAThrow) {
+    const auto result = load_case_file(test_dir / "no_such_case.json");
+    EXPECT_FALSE(result.value);
+    ASSERT_EQ(result.errors.size(), 1u);
+    EXPECT_EQ(result.errors[0].line, 0);
+    EXPECT_NE(format_diagnostic(result.errors[0])
+                  .find("no_such_case.json: error: cannot read the case file: no such file"),
+              std::string::npos);
+}
+
+TEST(Loader, FormatDiagnostic) {
+    EXPECT_EQ(format_diagnostic(Diagnostic{"a.json", 3, 7, "/tlas/instances/3/transform", "bad"}),
+              "a.json:3:7: error: /tlas/instances/3/transform: bad");
+    EXPECT_EQ(format_diagnostic(Diagnostic{"a.json", 1, 1, "", "bad"}), "a.json:1:1: error: /: bad");
+}
+
+TEST(Loader, IncludedItemsComeFirstAndMeshPathsStayRelativeToTheCase) {
+    const auto result = load_case_file(test_dir / "good_cases" / "included_scene.json");
+    ASSERT_TRUE(result.value) << all_messages(result);
+    const Case& c = *result.value;
+    ASSERT_GE(c.geometries.size(), 2u);
+    EXPECT_EQ(c.geometries[0].name, "shared_floor");
+    ASSERT_GE(c.blases.size(), 1u);
+    EXPECT_EQ(c.blases[0].name, "shared_floor_blas");
+}
+
+TEST(Loader, IncludeCycleIsReported) {
+    const auto result = load_case_file(test_dir / "good_cases" / "parts" / "cycle_a.json.txt");
+    // cycle_a includes cycle_b which includes cycle_a again.
+    EXPECT_FALSE(result.value);
+    EXPECT_NE(all_messages(result).find("include cycle"), std::string::npos) << all_messages(result);
+}
+
+TEST(Loader, AllowUpdateWithoutUpdatesIsFine) {
+    const auto result = load_case_text(R"({"name": "u",
+      "geometries": [{"name": "tri", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}],
+      "blases": [{"name": "b", "geometries": ["tri"], "build_flags": ["allow_update"]}],
+      "tlas": {"build_flags": ["allow_update"], "instances": [{"blas": "b"}]}})",
+                                       "u.json", ".");
+    EXPECT_TRUE(result.value) << all_messages(result);
+}
+
+TEST(Loader, GarbageNeverThrows) {
+    const std::string inputs[] = {"\x00\x01",
+                                  "{\"geometries\": [{}]}",
+                                  "[]",
+                                  "null",
+                                  "{\"tlas\": []}",
+                                  "{\"geometries\": [{\"name\": \"a\", \"boxes\": 3}]}",
+                                  "{\"ray_batches\": [{\"generator\": {\"kind\": 5}}]}"};
+    for (const auto& text : inputs) {
+        const auto result = load_case_text(text, "x.json", ".");
+        EXPECT_FALSE(result.value) << text;
+        EXPECT_FALSE(result.errors.empty()) << text;
+        for (const auto& d : result.errors) EXPECT_GE(d.line, 1) << format_diagnostic(d);
+    }
+}
+
+}  // namespace

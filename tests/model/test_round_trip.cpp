@@ -1,0 +1,82 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "model/case_loader.hpp"
+#include "model/case_writer.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace asb::model;
+
+std::string all_messages(const LoadResult& result) {
+    std::string out;
+    for (const auto& d : result.errors) out += format_diagnostic(d) + "\n";
+    return out;
+}
+
+// Every .json under `dir`, subfolders included (schema.json excepted).
+std::vector<fs::path> case_files(const fs::path& dir) {
+    std::vector<fs::path> files;
+    if (!fs::is_directory(dir)) return files;
+    for (const auto& entry : fs::recursive_directory_iterator(dir))
+        if (entry.is_regular_file() && entry.path().extension() == ".json" &&
+            entry.path().filename() != "schema.json")
+            files.push_back(entry.path());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+void expect_round_trip(const fs::path& file) {
+    SCOPED_TRACE(file.string());
+    const LoadResult first = load_case_file(file);
+    ASSERT_TRUE(first.value) << all_messages(first);
+    const std::string text = case_to_json_text(*first.value);
+    const LoadResult second = load_case_text(text, first.value->file, file.parent_path());
+    ASSERT_TRUE(second.value) << all_messages(second) << "\nwritten text:\n" << text;
+    EXPECT_EQ(case_to_json_text(*second.value), text);
+    // NaN positions compare unequal to themselves; the text comparison above covers them.
+    if (text.find("\"nan\"") == std::string::npos) {
+        EXPECT_TRUE(*first.value == *second.value) << text;
+    }
+}
+
+TEST(RoundTrip, EveryCaseInTheCasesFolder) {
+    for (const auto& file : case_files(ASBENCH_CASES_DIR)) expect_round_trip(file);
+}
+
+TEST(RoundTrip, EveryGoodTestCase) {
+    const auto files = case_files(fs::path(ASBENCH_MODEL_TEST_DIR) / "good_cases");
+    ASSERT_GE(files.size(), 3u);
+    for (const auto& file : files) expect_round_trip(file);
+}
+
+TEST(RoundTrip, ModelsDifferingInOneFieldAreNotEqual) {
+    const LoadResult loaded =
+        load_case_file(fs::path(ASBENCH_MODEL_TEST_DIR) / "good_cases" / "updates_and_frames.json");
+    ASSERT_TRUE(loaded.value) << all_messages(loaded);
+    Case changed = *loaded.value;
+    EXPECT_TRUE(changed == *loaded.value);
+    ASSERT_FALSE(changed.tlas.frames.empty());
+    changed.tlas.frames[0].motion.params["degrees"] += 1;
+    EXPECT_FALSE(changed == *loaded.value);
+    const LoadResult reloaded = load_case_text(case_to_json_text(changed), changed.file, ".");
+    ASSERT_TRUE(reloaded.value) << all_messages(reloaded);
+    EXPECT_TRUE(*reloaded.value == changed);
+}
+
+TEST(RoundTrip, FloatsSurviveExactly) {
+    const LoadResult loaded = load_case_text(R"({"name": "f",
+      "geometries": [{"name": "t", "positions": [[0.1, 1e-38, 3.4028234e38], [-0.3333333, 16777217, 1e-45], [0, 1, 0]]}]})",
+                                             "f.json", ".");
+    ASSERT_TRUE(loaded.value) << all_messages(loaded);
+    const LoadResult again = load_case_text(case_to_json_text(*loaded.value), "f.json", ".");
+    ASSERT_TRUE(again.value) << all_messages(again);
+    EXPECT_TRUE(*loaded.value == *again.value);
+}
+
+}  // namespace

@@ -1,0 +1,147 @@
+#!/usr/bin/env python3
+# Writes cases/schema.json: the object definitions below plus one $defs entry per generator use,
+# read from the table in harness/model/generator_specs.cpp. Run it after changing the table or the
+# loader's keys; tests/model/test_schema.cpp checks that the schema and the loader agree.
+#   python3 tests/model/tools/make_schema.py [repository root]
+import re, json
+import os, sys
+root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), '..', '..', '..')
+src=open(os.path.join(root, 'harness/model/generator_specs.cpp')).read()
+big=1e30
+def ev(x):
+    x=x.strip()
+    x=x.replace('big','1e30')
+    m=re.fullmatch(r'1 << (\d+)',x)
+    if m: return 1<<int(m.group(1))
+    v=float(x)
+    return int(v) if v.is_integer() and abs(v)<1e15 else v
+params={}
+for m in re.finditer(r'constexpr std::array (\w+)\{(.*?)\n\};', src, re.S):
+    name=m.group(1); body=m.group(2)
+    ps=[]
+    for pm in re.finditer(r'P\{"(\w+)", ([^,]+), ([^,]+), ([^,]+), (true|false), (true|false), "([^"]*)"\}', body):
+        ps.append(dict(name=pm.group(1),min=ev(pm.group(2)),max=ev(pm.group(3)),default=ev(pm.group(4)),integer=pm.group(5)=='true',required=pm.group(6)=='true',desc=pm.group(7)))
+    params[name]=ps
+specs=[]
+for m in re.finditer(r'GeneratorSpec\{GeneratorUse::(\w+), "(\w+)", "([^"]*)", (\w+)\}', src):
+    specs.append((m.group(1),m.group(2),m.group(3),params[m.group(4)]))
+defname={'triangles':'triangle_generator','aabbs':'aabb_generator','rays':'ray_generator','instances':'instance_generator_call','deformation':'deformation_generator','motion':'motion_generator'}
+defs={}
+for use,dn in defname.items():
+    alts=[]
+    for u,kind,desc,ps in specs:
+        if u!=use: continue
+        props={"kind":{"enum":[kind]},"seed":{"type":"integer","minimum":0,"description":"random seed (default 1)"}}
+        if use=='rays' and kind.startswith('at_'):
+            props["geometry"]={"type":"string","description":"name of the geometry aimed at (default: the first geometry)"}
+        for p in ps:
+            d={"type":"integer" if p['integer'] else "number","minimum":p['min'],"maximum":p['max'],"default":p['default'],"description":p['desc']}
+            props[p['name']]=d
+        alt={"type":"object","description":desc,"properties":props,"required":["kind"]+[p['name'] for p in ps if p['required']],"additionalProperties":False}
+        alts.append(alt)
+    defs[dn]={"oneOf":alts}
+gen=defs
+
+def ref(n): return {"$ref":"#/$defs/"+n}
+def enum_list(values, desc=None):
+    d={"type":"array","items":{"enum":values}}
+    if desc: d["description"]=desc
+    return d
+name={"$ref":"#/$defs/name"}
+u32={"type":"integer","minimum":0,"maximum":4294967295}
+num_special={"oneOf":[{"type":"number"},{"enum":["nan","inf","-inf"]}]}
+vec3={"type":"array","items":{"type":"number"},"minItems":3,"maxItems":3}
+vec3s={"type":"array","items":ref("special_number"),"minItems":3,"maxItems":3}
+def obj(props, required=(), desc=None):
+    d={"type":"object","properties":props,"additionalProperties":False}
+    if required: d["required"]=list(required)
+    if desc: d["description"]=desc
+    return d
+build_flags=enum_list(["allow_update","allow_compaction","prefer_fast_trace","prefer_fast_build","low_memory","allow_data_access"],"VkBuildAccelerationStructureFlagBitsKHR names (default [\"prefer_fast_trace\"])")
+instance_fields={
+ "transform":ref("instance_transform"),
+ "custom_index":{"type":"integer","minimum":0,"maximum":16777215,"description":"24 bits (default 0)"},
+ "mask":{"type":"integer","minimum":0,"maximum":255,"description":"8 bits (default 255)"},
+ "sbt_offset":{"type":"integer","minimum":0,"maximum":16777215,"description":"24 bits (default 0)"},
+ "flags":enum_list(["triangle_facing_cull_disable","triangle_flip_facing","force_opaque","force_no_opaque"]),
+ "blas":{"oneOf":[name,{"type":"null"}],"description":"BLAS name, or null for an inactive instance (default: the only BLAS)"},
+}
+defs={
+ "name":{"type":"string","description":"1 to 128 of A-Z a-z 0-9 _ - ."},
+ "special_number":num_special,
+ "matrix3x4":{"oneOf":[{"type":"array","items":{"type":"number"},"minItems":12,"maxItems":12},
+                       {"type":"array","items":{"type":"array","items":{"type":"number"},"minItems":4,"maxItems":4},"minItems":3,"maxItems":3}],
+              "description":"row-major 3x4: 12 numbers or 3 rows of 4"},
+ "instance_transform":{"oneOf":[ref("matrix3x4"),ref("transform_parts")]},
+ "transform_parts":obj({"translate":vec3,"rotate_degrees":dict(vec3,description="XYZ Euler angles: about x first, then y, then z"),
+                        "scale":{"oneOf":[{"type":"number"},vec3]}},desc="translate * rotate * scale"),
+ "case":obj({
+   "name":name,"description":{"type":"string"},"tags":{"type":"array","items":name},
+   "tier":{"enum":["quick","full","stress","perf"]},
+   "requires":enum_list(["ray_tracing_pipeline","ray_query","position_fetch","ray_tracing_maintenance1","primitive_culling","host_commands"]),
+   "include":{"type":"array","items":{"type":"string"},"description":"files whose geometries, blases, tlas.instances and ray_batches come first"},
+   "geometries":{"type":"array","items":ref("geometry")},
+   "blases":{"type":"array","items":ref("blas")},
+   "tlas":ref("tlas"),
+   "ray_batches":{"type":"array","items":ref("ray_batch")},
+   "sbt":ref("sbt"),"check":ref("check")}, desc="an asbench case"),
+ "include_file":obj({"include":{"type":"array","items":{"type":"string"}},
+   "geometries":{"type":"array","items":ref("geometry")},"blases":{"type":"array","items":ref("blas")},
+   "tlas":ref("include_tlas"),"ray_batches":{"type":"array","items":ref("ray_batch")}},desc="a file named by include"),
+ "include_tlas":obj({"instances":{"type":"array","items":ref("instance_entry")}}),
+ "geometry":{"oneOf":[ref("triangle_geometry"),ref("aabb_geometry")]},
+ "triangle_geometry":obj({
+   "name":name,"type":{"enum":["triangles"]},
+   "positions":{"type":"array","items":vec3s},
+   "indices":{"type":"array","items":{"type":"integer","minimum":0,"maximum":4294967295}},
+   "generator":ref("triangle_generator"),"mesh":ref("mesh"),
+   "vertex_format":{"enum":["r32g32b32_sfloat","r32g32_sfloat","r16g16b16a16_sfloat","r16g16b16a16_snorm","r16g16_sfloat","r16g16_snorm"]},
+   "vertex_stride":dict(u32,description="bytes; 0: packed"),
+   "index_type":{"enum":["uint16","uint32","none"]},
+   "transform":ref("matrix3x4"),
+   "flags":enum_list(["opaque","no_duplicate_any_hit"]),
+   "order":{"enum":["as_generated","spatially_sorted","shuffled"]},
+   "order_seed":{"type":"integer","minimum":0},
+   "range":ref("triangle_range")},required=["name"]),
+ "aabb_geometry":dict(obj({
+   "name":name,"type":{"enum":["aabbs"]},
+   "boxes":{"type":"array","items":{"type":"array","items":ref("special_number"),"minItems":6,"maxItems":6}},
+   "generator":ref("aabb_generator"),"shape":{"enum":["box","sphere"]},
+   "stride":{"type":"integer","minimum":24,"maximum":4294967295},
+   "flags":enum_list(["opaque","no_duplicate_any_hit"]),
+   "range":ref("aabb_range")},required=["name"]),anyOf=[{"required":["type"]},{"required":["boxes"]}]),
+ "mesh":obj({"path":{"type":"string"},"mesh":{"type":"string"}},required=["path"]),
+ "triangle_range":obj({"primitive_count":u32,"primitive_offset":u32,"first_vertex":u32,"transform_offset":u32}),
+ "aabb_range":obj({"primitive_count":u32,"primitive_offset":u32}),
+ "blas":obj({"name":name,"geometries":{"type":"array","items":name},"build_flags":build_flags,
+   "compact":{"type":"boolean"},"serialize":{"type":"boolean"},"updates":{"type":"array","items":ref("update_step")}},required=["name","geometries"]),
+ "update_step":obj({"geometries":{"type":"array","items":ref("geometry_update")}},required=["geometries"]),
+ "geometry_update":obj({"geometry":name,"positions":{"type":"array","items":vec3s},"deform":ref("deformation_generator")},required=["geometry"]),
+ "tlas":obj({"instances":{"type":"array","items":ref("instance_entry")},"build_flags":build_flags,
+   "frames":{"type":"array","items":ref("frame")},"frames_as_update":{"type":"boolean"}}),
+ "instance_entry":{"oneOf":[ref("instance"),ref("instance_generator")]},
+ "instance":obj(instance_fields),
+ "instance_generator":obj(dict(instance_fields,generator=ref("instance_generator_call")),required=["generator"]),
+ "frame":obj({"motion":ref("motion_generator")},required=["motion"]),
+ "ray_batch":obj({"name":name,"rays":{"type":"array","items":ref("ray")},"generator":ref("ray_generator"),
+   "tmin":ref("special_number"),"tmax":ref("special_number"),
+   "flags":enum_list(["opaque","no_opaque","terminate_on_first_hit","skip_closest_hit_shader","cull_back_facing_triangles","cull_front_facing_triangles","cull_opaque","cull_no_opaque","skip_triangles","skip_aabbs"]),
+   "cull_mask":{"type":"integer","minimum":0,"maximum":255},
+   "sbt_offset":{"type":"integer","minimum":0,"maximum":15},"sbt_stride":{"type":"integer","minimum":0,"maximum":15},
+   "miss_index":{"type":"integer","minimum":0,"maximum":65535},
+   "pipeline_flags":enum_list(["skip_triangles","skip_aabbs"])}),
+ "ray":obj({"origin":vec3s,"direction":vec3s,"tmin":ref("special_number"),"tmax":ref("special_number")}),
+ "sbt":obj({"hit_groups":{"type":"array","items":ref("hit_group")},"miss_shaders":{"type":"integer","minimum":1,"maximum":65536}}),
+ "hit_group":obj({"closest_hit":{"type":"boolean"},"any_hit":{"type":"boolean"},
+   "any_hit_action":{"enum":["accept","ignore","terminate","ignore_even_primitives"]},"intersection":{"type":"boolean"}}),
+ "check":obj({"probes":enum_list(["hit","builtins","any_hit_log"]),"apis":enum_list(["pipeline","ray_query"]),
+   "timed":enum_list(["blas_build","tlas_build","compaction","update","trace","serialization"]),
+   "reference_sample":{"type":"integer","minimum":1,"maximum":4294967295},"tolerances":ref("tolerances")}),
+ "tolerances":obj({"k_pos":{"type":"number","minimum":1,"maximum":1e6},"t_abs":{"type":"number","minimum":0,"maximum":1e30},
+   "bary_abs":{"type":"number","minimum":0,"maximum":1},"strict":{"type":"boolean"}}),
+}
+defs.update(gen)
+schema={"$schema":"https://json-schema.org/draft/2020-12/schema","$id":"https://asbench.invalid/cases/schema.json",
+ "title":"asbench case","description":"An asbench case file (see cases/README.md). Files named by \"include\" follow $defs/include_file.",
+ "anyOf":[ref("case"),ref("include_file")],"$defs":defs}
+open(os.path.join(root, 'cases/schema.json'),'w').write(json.dumps(schema,indent=2)+"\n")

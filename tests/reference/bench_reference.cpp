@@ -1,0 +1,81 @@
+// Reference tracing throughput (Mrays/s) on an in-order grid: rays shot straight down at a
+// regular n x n grid of quads (2 n^2 triangles). grid_1M: 708 x 708 quads (1,002,528 triangles)
+// and 1M rays; grid_small: 50 x 50 quads and 64K rays. Select with --benchmark_filter=grid_1M.
+#include <benchmark/benchmark.h>
+
+#include "reference/reference.hpp"
+#include "scene_builders.hpp"
+
+namespace {
+
+using namespace asb;
+
+struct GridCase {
+    scene::Scene scene;
+    scene::RayBatch rays;
+};
+
+GridCase make_case(uint32_t quads, uint32_t rays_per_side) {
+    GridCase c;
+    c.scene = testing::make_scene({{testing::grid(quads, quads, 100.0f, 0.0f)}}, {testing::instance(0)});
+    std::vector<scene::Ray> rays;
+    rays.reserve(size_t{rays_per_side} * rays_per_side);
+    for (uint32_t y = 0; y < rays_per_side; ++y)
+        for (uint32_t x = 0; x < rays_per_side; ++x) {
+            const float px = 100.0f * (static_cast<float>(x) + 0.37f) / static_cast<float>(rays_per_side);
+            const float py = 100.0f * (static_cast<float>(y) + 0.61f) / static_cast<float>(rays_per_side);
+            rays.push_back(testing::ray({px, py, 10.0f}, {0.01f, -0.02f, -1.0f}, 0.0f, 1000.0f));
+        }
+    c.rays = testing::batch(std::move(rays));
+    c.rays.launch_width = rays_per_side;
+    c.rays.launch_height = rays_per_side;
+    return c;
+}
+
+void run(benchmark::State& state, uint32_t quads, uint32_t rays_per_side) {
+    const GridCase c = make_case(quads, rays_per_side);
+    const reference::ReferenceScene ref(reference::initial_state(c.scene));
+    reference::TraceOptions opt;
+    uint64_t hits = 0;
+    for (auto _ : state) {
+        const auto expected = ref.trace(c.rays, opt);
+        hits = 0;
+        for (const auto& r : expected.rays) hits += r.miss_allowed ? 0 : 1;
+        benchmark::DoNotOptimize(hits);
+    }
+    state.counters["triangles"] = static_cast<double>(ref.active_primitive_count());
+    state.counters["certain_hits"] = static_cast<double>(hits);
+    state.counters["Mrays/s"] = benchmark::Counter(static_cast<double>(c.rays.rays.size()) * 1e-6,
+                                                   benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void build(benchmark::State& state, uint32_t quads) {
+    const GridCase c = make_case(quads, 1);
+    for (auto _ : state) {
+        const reference::ReferenceScene ref(reference::initial_state(c.scene));
+        benchmark::DoNotOptimize(ref.active_primitive_count());
+    }
+    state.counters["Mtris/s"] =
+        benchmark::Counter(2.0 * quads * quads * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_trace_grid_small(benchmark::State& s) {
+    run(s, 50, 256);
+}
+void BM_trace_grid_1M(benchmark::State& s) {
+    run(s, 708, 1000);
+}
+void BM_build_grid_small(benchmark::State& s) {
+    build(s, 50);
+}
+void BM_build_grid_1M(benchmark::State& s) {
+    build(s, 708);
+}
+
+}  // namespace
+
+BENCHMARK(BM_trace_grid_small)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_trace_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+BENCHMARK(BM_build_grid_small)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_build_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK_MAIN();
