@@ -24,9 +24,9 @@ namespace {
 
 // ---- accepted keys per object kind (the $defs of cases/schema.json) -----------------------
 
-constexpr std::string_view case_keys[] = {"name",     "description", "tags",       "tier",
-                                          "requires", "include",     "geometries", "blases",
-                                          "tlas",     "ray_batches", "sbt",        "check"};
+constexpr std::string_view case_keys[] = {"name",    "description", "tags",   "tier", "requires",
+                                          "include", "geometries",  "blases", "tlas", "ray_batches",
+                                          "sbt",     "check",       "stress"};
 constexpr std::string_view include_file_keys[] = {"include", "geometries", "blases", "tlas", "ray_batches"};
 constexpr std::string_view include_tlas_keys[] = {"instances"};
 constexpr std::string_view triangle_geometry_keys[] = {
@@ -57,6 +57,7 @@ constexpr std::string_view sbt_keys[] = {"hit_groups", "miss_shaders"};
 constexpr std::string_view hit_group_keys[] = {"closest_hit", "any_hit", "any_hit_action", "intersection"};
 constexpr std::string_view check_keys[] = {"probes", "apis", "timed", "reference_sample", "tolerances"};
 constexpr std::string_view tolerances_keys[] = {"k_pos", "t_abs", "bary_abs", "strict"};
+constexpr std::string_view stress_keys[] = {"series", "x"};
 
 constexpr ObjectKeys key_table[] = {
     {"case", case_keys},
@@ -81,6 +82,7 @@ constexpr ObjectKeys key_table[] = {
     {"hit_group", hit_group_keys},
     {"check", check_keys},
     {"tolerances", tolerances_keys},
+    {"stress", stress_keys},
 };
 
 constexpr std::string_view generator_common_key_list[] = {"kind", "seed"};
@@ -743,6 +745,36 @@ class Loader {
         include_stack_.pop_back();
         if (root.contains("sbt")) read_sbt(s, root["sbt"], "/sbt");
         if (root.contains("check")) read_check(s, root["check"], "/check");
+        if (root.contains("stress")) read_stress(s, root["stress"], "/stress");
+    }
+
+    // A stress point: the series it belongs to (a name) and its finite x.
+    void read_stress(const Source& s, const Json& v, const std::string& ptr) {
+        if (!check_object(s, v, ptr, "stress", "the stress point")) return;
+        StressPoint point;
+        bool ok = true;
+        if (!v.contains("series")) {
+            error_at(s, ptr, "the stress point needs \"series\" (the name of the series it belongs to)");
+            ok = false;
+        } else if (auto series = read_name(s, v["series"], ptr + "/series", "the stress series")) {
+            point.series = *series;
+        } else {
+            ok = false;
+        }
+        if (!v.contains("x")) {
+            error_at(s, ptr, "the stress point needs \"x\" (its position along the series)");
+            ok = false;
+        } else if (auto x = read_number(s, v["x"], ptr + "/x", "x", false)) {
+            if (!std::isfinite(*x)) {
+                error_at(s, ptr + "/x", "x must be finite, found " + format_number(*x));
+                ok = false;
+            } else {
+                point.x = *x;
+            }
+        } else {
+            ok = false;
+        }
+        if (ok) case_.stress = point;
     }
 
     void read_tags(const Source& s, const Json& v, const std::string& ptr) {

@@ -303,6 +303,15 @@ struct Check {
     bool operator==(const Check&) const = default;
 };
 
+// A stress case is one point of a series (e.g. series "offset_baked", x = 1e5): the runner
+// reports its error statistics and violation counts as metrics "stress:<series>/<what>:<x>",
+// which the report plots against x.
+struct StressPoint {
+    std::string series;
+    double x = 0;
+    bool operator==(const StressPoint&) const = default;
+};
+
 struct Case {
     std::string file;  // the path it was loaded from
     std::string name;
@@ -316,6 +325,7 @@ struct Case {
     std::vector<RayBatch> ray_batches;
     ShaderBindingTable sbt;
     Check check;
+    std::optional<StressPoint> stress;
 
     bool operator==(const Case&) const = default;
 };

@@ -445,6 +445,14 @@ std::string case_to_json_text(const Case& c) {
     w.member("strict", c.check.tolerances.strict);
     w.end_object();
     w.end_object();
+    if (c.stress) {
+        w.key("stress");
+        w.begin_object();
+        w.member("series", c.stress->series);
+        w.key("x");
+        w.number(c.stress->x);
+        w.end_object();
+    }
     w.end_object();
     std::string text = w.take();
     text += '\n';

@@ -18,6 +18,8 @@ constexpr std::array grid_params{
 constexpr std::array icosphere_params{
     P{"subdivisions", 0, 9, 2, true, false, "Loop-style subdivisions of the icosahedron"},
     P{"radius", 1e-30, big, 1, false, false, "sphere radius"},
+    P{"offset", -big, big, 0, false, false,
+      "added to every coordinate before rounding to fp32 (a sphere centred at (offset, offset, offset))"},
 };
 constexpr std::array soup_params{
     P{"count", 1, 1 << 26, 1000, true, true, "number of independent triangles"},

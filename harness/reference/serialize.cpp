@@ -23,6 +23,10 @@ struct Writer {
         const auto* p = reinterpret_cast<const std::byte*>(v.data());
         out.insert(out.end(), p, p + v.size() * sizeof(T));
     }
+    template <typename T>
+    void field(const T& v) {
+        put(v);
+    }
     void put_string(const std::string& s) {
         put(static_cast<uint64_t>(s.size()));
         const auto* p = reinterpret_cast<const std::byte*>(s.data());
@@ -55,6 +59,10 @@ struct Reader {
         at += n * sizeof(T);
         return v;
     }
+    template <typename T>
+    void field(T& v) {
+        v = get<T>();
+    }
     std::string get_string() {
         const auto n = get<uint64_t>();
         need(n);
@@ -64,13 +72,42 @@ struct Reader {
     }
 };
 
-// Fixed-layout mirror of ExpectedRay (without the vector).
+// Field by field, so struct padding never reaches the bytes (the output is deterministic).
+template <typename IO, typename C>
+void candidate_fields(IO& io, C& c) {
+    io.field(c.instance_id), io.field(c.geometry_index), io.field(c.primitive_id), io.field(c.hit_group);
+    io.field(c.hit_kind_mask), io.field(c.watertight_group), io.field(c.is_aabb), io.field(c.exists);
+    io.field(c.certain), io.field(c.confirmed), io.field(c.dropped), io.field(c.drop_certain),
+        io.field(c.any_hit);
+    io.field(c.no_duplicate_any_hit), io.field(c.has_closest_hit), io.field(c.box_touch),
+        io.field(c.acceptable);
+    io.field(c.t), io.field(c.t_tol), io.field(c.attr[0]), io.field(c.attr[1]), io.field(c.attr_tol);
+    io.field(c.box_entry);
+}
+template <typename IO, typename I>
+void instance_fields(IO& io, I& i) {
+    io.field(i.active), io.field(i.visible), io.field(i.custom_index), io.field(i.sbt_offset),
+        io.field(i.flags);
+    io.field(i.blas);
+    for (auto& m : i.o2w) io.field(m);
+    io.field(i.o2w_tol);
+    for (auto& m : i.w2o) io.field(m);
+    for (auto& m : i.w2o_tol) io.field(m);
+    io.field(i.kappa), io.field(i.inv_norm);
+}
+template <typename IO, typename T>
+void tolerance_fields(IO& io, T& t) {
+    io.field(t.k_pos), io.field(t.t_abs), io.field(t.bary_abs), io.field(t.face), io.field(t.strict);
+}
+
+// Fixed-layout mirror of ExpectedRay.
 struct RayHead {
     uint32_t ray, miss_shader, first_candidate, candidate_count;
     uint8_t undefined, miss_allowed, terminate_possible, pad;
     uint32_t acceptable_count;
     double watertight_t, candidates_complete_to;
 };
+static_assert(sizeof(RayHead) == 40, "RayHead has no implicit padding (its bytes are deterministic)");
 
 }  // namespace
 
@@ -84,7 +121,7 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
     w.put(b.flags), w.put(b.cull_mask), w.put(b.pipeline_flags), w.put(b.launch_width),
         w.put(b.launch_height);
     w.put(b.miss_shader_count);
-    w.put(b.tolerances);
+    tolerance_fields(w, b.tolerances);
     w.put(static_cast<uint64_t>(b.rays.size()));
     for (const auto& r : b.rays) {
         RayHead h{};
@@ -96,8 +133,10 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
         h.watertight_t = r.watertight_t, h.candidates_complete_to = r.candidates_complete_to;
         w.put(h);
     }
-    w.put_vector(b.candidates);
-    w.put_vector(b.instances);
+    w.put(static_cast<uint64_t>(b.candidates.size()));
+    for (const auto& c : b.candidates) candidate_fields(w, c);
+    w.put(static_cast<uint64_t>(b.instances.size()));
+    for (const auto& i : b.instances) instance_fields(w, i);
     w.put(static_cast<uint64_t>(b.blases.size()));
     for (const auto& bl : b.blases) {
         w.put(static_cast<uint64_t>(bl.geometries.size()));
@@ -122,7 +161,7 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
     b.flags = r.get<uint32_t>(), b.cull_mask = r.get<uint32_t>(), b.pipeline_flags = r.get<uint32_t>();
     b.launch_width = r.get<uint32_t>(), b.launch_height = r.get<uint32_t>();
     b.miss_shader_count = r.get<uint32_t>();
-    b.tolerances = r.get<ResolvedTolerances>();
+    tolerance_fields(r, b.tolerances);
     const auto nrays = r.get<uint64_t>();
     if (nrays > bytes.size() / sizeof(RayHead)) throw std::runtime_error("ExpectedBatch: bad ray count");
     b.rays.resize(nrays);
@@ -135,8 +174,14 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
         ray.watertight_t = h.watertight_t, ray.candidates_complete_to = h.candidates_complete_to;
         ray.acceptable_count = h.acceptable_count;
     }
-    b.candidates = r.get_vector<Candidate>();
-    b.instances = r.get_vector<ExpectedInstance>();
+    const auto ncand = r.get<uint64_t>();
+    if (ncand > bytes.size()) throw std::runtime_error("ExpectedBatch: bad candidate count");
+    b.candidates.resize(ncand);
+    for (auto& c : b.candidates) candidate_fields(r, c);
+    const auto ninst = r.get<uint64_t>();
+    if (ninst > bytes.size()) throw std::runtime_error("ExpectedBatch: bad instance count");
+    b.instances.resize(ninst);
+    for (auto& i : b.instances) instance_fields(r, i);
     const auto nblas = r.get<uint64_t>();
     if (nblas > bytes.size()) throw std::runtime_error("ExpectedBatch: bad BLAS count");
     b.blases.resize(nblas);

@@ -13,6 +13,7 @@
 #include "measure/statistics.hpp"
 #include "probes/shader_variants.hpp"
 #include "reference/reference.hpp"
+#include "runner/coverage.hpp"
 #include "scene/scene.hpp"
 
 namespace asb::runner {
@@ -141,6 +142,46 @@ uint32_t any_hit_action_code(model::AnyHitAction a) {
     return 0;
 }
 
+// A stress case's error statistics and violation counts over all its batches, as metrics
+// "stress:<series>/<what>:<x>" that the report plots against x.
+void emit_stress_metrics(const model::StressPoint& point, CaseResult& r) {
+    char x[32];
+    std::snprintf(x, sizeof x, "%.9g", point.x);
+    auto key = [&](const char* what) { return "stress:" + point.series + "/" + what + ":" + x; };
+    uint64_t rays = 0, failures = 0, watertight = 0, expected_hits = 0, observed_hits = 0;
+    double t_max_ulps = 0, t_p99_ulps = 0, bary_max_abs = 0;
+    for (const auto& b : r.batches) {
+        rays += b.rays_checked;
+        failures += b.failures;
+        watertight += b.watertight_violations;
+        expected_hits += b.hits_expected;
+        observed_hits += b.hits_observed;
+        if (auto it = b.errors.find("t"); it != b.errors.end()) {
+            t_max_ulps = std::max(t_max_ulps, it->second.max_ulps);
+            t_p99_ulps = std::max(t_p99_ulps, it->second.p99_ulps);
+        }
+        if (auto it = b.errors.find("barycentrics"); it != b.errors.end())
+            bary_max_abs = std::max(bary_max_abs, it->second.max_abs);
+    }
+    r.metrics[key("t_error_max_ulps")] = t_max_ulps;
+    r.metrics[key("t_error_p99_ulps")] = t_p99_ulps;
+    r.metrics[key("barycentric_error_max")] = bary_max_abs;
+    r.metrics[key("failures")] = static_cast<double>(failures);
+    r.metrics[key("watertight_violations")] = static_cast<double>(watertight);
+    if (rays > 0) {
+        double missing =
+            expected_hits > observed_hits ? static_cast<double>(expected_hits - observed_hits) : 0.0;
+        r.metrics[key("miss_rate")] = missing / static_cast<double>(rays);
+    }
+}
+
+// Whether `file` lies inside `folder` (both made absolute).
+bool is_within(const std::filesystem::path& file, const std::filesystem::path& folder) {
+    auto rel = std::filesystem::absolute(file).lexically_normal().lexically_relative(
+        std::filesystem::absolute(folder).lexically_normal());
+    return !rel.empty() && *rel.begin() != "..";
+}
+
 }  // namespace
 
 vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities& caps, std::string& missing) {
@@ -190,6 +231,19 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
     return f;
 }
 
+std::vector<std::string> timed_metric_names(const model::Case& c) {
+    std::vector<std::string> names;
+    if (contains(c.check.timed, model::Metric::blas_build)) {
+        for (const auto& b : c.blases) names.push_back("blas_build:" + b.name);
+        if (c.blases.size() > 1)
+            names.insert(names.end(), {"blas_build_batched", "blas_build_one_call_each"});
+    }
+    if (contains(c.check.timed, model::Metric::tlas_build)) names.push_back("tlas_build");
+    if (contains(c.check.timed, model::Metric::trace))
+        for (const auto& b : c.ray_batches) names.push_back("trace:" + b.name);
+    return names;
+}
+
 CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path, DevicePool& pool,
                     const RunOptions& options) {
     const auto wall_start = Clock::now();
@@ -213,8 +267,16 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     try {
         s = scene::build_scene(c, case_path.parent_path());
     } catch (const scene::SceneError& e) {
-        r.verdict = Verdict::error;
-        r.reason = case_path.string() + ": " + e.pointer + ": " + e.message;
+        // A file installed by a package (an absolute path, e.g. assimp-testmodels) may be absent
+        // on a machine: the case cannot run there, which is a skip. A missing file of the
+        // suite's own (relative to the case) is an error.
+        bool installed_file_absent = !e.missing_file.empty() &&
+                                     std::filesystem::path(e.missing_file).is_absolute() &&
+                                     !is_within(e.missing_file, case_path.parent_path());
+        r.verdict = installed_file_absent ? Verdict::skipped : Verdict::error;
+        r.reason = installed_file_absent ? "input file " + e.missing_file +
+                                               " is not installed on this machine (" + e.pointer + ")"
+                                         : case_path.string() + ": " + e.pointer + ": " + e.message;
         r.wall_seconds = since(wall_start);
         return r;
     }
@@ -230,6 +292,10 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     repeat.target_relative_error = options.target_relative_error;
     repeat.time_budget_seconds = options.time_budget_seconds;
     repeat.warmups = options.warmups;
+    auto measure_metric = [&](const std::string& name, const std::function<measure::Sample()>& run_once) {
+        return options.measure ? options.measure(name, run_once)
+                               : measure::measure_adaptively(run_once, repeat);
+    };
     const bool time_blas = contains(c.check.timed, model::Metric::blas_build);
     const bool time_tlas = contains(c.check.timed, model::Metric::tlas_build);
     const bool time_trace = contains(c.check.timed, model::Metric::trace);
@@ -260,14 +326,12 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         device_seconds += *rec.device_seconds;
         ++ledger.structures_built;
         if (time_blas) {
-            auto stats = measure::measure_adaptively(
-                [&] {
-                    double cpu = 0;
-                    double gpu = timed_build(ds, db.inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
-                                             nullptr, *db.structure, db.sizes.build_scratch, &cpu);
-                    return measure::Sample{gpu, cpu};
-                },
-                repeat);
+            auto stats = measure_metric("blas_build:" + sb.name, [&] {
+                double cpu = 0;
+                double gpu = timed_build(ds, db.inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
+                                         nullptr, *db.structure, db.sizes.build_scratch, &cpu);
+                return measure::Sample{gpu, cpu};
+            });
             device_seconds += stats.time_spent;
             if (stats.median > 0)
                 r.metrics["blas_build_triangles_per_second:" + sb.name] =
@@ -324,6 +388,56 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         }
     }
 
+    // Batched builds: every BLAS in one vkCmdBuildAccelerationStructuresKHR call against one call
+    // each, into structures of their own (the traced ones may be compacted), each with its own
+    // scratch region so neither variant needs barriers between builds.
+    if (time_blas && blases.size() > 1) {
+        std::vector<vk::AccelerationStructure> targets;
+        targets.reserve(blases.size());
+        std::vector<VkDeviceSize> offsets;
+        VkDeviceSize total = 0;
+        const VkDeviceSize alignment = std::max<VkDeviceSize>(caps.min_scratch_offset_alignment, 1);
+        for (const auto& db : blases) {
+            targets.emplace_back(dev, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR,
+                                 db.sizes.acceleration_structure);
+            offsets.push_back(total);
+            total += vk::align_up(std::max<VkDeviceSize>(db.sizes.build_scratch, 1), alignment);
+        }
+        std::vector<const vk::BuildInputs*> inputs;
+        std::vector<vk::AccelerationStructure*> dsts;
+        for (size_t i = 0; i < blases.size(); ++i) {
+            inputs.push_back(&blases[i].inputs);
+            dsts.push_back(&targets[i]);
+        }
+        auto run_builds = [&](bool batched) {
+            VkDeviceAddress base = ds.scratch.reserve(total);
+            std::vector<VkDeviceAddress> scratch;
+            for (auto o : offsets) scratch.push_back(base + o);
+            vk::Timestamps ts(dev, 1);
+            auto start = Clock::now();
+            VkCommandBuffer cmd = ds.commands.begin();
+            ts.reset(cmd);
+            vk::cmd_build_barrier(dev, cmd);
+            uint32_t t = ts.begin(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+            if (batched) {
+                vk::cmd_build_batch(dev, cmd, inputs, dsts, scratch);
+            } else {
+                for (size_t i = 0; i < inputs.size(); ++i)
+                    vk::cmd_build(dev, cmd, *inputs[i], VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
+                                  nullptr, *dsts[i], scratch[i]);
+            }
+            ts.end(cmd, t, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR);
+            ds.commands.submit_and_wait("vkQueueSubmit (batched acceleration structure builds)");
+            return measure::Sample{ts.seconds().at(0), since(start)};
+        };
+        auto batched = measure_metric("blas_build_batched", [&] { return run_builds(true); });
+        auto each = measure_metric("blas_build_one_call_each", [&] { return run_builds(false); });
+        device_seconds += batched.time_spent + each.time_spent;
+        if (batched.median > 0) r.metrics["batched_build_speedup"] = each.median / batched.median;
+        r.timings["blas_build_batched"] = std::move(batched);
+        r.timings["blas_build_one_call_each"] = std::move(each);
+    }
+
     // TLAS.
     std::vector<scene::Instance> device_instances = s.tlas.instances;
     if (options.corrupt_device_instance_transform && !device_instances.empty())
@@ -341,14 +455,12 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     ++ledger.structures_built;
     r.builds.push_back(tlas_rec);
     if (time_tlas) {
-        auto stats = measure::measure_adaptively(
-            [&] {
-                double cpu = 0;
-                double gpu = timed_build(ds, tlas_inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR,
-                                         nullptr, tlas, tlas_sizes.build_scratch, &cpu);
-                return measure::Sample{gpu, cpu};
-            },
-            repeat);
+        auto stats = measure_metric("tlas_build", [&] {
+            double cpu = 0;
+            double gpu = timed_build(ds, tlas_inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr,
+                                     tlas, tlas_sizes.build_scratch, &cpu);
+            return measure::Sample{gpu, cpu};
+        });
         device_seconds += stats.time_spent;
         if (stats.median > 0)
             r.metrics["tlas_build_instances_per_second"] =
@@ -387,6 +499,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         ++ledger.pipelines_created;
         return *pipelines.emplace(flags, std::move(p)).first->second;
     };
+    for (const auto& item : coverage_items(c, needs, s.has_aabbs)) r.facts["covers:" + item] = "yes";
     if (!needs.intersection) ledger.skipped.push_back("intersection shader: no AABB geometry reached");
     if (!needs.any_hit) ledger.skipped.push_back("any-hit shader: no hit group asks for one");
     if (!needs.builtins) ledger.skipped.push_back("built-in probes: not asked for");
@@ -416,12 +529,10 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
             device_seconds += timing.device_seconds;
             auto records = tracer.read_back();
             if (timed && time_trace) {
-                auto stats = measure::measure_adaptively(
-                    [&] {
-                        auto t = tracer.trace(tlas.handle());
-                        return measure::Sample{t.device_seconds, t.cpu_seconds};
-                    },
-                    repeat);
+                auto stats = measure_metric("trace:" + batch.name, [&] {
+                    auto t = tracer.trace(tlas.handle());
+                    return measure::Sample{t.device_seconds, t.cpu_seconds};
+                });
                 device_seconds += stats.time_spent;
                 if (stats.median > 0)
                     r.metrics["trace_rays_per_second:" + batch.name] =
@@ -434,7 +545,20 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
             }
             ledger.queries_issued += tracer.timestamps_issued();
             ledger.queries_by_type["timestamp"] += tracer.timestamps_issued();
+            const uint64_t computed_before = ledger.reference_computed;
+            const auto reference_start = Clock::now();
             auto expected = reference_cache.get(state, batch, trace_options);
+            if (ledger.reference_computed != computed_before) {
+                // The reference's cost, beside the device's trace of the same batch (issue: the
+                // reference must never dominate a run).
+                double seconds = since(reference_start);
+                double checked = static_cast<double>(expected.rays.size());
+                r.metrics["reference_rays_per_second:" + batch.name + suffix] = checked / seconds;
+                if (timing.device_seconds > 0 && !batch.rays.empty())
+                    r.metrics["reference_over_trace_seconds:" + batch.name + suffix] =
+                        (seconds / checked) /
+                        (timing.device_seconds / static_cast<double>(batch.rays.size()));
+            }
             auto verdict = compare::compare_batch(expected, batch, records, compare_options);
             verdict.batch = batch.name + suffix;
             r.batches.push_back(std::move(verdict));
@@ -488,6 +612,8 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         state.instances = &s.tlas.frames[f];
         trace_and_compare(state, "@frame" + std::to_string(f + 1), false);
     }
+
+    if (c.stress) emit_stress_metrics(*c.stress, r);
 
     ledger.shaders_compiled = ds.spirv.modules_created() - modules_before;
     ledger.bytes_allocated = dev.bytes_allocated.load() - bytes_before;

@@ -3,14 +3,21 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 
+#include "measure/repeat.hpp"
 #include "model/case_model.hpp"
 #include "runner/device_pool.hpp"
 #include "runner/run_result.hpp"
 
 namespace asb::runner {
+
+// Measures one timed metric ("blas_build:<blas>", "tlas_build", "trace:<batch>") given one
+// repetition of it; the default repeats adaptively (measure::measure_adaptively).
+using MetricMeasurer = std::function<measure::TimingStats(const std::string& metric,
+                                                          const std::function<measure::Sample()>& run_once)>;
 
 struct RunOptions {
     double target_relative_error = 0.02;
@@ -22,7 +29,11 @@ struct RunOptions {
     // Test hook: corrupt what the device is given (instance 0's transform gets +1 in x) so the
     // comparison must fail. Never set by shipped cases.
     bool corrupt_device_instance_transform = false;
+    MetricMeasurer measure;  // empty: adaptive repetition with the options above
 };
+
+// The names of the metrics a case times, as run_case will pass them to the measurer.
+std::vector<std::string> timed_metric_names(const model::Case& c);
 
 CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path, DevicePool& pool,
                     const RunOptions& options);

@@ -21,6 +21,7 @@
 #include "report/report.hpp"
 #include "runner/case_runner.hpp"
 #include "runner/device_pool.hpp"
+#include "runner/isolation.hpp"
 
 namespace fs = std::filesystem;
 using namespace asb;
@@ -39,9 +40,20 @@ constexpr int exit_ok = 0, exit_failed = 1, exit_input = 2, exit_device = 3;
 #define ASBENCH_VERSION "0"
 #endif
 
+// The signal (SIGINT, SIGTERM) that asked the run to stop; 0 while none has.
 volatile std::sig_atomic_t interrupted = 0;
-void on_interrupt(int) {
-    interrupted = 1;
+void on_interrupt(int signal_number) {
+    interrupted = signal_number;
+}
+
+// Without SA_RESTART, so that a wait for a worker wakes up at once.
+void install_interrupt_handlers() {
+    struct sigaction action {};
+    action.sa_handler = on_interrupt;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = 0;
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
 }
 
 fs::path executable_dir() {
@@ -101,30 +113,6 @@ std::string utc_now(const char* format) {
     char buf[64];
     std::strftime(buf, sizeof buf, format, &tm);
     return buf;
-}
-
-std::string hex(const uint8_t* bytes, size_t n) {
-    std::string s;
-    char buf[3];
-    for (size_t i = 0; i < n; ++i) {
-        std::snprintf(buf, sizeof buf, "%02x", bytes[i]);
-        s += buf;
-    }
-    return s;
-}
-
-runner::DeviceIdentity identity_of(const vk::Capabilities& caps) {
-    runner::DeviceIdentity id;
-    id.name = caps.device_name;
-    id.driver_name = caps.driver_name;
-    id.driver_info = caps.driver_info;
-    id.driver_version = caps.driver_version;
-    id.vendor_id = caps.vendor_id;
-    id.device_id = caps.device_id;
-    id.api_version = caps.api_version;
-    id.driver_uuid = hex(caps.driver_uuid, VK_UUID_SIZE);
-    id.baseline_key = runner::baseline_key(caps);
-    return id;
 }
 
 std::string read_text(const fs::path& p) {
@@ -208,6 +196,8 @@ struct RunArgs {
     bool strict = false;
     bool quiet = false, verbose = false;
     std::string shard;
+    bool no_isolation = false;
+    double case_timeout = 0;  // seconds; 0: scaled to each case
     bool test_corrupt_instance = false;
 };
 
@@ -274,24 +264,6 @@ int cmd_run(const RunArgs& a) {
             ? locate("", "ASBENCH_BASELINES_DIR", executable_dir() / "baselines", source / "baselines")
             : fs::path(a.baselines_dir);
 
-    std::unique_ptr<runner::DevicePool> pool;
-    try {
-        pool = std::make_unique<runner::DevicePool>(a.validate, a.device, cache, spirv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "asbench: %s\n", e.what());
-        return exit_device;
-    }
-
-    runner::RunResult run;
-    run.device = identity_of(pool->physical().caps);
-    run.started_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
-    run.run_id = utc_now("%Y%m%d-%H%M%S") + "-" + run.device.baseline_key +
-                 (shard_n > 1 ? "-shard" + std::to_string(shard_k) + "of" + std::to_string(shard_n) : "");
-    run.asbench_version = ASBENCH_VERSION;
-    run.command_line = "asbench run";
-    for (const auto& c : a.cases) run.command_line += " " + c;
-    run.command_line += " --tier " + a.tier;
-
     runner::RunOptions options;
     options.target_relative_error = a.target_error;
     options.time_budget_seconds = a.time_budget;
@@ -299,7 +271,51 @@ int cmd_run(const RunArgs& a) {
     options.cache_dir = cache;
     options.corrupt_device_instance_transform = a.test_corrupt_instance;
 
-    std::signal(SIGINT, on_interrupt);
+    runner::WorkerOptions worker;
+    worker.validation = a.validate;
+    worker.device_selector = a.device;
+    worker.cache_dir = cache;
+    worker.spirv_dir = spirv;
+    worker.run = options;
+    worker.timeouts.time_budget_seconds = a.time_budget;
+    if (a.validate) worker.timeouts.slowdown = 3;
+    if (a.case_timeout > 0) worker.timeouts.fixed_seconds = a.case_timeout;
+    worker.hooks = runner::TestHooks::from_environment();
+
+    install_interrupt_handlers();  // before any worker exists, so none is orphaned by a ^C
+
+    // Isolated, the parent never loads the driver: a worker names the device. In-process, one
+    // pool serves every case (and shares identical BLASes between them).
+    std::unique_ptr<runner::DevicePool> pool;
+    runner::DeviceIdentity device;
+    bool device_is_cpu = false;
+    try {
+        if (a.no_isolation) {
+            pool = std::make_unique<runner::DevicePool>(a.validate, a.device, cache, spirv);
+            device = runner::identity_of(pool->physical().caps);
+            device_is_cpu = pool->physical().caps.is_cpu;
+        } else {
+            auto probe = runner::probe_device_in_worker(worker);
+            device = probe.identity;
+            device_is_cpu = probe.is_cpu;
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "asbench: %s\n", e.what());
+        return exit_device;
+    }
+
+    runner::RunResult run;
+    run.device = device;
+    run.started_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
+    run.run_id = utc_now("%Y%m%d-%H%M%S") + "-" + run.device.baseline_key +
+                 (shard_n > 1 ? "-shard" + std::to_string(shard_k) + "of" + std::to_string(shard_n) : "");
+    run.asbench_version = ASBENCH_VERSION;
+    run.command_line = "asbench run";
+    for (const auto& c : a.cases) run.command_line += " " + c;
+    run.command_line += " --tier " + a.tier;
+    if (!a.shard.empty()) run.command_line += " --shard " + a.shard;
+    if (a.validate) run.command_line += " --validate";
+
     auto verbosity = a.quiet     ? report::Verbosity::quiet
                      : a.verbose ? report::Verbosity::verbose
                                  : report::Verbosity::normal;
@@ -312,20 +328,23 @@ int cmd_run(const RunArgs& a) {
         }
         const auto& [path, c] = selected[i];
         progress.case_started(c.name, i, selected.size());
-        runner::CaseResult result;
-        try {
-            result = runner::run_case(c, path, *pool, options);
-        } catch (const std::exception& e) {
-            result.name = c.name;
-            result.file = path.string();
-            result.tier = std::string(model::to_string(c.tier));
-            result.verdict = runner::Verdict::error;
-            result.reason = e.what();
-            auto msgs = pool->instance().validation_messages().drain();
-            result.validation_messages = msgs;
+        if (pool) {
+            run.cases.push_back(runner::run_case_guarded(c, path, *pool, options));
+        } else {
+            auto isolated =
+                runner::run_case_in_worker(c, path, worker, interrupted, [&progress] { progress.refresh(); });
+            run.cases.push_back(std::move(isolated.result));
+            if (isolated.interrupted) run.complete = false;
         }
-        progress.case_finished(result);
-        run.cases.push_back(std::move(result));
+        progress.case_finished(run.cases.back());
+        if (!run.complete) break;
+    }
+    if (interrupted) {
+        run.complete = false;
+        std::fprintf(
+            stderr,
+            "asbench: interrupted by %s: %zu of %zu case(s) recorded; the report is marked incomplete\n",
+            runner::describe_signal(interrupted).c_str(), run.cases.size(), selected.size());
     }
     run.duration_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -341,7 +360,7 @@ int cmd_run(const RunArgs& a) {
                 auto b = baseline::read_baseline(bpath);
                 baseline::apply_expected_failures(b, run);
                 baseline::CompareOptions copts;
-                copts.timing = measure::regression_options_for(pool->physical().caps.is_cpu);
+                copts.timing = measure::regression_options_for(device_is_cpu);
                 auto cmp = baseline::compare_with_baseline(b, run, copts);
                 have_baseline = true;
                 regressed = cmp.regressed;
@@ -429,6 +448,11 @@ int main(int argc, char** argv) {
     run->add_flag("-q,--quiet", ra.quiet, "only what did not pass");
     run->add_flag("-v,--verbose", ra.verbose, "every change against the baseline");
     run->add_option("--shard", ra.shard, "run shard K of N (K/N, 0-based) of the selected cases");
+    run->add_flag("--no-isolation", ra.no_isolation,
+                  "run every case in this process (for debugging: gdb; a crash or hang stops the run)");
+    run->add_option("--case-timeout", ra.case_timeout,
+                    "seconds a case's worker may run before it is killed (default: scaled to the case)")
+        ->check(CLI::Range(0.1, 1e6));
     run->add_flag("--test-corrupt-instance-transform", ra.test_corrupt_instance,
                   "test hook: shift instance 0 on the device side only, so the comparison must fail")
         ->group("");

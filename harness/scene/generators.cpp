@@ -70,6 +70,7 @@ Mesh make_grid(const GeneratorParams& params) {
 Mesh make_icosphere(const GeneratorParams& params) {
     const uint64_t subdivisions = params.integer("subdivisions");
     const double radius = params.real("radius");
+    const double offset = params.real("offset");
     const double t = (1.0 + std::sqrt(5.0)) / 2.0;
     std::vector<Double3> unit = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
                                  {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
@@ -107,7 +108,8 @@ Mesh make_icosphere(const GeneratorParams& params) {
     Mesh mesh;
     mesh.positions.reserve(unit.size());
     for (const auto& v : unit)
-        mesh.positions.push_back(to_float({v[0] * radius, v[1] * radius, v[2] * radius}));
+        mesh.positions.push_back(
+            to_float({v[0] * radius + offset, v[1] * radius + offset, v[2] * radius + offset}));
     mesh.indices = std::move(indices);
     return mesh;
 }

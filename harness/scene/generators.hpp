@@ -74,7 +74,8 @@ class GeneratorParams {
 // shapes), so a ray along -z hits the front face.
 //   grid: (nx+1)(ny+1) shared vertices, 2*nx*ny triangles in z = `z`; x and y on a grid of
 //     2^(floor(log2 size)-22), so that edge midpoints are exact in fp32.
-//   icosphere: closed, each edge shared by two triangles in opposite directions.
+//   icosphere: closed, each edge shared by two triangles in opposite directions; centred at
+//     (offset, offset, offset), each coordinate computed in double and rounded once to fp32.
 //   soup: `count` independent triangles (no shared vertices).
 //   closed_fan: vertex 0 at the origin, `valence` rim vertices, triangle k = (0, 1+k, 1+(k+1)%valence).
 //   subdivided_square: starts from two triangles and repeatedly inserts a random point strictly

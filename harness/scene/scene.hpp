@@ -124,6 +124,7 @@ struct Scene {
 struct SceneError {
     std::string pointer;
     std::string message;
+    std::string missing_file;  // set when the error is an input file that does not exist
 };
 
 // Expands generators, reads mesh files (relative to case_dir), encodes vertex formats and

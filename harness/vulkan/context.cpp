@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 #include <set>
+#include <string_view>
 #include <utility>
 
 namespace asb::vk {
@@ -88,6 +89,11 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     c.vendor_id = props.properties.vendorID;
     c.device_id = props.properties.deviceID;
     c.driver_version = driver_version_string(c.vendor_id, props.properties.driverVersion);
+    // Mesa drivers (lavapipe reports 0.0.1 in driverVersion) name their release in driverInfo.
+    if (std::string_view info = c.driver_info; info.starts_with("Mesa ")) {
+        auto version = info.substr(5, info.find_first_of(" -", 5) - 5);
+        if (!version.empty()) c.driver_version = std::string(version);
+    }
     c.api_version = version_string(std::min(props.properties.apiVersion, instance_api));
     std::memcpy(c.driver_uuid, ids.driverUUID, VK_UUID_SIZE);
     std::memcpy(c.device_uuid, ids.deviceUUID, VK_UUID_SIZE);

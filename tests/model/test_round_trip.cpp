@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "model/case_files.hpp"
 #include "model/case_loader.hpp"
 #include "model/case_writer.hpp"
 
@@ -19,17 +20,8 @@ std::string all_messages(const LoadResult& result) {
     return out;
 }
 
-// Every .json under `dir`, subfolders included (schema.json excepted).
-std::vector<fs::path> case_files(const fs::path& dir) {
-    std::vector<fs::path> files;
-    if (!fs::is_directory(dir)) return files;
-    for (const auto& entry : fs::recursive_directory_iterator(dir))
-        if (entry.is_regular_file() && entry.path().extension() == ".json" &&
-            entry.path().filename() != "schema.json")
-            files.push_back(entry.path());
-    std::sort(files.begin(), files.end());
-    return files;
-}
+// Every case file under `dir` (scene pieces and the schema excepted).
+std::vector<fs::path> case_files(const fs::path& dir) { return asb::model::discover_case_files(dir); }
 
 void expect_round_trip(const fs::path& file) {
     SCOPED_TRACE(file.string());

@@ -29,12 +29,11 @@ std::vector<const Candidate*> acceptable(const ExpectedBatch& e, size_t ray) {
 }
 
 // The one acceptable hit of an unambiguous ray.
-const Candidate& only_hit(const ExpectedBatch& e, size_t ray) {
+Candidate only_hit(const ExpectedBatch& e, size_t ray) {
     const auto acc = acceptable(e, ray);
     EXPECT_EQ(acc.size(), 1u) << "ray " << ray;
     EXPECT_FALSE(e.rays.at(ray).miss_allowed) << "ray " << ray;
-    static Candidate none;
-    return acc.empty() ? none : *acc[0];
+    return acc.empty() ? Candidate{} : *acc[0];
 }
 
 bool certain_miss(const ExpectedBatch& e, size_t ray) {

@@ -19,11 +19,11 @@ params={}
 for m in re.finditer(r'constexpr std::array (\w+)\{(.*?)\n\};', src, re.S):
     name=m.group(1); body=m.group(2)
     ps=[]
-    for pm in re.finditer(r'P\{"(\w+)", ([^,]+), ([^,]+), ([^,]+), (true|false), (true|false), "([^"]*)"\}', body):
+    for pm in re.finditer(r'P\{"(\w+)",\s*([^,]+),\s*([^,]+),\s*([^,]+),\s*(true|false),\s*(true|false),\s*"([^"]*)"\}', body):
         ps.append(dict(name=pm.group(1),min=ev(pm.group(2)),max=ev(pm.group(3)),default=ev(pm.group(4)),integer=pm.group(5)=='true',required=pm.group(6)=='true',desc=pm.group(7)))
     params[name]=ps
 specs=[]
-for m in re.finditer(r'GeneratorSpec\{GeneratorUse::(\w+), "(\w+)", "([^"]*)", (\w+)\}', src):
+for m in re.finditer(r'GeneratorSpec\{GeneratorUse::(\w+),\s*"(\w+)",\s*"([^"]*)",\s*(\w+)\}', src):
     specs.append((m.group(1),m.group(2),m.group(3),params[m.group(4)]))
 defname={'triangles':'triangle_generator','aabbs':'aabb_generator','rays':'ray_generator','instances':'instance_generator_call','deformation':'deformation_generator','motion':'motion_generator'}
 defs={}
@@ -84,7 +84,7 @@ defs={
    "blases":{"type":"array","items":ref("blas")},
    "tlas":ref("tlas"),
    "ray_batches":{"type":"array","items":ref("ray_batch")},
-   "sbt":ref("sbt"),"check":ref("check")}, desc="an asbench case"),
+   "sbt":ref("sbt"),"check":ref("check"),"stress":ref("stress")}, desc="an asbench case"),
  "include_file":obj({"include":{"type":"array","items":{"type":"string"}},
    "geometries":{"type":"array","items":ref("geometry")},"blases":{"type":"array","items":ref("blas")},
    "tlas":ref("include_tlas"),"ray_batches":{"type":"array","items":ref("ray_batch")}},desc="a file named by include"),
@@ -137,6 +137,8 @@ defs={
  "check":obj({"probes":enum_list(["hit","builtins","any_hit_log"]),"apis":enum_list(["pipeline","ray_query"]),
    "timed":enum_list(["blas_build","tlas_build","compaction","update","trace","serialization"]),
    "reference_sample":{"type":"integer","minimum":1,"maximum":4294967295},"tolerances":ref("tolerances")}),
+ "stress":obj({"series":name,"x":{"type":"number"}},required=["series","x"],
+   desc="a point of a stress series: metrics stress:<series>/<what>:<x> are plotted against x"),
  "tolerances":obj({"k_pos":{"type":"number","minimum":1,"maximum":1e6},"t_abs":{"type":"number","minimum":0,"maximum":1e30},
    "bary_abs":{"type":"number","minimum":0,"maximum":1},"strict":{"type":"boolean"}}),
 }

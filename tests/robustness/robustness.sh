@@ -1,0 +1,190 @@
+#!/usr/bin/env bash
+# Robustness checks of `asbench run` on the default device (lavapipe here): crashing, hanging and
+# out-of-memory cases in worker processes, SIGINT, the quick tier under validation, shards.
+#   robustness.sh ASBENCH SOURCE_DIR TEST_NAME
+# The test hooks (ASBENCH_TEST_*_CASE) act on copies of the smoke case under new names.
+set -uo pipefail
+asbench=$1
+src=$2
+name=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+run() {  # run ARGS... -> sets rc, out (stdout+stderr)
+  out=$("$asbench" "$@" 2>&1)
+  rc=$?
+}
+
+# copies_of_smoke NAME...: one copy of cases/quick/smoke.json per name, in $work/cases.
+copies_of_smoke() {
+  mkdir -p "$work/cases"
+  for n in "$@"; do
+    python3 - "$src/cases/quick/smoke.json" "$work/cases/$n.json" "$n" <<'EOF'
+import json, sys
+case = json.load(open(sys.argv[1]))
+case["name"] = sys.argv[3]
+json.dump(case, open(sys.argv[2], "w"), indent=1)
+EOF
+  done
+}
+
+# check_results FILE PYTHON: runs PYTHON with `r` the parsed results.json and `by` its cases by name.
+check_results() {
+  python3 - "$1" "$2" <<'EOF' || fail "results check failed: $2"
+import json, sys
+r = json.load(open(sys.argv[1]))
+by = {c["name"]: c for c in r["cases"]}
+exec(sys.argv[2])
+EOF
+}
+
+# report_complete DIR: every file of a report folder exists and junit.xml / results.json parse.
+report_complete() {
+  for f in results.json summary.md junit.xml report.html; do
+    [ -s "$1/$f" ] || fail "report file $f missing or empty in $1"
+  done
+  python3 -c 'import json,sys,xml.dom.minidom as m; json.load(open(sys.argv[1])); m.parse(sys.argv[2])' \
+    "$1/results.json" "$1/junit.xml" || fail "a report file does not parse"
+}
+
+case "$name" in
+  crash_and_hang_are_recorded)
+    copies_of_smoke a_passes b_crashes c_hangs d_passes
+    # A baseline in which every case passed, so the comparison has something to flag.
+    run run "$work/cases" --tier all --no-baseline --reports "$work/r0" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "the run without hooks exited $rc: $out"
+    run baseline update "$work/r0/latest" --output "$work/baseline.json"
+    [ "$rc" -eq 0 ] || fail "baseline update exited $rc: $out"
+    start=$(date +%s)
+    out=$(ASBENCH_TEST_CRASH_CASE=b_crashes ASBENCH_TEST_HANG_CASE=c_hangs \
+      "$asbench" run "$work/cases" --tier all --baseline "$work/baseline.json" --case-timeout 3 \
+      --reports "$work/r" --cache-dir "$work/c" 2>&1)
+    rc=$?
+    grep -q '^REGRESSION .*b_crashes' <<<"$out" || fail "the crash is not a regression against the baseline: $out"
+    grep -q '^REGRESSION .*c_hangs' <<<"$out" || fail "the timeout is not a regression against the baseline: $out"
+    grep -q 'a_passes' <<<"$(grep '^REGRESSION' <<<"$out")" && fail "a passing case regressed: $out"
+    took=$(( $(date +%s) - start ))
+    [ "$rc" -eq 1 ] || fail "a crashed and a timed-out case must exit 1, got $rc: $out"
+    report_complete "$work/r/latest"
+    check_results "$work/r/latest/results.json" '
+assert r["complete"] is True, r["complete"]
+assert sorted(by) == ["a_passes", "b_crashes", "c_hangs", "d_passes"], sorted(by)
+assert by["a_passes"]["verdict"] == "passed" and by["d_passes"]["verdict"] == "passed"
+assert by["a_passes"]["batches"] and by["d_passes"]["builds"], "results of passing cases are not complete"
+assert by["b_crashes"]["verdict"] == "crashed", by["b_crashes"]
+assert "SIGSEGV" in by["b_crashes"]["reason"], by["b_crashes"]["reason"]
+assert by["c_hangs"]["verdict"] == "timed_out", by["c_hangs"]
+assert "timed out" in by["c_hangs"]["reason"] and "SIGKILL" in by["c_hangs"]["reason"], by["c_hangs"]["reason"]
+assert 2.9 <= by["c_hangs"]["wall_seconds"] < 30, by["c_hangs"]["wall_seconds"]
+'
+    grep -q 'SIGSEGV' "$work/r/latest/junit.xml" || fail "junit.xml does not carry the crash reason"
+    grep -q 'timed out' "$work/r/latest/summary.md" || fail "summary.md does not carry the timeout reason"
+    [ "$took" -lt 120 ] || fail "the run took ${took}s: the hanging worker was not killed in time"
+    ;;
+  out_of_memory_is_named)
+    copies_of_smoke a_exhausts_memory b_passes
+    # Under ASan the allocator must return null (and new throw) rather than abort.
+    out=$(ASBENCH_TEST_OOM_CASE=a_exhausts_memory ASAN_OPTIONS="${ASAN_OPTIONS:-}:allocator_may_return_null=1" \
+      "$asbench" run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c" 2>&1)
+    rc=$?
+    [ "$rc" -eq 1 ] || fail "an out-of-memory case must exit 1, got $rc: $out"
+    check_results "$work/r/latest/results.json" '
+c = by["a_exhausts_memory"]
+assert c["verdict"] == "error", c
+assert c["reason"].startswith("out of memory"), c["reason"]
+assert by["b_passes"]["verdict"] == "passed", by["b_passes"]
+'
+    ;;
+  interrupt_writes_incomplete_report | terminate_writes_incomplete_report)
+    signal=INT
+    [ "$name" = terminate_writes_incomplete_report ] && signal=TERM
+    copies_of_smoke a_passes b_hangs c_never_starts
+    ASBENCH_TEST_HANG_CASE=b_hangs "$asbench" run "$work/cases" --tier all --no-baseline -v \
+      --reports "$work/r" --cache-dir "$work/c" >"$work/log" 2>&1 &
+    pid=$!
+    for _ in $(seq 1 600); do
+      grep -q 'start b_hangs' "$work/log" && break
+      sleep 0.1
+    done
+    grep -q 'start b_hangs' "$work/log" || { kill -KILL "$pid"; fail "the hanging case never started: $(cat "$work/log")"; }
+    sleep 1
+    kill -"$signal" "$pid"
+    wait "$pid"
+    rc=$?
+    [ "$rc" -eq 1 ] || fail "an interrupted run must exit 1, got $rc: $(cat "$work/log")"
+    grep -q "interrupted by SIG$signal" "$work/log" || fail "no interruption message: $(cat "$work/log")"
+    report_complete "$work/r/latest"
+    check_results "$work/r/latest/results.json" '
+assert r["complete"] is False, r["complete"]
+assert sorted(by) == ["a_passes", "b_hangs"], sorted(by)
+assert by["a_passes"]["verdict"] == "passed", by["a_passes"]
+assert by["b_hangs"]["verdict"] == "skipped", by["b_hangs"]
+assert "interrupted by SIG'"$signal"'" in by["b_hangs"]["reason"], by["b_hangs"]["reason"]
+'
+    grep -q 'run_complete' "$work/r/latest/junit.xml" || fail "junit.xml has no incomplete-run marker"
+    ls "$work/r"/*/*.tmp* >/dev/null 2>&1 && fail "temporary files were left behind"
+    ;;
+  no_isolation_matches_isolation)
+    copies_of_smoke a_case b_case
+    run run "$work/cases" --tier all --no-baseline --no-isolation --reports "$work/in" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "--no-isolation exited $rc: $out"
+    run run "$work/cases" --tier all --no-baseline --reports "$work/iso" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "isolated run exited $rc: $out"
+    python3 - "$work/in/latest/results.json" "$work/iso/latest/results.json" <<'EOF' || fail "the two modes disagree"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+assert a["device"] == b["device"], (a["device"], b["device"])
+for x, y in zip(a["cases"], b["cases"]):
+    assert x["name"] == y["name"] and x["verdict"] == y["verdict"], (x["name"], x["verdict"], y["verdict"])
+    assert [v["rays_checked"] for v in x["batches"]] == [v["rays_checked"] for v in y["batches"]]
+    assert x["ledger"]["structures_built"] + x["ledger"]["structures_reused"] == \
+           y["ledger"]["structures_built"] + y["ledger"]["structures_reused"]
+assert len(a["cases"]) == len(b["cases"]) == 2
+EOF
+    ;;
+  quick_tier_validates_clean)
+    run run "$src/cases" --tier quick --validate --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "the quick tier under --validate exited $rc: $out"
+    check_results "$work/r/latest/results.json" '
+assert r["cases"], "no quick case ran"
+assert "--validate" in r["command_line"], r["command_line"]
+noisy = {c["name"]: c["validation_messages"] for c in r["cases"] if c["validation_messages"]}
+assert not noisy, noisy
+bad = {c["name"]: c["verdict"] for c in r["cases"] if c["verdict"] not in ("passed", "skipped", "expected_failure")}
+assert not bad, bad
+'
+    ;;
+  shards_merge_to_every_case_once)
+    for k in 0 1; do
+      run run "$src/cases" --tier quick --no-baseline --shard "$k/2" --reports "$work/shard$k" --cache-dir "$work/c"
+      [ "$rc" -eq 0 ] || fail "shard $k/2 exited $rc: $out"
+    done
+    run merge "$work/shard0/latest" "$work/shard1/latest" --reports "$work/merged"
+    [ "$rc" -eq 0 ] || fail "merge exited $rc: $out"
+    report_complete "$work/merged/latest"
+    python3 - "$src/cases" "$work/shard0/latest/results.json" "$work/shard1/latest/results.json" \
+      "$work/merged/latest/results.json" <<'EOF' || fail "the merged run does not hold every quick case exactly once"
+import json, os, sys
+quick = set()
+for root, dirs, files in os.walk(sys.argv[1]):
+    dirs[:] = [d for d in dirs if d != "scenes"]
+    for f in files:
+        if f.endswith(".json") and f != "schema.json":
+            case = json.load(open(os.path.join(root, f)))
+            if case.get("tier", "quick") == "quick":
+                quick.add(case["name"])
+s0, s1, merged = ([c["name"] for c in json.load(open(p))["cases"]] for p in sys.argv[2:5])
+assert s0 and s1, ("a shard is empty", s0, s1)
+assert not set(s0) & set(s1), ("shards overlap", set(s0) & set(s1))
+assert len(merged) == len(set(merged)), ("a case appears twice", merged)
+assert set(merged) == quick, (sorted(merged), sorted(quick))
+assert merged == sorted(merged), merged
+assert json.load(open(sys.argv[4]))["complete"] is True
+EOF
+    ;;
+  *)
+    fail "unknown test $name"
+    ;;
+esac
+echo "PASS: $name"

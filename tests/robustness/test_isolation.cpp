@@ -1,0 +1,104 @@
+// Unit tests of the isolation helpers that need no device: the per-case timeout, the size of a
+// case's work, signal names and the test hooks. The worker processes themselves are exercised by
+// robustness.sh through the asbench binary.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <cstdlib>
+
+#include "model/case_loader.hpp"
+#include "runner/isolation.hpp"
+#include "scene/scene.hpp"
+
+namespace {
+
+using asb::runner::CaseSize;
+using asb::runner::TimeoutPolicy;
+
+// One triangle in a BLAS with one update step, three instances, one TLAS frame, two batches of
+// 8 and 3 rays, trace timed: 3 scene states (initial, after the update, after the frame).
+constexpr const char* sized_case = R"({
+  "name": "sized",
+  "geometries": [{"name": "tri", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}],
+  "blases": [{"name": "b", "geometries": ["tri"], "build_flags": ["allow_update"],
+              "updates": [{"geometries": [{"geometry": "tri", "positions": [[0, 0, 1], [1, 0, 1], [0, 1, 1]]}]}]}],
+  "tlas": {"instances": [{"blas": "b"}, {"blas": "b", "transform": {"translate": [2, 0, 0]}},
+                         {"blas": "b", "transform": {"translate": [4, 0, 0]}}],
+           "frames": [{"motion": {"kind": "orbit", "degrees": 10}}]},
+  "ray_batches": [{"name": "a", "generator": {"kind": "ortho_grid", "width": 4, "height": 2, "size": 7, "z": 5}},
+                  {"name": "b", "generator": {"kind": "ortho_grid", "width": 3, "height": 1, "size": 7, "z": 5}}],
+  "check": {"timed": ["trace"]}
+})";
+
+TEST(CaseSize, CountsEveryBuildAndEveryTracedState) {
+    auto loaded = asb::model::load_case_text(sized_case, "sized.json", ".");
+    ASSERT_TRUE(loaded.value) << (loaded.errors.empty() ? ""
+                                                        : asb::model::format_diagnostic(loaded.errors[0]));
+    auto scene = asb::scene::build_scene(*loaded.value, ".");
+    CaseSize size = asb::runner::case_size(*loaded.value, scene);
+    const uint64_t states = 3;
+    // BLAS: the build, then the update and its comparison rebuild; TLAS: built once per state.
+    EXPECT_EQ(size.primitive_builds, 1u * (1 + 2) + 3u * states);
+    EXPECT_EQ(size.ray_traces, (8u + 3u) * states);
+    EXPECT_EQ(size.timed_metrics, 2u);
+    EXPECT_EQ(size.pipelines, 1u);
+}
+
+TEST(CaseTimeout, FixedOverrideWinsWhateverTheSize) {
+    TimeoutPolicy p;
+    p.fixed_seconds = 3;
+    CaseSize huge{1u << 30, 1u << 30, 50, 4};
+    EXPECT_EQ(asb::runner::case_timeout_seconds(p, std::nullopt), 3);
+    EXPECT_EQ(asb::runner::case_timeout_seconds(p, huge), 3);
+}
+
+TEST(CaseTimeout, GrowsWithEveryTermOfTheSize) {
+    TimeoutPolicy p;
+    const double base = asb::runner::case_timeout_seconds(p, std::nullopt);
+    EXPECT_GE(base, p.base_seconds);
+    EXPECT_EQ(asb::runner::case_timeout_seconds(p, CaseSize{}), base);
+    CaseSize s{1000, 1000, 1, 1};
+    const double t = asb::runner::case_timeout_seconds(p, s);
+    EXPECT_GT(t, base);
+    for (int term = 0; term < 4; ++term) {
+        CaseSize bigger = s;
+        if (term == 0) bigger.primitive_builds *= 10;
+        if (term == 1) bigger.ray_traces *= 10;
+        if (term == 2) bigger.timed_metrics *= 10;
+        if (term == 3) bigger.pipelines *= 10;
+        EXPECT_GT(asb::runner::case_timeout_seconds(p, bigger), t) << "term " << term;
+    }
+    // A timed metric costs at least its time budget.
+    CaseSize one_more = s;
+    one_more.timed_metrics += 1;
+    EXPECT_GE(asb::runner::case_timeout_seconds(p, one_more) - t, p.time_budget_seconds * p.slowdown);
+}
+
+TEST(CaseTimeout, SlowdownScalesTheWholeLimit) {
+    TimeoutPolicy p;
+    CaseSize s{1000, 1000, 2, 1};
+    const double plain = asb::runner::case_timeout_seconds(p, s);
+    p.slowdown = 3;
+    EXPECT_DOUBLE_EQ(asb::runner::case_timeout_seconds(p, s), 3 * plain);
+}
+
+TEST(Signals, AreNamedWithTheirDescription) {
+    EXPECT_EQ(asb::runner::describe_signal(SIGSEGV).rfind("SIGSEGV (", 0), 0u);
+    EXPECT_NE(asb::runner::describe_signal(SIGKILL).find("SIGKILL"), std::string::npos);
+    EXPECT_NE(asb::runner::describe_signal(SIGINT).find("SIGINT"), std::string::npos);
+}
+
+TEST(TestHooks, AreReadFromTheEnvironment) {
+    ::setenv("ASBENCH_TEST_CRASH_CASE", "crasher", 1);
+    ::setenv("ASBENCH_TEST_HANG_CASE", "hanger", 1);
+    ::unsetenv("ASBENCH_TEST_OOM_CASE");
+    auto hooks = asb::runner::TestHooks::from_environment();
+    EXPECT_EQ(hooks.crash_case, "crasher");
+    EXPECT_EQ(hooks.hang_case, "hanger");
+    EXPECT_EQ(hooks.oom_case, "");
+    ::unsetenv("ASBENCH_TEST_CRASH_CASE");
+    ::unsetenv("ASBENCH_TEST_HANG_CASE");
+    EXPECT_EQ(asb::runner::TestHooks::from_environment().crash_case, "");
+}
+
+}  // namespace
