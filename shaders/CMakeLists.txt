@@ -69,4 +69,9 @@ foreach(pair IN ITEMS "probe.rahit;rahit" "probe.rint;rint")
   asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_CULL_MASK PROBE_LOG)
 endforeach()
 
+
+
+# Ray query (compute): plain and with the invocation log.
+asb_shader_variant(probe.comp comp)
+asb_shader_variant(probe.comp comp PROBE_LOG)
 add_custom_target(asb_spirv ALL DEPENDS ${spirv_outputs})

@@ -54,40 +54,96 @@ std::vector<uint32_t> aabb_table_words(const std::vector<const scene::BlasState*
     return words;
 }
 
+uint32_t any_hit_action_code(model::AnyHitAction action) {
+    switch (action) {
+        case model::AnyHitAction::accept:
+            return 0;
+        case model::AnyHitAction::ignore:
+            return 1;
+        case model::AnyHitAction::terminate:
+            return 2;
+        case model::AnyHitAction::ignore_even_primitives:
+            return 3;
+    }
+    return 0;
+}
+
+std::vector<uint32_t> ray_query_hit_group_words(const std::vector<model::HitGroup>& groups) {
+    std::vector<uint32_t> words;
+    for (const auto& g : groups)
+        words.push_back((g.closest_hit ? 1u : 0u) | (g.any_hit ? 2u : 0u) |
+                        (any_hit_action_code(g.any_hit_action) << 8));
+    if (words.empty()) words.push_back(0);
+    return words;
+}
+
+std::vector<VkDescriptorSetLayoutBinding> ray_query_bindings(const ProbeNeeds& needs) {
+    constexpr auto compute = VK_SHADER_STAGE_COMPUTE_BIT;
+    std::vector<VkDescriptorSetLayoutBinding> b{
+        {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, compute, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr},
+        {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr}};
+    if (needs.log) b.push_back({4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr});
+    b.push_back({5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr});
+    b.push_back({6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr});
+    return b;
+}
+
 BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::RayTracingPipeline& pipeline,
                          const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer* aabb_table)
     : device_(device),
       commands_(commands),
-      pipeline_(pipeline),
+      pipeline_(&pipeline),
       batch_(batch),
       needs_(needs),
       aabb_table_(aabb_table),
       timestamps_(device, 1) {
-    const size_t n = std::max<size_t>(batch.rays.size(), 1);
-    auto ray_bytes = std::span(reinterpret_cast<const std::byte*>(batch.rays.data()),
-                               batch.rays.size() * sizeof(scene::Ray));
-    rays_ = vk::make_buffer_with(device, commands, ray_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-    hits_ = vk::Buffer(device, n * sizeof(HitRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-    std::vector<std::pair<uint32_t, const vk::Buffer*>> bindings{{1, &rays_}, {2, &hits_}};
-    if (needs.builtins) {
-        builtins_ = vk::Buffer(device, n * sizeof(BuiltinsRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-        bindings.push_back({3, &builtins_});
+    if (needs.intersection && !aabb_table)
+        throw std::logic_error("an intersection probe needs the AABB table");
+    bind_records(needs.intersection ? aabb_table : nullptr);
+}
+
+BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::ComputePipeline& pipeline,
+                         const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer& aabb_table,
+                         const vk::Buffer& hit_groups, uint32_t hit_group_count)
+    : device_(device),
+      commands_(commands),
+      query_pipeline_(&pipeline),
+      hit_group_count_(hit_group_count),
+      batch_(batch),
+      needs_(needs),
+      aabb_table_(&aabb_table),
+      timestamps_(device, 1) {
+    needs_.builtins = false;  // the built-ins are those of pipeline stages
+    bind_records(&aabb_table);
+    bindings_.push_back({6, &hit_groups});
+}
+
+void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
+    const size_t n = std::max<size_t>(batch_.rays.size(), 1);
+    auto ray_bytes = std::span(reinterpret_cast<const std::byte*>(batch_.rays.data()),
+                               batch_.rays.size() * sizeof(scene::Ray));
+    rays_ = vk::make_buffer_with(device_, commands_, ray_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    hits_ = vk::Buffer(device_, n * sizeof(HitRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    bindings_ = {{1, &rays_}, {2, &hits_}};
+    if (needs_.builtins) {
+        builtins_ = vk::Buffer(device_, n * sizeof(BuiltinsRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        bindings_.push_back({3, &builtins_});
     }
-    if (needs.log) {
-        logs_ = vk::Buffer(device, n * sizeof(InvocationLog), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
-        bindings.push_back({4, &logs_});
+    if (needs_.log) {
+        logs_ = vk::Buffer(device_, n * sizeof(InvocationLog), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        bindings_.push_back({4, &logs_});
     }
-    if (needs.intersection) {
-        if (!aabb_table) throw std::logic_error("an intersection probe needs the AABB table");
-        bindings.push_back({5, aabb_table});
-    }
-    bindings_ = std::move(bindings);
+    if (aabb_table) bindings_.push_back({5, aabb_table});
 }
 
 BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas) {
     const auto& fn = device_.fn();
     // Descriptors are written per trace: the pipeline may be shared with other batches.
-    pipeline_.write_descriptors(tlas, bindings_);
+    const auto& descriptors = pipeline_ ? pipeline_->descriptors() : query_pipeline_->descriptors();
+    descriptors.write(tlas, bindings_);
+    const VkPipelineStageFlags stage =
+        pipeline_ ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     auto start = std::chrono::steady_clock::now();
     VkCommandBuffer cmd = commands_.begin();
     timestamps_.reset(cmd);
@@ -95,28 +151,40 @@ BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas) {
         if (*b) fn.vkCmdFillBuffer(cmd, b->handle(), 0, VK_WHOLE_SIZE, 0);
     vk::barrier(device_, cmd,
                 VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
-                VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR,
-                VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
+                VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR, stage,
                 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
                     VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
-    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_.handle());
-    VkDescriptorSet set = pipeline_.descriptor_set();
-    fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_.layout(), 0, 1, &set, 0,
-                               nullptr);
-    uint32_t push[6] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
-                        batch_.sbt_stride, batch_.miss_index, static_cast<uint32_t>(batch_.rays.size())};
-    fn.vkCmdPushConstants(cmd, pipeline_.layout(),
-                          VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_MISS_BIT_KHR |
-                              VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR |
-                              VK_SHADER_STAGE_INTERSECTION_BIT_KHR,
-                          0, sizeof push, push);
-    uint32_t t = timestamps_.begin(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
-    if (!batch_.rays.empty())
-        fn.vkCmdTraceRaysKHR(cmd, &pipeline_.raygen_region(), &pipeline_.miss_region(),
-                             &pipeline_.hit_region(), &pipeline_.callable_region(), batch_.launch_width,
-                             batch_.launch_height, 1);
-    timestamps_.end(cmd, t, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
-    vk::barrier(device_, cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, VK_ACCESS_SHADER_WRITE_BIT,
+    const uint32_t rays = static_cast<uint32_t>(batch_.rays.size());
+    uint32_t push[7] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
+                        batch_.sbt_stride, batch_.miss_index, rays,
+                        hit_group_count_};
+    VkDescriptorSet set = descriptors.handle();
+    uint32_t t = 0;
+    if (pipeline_) {
+        fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->handle());
+        fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->layout(), 0, 1,
+                                   &set, 0, nullptr);
+        fn.vkCmdPushConstants(cmd, pipeline_->layout(),
+                              VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_MISS_BIT_KHR |
+                                  VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR |
+                                  VK_SHADER_STAGE_INTERSECTION_BIT_KHR,
+                              0, 6 * sizeof(uint32_t), push);
+        t = timestamps_.begin(cmd, stage);
+        if (rays > 0)
+            fn.vkCmdTraceRaysKHR(cmd, &pipeline_->raygen_region(), &pipeline_->miss_region(),
+                                 &pipeline_->hit_region(), &pipeline_->callable_region(), batch_.launch_width,
+                                 batch_.launch_height, 1);
+    } else {
+        fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->handle());
+        fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->layout(), 0, 1, &set,
+                                   0, nullptr);
+        fn.vkCmdPushConstants(cmd, query_pipeline_->layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push,
+                              push);
+        t = timestamps_.begin(cmd, stage);
+        if (rays > 0) fn.vkCmdDispatch(cmd, (rays + 63) / 64, 1, 1);
+    }
+    timestamps_.end(cmd, t, stage);
+    vk::barrier(device_, cmd, stage, VK_ACCESS_SHADER_WRITE_BIT,
                 VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
                 VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_HOST_READ_BIT);
     commands_.submit_and_wait("vkQueueSubmit (trace rays)");

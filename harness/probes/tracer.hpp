@@ -34,11 +34,25 @@ class SpirvLibrary {
 std::vector<uint32_t> aabb_table_words(const std::vector<const scene::BlasState*>& blas_states,
                                        const std::vector<scene::Instance>& instances);
 
+// The ray-query probe's hit-group table: bit 0 closest-hit present, bit 1 any-hit present,
+// bits 8.. the any-hit action (0 accept, 1 ignore, 2 terminate, 3 ignore even primitives).
+std::vector<uint32_t> ray_query_hit_group_words(const std::vector<model::HitGroup>& groups);
+uint32_t any_hit_action_code(model::AnyHitAction action);
+
+// The descriptor bindings of the ray-query probe.
+std::vector<VkDescriptorSetLayoutBinding> ray_query_bindings(const ProbeNeeds& needs);
+inline constexpr uint32_t ray_query_push_constant_bytes = 28;
+
 // Everything bound for one batch: rays in, records out.
 class BatchTracer {
   public:
     BatchTracer(vk::Device& device, vk::Commands& commands, const vk::RayTracingPipeline& pipeline,
                 const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer* aabb_table);
+    // The ray-query probe (shaders/probe.comp): the AABB table is always bound, and
+    // `hit_groups` holds one word per hit group (see ray_query_hit_group_words).
+    BatchTracer(vk::Device& device, vk::Commands& commands, const vk::ComputePipeline& pipeline,
+                const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer& aabb_table,
+                const vk::Buffer& hit_groups, uint32_t hit_group_count);
 
     // Clears the records, traces the batch once against `tlas`, waits; returns the device
     // seconds of the trace (GPU timestamps) and the CPU wall seconds of the submission.
@@ -51,9 +65,13 @@ class BatchTracer {
     uint64_t timestamps_issued() const { return timestamps_.issued(); }
 
   private:
+    void bind_records(const vk::Buffer* aabb_table);
+
     vk::Device& device_;
     vk::Commands& commands_;
-    const vk::RayTracingPipeline& pipeline_;
+    const vk::RayTracingPipeline* pipeline_ = nullptr;
+    const vk::ComputePipeline* query_pipeline_ = nullptr;
+    uint32_t hit_group_count_ = 0;
     const scene::RayBatch& batch_;
     ProbeNeeds needs_;
     vk::Buffer rays_, hits_, builtins_, logs_;

@@ -1,4 +1,4 @@
-// Decoding of the device input bytes (R7.3) and the BVH used by the reference. Internal to
+// Decoding of the device input bytes (R7.3). Internal to
 // asb_reference but exposed so the tests can check decoding directly.
 #pragma once
 
@@ -30,18 +30,5 @@ std::vector<DecodedGeometry> decode_blas(const scene::BlasState& state);
 // Reads the vertex of index `vertex_index` as the device does (formats of R7.2, stride).
 void decode_vertex(const scene::TriangleGeometry& g, uint64_t vertex_index, float out[3]);
 void decode_vertex_at(const scene::TriangleGeometry& g, uint64_t byte_offset, float out[3]);
-
-// A binned-SAH BVH over boxes. Leaves reference `items` ranges.
-struct Bvh {
-    struct Node {
-        double lo[3], hi[3];
-        uint32_t first;  // leaf: first item; interior: left child (right = first + 1)
-        uint32_t count;  // 0: interior
-        uint32_t axis;   // interior: the split axis (left holds the smaller centroids)
-    };
-    std::vector<Node> nodes;
-    std::vector<uint32_t> items;
-    void build(const std::vector<double>& boxes /* 6 per item: lo, hi */);
-};
 
 }  // namespace asb::reference

@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include <sys/mman.h>
-
+#include "reference/bvh.hpp"
 #include "reference/decode.hpp"
+#include "reference/memory.hpp"
 
 namespace asb::reference {
 
@@ -32,6 +32,9 @@ void cross3(const double* a, const double* b, double* out) {
 }
 double max_abs3(const double* a) {
     return std::max({std::abs(a[0]), std::abs(a[1]), std::abs(a[2])});
+}
+double max_abs3(const float* a) {
+    return std::max({std::abs(double{a[0]}), std::abs(double{a[1]}), std::abs(double{a[2]})});
 }
 
 // A ray with its ray-space basis (e1, e2 orthonormal, perpendicular to d).
@@ -153,10 +156,27 @@ Slab slab(const RayFrame& f, const double* lo, const double* hi, double pad) {
     return s;
 }
 
-bool node_hit(const RayFrame& f, const double* lo, const double* hi, double pad, double t_lo, double t_hi) {
+// Where the ray enters the box grown by `pad`, clipped to [t_lo, t_hi]; +inf when it misses it.
+double node_entry(const RayFrame& f, const Bvh::Node& node, double pad, double t_lo, double t_hi) {
     double te = t_lo, tx = t_hi;
     for (int a = 0; a < 3; ++a) {
-        const double l = lo[a] - pad, h = hi[a] + pad;
+        const double l = node.lo[a] - pad, h = node.hi[a] + pad;
+        if (f.d[a] == 0) {
+            if (f.o[a] < l || f.o[a] > h) return inf;
+            continue;
+        }
+        double t0 = (l - f.o[a]) * f.inv_d[a], t1 = (h - f.o[a]) * f.inv_d[a];
+        if (t0 > t1) std::swap(t0, t1);
+        te = std::max(te, t0);
+        tx = std::min(tx, t1);
+    }
+    return te <= tx ? te : inf;
+}
+
+bool node_hit(const RayFrame& f, const Bvh::Node& node, double pad, double t_lo, double t_hi) {
+    double te = t_lo, tx = t_hi;
+    for (int a = 0; a < 3; ++a) {
+        const double l = node.lo[a] - pad, h = node.hi[a] + pad;
         if (f.d[a] == 0) {
             if (f.o[a] < l || f.o[a] > h) return false;
             continue;
@@ -171,11 +191,14 @@ bool node_hit(const RayFrame& f, const double* lo, const double* hi, double pad,
 
 struct RefBlas {
     std::vector<DecodedGeometry> geometries;
-    std::vector<uint32_t> item_geometry, item_primitive;
-    Bvh bvh;
-    double max_abs = 0;  // over all active vertex / box coordinates
+    struct Item {
+        uint32_t geometry, primitive;
+    };
+    std::vector<Item> items;  // the active, non-degenerate primitives in BVH leaf order
+    Bvh bvh;                  // its leaves index `items`
+    double max_abs = 0;       // over all active vertex / box coordinates
     double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-    bool empty() const { return item_geometry.empty(); }
+    bool empty() const { return items.empty(); }
 };
 
 struct RefInstance {
@@ -199,18 +222,6 @@ bool finite_ray(const scene::Ray& r) {
         if (!std::isfinite(r.origin[a]) || !std::isfinite(r.direction[a])) return false;
     if (std::isnan(r.tmin) || std::isnan(r.tmax) || r.tmin < 0 || r.tmax < r.tmin) return false;
     return r.direction[0] != 0 || r.direction[1] != 0 || r.direction[2] != 0;
-}
-
-// Large output buffers: ask for transparent huge pages (fewer page faults, which are costly in VMs).
-// Advisory only; without THP support this does nothing.
-template <typename T>
-void reserve_huge(std::vector<T>& v, size_t count) {
-    v.reserve(count);
-    constexpr uintptr_t huge = uintptr_t{2} << 20;
-    const auto begin = reinterpret_cast<uintptr_t>(v.data());
-    const uintptr_t first = (begin + huge - 1) & ~(huge - 1);
-    const uintptr_t last = (begin + count * sizeof(T)) & ~(huge - 1);
-    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
 }
 
 }  // namespace
@@ -307,17 +318,15 @@ bool intersection_required(const ExpectedRay& ray, const Candidate& c, double co
 
 struct ReferenceScene::Impl {
     const scene::Scene* scene = nullptr;
-    std::vector<RefBlas> blases;  // by scene blas index
-    std::vector<int> blas_present;
-    std::vector<RefInstance> instances;  // active, non-empty
+    std::vector<RefBlas> blases;         // by scene blas index
+    std::vector<RefInstance> instances;  // active, non-empty, in TLAS leaf order
+    std::vector<int32_t> instance_slot;  // by scene instance index: its entry in `instances`, or -1
     std::vector<scene::Instance> raw_instances;
-    Bvh tlas;
-    std::vector<double> instance_lo, instance_hi;  // 3 per tlas item
+    Bvh tlas;  // its leaves index `instances`
 
     struct TraceContext {
         const scene::RayBatch* batch;
         ResolvedTolerances tol;
-        std::vector<ExpectedBlas>* blas_tables;
         bool skip_triangles, skip_aabbs, no_shrink;
     };
 
@@ -340,7 +349,8 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
         if (state.blas_states[b] == nullptr) continue;
         RefBlas& rb = im.blases[b];
         rb.geometries = decode_blas(*state.blas_states[b]);
-        std::vector<double> boxes;
+        std::vector<BoxF> boxes;
+        std::vector<RefBlas::Item> items;
         for (uint32_t g = 0; g < rb.geometries.size(); ++g) {
             const auto& geo = rb.geometries[g];
             for (uint32_t j = 0; j < geo.primitive_count; ++j) {
@@ -356,18 +366,19 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
                         rb.max_abs = std::max(rb.max_abs, std::abs(v[3 * k + a]));
                     }
                 for (int a = 0; a < 3; ++a) {
-                    boxes.push_back(lo[a]);
                     rb.lo[a] = std::min(rb.lo[a], lo[a]);
                     rb.hi[a] = std::max(rb.hi[a], hi[a]);
                 }
-                for (int a = 0; a < 3; ++a) boxes.push_back(hi[a]);
-                rb.item_geometry.push_back(g);
-                rb.item_primitive.push_back(j);
+                boxes.push_back(outward_box(lo, hi));
+                items.push_back({g, j});
             }
         }
         rb.bvh.build(boxes);
+        rb.items.resize(items.size());
+        for (size_t i = 0; i < items.size(); ++i) rb.items[i] = items[rb.bvh.items[i]];
     }
-    std::vector<double> boxes;
+    std::vector<BoxF> boxes;
+    std::vector<RefInstance> instances;
     for (uint32_t i = 0; i < im.raw_instances.size(); ++i) {
         const auto& si = im.raw_instances[i];
         if (si.blas < 0 || static_cast<size_t>(si.blas) >= im.blases.size()) continue;
@@ -406,23 +417,22 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
                 hi[r] = std::max(hi[r], w);
             }
         }
-        for (int r = 0; r < 3; ++r) boxes.push_back(lo[r]);
-        for (int r = 0; r < 3; ++r) boxes.push_back(hi[r]);
-        im.instances.push_back(ri);
+        boxes.push_back(outward_box(lo, hi));
+        instances.push_back(ri);
     }
     im.tlas.build(boxes);
-    im.instance_lo.resize(boxes.size() / 2);
-    im.instance_hi.resize(boxes.size() / 2);
-    for (size_t i = 0; i < boxes.size() / 6; ++i)
-        for (int a = 0; a < 3; ++a)
-            im.instance_lo[3 * i + a] = boxes[6 * i + a], im.instance_hi[3 * i + a] = boxes[6 * i + 3 + a];
+    im.instance_slot.assign(im.raw_instances.size(), -1);
+    for (size_t i = 0; i < instances.size(); ++i) {
+        im.instances.push_back(instances[im.tlas.items[i]]);
+        im.instance_slot[im.instances.back().index] = static_cast<int32_t>(i);
+    }
 }
 
 ReferenceScene::~ReferenceScene() = default;
 
 uint64_t ReferenceScene::active_primitive_count() const {
     uint64_t n = 0;
-    for (const auto& b : impl_->blases) n += b.item_geometry.size();
+    for (const auto& b : impl_->blases) n += b.items.size();
     return n;
 }
 
@@ -453,21 +463,32 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     const bool cull_disable = inst_flags & model::instance_flag::triangle_facing_cull_disable;
     const bool flip = inst_flags & model::instance_flag::triangle_flip_facing;
 
-    uint32_t stack[128];
+    // Nearest child first, so that t_far shrinks early. A node is entered while the ray meets its box
+    // (grown by pad) within [tmin - t_band, t_far + t_band], t_far as it is when the node is reached.
+    struct Pending {
+        uint32_t node;
+        double entry;
+    };
+    Pending stack[Bvh::max_depth + 2];
     int sp = 0;
-    if (!rb.bvh.nodes.empty()) stack[sp++] = 0;
+    const std::vector<Bvh::Node>& nodes = rb.bvh.nodes;
+    const double t_lo = tmin - t_band;
+    if (const double e = node_entry(f, nodes[0], pad, t_lo, t_far + t_band); e < inf) stack[sp++] = {0, e};
     while (sp > 0) {
-        const Bvh::Node& node = rb.bvh.nodes[stack[--sp]];
-        if (!node_hit(f, node.lo, node.hi, pad, tmin - t_band, t_far + t_band)) continue;
+        const Pending top = stack[--sp];
+        if (top.entry > t_far + t_band) continue;
+        const Bvh::Node& node = nodes[top.node];
         if (node.count == 0) {
-            const bool left_first = f.d[node.axis] >= 0;
-            stack[sp++] = left_first ? node.first + 1 : node.first;
-            stack[sp++] = left_first ? node.first : node.first + 1;
+            const double t_hi = t_far + t_band;
+            Pending a{node.first, node_entry(f, nodes[node.first], pad, t_lo, t_hi)};
+            Pending b{node.first + 1, node_entry(f, nodes[node.first + 1], pad, t_lo, t_hi)};
+            if (a.entry > b.entry) std::swap(a, b);
+            if (b.entry < inf) stack[sp++] = b;
+            if (a.entry < inf) stack[sp++] = a;
             continue;
         }
         for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-            const uint32_t item = rb.bvh.items[i];
-            const uint32_t g = rb.item_geometry[item], j = rb.item_primitive[item];
+            const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
             const DecodedGeometry& geo = rb.geometries[g];
             if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
             if (!geo.is_aabb && triangle_rejected(f, &geo.data[size_t{j} * 9], pad, ctx.tol.face)) continue;
@@ -843,14 +864,14 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
         for (int a = 0; a < 3; ++a) o[a] = ray.origin[a], d[a] = ray.direction[a];
         const RayFrame wf = make_frame(o, d);
         const double world_pad = 1e-5 * (max_abs3(o) + 1.0);
-        uint32_t stack[128];
+        uint32_t stack[Bvh::max_depth + 2];
         int sp = 0;
         stack[sp++] = 0;
         while (sp > 0) {
             const Bvh::Node& node = tlas.nodes[stack[--sp]];
             const double band = 1e-3 * (std::abs(t_far) + 1.0);
-            if (!node_hit(wf, node.lo, node.hi, world_pad * (1 + max_abs3(node.lo) + max_abs3(node.hi)),
-                          ray.tmin - band, t_far + band))
+            if (!node_hit(wf, node, world_pad * (1 + max_abs3(node.lo) + max_abs3(node.hi)), ray.tmin - band,
+                          t_far + band))
                 continue;
             if (node.count == 0) {
                 stack[sp++] = node.first + 1;
@@ -858,7 +879,7 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                 continue;
             }
             for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-                const RefInstance& inst = instances[tlas.items[i]];
+                const RefInstance& inst = instances[i];
                 if ((raw_instances[inst.index].mask & cull_mask) == 0) continue;
                 const size_t inst_first = cands.size();
                 instance_candidates(ctx, inst, ray, t_far, cands, undefined);
@@ -943,20 +964,19 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
         for (int k = 0; k < 12; ++k)
             ei.o2w[k] = si.transform[k], max_m = std::max(max_m, std::abs(ei.o2w[k]));
         ei.o2w_tol = 2 * max_m * eps32;
-        for (const auto& ri : impl_->instances)
-            if (ri.index == i) {
-                ei.kappa = ri.kappa;
-                ei.inv_norm = ri.inv_norm;
-                double tmag = std::max({std::abs(ri.m[3]), std::abs(ri.m[7]), std::abs(ri.m[11])});
-                for (int r = 0; r < 3; ++r) {
-                    for (int c = 0; c < 3; ++c) ei.w2o[4 * r + c] = ri.inv[3 * r + c];
-                    ei.w2o[4 * r + 3] = ri.inv_t[r];
-                }
-                const double scale = 16 * eps32 * ri.kappa * ri.inv_norm;
-                for (int k = 0; k < 12; ++k)
-                    ei.w2o_tol[k] = std::max(scale * (k % 4 == 3 ? tmag : 1.0), 4.0 / 1048576.0);
-                break;
+        if (const int32_t slot = impl_->instance_slot[i]; slot >= 0) {
+            const RefInstance& ri = impl_->instances[static_cast<size_t>(slot)];
+            ei.kappa = ri.kappa;
+            ei.inv_norm = ri.inv_norm;
+            double tmag = std::max({std::abs(ri.m[3]), std::abs(ri.m[7]), std::abs(ri.m[11])});
+            for (int r = 0; r < 3; ++r) {
+                for (int c = 0; c < 3; ++c) ei.w2o[4 * r + c] = ri.inv[3 * r + c];
+                ei.w2o[4 * r + 3] = ri.inv_t[r];
             }
+            const double scale = 16 * eps32 * ri.kappa * ri.inv_norm;
+            for (int k = 0; k < 12; ++k)
+                ei.w2o_tol[k] = std::max(scale * (k % 4 == 3 ? tmag : 1.0), 4.0 / 1048576.0);
+        }
         out.instances.push_back(ei);
     }
     for (const auto& rb : impl_->blases) {

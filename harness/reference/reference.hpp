@@ -168,7 +168,8 @@ struct ExpectedBlas {
 };
 
 struct ExpectedBatch {
-    static constexpr uint32_t format_version = 1;
+    // The cached binary format (to_bytes); part of content_key, so a new version never reads old files.
+    static constexpr uint32_t format_version = 2;
     uint64_t content_key = 0;
     std::string batch;
     uint64_t ray_count = 0;

@@ -1,6 +1,8 @@
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
+#include "reference/memory.hpp"
 #include "reference/reference.hpp"
 
 namespace asb::reference {
@@ -9,28 +11,43 @@ namespace {
 
 constexpr uint32_t magic = 0x46455241;  // "AREF"
 
+// Writes into a buffer sized up front (a bound), trimmed at the end: no reallocation, and the
+// pages of a large result are faulted in once (as huge pages where the system has them).
 struct Writer {
     std::vector<std::byte> out;
+    size_t at = 0;
+    explicit Writer(size_t bound) {
+        reserve_huge(out, bound);
+        out.resize(bound);
+    }
     template <typename T>
     void put(const T& v) {
         static_assert(std::is_trivially_copyable_v<T>);
-        const auto* p = reinterpret_cast<const std::byte*>(&v);
-        out.insert(out.end(), p, p + sizeof(T));
-    }
-    template <typename T>
-    void put_vector(const std::vector<T>& v) {
-        put(static_cast<uint64_t>(v.size()));
-        const auto* p = reinterpret_cast<const std::byte*>(v.data());
-        out.insert(out.end(), p, p + v.size() * sizeof(T));
+        if (at + sizeof(T) > out.size()) throw std::logic_error("ExpectedBatch: size bound too small");
+        std::memcpy(out.data() + at, &v, sizeof(T));
+        at += sizeof(T);
     }
     template <typename T>
     void field(const T& v) {
         put(v);
     }
+    void put_bytes(const void* p, size_t n) {
+        if (at + n > out.size()) throw std::logic_error("ExpectedBatch: size bound too small");
+        if (n) std::memcpy(out.data() + at, p, n);
+        at += n;
+    }
+    template <typename T>
+    void put_vector(const std::vector<T>& v) {
+        put(static_cast<uint64_t>(v.size()));
+        put_bytes(v.data(), v.size() * sizeof(T));
+    }
     void put_string(const std::string& s) {
         put(static_cast<uint64_t>(s.size()));
-        const auto* p = reinterpret_cast<const std::byte*>(s.data());
-        out.insert(out.end(), p, p + s.size());
+        put_bytes(s.data(), s.size());
+    }
+    std::vector<std::byte> finish() {
+        out.resize(at);
+        return std::move(out);
     }
 };
 
@@ -72,18 +89,64 @@ struct Reader {
     }
 };
 
-// Field by field, so struct padding never reaches the bytes (the output is deterministic).
-template <typename IO, typename C>
-void candidate_fields(IO& io, C& c) {
-    io.field(c.instance_id), io.field(c.geometry_index), io.field(c.primitive_id), io.field(c.hit_group);
-    io.field(c.hit_kind_mask), io.field(c.watertight_group), io.field(c.is_aabb), io.field(c.exists);
-    io.field(c.certain), io.field(c.confirmed), io.field(c.dropped), io.field(c.drop_certain),
-        io.field(c.any_hit);
-    io.field(c.no_duplicate_any_hit), io.field(c.has_closest_hit), io.field(c.box_touch),
-        io.field(c.acceptable);
-    io.field(c.t), io.field(c.t_tol), io.field(c.attr[0]), io.field(c.attr[1]), io.field(c.attr_tol);
-    io.field(c.box_entry);
+// Format 2, field by field (struct padding never reaches the bytes, so the output is deterministic).
+// A ray: its head, then its candidates (first_candidate is implied by the order). Flags that are
+// 0/1 are packed into bits; box_entry is stored for AABBs only, watertight_t only when finite.
+
+constexpr uint8_t ray_undefined = 1, ray_miss_allowed = 2, ray_terminate_possible = 4, ray_watertight = 8;
+constexpr size_t ray_bytes_max = 4 + 2 + 4 + 4 + 1 + 8 + 8;
+
+void write_ray(Writer& w, const ExpectedRay& r) {
+    const bool watertight = r.watertight_t != std::numeric_limits<double>::infinity();
+    const uint8_t bits = (r.undefined ? ray_undefined : 0) | (r.miss_allowed ? ray_miss_allowed : 0) |
+                         (r.terminate_possible ? ray_terminate_possible : 0) | (watertight ? ray_watertight : 0);
+    w.put(r.ray), w.put(static_cast<uint16_t>(r.miss_shader)), w.put(r.candidate_count);
+    w.put(r.acceptable_count), w.put(bits), w.put(r.candidates_complete_to);
+    if (watertight) w.put(r.watertight_t);
 }
+void read_ray(Reader& rd, ExpectedRay& r) {
+    r.ray = rd.get<uint32_t>(), r.miss_shader = rd.get<uint16_t>(), r.candidate_count = rd.get<uint32_t>();
+    r.acceptable_count = rd.get<uint32_t>();
+    const auto bits = rd.get<uint8_t>();
+    r.undefined = (bits & ray_undefined) != 0, r.miss_allowed = (bits & ray_miss_allowed) != 0;
+    r.terminate_possible = (bits & ray_terminate_possible) != 0;
+    r.candidates_complete_to = rd.get<double>();
+    r.watertight_t = bits & ray_watertight ? rd.get<double>() : std::numeric_limits<double>::infinity();
+}
+
+// Candidate flag bits (the 0/1 fields) and the small enums in one byte.
+constexpr size_t candidate_bytes_max = 5 * 4 + 2 + 2 + 6 * 8;
+
+void write_candidate(Writer& w, const Candidate& c) {
+    const uint8_t bits = (c.is_aabb ? 1 : 0) | (c.exists ? 2 : 0) | (c.certain ? 4 : 0) | (c.confirmed ? 8 : 0) |
+                         (c.drop_certain ? 16 : 0) | (c.no_duplicate_any_hit ? 32 : 0) |
+                         (c.has_closest_hit ? 64 : 0) | (c.acceptable ? 128 : 0);
+    const auto enums = static_cast<uint8_t>(static_cast<unsigned>(c.dropped) |
+                                            static_cast<unsigned>(c.any_hit) << 3 | c.box_touch << 5);
+    w.put(c.instance_id), w.put(c.geometry_index), w.put(c.primitive_id), w.put(c.hit_group);
+    w.put(c.watertight_group), w.put(static_cast<uint16_t>(c.hit_kind_mask)), w.put(bits), w.put(enums);
+    w.put(c.t), w.put(c.t_tol), w.put(c.attr[0]), w.put(c.attr[1]), w.put(c.attr_tol);
+    if (c.is_aabb) w.put(c.box_entry);
+}
+void read_candidate(Reader& rd, Candidate& c) {
+    c.instance_id = rd.get<uint32_t>(), c.geometry_index = rd.get<uint32_t>(), c.primitive_id = rd.get<uint32_t>();
+    c.hit_group = rd.get<uint32_t>(), c.watertight_group = rd.get<uint32_t>();
+    c.hit_kind_mask = rd.get<uint16_t>();
+    const auto bits = rd.get<uint8_t>(), enums = rd.get<uint8_t>();
+    c.is_aabb = bits & 1, c.exists = (bits >> 1) & 1, c.certain = (bits >> 2) & 1, c.confirmed = (bits >> 3) & 1;
+    c.drop_certain = (bits >> 4) & 1, c.no_duplicate_any_hit = (bits >> 5) & 1;
+    c.has_closest_hit = (bits >> 6) & 1, c.acceptable = (bits >> 7) & 1;
+    if ((enums & 7) > static_cast<unsigned>(DropReason::no_intersection_shader) ||
+        ((enums >> 3) & 3) > static_cast<unsigned>(AnyHitBehaviour::terminate))
+        throw std::runtime_error("ExpectedBatch: bad candidate enum");
+    c.dropped = static_cast<DropReason>(enums & 7);
+    c.any_hit = static_cast<AnyHitBehaviour>((enums >> 3) & 3);
+    c.box_touch = (enums >> 5) & 3;
+    c.t = rd.get<double>(), c.t_tol = rd.get<double>(), c.attr[0] = rd.get<double>();
+    c.attr[1] = rd.get<double>(), c.attr_tol = rd.get<double>();
+    c.box_entry = c.is_aabb ? rd.get<double>() : 0.0;
+}
+
 template <typename IO, typename I>
 void instance_fields(IO& io, I& i) {
     io.field(i.active), io.field(i.visible), io.field(i.custom_index), io.field(i.sbt_offset),
@@ -95,24 +158,22 @@ void instance_fields(IO& io, I& i) {
     for (auto& m : i.w2o_tol) io.field(m);
     io.field(i.kappa), io.field(i.inv_norm);
 }
+constexpr size_t instance_bytes = 2 + 3 * 4 + 4 + 8 * (12 + 1 + 12 + 12 + 2);
 template <typename IO, typename T>
 void tolerance_fields(IO& io, T& t) {
     io.field(t.k_pos), io.field(t.t_abs), io.field(t.bary_abs), io.field(t.face), io.field(t.strict);
 }
 
-// Fixed-layout mirror of ExpectedRay.
-struct RayHead {
-    uint32_t ray, miss_shader, first_candidate, candidate_count;
-    uint8_t undefined, miss_allowed, terminate_possible, pad;
-    uint32_t acceptable_count;
-    double watertight_t, candidates_complete_to;
-};
-static_assert(sizeof(RayHead) == 40, "RayHead has no implicit padding (its bytes are deterministic)");
-
 }  // namespace
 
 std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
-    Writer w;
+    size_t bound = 256 + b.batch.size() + b.rays.size() * ray_bytes_max +
+                   b.candidates.size() * candidate_bytes_max + b.instances.size() * instance_bytes;
+    for (const auto& bl : b.blases) {
+        bound += 8;
+        for (const auto& g : bl.geometries) bound += 16 + g.inactive.size() * sizeof(uint32_t);
+    }
+    Writer w(bound);
     w.put(magic);
     w.put(ExpectedBatch::format_version);
     w.put(b.content_key);
@@ -123,18 +184,16 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
     w.put(b.miss_shader_count);
     tolerance_fields(w, b.tolerances);
     w.put(static_cast<uint64_t>(b.rays.size()));
+    uint64_t candidate_total = 0;
+    for (const auto& r : b.rays) candidate_total += r.candidate_count;
+    w.put(candidate_total);
     for (const auto& r : b.rays) {
-        RayHead h{};
-        h.ray = r.ray, h.miss_shader = r.miss_shader, h.first_candidate = r.first_candidate;
-        h.candidate_count = r.candidate_count;
-        h.undefined = r.undefined, h.miss_allowed = r.miss_allowed,
-        h.terminate_possible = r.terminate_possible;
-        h.acceptable_count = r.acceptable_count;
-        h.watertight_t = r.watertight_t, h.candidates_complete_to = r.candidates_complete_to;
-        w.put(h);
+        if (uint64_t{r.first_candidate} + r.candidate_count > b.candidates.size())
+            throw std::logic_error("ExpectedBatch: candidate range out of bounds");
+        write_ray(w, r);
+        for (uint32_t k = r.first_candidate; k < r.first_candidate + r.candidate_count; ++k)
+            write_candidate(w, b.candidates[k]);
     }
-    w.put(static_cast<uint64_t>(b.candidates.size()));
-    for (const auto& c : b.candidates) candidate_fields(w, c);
     w.put(static_cast<uint64_t>(b.instances.size()));
     for (const auto& i : b.instances) instance_fields(w, i);
     w.put(static_cast<uint64_t>(b.blases.size()));
@@ -145,7 +204,7 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
             w.put_vector(g.inactive);
         }
     }
-    return w.out;
+    return w.finish();
 }
 
 ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
@@ -163,21 +222,21 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
     b.miss_shader_count = r.get<uint32_t>();
     tolerance_fields(r, b.tolerances);
     const auto nrays = r.get<uint64_t>();
-    if (nrays > bytes.size() / sizeof(RayHead)) throw std::runtime_error("ExpectedBatch: bad ray count");
-    b.rays.resize(nrays);
-    for (auto& ray : b.rays) {
-        const auto h = r.get<RayHead>();
-        ray.ray = h.ray, ray.miss_shader = h.miss_shader, ray.first_candidate = h.first_candidate;
-        ray.candidate_count = h.candidate_count;
-        ray.undefined = h.undefined, ray.miss_allowed = h.miss_allowed,
-        ray.terminate_possible = h.terminate_possible;
-        ray.watertight_t = h.watertight_t, ray.candidates_complete_to = h.candidates_complete_to;
-        ray.acceptable_count = h.acceptable_count;
-    }
     const auto ncand = r.get<uint64_t>();
-    if (ncand > bytes.size()) throw std::runtime_error("ExpectedBatch: bad candidate count");
+    if (nrays > bytes.size() / 23) throw std::runtime_error("ExpectedBatch: bad ray count");
+    if (ncand > bytes.size() / 64) throw std::runtime_error("ExpectedBatch: bad candidate count");
+    b.rays.resize(nrays);
     b.candidates.resize(ncand);
-    for (auto& c : b.candidates) candidate_fields(r, c);
+    uint64_t next = 0;
+    for (auto& ray : b.rays) {
+        read_ray(r, ray);
+        if (ray.candidate_count > ncand - next)
+            throw std::runtime_error("ExpectedBatch: candidate range out of bounds");
+        ray.first_candidate = static_cast<uint32_t>(next);
+        for (uint32_t k = 0; k < ray.candidate_count; ++k) read_candidate(r, b.candidates[next + k]);
+        next += ray.candidate_count;
+    }
+    if (next != ncand) throw std::runtime_error("ExpectedBatch: candidate count");
     const auto ninst = r.get<uint64_t>();
     if (ninst > bytes.size()) throw std::runtime_error("ExpectedBatch: bad instance count");
     b.instances.resize(ninst);
@@ -195,9 +254,6 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
             g.inactive = r.get_vector<uint32_t>();
         }
     }
-    for (const auto& ray : b.rays)
-        if (uint64_t{ray.first_candidate} + ray.candidate_count > b.candidates.size())
-            throw std::runtime_error("ExpectedBatch: candidate range out of bounds");
     if (r.at != bytes.size()) throw std::runtime_error("ExpectedBatch: trailing bytes");
     return b;
 }

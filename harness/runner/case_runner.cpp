@@ -35,6 +35,12 @@ std::string hex64(uint64_t v) {
     return buf;
 }
 
+std::string hex_bytes(const uint8_t* bytes, size_t n) {
+    std::string s;
+    for (size_t i = 0; i < n; ++i) s += hex64(bytes[i]).substr(14);
+    return s;
+}
+
 // One BLAS on the device: its inputs for the current state and the structure traced.
 struct DeviceBlas {
     vk::BuildInputs inputs;
@@ -103,9 +109,11 @@ class ReferenceCache {
                 }
             }
         }
-        if (!scene_ || scene_state_key_ != &state) {
+        // The BVHs are rebuilt whenever the traced state changes (a BLAS update, a TLAS frame).
+        if (!scene_ || state.blas_states != scene_blas_states_ || state.instances != scene_instances_) {
             scene_ = std::make_unique<reference::ReferenceScene>(state);
-            scene_state_key_ = &state;
+            scene_blas_states_ = state.blas_states;
+            scene_instances_ = state.instances;
         }
         auto expected = scene_->trace(batch, options);
         ++ledger_.reference_computed;
@@ -125,22 +133,9 @@ class ReferenceCache {
     std::filesystem::path dir_;
     WorkLedger& ledger_;
     std::unique_ptr<reference::ReferenceScene> scene_;
-    const reference::SceneState* scene_state_key_ = nullptr;
+    std::vector<const scene::BlasState*> scene_blas_states_;
+    const std::vector<scene::Instance>* scene_instances_ = nullptr;
 };
-
-uint32_t any_hit_action_code(model::AnyHitAction a) {
-    switch (a) {
-        case model::AnyHitAction::accept:
-            return 0;
-        case model::AnyHitAction::ignore:
-            return 1;
-        case model::AnyHitAction::terminate:
-            return 2;
-        case model::AnyHitAction::ignore_even_primitives:
-            return 3;
-    }
-    return 0;
-}
 
 // A stress case's error statistics and violation counts over all its batches, as metrics
 // "stress:<series>/<what>:<x>" that the report plots against x.
@@ -222,7 +217,6 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
                 require(caps.primitive_culling, "rayTraversalPrimitiveCulling (Skip* ray flags)");
     if (contains(c.check.apis, model::Api::ray_query)) {
         f.ray_query = require(caps.ray_query, "ray query");
-        lacks.push_back("ray-query probes (this build traces through ray-tracing pipelines only)");
     }
     // gl_CullMaskEXT is recorded wherever the device can report it.
     if (contains(c.check.probes, model::ProbeSet::builtins) && caps.maintenance1) f.maintenance1 = true;
@@ -378,8 +372,11 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
             r.builds.push_back(srec);
             r.facts["serialization:" + sb.name] =
                 std::string("driver UUID in header ") +
-                (ser.header_driver_uuid_matches ? "matches" : "DIFFERS") + ", size field " +
-                (ser.header_size_matches ? "matches" : "DIFFERS") + ", compatibility " +
+                (ser.header_driver_uuid_matches
+                     ? "matches"
+                     : "DIFFERS (header " + hex_bytes(ser.header_driver_uuid, VK_UUID_SIZE) + ", device " +
+                           hex_bytes(caps.driver_uuid, VK_UUID_SIZE) + ")") +
+                ", size field " + (ser.header_size_matches ? "matches" : "DIFFERS") + ", compatibility " +
                 (ser.compatible ? "COMPATIBLE" : "INCOMPATIBLE");
             if (!ser.header_driver_uuid_matches || !ser.header_size_matches || !ser.compatible)
                 r.reason += "serialization header of " + sb.name + " violates R7.6; ";
@@ -478,7 +475,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         g.intersection = g.procedural;
         g.closest_hit = h.closest_hit;
         g.any_hit = h.any_hit;
-        g.any_hit_action = any_hit_action_code(h.any_hit_action);
+        g.any_hit_action = probes::any_hit_action_code(h.any_hit_action);
         groups.push_back(g);
     }
     std::map<uint32_t, std::unique_ptr<vk::RayTracingPipeline>> pipelines;
@@ -500,6 +497,19 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         return *pipelines.emplace(flags, std::move(p)).first->second;
     };
     for (const auto& item : coverage_items(c, needs, s.has_aabbs)) r.facts["covers:" + item] = "yes";
+    std::unique_ptr<vk::ComputePipeline> query_pipeline_holder;
+    auto query_pipeline = [&]() -> const vk::ComputePipeline& {
+        if (!query_pipeline_holder) {
+            const auto& module = ds.spirv.module(dev, needs.log ? "probe.comp.log" : "probe.comp");
+            query_pipeline_holder = std::make_unique<vk::ComputePipeline>(
+                dev, module, probes::ray_query_bindings(needs), probes::ray_query_push_constant_bytes,
+                ds.pipeline_cache.handle());
+            ++ledger.pipelines_created;
+        }
+        return *query_pipeline_holder;
+    };
+    if (!contains(c.check.apis, model::Api::pipeline))
+        ledger.skipped.push_back("ray-tracing pipeline: not asked for");
     if (!needs.intersection) ledger.skipped.push_back("intersection shader: no AABB geometry reached");
     if (!needs.any_hit) ledger.skipped.push_back("any-hit shader: no hit group asks for one");
     if (!needs.builtins) ledger.skipped.push_back("built-in probes: not asked for");
@@ -522,46 +532,74 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
             aabb_table = std::make_unique<vk::Buffer>(vk::make_buffer_with(
                 dev, ds.commands, std::as_bytes(std::span(words)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
         }
+        std::unique_ptr<vk::Buffer> query_table, query_groups;
+        const bool ray_query = contains(c.check.apis, model::Api::ray_query);
+        if (ray_query) {
+            auto words = probes::aabb_table_words(state.blas_states, *state.instances);
+            query_table = std::make_unique<vk::Buffer>(vk::make_buffer_with(
+                dev, ds.commands, std::as_bytes(std::span(words)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
+            auto groups_words = probes::ray_query_hit_group_words(s.sbt.hit_groups);
+            query_groups = std::make_unique<vk::Buffer>(
+                vk::make_buffer_with(dev, ds.commands, std::as_bytes(std::span(groups_words)),
+                                     VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
+        }
         for (const auto& batch : s.batches) {
-            const auto& pipeline = pipeline_for(batch.pipeline_flags);
-            probes::BatchTracer tracer(dev, ds.commands, pipeline, batch, needs, aabb_table.get());
-            auto timing = tracer.trace(tlas.handle());
-            device_seconds += timing.device_seconds;
-            auto records = tracer.read_back();
-            if (timed && time_trace) {
-                auto stats = measure_metric("trace:" + batch.name, [&] {
-                    auto t = tracer.trace(tlas.handle());
-                    return measure::Sample{t.device_seconds, t.cpu_seconds};
-                });
-                device_seconds += stats.time_spent;
-                if (stats.median > 0)
-                    r.metrics["trace_rays_per_second:" + batch.name] =
-                        static_cast<double>(batch.rays.size()) / stats.median;
-                r.timings["trace:" + batch.name] = std::move(stats);
-            } else if (timed) {
-                auto single = measure::summarize({timing.device_seconds});
-                single.cpu_wall_median = timing.cpu_seconds;
-                r.timings["trace:" + batch.name] = std::move(single);
+            for (auto api : c.check.apis) {
+                const bool query = api == model::Api::ray_query;
+                if (query && batch.pipeline_flags != 0) {
+                    ledger.skipped.push_back("ray query of batch " + batch.name +
+                                             ": pipeline skip flags have no ray-query equivalent");
+                    continue;
+                }
+                std::unique_ptr<probes::BatchTracer> tracer_holder;
+                if (query)
+                    tracer_holder = std::make_unique<probes::BatchTracer>(
+                        dev, ds.commands, query_pipeline(), batch, needs, *query_table, *query_groups,
+                        static_cast<uint32_t>(s.sbt.hit_groups.size()));
+                else
+                    tracer_holder = std::make_unique<probes::BatchTracer>(
+                        dev, ds.commands, pipeline_for(batch.pipeline_flags), batch, needs, aabb_table.get());
+                auto& tracer = *tracer_holder;
+                const std::string api_suffix = query ? " [ray_query]" : "";
+                auto timing = tracer.trace(tlas.handle());
+                device_seconds += timing.device_seconds;
+                auto records = tracer.read_back();
+                const std::string name = batch.name + api_suffix;
+                if (timed && time_trace) {
+                    auto stats = measure_metric("trace:" + name, [&] {
+                        auto t = tracer.trace(tlas.handle());
+                        return measure::Sample{t.device_seconds, t.cpu_seconds};
+                    });
+                    device_seconds += stats.time_spent;
+                    if (stats.median > 0)
+                        r.metrics["trace_rays_per_second:" + name] =
+                            static_cast<double>(batch.rays.size()) / stats.median;
+                    r.timings["trace:" + name] = std::move(stats);
+                } else if (timed) {
+                    auto single = measure::summarize({timing.device_seconds});
+                    single.cpu_wall_median = timing.cpu_seconds;
+                    r.timings["trace:" + name] = std::move(single);
+                }
+                ledger.queries_issued += tracer.timestamps_issued();
+                ledger.queries_by_type["timestamp"] += tracer.timestamps_issued();
+                const uint64_t computed_before = ledger.reference_computed;
+                const auto reference_start = Clock::now();
+                auto expected = reference_cache.get(state, batch, trace_options);
+                if (ledger.reference_computed != computed_before) {
+                    // The reference's cost beside the device's trace of the same batch: the
+                    // reference must never dominate a run.
+                    double seconds = since(reference_start);
+                    double checked = static_cast<double>(expected.rays.size());
+                    r.metrics["reference_rays_per_second:" + batch.name + suffix] = checked / seconds;
+                    if (timing.device_seconds > 0 && !batch.rays.empty())
+                        r.metrics["reference_over_trace_seconds:" + name + suffix] =
+                            (seconds / checked) /
+                            (timing.device_seconds / static_cast<double>(batch.rays.size()));
+                }
+                auto verdict = compare::compare_batch(expected, batch, records, compare_options);
+                verdict.batch = name + suffix;
+                r.batches.push_back(std::move(verdict));
             }
-            ledger.queries_issued += tracer.timestamps_issued();
-            ledger.queries_by_type["timestamp"] += tracer.timestamps_issued();
-            const uint64_t computed_before = ledger.reference_computed;
-            const auto reference_start = Clock::now();
-            auto expected = reference_cache.get(state, batch, trace_options);
-            if (ledger.reference_computed != computed_before) {
-                // The reference's cost, beside the device's trace of the same batch (issue: the
-                // reference must never dominate a run).
-                double seconds = since(reference_start);
-                double checked = static_cast<double>(expected.rays.size());
-                r.metrics["reference_rays_per_second:" + batch.name + suffix] = checked / seconds;
-                if (timing.device_seconds > 0 && !batch.rays.empty())
-                    r.metrics["reference_over_trace_seconds:" + batch.name + suffix] =
-                        (seconds / checked) /
-                        (timing.device_seconds / static_cast<double>(batch.rays.size()));
-            }
-            auto verdict = compare::compare_batch(expected, batch, records, compare_options);
-            verdict.batch = batch.name + suffix;
-            r.batches.push_back(std::move(verdict));
         }
     };
 

@@ -264,15 +264,16 @@ WorkerEnd wait_for_worker(pid_t pid, int read_fd, const InterruptWindow& window,
     auto last_tick = start;
     for (;;) {
         if (open) open = drain(read_fd, buffer);
+        // Reaped even while the pipe stays open (something the worker started may hold it).
+        if (::waitpid(pid, &end.status, WNOHANG) == pid) {
+            end.reaped = true;
+            if (open) drain(read_fd, buffer);  // what it wrote before it exited is in the pipe
+            parse_frames(buffer, end.frames);
+            end.timeout_seconds = timeout_for(end.frames);
+            break;
+        }
         parse_frames(buffer, end.frames);
         end.timeout_seconds = timeout_for(end.frames);
-        if (!open) {
-            pid_t got = ::waitpid(pid, &end.status, WNOHANG);
-            if (got == pid) {
-                end.reaped = true;
-                break;
-            }
-        }
         if (stop_requested && *stop_requested) {
             end.interrupted_by = *stop_requested;
             kill_group_and_reap(pid, end);

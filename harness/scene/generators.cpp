@@ -430,27 +430,32 @@ GeneratorParams::GeneratorParams(const model::GeneratorCall& call, model::Genera
         std::string known;
         for (const auto& spec : model::generator_specs())
             if (spec.use == use) known += (known.empty() ? "" : ", ") + std::string(spec.kind);
-        throw SceneError{pointer_ + "/kind", "unknown " + std::string(model::to_string(use)) +
-                                                 " generator '" + call.kind + "' (known: " + known + ")"};
+        throw SceneError{pointer_ + "/kind",
+                         "unknown " + std::string(model::to_string(use)) + " generator '" + call.kind +
+                             "' (known: " + known + ")",
+                         {}};
     }
     for (const auto& [name, value] : call.params) {
         const auto found = std::find_if(spec_->params.begin(), spec_->params.end(),
                                         [&](const model::ParamSpec& p) { return p.name == name; });
         if (found == spec_->params.end())
-            throw SceneError{pointer_to(name),
-                             "generator '" + call.kind + "' has no parameter '" + name + "'"};
+            throw SceneError{
+                pointer_to(name), "generator '" + call.kind + "' has no parameter '" + name + "'", {}};
         if (!(value >= found->min_value && value <= found->max_value))
-            throw SceneError{pointer_to(name), "parameter '" + name + "' = " + format_number(value) +
-                                                   " is outside [" + format_number(found->min_value) + ", " +
-                                                   format_number(found->max_value) + "]"};
+            throw SceneError{pointer_to(name),
+                             "parameter '" + name + "' = " + format_number(value) + " is outside [" +
+                                 format_number(found->min_value) + ", " + format_number(found->max_value) +
+                                 "]",
+                             {}};
         if (found->integer && std::floor(value) != value)
             throw SceneError{pointer_to(name),
-                             "parameter '" + name + "' = " + format_number(value) + " must be an integer"};
+                             "parameter '" + name + "' = " + format_number(value) + " must be an integer",
+                             {}};
     }
     for (const auto& p : spec_->params)
         if (p.required && !call.params.contains(std::string(p.name)))
-            throw SceneError{pointer_,
-                             "generator '" + call.kind + "' needs parameter '" + std::string(p.name) + "'"};
+            throw SceneError{
+                pointer_, "generator '" + call.kind + "' needs parameter '" + std::string(p.name) + "'", {}};
 }
 
 double GeneratorParams::real(std::string_view name) const {
@@ -458,8 +463,9 @@ double GeneratorParams::real(std::string_view name) const {
     if (found != call_->params.end()) return found->second;
     for (const auto& p : spec_->params)
         if (p.name == name) return p.default_value;
-    throw SceneError{
-        pointer_, "internal: generator '" + call_->kind + "' has no parameter '" + std::string(name) + "'"};
+    throw SceneError{pointer_,
+                     "internal: generator '" + call_->kind + "' has no parameter '" + std::string(name) + "'",
+                     {}};
 }
 
 uint64_t GeneratorParams::integer(std::string_view name) const {
@@ -477,14 +483,14 @@ Mesh generate_triangles(const model::GeneratorCall& call, const std::string& poi
     if (call.kind == "closed_fan") return make_closed_fan(params);
     if (call.kind == "subdivided_square") return make_subdivided_square(params);
     if (call.kind == "degenerate_mix") return make_degenerate_mix(params);
-    throw SceneError{pointer + "/kind", "triangle generator '" + call.kind + "' is not implemented"};
+    throw SceneError{pointer + "/kind", "triangle generator '" + call.kind + "' is not implemented", {}};
 }
 
 std::vector<model::Aabb> generate_aabbs(const model::GeneratorCall& call, const std::string& pointer) {
     const GeneratorParams params(call, model::GeneratorUse::aabbs, pointer);
     if (call.kind == "box_grid") return make_box_grid(params);
     if (call.kind == "box_scatter") return make_box_scatter(params);
-    throw SceneError{pointer + "/kind", "AABB generator '" + call.kind + "' is not implemented"};
+    throw SceneError{pointer + "/kind", "AABB generator '" + call.kind + "' is not implemented", {}};
 }
 
 std::vector<model::Matrix3x4> generate_instance_transforms(const model::GeneratorCall& call,
@@ -513,9 +519,10 @@ std::vector<model::Matrix3x4> generate_instance_transforms(const model::Generato
         const double min_scale = params.real("min_scale");
         const double max_scale = params.real("max_scale");
         if (min_scale > max_scale)
-            throw SceneError{params.pointer_to("min_scale"), "min_scale " + format_number(min_scale) +
-                                                                 " is larger than max_scale " +
-                                                                 format_number(max_scale)};
+            throw SceneError{params.pointer_to("min_scale"),
+                             "min_scale " + format_number(min_scale) + " is larger than max_scale " +
+                                 format_number(max_scale),
+                             {}};
         Random random(params.seed());
         for (uint64_t n = 0; n < count; ++n) {
             const double x = random.uniform(-extent, extent);
@@ -529,7 +536,7 @@ std::vector<model::Matrix3x4> generate_instance_transforms(const model::Generato
         }
         return transforms;
     }
-    throw SceneError{pointer + "/kind", "instance generator '" + call.kind + "' is not implemented"};
+    throw SceneError{pointer + "/kind", "instance generator '" + call.kind + "' is not implemented", {}};
 }
 
 void apply_deformation(const model::GeneratorCall& call, uint32_t step, std::span<Vec3> positions,
@@ -545,7 +552,8 @@ void apply_deformation(const model::GeneratorCall& call, uint32_t step, std::spa
             if (!(std::fabs(angle) < 1e6))
                 throw SceneError{
                     params.pointer_to("wavelength"),
-                    "wave phase " + format_number(angle) + " is too large (positions / wavelength)"};
+                    "wave phase " + format_number(angle) + " is too large (positions / wavelength)",
+                    {}};
             p[2] = static_cast<float>(p[2] + amplitude * sin_cos(angle).sin);
         }
         return;
@@ -562,7 +570,7 @@ void apply_deformation(const model::GeneratorCall& call, uint32_t step, std::spa
         }
         return;
     }
-    throw SceneError{pointer + "/kind", "deformation '" + call.kind + "' is not implemented"};
+    throw SceneError{pointer + "/kind", "deformation '" + call.kind + "' is not implemented", {}};
 }
 
 void apply_motion(const model::GeneratorCall& call, uint32_t frame, std::span<model::Matrix3x4> transforms,
@@ -581,7 +589,7 @@ void apply_motion(const model::GeneratorCall& call, uint32_t frame, std::span<mo
                 m[row * 4 + 3] = static_cast<float>(m[row * 4 + 3] + random.uniform(-amount, amount));
         return;
     }
-    throw SceneError{pointer + "/kind", "motion '" + call.kind + "' is not implemented"};
+    throw SceneError{pointer + "/kind", "motion '" + call.kind + "' is not implemented", {}};
 }
 
 void apply_order(model::PrimitiveOrder order, uint64_t order_seed, Mesh& mesh) {

@@ -49,8 +49,10 @@ Ray make_ray(const Double3& origin, const Double3& direction, const RayContext& 
 
 uint32_t checked_count(uint64_t count, const GeneratorParams& params, std::string_view what) {
     if (count == 0 || count > 0xFFFFFFFFull)
-        throw SceneError{params.pointer(), "generator gives " + std::to_string(count) + " " +
-                                               std::string(what) + " rays; a launch needs 1 to 2^32-1"};
+        throw SceneError{params.pointer(),
+                         "generator gives " + std::to_string(count) + " " + std::string(what) +
+                             " rays; a launch needs 1 to 2^32-1",
+                         {}};
     return static_cast<uint32_t>(count);
 }
 
@@ -308,21 +310,23 @@ std::vector<Target> primitive_targets(const RayContext& context) {
 GeneratedRays make_aimed(const model::GeneratorCall& call, const GeneratorParams& params,
                          const RayContext& context) {
     if (context.target_mesh == nullptr && context.target_aabbs == nullptr)
-        throw SceneError{params.pointer() + "/geometry",
-                         "ray generator '" + call.kind + "' needs a target geometry"};
+        throw SceneError{
+            params.pointer() + "/geometry", "ray generator '" + call.kind + "' needs a target geometry", {}};
     std::vector<Target> targets;
     if (call.kind == "at_primitives") {
         targets = primitive_targets(context);
     } else {
         if (context.target_mesh == nullptr)
             throw SceneError{params.pointer() + "/geometry",
-                             "ray generator '" + call.kind + "' needs triangle geometry as its target"};
+                             "ray generator '" + call.kind + "' needs triangle geometry as its target",
+                             {}};
         targets = call.kind == "at_edges" ? edge_targets(*context.target_mesh)
                                           : vertex_targets(*context.target_mesh);
     }
     if (targets.empty())
         throw SceneError{params.pointer(),
-                         "ray generator '" + call.kind + "' found nothing to aim at in its geometry"};
+                         "ray generator '" + call.kind + "' found nothing to aim at in its geometry",
+                         {}};
     const uint64_t requested = params.integer("count");
     const uint32_t count = checked_count(requested == 0 ? targets.size() : requested, params, call.kind);
     const double distance = params.real("distance");
@@ -369,7 +373,7 @@ GeneratedRays generate_rays(const model::GeneratorCall& call, const RayContext& 
     if (call.kind == "random") return make_random(params, context);
     if (call.kind == "at_primitives" || call.kind == "at_edges" || call.kind == "at_vertices")
         return make_aimed(call, params, context);
-    throw SceneError{pointer + "/kind", "ray generator '" + call.kind + "' is not implemented"};
+    throw SceneError{pointer + "/kind", "ray generator '" + call.kind + "' is not implemented", {}};
 }
 
 }  // namespace asb::scene

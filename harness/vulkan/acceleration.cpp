@@ -308,6 +308,7 @@ SerializationResult serialize_round_trip(Device& device, Commands& commands,
     auto bytes = download(device, commands, memory);
     const std::byte* header = bytes.data() + offset;
     const auto& caps = device.caps();
+    std::memcpy(result.header_driver_uuid, header, VK_UUID_SIZE);
     result.header_driver_uuid_matches = std::memcmp(header, caps.driver_uuid, VK_UUID_SIZE) == 0;
     uint64_t total_size = 0, deserialized_size = 0;
     std::memcpy(&total_size, header + 2 * VK_UUID_SIZE, 8);

@@ -106,6 +106,7 @@ struct SerializationResult {
     AccelerationStructure deserialized;
     VkDeviceSize serialized_size = 0;
     bool header_driver_uuid_matches = false;
+    uint8_t header_driver_uuid[VK_UUID_SIZE]{};  // as found in the serialized header
     bool header_size_matches = false;
     bool compatible = false;
     double serialize_seconds = 0;

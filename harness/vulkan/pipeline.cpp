@@ -80,32 +80,15 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
     if (d.bindings.aabb_table)
         bindings.push_back(
             {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_INTERSECTION_BIT_KHR, nullptr});
-    VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    sl.bindingCount = static_cast<uint32_t>(bindings.size());
-    sl.pBindings = bindings.data();
-    check(fn.vkCreateDescriptorSetLayout(device.handle(), &sl, nullptr, &set_layout_),
-          "vkCreateDescriptorSetLayout");
-
+    set_ = std::make_unique<DescriptorSet>(device, bindings);
+    VkDescriptorSetLayout set_layout = set_->layout();
     VkPushConstantRange push{all_rt, 0, d.push_constant_bytes};
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     pl.setLayoutCount = 1;
-    pl.pSetLayouts = &set_layout_;
+    pl.pSetLayouts = &set_layout;
     pl.pushConstantRangeCount = 1;
     pl.pPushConstantRanges = &push;
     check(fn.vkCreatePipelineLayout(device.handle(), &pl, nullptr, &layout_), "vkCreatePipelineLayout");
-
-    VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1},
-                                    {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5}};
-    VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    dp.maxSets = 1;
-    dp.poolSizeCount = 2;
-    dp.pPoolSizes = sizes;
-    check(fn.vkCreateDescriptorPool(device.handle(), &dp, nullptr, &pool_), "vkCreateDescriptorPool");
-    VkDescriptorSetAllocateInfo da{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    da.descriptorPool = pool_;
-    da.descriptorSetCount = 1;
-    da.pSetLayouts = &set_layout_;
-    check(fn.vkAllocateDescriptorSets(device.handle(), &da, &set_), "vkAllocateDescriptorSets");
 
     // Stages: 0 raygen, 1 miss, 2 closest-hit, then any-hit and intersection when used.
     std::vector<VkPipelineShaderStageCreateInfo> stages;
@@ -203,13 +186,43 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
 RayTracingPipeline::~RayTracingPipeline() {
     const auto& fn = device_.fn();
     if (pipeline_) fn.vkDestroyPipeline(device_.handle(), pipeline_, nullptr);
-    if (pool_) fn.vkDestroyDescriptorPool(device_.handle(), pool_, nullptr);
     if (layout_) fn.vkDestroyPipelineLayout(device_.handle(), layout_, nullptr);
-    if (set_layout_) fn.vkDestroyDescriptorSetLayout(device_.handle(), set_layout_, nullptr);
 }
 
-void RayTracingPipeline::write_descriptors(
-    VkAccelerationStructureKHR tlas, const std::vector<std::pair<uint32_t, const Buffer*>>& buffers) const {
+DescriptorSet::DescriptorSet(Device& device, const std::vector<VkDescriptorSetLayoutBinding>& bindings)
+    : device_(device) {
+    const auto& fn = device.fn();
+    VkDescriptorSetLayoutCreateInfo sl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    sl.bindingCount = static_cast<uint32_t>(bindings.size());
+    sl.pBindings = bindings.data();
+    check(fn.vkCreateDescriptorSetLayout(device.handle(), &sl, nullptr, &layout_),
+          "vkCreateDescriptorSetLayout");
+    uint32_t structures = 0, buffers = 0;
+    for (const auto& b : bindings)
+        (b.descriptorType == VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR ? structures : buffers)++;
+    std::vector<VkDescriptorPoolSize> sizes;
+    if (structures) sizes.push_back({VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, structures});
+    if (buffers) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, buffers});
+    VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    dp.maxSets = 1;
+    dp.poolSizeCount = static_cast<uint32_t>(sizes.size());
+    dp.pPoolSizes = sizes.data();
+    check(fn.vkCreateDescriptorPool(device.handle(), &dp, nullptr, &pool_), "vkCreateDescriptorPool");
+    VkDescriptorSetAllocateInfo da{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    da.descriptorPool = pool_;
+    da.descriptorSetCount = 1;
+    da.pSetLayouts = &layout_;
+    check(fn.vkAllocateDescriptorSets(device.handle(), &da, &set_), "vkAllocateDescriptorSets");
+}
+
+DescriptorSet::~DescriptorSet() {
+    const auto& fn = device_.fn();
+    if (pool_) fn.vkDestroyDescriptorPool(device_.handle(), pool_, nullptr);
+    if (layout_) fn.vkDestroyDescriptorSetLayout(device_.handle(), layout_, nullptr);
+}
+
+void DescriptorSet::write(VkAccelerationStructureKHR tlas,
+                          const std::vector<std::pair<uint32_t, const Buffer*>>& buffers) const {
     std::vector<VkWriteDescriptorSet> writes;
     std::vector<VkDescriptorBufferInfo> infos(buffers.size());
     VkWriteDescriptorSetAccelerationStructureKHR as{
@@ -235,6 +248,35 @@ void RayTracingPipeline::write_descriptors(
     }
     device_.fn().vkUpdateDescriptorSets(device_.handle(), static_cast<uint32_t>(writes.size()), writes.data(),
                                         0, nullptr);
+}
+
+ComputePipeline::ComputePipeline(Device& device, const ShaderModule& shader,
+                                 const std::vector<VkDescriptorSetLayoutBinding>& bindings,
+                                 uint32_t push_constant_bytes, VkPipelineCache cache)
+    : device_(device), set_(device, bindings) {
+    const auto& fn = device.fn();
+    VkDescriptorSetLayout set_layout = set_.layout();
+    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.setLayoutCount = 1;
+    pl.pSetLayouts = &set_layout;
+    pl.pushConstantRangeCount = 1;
+    pl.pPushConstantRanges = &push;
+    check(fn.vkCreatePipelineLayout(device.handle(), &pl, nullptr, &layout_), "vkCreatePipelineLayout");
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    info.stage.module = shader.handle();
+    info.stage.pName = "main";
+    info.layout = layout_;
+    check(fn.vkCreateComputePipelines(device.handle(), cache, 1, &info, nullptr, &pipeline_),
+          "vkCreateComputePipelines");
+}
+
+ComputePipeline::~ComputePipeline() {
+    const auto& fn = device_.fn();
+    if (pipeline_) fn.vkDestroyPipeline(device_.handle(), pipeline_, nullptr);
+    if (layout_) fn.vkDestroyPipelineLayout(device_.handle(), layout_, nullptr);
 }
 
 }  // namespace asb::vk

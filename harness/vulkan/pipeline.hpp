@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -40,6 +41,46 @@ class PipelineCache {
     std::filesystem::path file_;
     VkPipelineCache cache_ = VK_NULL_HANDLE;
     size_t loaded_bytes_ = 0;
+};
+
+// One descriptor set of a layout (TLAS and storage buffers), with its pool; written per use.
+class DescriptorSet {
+  public:
+    DescriptorSet(Device& device, const std::vector<VkDescriptorSetLayoutBinding>& bindings);
+    ~DescriptorSet();
+    DescriptorSet(const DescriptorSet&) = delete;
+    DescriptorSet& operator=(const DescriptorSet&) = delete;
+    VkDescriptorSetLayout layout() const { return layout_; }
+    VkDescriptorSet handle() const { return set_; }
+    // Binds the TLAS (binding 0) and storage buffers (by binding number).
+    void write(VkAccelerationStructureKHR tlas,
+               const std::vector<std::pair<uint32_t, const Buffer*>>& buffers) const;
+
+  private:
+    Device& device_;
+    VkDescriptorSetLayout layout_ = VK_NULL_HANDLE;
+    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+};
+
+// A compute pipeline with one descriptor set and a push-constant block (the ray-query probe).
+class ComputePipeline {
+  public:
+    ComputePipeline(Device& device, const ShaderModule& shader,
+                    const std::vector<VkDescriptorSetLayoutBinding>& bindings, uint32_t push_constant_bytes,
+                    VkPipelineCache cache);
+    ~ComputePipeline();
+    ComputePipeline(const ComputePipeline&) = delete;
+    ComputePipeline& operator=(const ComputePipeline&) = delete;
+    VkPipeline handle() const { return pipeline_; }
+    VkPipelineLayout layout() const { return layout_; }
+    const DescriptorSet& descriptors() const { return set_; }
+
+  private:
+    Device& device_;
+    DescriptorSet set_;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkPipeline pipeline_ = VK_NULL_HANDLE;
 };
 
 struct HitGroupShaders {
@@ -81,22 +122,16 @@ class RayTracingPipeline {
 
     VkPipeline handle() const { return pipeline_; }
     VkPipelineLayout layout() const { return layout_; }
-    VkDescriptorSet descriptor_set() const { return set_; }
+    const DescriptorSet& descriptors() const { return *set_; }
     const VkStridedDeviceAddressRegionKHR& raygen_region() const { return raygen_; }
     const VkStridedDeviceAddressRegionKHR& miss_region() const { return miss_; }
     const VkStridedDeviceAddressRegionKHR& hit_region() const { return hit_; }
     const VkStridedDeviceAddressRegionKHR& callable_region() const { return callable_; }
 
-    // Binds the TLAS (binding 0) and storage buffers (by binding number) to the set.
-    void write_descriptors(VkAccelerationStructureKHR tlas,
-                           const std::vector<std::pair<uint32_t, const Buffer*>>& buffers) const;
-
   private:
     Device& device_;
-    VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+    std::unique_ptr<DescriptorSet> set_;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkDescriptorPool pool_ = VK_NULL_HANDLE;
-    VkDescriptorSet set_ = VK_NULL_HANDLE;
     VkPipeline pipeline_ = VK_NULL_HANDLE;
     Buffer sbt_;
     VkStridedDeviceAddressRegionKHR raygen_{}, miss_{}, hit_{}, callable_{};

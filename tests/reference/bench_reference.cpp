@@ -1,6 +1,9 @@
 // Reference tracing throughput (Mrays/s) on an in-order grid: rays shot straight down at a
 // regular n x n grid of quads (2 n^2 triangles). grid_1M: 708 x 708 quads (1,002,528 triangles)
 // and 1M rays; grid_small: 50 x 50 quads and 64K rays. Select with --benchmark_filter=grid_1M.
+// runner_path_grid_200k: what the runner does for cases/perf/grid_200k.json (316 x 316 quads, a
+// 1024 x 1024 orthographic batch, a sample of 65,536 rays): content key, scene build, sampled trace
+// and serialization, all timed (reported per checked ray).
 #include <benchmark/benchmark.h>
 
 #include "reference/reference.hpp"
@@ -59,6 +62,43 @@ void build(benchmark::State& state, uint32_t quads) {
         benchmark::Counter(2.0 * quads * quads * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// An orthographic batch straight down (-z) over the square [0, size]^2, pixel centres.
+scene::RayBatch ortho_batch(uint32_t side, float size, float z) {
+    std::vector<scene::Ray> rays;
+    rays.reserve(size_t{side} * side);
+    for (uint32_t y = 0; y < side; ++y)
+        for (uint32_t x = 0; x < side; ++x) {
+            const float px = size * (static_cast<float>(x) + 0.5f) / static_cast<float>(side);
+            const float py = size * (static_cast<float>(y) + 0.5f) / static_cast<float>(side);
+            rays.push_back(testing::ray({px, py, z}, {0.0f, 0.0f, -1.0f}, 0.0f, 1e30f));
+        }
+    scene::RayBatch b = testing::batch(std::move(rays));
+    b.launch_width = side;
+    b.launch_height = side;
+    return b;
+}
+
+void BM_runner_path_grid_200k(benchmark::State& state) {
+    const scene::Scene s =
+        testing::make_scene({{testing::grid(316, 316, 10.0f, 0.0f)}}, {testing::instance(0)});
+    const scene::RayBatch rays = ortho_batch(1024, 10.0f, 8.0f);
+    reference::TraceOptions opt;
+    opt.sample = 65536;
+    const reference::SceneState scene_state = reference::initial_state(s);
+    size_t bytes = 0;
+    for (auto _ : state) {
+        const uint64_t key = reference::content_key(scene_state, rays, opt);
+        const reference::ReferenceScene ref(scene_state);
+        auto expected = ref.trace(rays, opt);
+        expected.content_key = key;
+        bytes = reference::to_bytes(expected).size();
+        benchmark::DoNotOptimize(bytes);
+    }
+    state.counters["cache_bytes"] = static_cast<double>(bytes);
+    state.counters["Mrays/s"] = benchmark::Counter(static_cast<double>(*opt.sample) * 1e-6,
+                                                   benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void BM_trace_grid_small(benchmark::State& s) {
     run(s, 50, 256);
 }
@@ -78,4 +118,5 @@ BENCHMARK(BM_trace_grid_small)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_trace_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 BENCHMARK(BM_build_grid_small)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_build_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_runner_path_grid_200k)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -70,7 +70,9 @@ TEST(StressCases, EveryFileRoundTripsThroughTheWriterWithItsStressPoint) {
         const std::string text = asb::model::case_to_json_text(*loaded.value);
         const auto again = load_case_text(text, loaded.value->file, file.parent_path());
         ASSERT_TRUE(again.value) << errors_of(again) << text;
-        EXPECT_EQ(*again.value, *loaded.value) << file;
+        // Compared as written text: boxes with minX = NaN make the models unequal under ==.
+        EXPECT_EQ(asb::model::case_to_json_text(*again.value), text) << file;
+        EXPECT_EQ(again.value->stress, loaded.value->stress) << file;
     }
 }
 

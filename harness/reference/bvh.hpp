@@ -1,0 +1,42 @@
+// The bounding volume hierarchy of the reference: compact float nodes, built in linear time from
+// Morton codes. Internal to asb_reference.
+//
+// Boxes are stored in fp32, rounded outward from the double inputs, so a node's box always holds
+// the exact (double) boxes of its items: the tree only culls, it never decides an outcome.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace asb::reference {
+
+// An axis-aligned box in fp32 that contains the double box it was made from.
+struct BoxF {
+    float lo[3], hi[3];
+};
+BoxF outward_box(const double lo[3], const double hi[3]);
+
+struct Bvh {
+    // 32 bytes. Interior (count == 0): children at `first` and `first + 1`. Leaf: items
+    // [first, first + count).
+    struct Node {
+        float lo[3];
+        uint32_t first;
+        float hi[3];
+        uint32_t count;
+    };
+    static constexpr uint32_t leaf_size = 4;
+    // Morton splits give at most 30 levels and equal codes split in halves, so no tree is deeper
+    // than 30 + 32: a traversal stack of this many entries never overflows.
+    static constexpr int max_depth = 64;
+
+    std::vector<Node> nodes;      // nodes[0] is the root (when there are items)
+    std::vector<uint32_t> items;  // item (box) indices, in leaf order
+
+    // Items sorted by the Morton code of their box centres (ties in index order), split top down
+    // at the highest differing code bit. Deterministic for the same boxes.
+    void build(std::span<const BoxF> boxes);
+};
+
+}  // namespace asb::reference
