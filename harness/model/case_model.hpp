@@ -30,9 +30,9 @@ enum class VertexFormat : uint32_t {
     r32g32b32_sfloat = 106,
     r32g32_sfloat = 103,
     r16g16b16a16_sfloat = 97,
-    r16g16b16a16_snorm = 91,
+    r16g16b16a16_snorm = 92,
     r16g16_sfloat = 83,
-    r16g16_snorm = 77,
+    r16g16_snorm = 78,
 };
 enum class IndexType : uint32_t { uint16 = 0, uint32 = 1, none = 1000165000 };
 

@@ -1,4 +1,5 @@
 #include "reference/decode.hpp"
+#include "reference/memory.hpp"
 
 #include <algorithm>
 #include <array>
@@ -80,6 +81,7 @@ DecodedGeometry decode_triangles(const scene::Geometry& geo) {
     DecodedGeometry out;
     out.flags = geo.flags;
     out.primitive_count = geo.primitive_count;
+    reserve_huge(out.data, size_t{geo.primitive_count} * 9);
     out.data.resize(size_t{geo.primitive_count} * 9);
     out.active.assign(geo.primitive_count, 1);
     out.degenerate.assign(geo.primitive_count, 0);

@@ -1,6 +1,7 @@
 #include "reference/reference.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cmath>
@@ -189,6 +190,25 @@ bool node_hit(const RayFrame& f, const Bvh::Node& node, double pad, double t_lo,
     return te <= tx;
 }
 
+// Per-worker buffers, reused from ray to ray (no heap allocation per ray once they have grown).
+struct TraceScratch {
+    std::vector<Candidate> candidates;  // of the chunk being traced
+    // Watertightness (shared edges and closed fans) of one ray and instance.
+    struct Near {
+        size_t cand;
+        const double* v;
+        int near_edges;  // bit e: within T_pos of edge e (edge e is opposite vertex e)
+        double sign;
+    };
+    struct FanEdge {
+        const double* other;
+        int dir;
+    };
+    std::vector<Near> near;
+    std::vector<size_t> partners, fan;
+    std::vector<FanEdge> edges;
+};
+
 struct RefBlas {
     std::vector<DecodedGeometry> geometries;
     struct Item {
@@ -215,6 +235,53 @@ uint64_t splitmix(uint64_t& state) {
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
+}
+
+// The rays a sample checks: the first `count` entries of a partial Fisher-Yates shuffle of 0..n-1
+// (splitmix64 from `seed`), in increasing order. Only the displaced positions are stored, in a flat
+// hash map, so the cost is O(count) rather than O(n).
+std::vector<uint32_t> sample_rays(uint32_t n, uint32_t count, uint64_t seed) {
+    struct Slot {
+        uint32_t position = UINT32_MAX, value = 0;
+    };
+    size_t capacity = 16;
+    while (capacity < 4 * size_t{count}) capacity *= 2;
+    std::vector<Slot> displaced(capacity);
+    auto slot_of = [&](uint32_t position) -> Slot& {
+        size_t h = (position * 0x9E3779B97F4A7C15ull) >> 20;
+        for (;; ++h) {
+            Slot& s = displaced[h & (capacity - 1)];
+            if (s.position == position || s.position == UINT32_MAX) return s;
+        }
+    };
+    auto value_at = [&](uint32_t position) {
+        const Slot& s = slot_of(position);
+        return s.position == position ? s.value : position;
+    };
+    auto set = [&](uint32_t position, uint32_t value) {
+        Slot& s = slot_of(position);
+        s.position = position;
+        s.value = value;
+    };
+    uint64_t state = seed;
+    for (uint32_t i = 0; i < count; ++i) {
+        const uint32_t j = i + static_cast<uint32_t>(splitmix(state) % (n - i));
+        const uint32_t vi = value_at(i), vj = value_at(j);
+        set(i, vj);
+        set(j, vi);
+    }
+    // Increasing order through a bitmap of the chosen rays.
+    std::vector<uint64_t> chosen((size_t{n} + 63) / 64);
+    for (uint32_t i = 0; i < count; ++i) {
+        const uint32_t v = value_at(i);
+        chosen[v / 64] |= uint64_t{1} << (v % 64);
+    }
+    std::vector<uint32_t> out;
+    out.reserve(count);
+    for (size_t w = 0; w < chosen.size(); ++w)
+        for (uint64_t bits = chosen[w]; bits != 0; bits &= bits - 1)
+            out.push_back(static_cast<uint32_t>(w * 64 + std::countr_zero(bits)));
+    return out;
 }
 
 bool finite_ray(const scene::Ray& r) {
@@ -330,12 +397,11 @@ struct ReferenceScene::Impl {
         bool skip_triangles, skip_aabbs, no_shrink;
     };
 
-    void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
-                   std::vector<Candidate>& cands) const;
+    void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
     void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
                              double& t_far, std::vector<Candidate>& cands, bool& undefined) const;
     void watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f, size_t first,
-                    std::vector<Candidate>& cands, uint32_t ray_index, double& watertight_t) const;
+                    TraceScratch& scratch, uint32_t ray_index, double& watertight_t) const;
 };
 
 ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique<Impl>()) {
@@ -708,16 +774,12 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
 }
 
 void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f,
-                                      size_t first, std::vector<Candidate>& cands, uint32_t ray_index,
+                                      size_t first, TraceScratch& scratch, uint32_t ray_index,
                                       double& watertight_t) const {
+    std::vector<Candidate>& cands = scratch.candidates;
     // Triangles of this instance that are ambiguous only through the edge band.
-    struct Near {
-        size_t cand;
-        const double* v;
-        int near_edges;  // bit e: within T_pos of edge e (edge e is opposite vertex e)
-        double sign;
-    };
-    std::vector<Near> near;
+    std::vector<TraceScratch::Near>& near = scratch.near;
+    near.clear();
     const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
     for (size_t k = first; k < cands.size(); ++k) {
         const Candidate& c = cands[k];
@@ -742,7 +804,7 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
     auto same = [](const double* a, const double* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; };
     uint32_t next_group = 1;
     for (const Candidate& c : cands) next_group = std::max(next_group, c.watertight_group + 1);
-    auto assign = [&](const std::vector<size_t>& members) {
+    auto assign = [&](std::span<const size_t> members) {
         const uint32_t group = next_group++;
         bool all_confirmed = true;
         double t_group = 0;
@@ -762,7 +824,8 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
         const int ea = std::countr_zero(static_cast<unsigned>(near[a].near_edges));
         const double* a0 = near[a].v + 3 * ((ea + 1) % 3);
         const double* a1 = near[a].v + 3 * ((ea + 2) % 3);
-        std::vector<size_t> partners;
+        std::vector<size_t>& partners = scratch.partners;
+        partners.clear();
         for (size_t b = 0; b < near.size(); ++b) {
             if (b == a || std::popcount(static_cast<unsigned>(near[b].near_edges)) != 1) continue;
             const int eb = std::countr_zero(static_cast<unsigned>(near[b].near_edges));
@@ -778,7 +841,7 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
         const int eb = std::countr_zero(static_cast<unsigned>(near[b].near_edges));
         const double* b0 = near[b].v + 3 * ((eb + 1) % 3);
         if (!same(a0, near[b].v + 3 * ((eb + 2) % 3)) || !same(a1, b0)) continue;
-        assign({a, b});
+        assign(std::array<size_t, 2>{a, b});
     }
     // Closed fans: triangles near two edges (so near the vertex between them) sharing that vertex.
     for (size_t a = 0; a < near.size(); ++a) {
@@ -788,7 +851,8 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
         const int vertex = std::countr_zero(
             static_cast<unsigned>(~near[a].near_edges & 7));  // the edge not near is opposite it
         const double* centre = near[a].v + 3 * vertex;
-        std::vector<size_t> fan;
+        std::vector<size_t>& fan = scratch.fan;
+        fan.clear();
         for (size_t b = 0; b < near.size(); ++b) {
             for (int k = 0; k < 3; ++k)
                 if (same(near[b].v + 3 * k, centre)) {
@@ -799,11 +863,8 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
         if (fan.size() < 3) continue;
         // Every edge through the centre (given by its other endpoint) must occur exactly twice,
         // once in each direction (consistent winding), and all windings must agree.
-        struct Edge {
-            const double* other;
-            int dir;
-        };
-        std::vector<Edge> edges;
+        std::vector<TraceScratch::FanEdge>& edges = scratch.edges;
+        edges.clear();
         bool ok = true;
         for (size_t m : fan) {
             if (near[m].sign != near[a].sign || cands[near[m].cand].watertight_group) ok = false;
@@ -814,9 +875,9 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
             edges.push_back({near[m].v + 3 * ((ci + 2) % 3), -1});
         }
         if (!ok) continue;
-        for (const Edge& e : edges) {
+        for (const TraceScratch::FanEdge& e : edges) {
             int forward = 0, backward = 0;
-            for (const Edge& o2 : edges)
+            for (const TraceScratch::FanEdge& o2 : edges)
                 if (same(o2.other, e.other)) (o2.dir > 0 ? forward : backward)++;
             if (forward != 1 || backward != 1) ok = false;
         }
@@ -845,7 +906,8 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
 }
 
 void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
-                                     std::vector<Candidate>& cands) const {
+                                     TraceScratch& scratch) const {
+    std::vector<Candidate>& cands = scratch.candidates;
     const scene::Ray& ray = ctx.batch->rays[index];
     out.ray = index;
     out.miss_shader = ctx.batch->miss_index & 0xFFFF;
@@ -892,7 +954,7 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                             oo[r] += inst.inv[3 * r + c] * ray.origin[c],
                                 dd[r] += inst.inv[3 * r + c] * ray.direction[c];
                     }
-                    watertight(ctx, inst, make_frame(oo, dd), inst_first, cands, index, out.watertight_t);
+                    watertight(ctx, inst, make_frame(oo, dd), inst_first, scratch, index, out.watertight_t);
                 }
             }
         }
@@ -994,53 +1056,49 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
     }
 
     // The rays to check.
-    std::vector<uint32_t> selected;
     const auto n = static_cast<uint32_t>(batch.rays.size());
+    std::vector<uint32_t> selected;
     if (options.sample && *options.sample < n) {
-        std::vector<uint32_t> all(n);
-        for (uint32_t i = 0; i < n; ++i) all[i] = i;
-        uint64_t state = options.sample_seed;
-        for (uint32_t i = 0; i < *options.sample; ++i) {
-            const uint32_t j = i + static_cast<uint32_t>(splitmix(state) % (n - i));
-            std::swap(all[i], all[j]);
-        }
-        selected.assign(all.begin(), all.begin() + *options.sample);
-        std::sort(selected.begin(), selected.end());
+        selected = sample_rays(n, *options.sample, options.sample_seed);
     } else {
         selected.resize(n);
         for (uint32_t i = 0; i < n; ++i) selected[i] = i;
     }
-    unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+    // Workers take chunks of rays in turn; each chunk keeps its own candidate list, and the lists
+    // are joined in chunk order, so the result does not depend on the thread count or timing.
     constexpr size_t chunk = 2048;
     const size_t chunks = (selected.size() + chunk - 1) / chunk;
+    unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
     threads = static_cast<unsigned>(std::min<size_t>(threads, std::max<size_t>(chunks, 1)));
-    // Rays are written in place. Each worker traces a chunk into its own reused scratch list, then
-    // appends it to the batch list under a lock (a ray's candidates stay contiguous; chunks may land
-    // in any order). Writing the output once keeps page faults, costly here, to one pass.
     reserve_huge(out.rays, selected.size());
     out.rays.resize(selected.size());
-    reserve_huge(out.candidates, selected.size() + selected.size() / 4);
-    std::mutex append_lock;
+    std::vector<std::vector<Candidate>> chunk_candidates(chunks);
     std::atomic<size_t> next{0};
     auto worker = [&]() {
-        std::vector<Candidate> scratch;
+        TraceScratch scratch;
         for (size_t c = next++; c < chunks; c = next++) {
-            scratch.clear();
+            scratch.candidates.clear();
             const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
             for (size_t i = begin; i < end; ++i) impl_->trace_ray(ctx, selected[i], out.rays[i], scratch);
-            uint32_t base;
-            {
-                const std::lock_guard<std::mutex> guard(append_lock);
-                base = static_cast<uint32_t>(out.candidates.size());
-                out.candidates.insert(out.candidates.end(), scratch.begin(), scratch.end());
-            }
-            for (size_t i = begin; i < end; ++i) out.rays[i].first_candidate += base;
+            chunk_candidates[c].assign(scratch.candidates.begin(), scratch.candidates.end());
         }
     };
     std::vector<std::thread> pool;
     for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
     worker();
     for (auto& t : pool) t.join();
+    size_t total = 0;
+    for (const auto& list : chunk_candidates) total += list.size();
+    if (total > std::numeric_limits<uint32_t>::max())
+        throw std::length_error("reference: more than 2^32 candidates in one batch");
+    reserve_huge(out.candidates, total);
+    for (size_t c = 0; c < chunks; ++c) {
+        const auto base = static_cast<uint32_t>(out.candidates.size());
+        const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
+        for (size_t i = begin; i < end; ++i) out.rays[i].first_candidate += base;
+        out.candidates.insert(out.candidates.end(), chunk_candidates[c].begin(), chunk_candidates[c].end());
+        std::vector<Candidate>().swap(chunk_candidates[c]);
+    }
     return out;
 }
 

@@ -1,3 +1,4 @@
+#include <bit>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -99,7 +100,8 @@ constexpr size_t ray_bytes_max = 4 + 2 + 4 + 4 + 1 + 8 + 8;
 void write_ray(Writer& w, const ExpectedRay& r) {
     const bool watertight = r.watertight_t != std::numeric_limits<double>::infinity();
     const uint8_t bits = (r.undefined ? ray_undefined : 0) | (r.miss_allowed ? ray_miss_allowed : 0) |
-                         (r.terminate_possible ? ray_terminate_possible : 0) | (watertight ? ray_watertight : 0);
+                         (r.terminate_possible ? ray_terminate_possible : 0) |
+                         (watertight ? ray_watertight : 0);
     w.put(r.ray), w.put(static_cast<uint16_t>(r.miss_shader)), w.put(r.candidate_count);
     w.put(r.acceptable_count), w.put(bits), w.put(r.candidates_complete_to);
     if (watertight) w.put(r.watertight_t);
@@ -118,9 +120,10 @@ void read_ray(Reader& rd, ExpectedRay& r) {
 constexpr size_t candidate_bytes_max = 5 * 4 + 2 + 2 + 6 * 8;
 
 void write_candidate(Writer& w, const Candidate& c) {
-    const uint8_t bits = (c.is_aabb ? 1 : 0) | (c.exists ? 2 : 0) | (c.certain ? 4 : 0) | (c.confirmed ? 8 : 0) |
-                         (c.drop_certain ? 16 : 0) | (c.no_duplicate_any_hit ? 32 : 0) |
-                         (c.has_closest_hit ? 64 : 0) | (c.acceptable ? 128 : 0);
+    const uint8_t bits = (c.is_aabb ? 1 : 0) | (c.exists ? 2 : 0) | (c.certain ? 4 : 0) |
+                         (c.confirmed ? 8 : 0) | (c.drop_certain ? 16 : 0) |
+                         (c.no_duplicate_any_hit ? 32 : 0) | (c.has_closest_hit ? 64 : 0) |
+                         (c.acceptable ? 128 : 0);
     const auto enums = static_cast<uint8_t>(static_cast<unsigned>(c.dropped) |
                                             static_cast<unsigned>(c.any_hit) << 3 | c.box_touch << 5);
     w.put(c.instance_id), w.put(c.geometry_index), w.put(c.primitive_id), w.put(c.hit_group);
@@ -129,11 +132,13 @@ void write_candidate(Writer& w, const Candidate& c) {
     if (c.is_aabb) w.put(c.box_entry);
 }
 void read_candidate(Reader& rd, Candidate& c) {
-    c.instance_id = rd.get<uint32_t>(), c.geometry_index = rd.get<uint32_t>(), c.primitive_id = rd.get<uint32_t>();
+    c.instance_id = rd.get<uint32_t>(), c.geometry_index = rd.get<uint32_t>(),
+    c.primitive_id = rd.get<uint32_t>();
     c.hit_group = rd.get<uint32_t>(), c.watertight_group = rd.get<uint32_t>();
     c.hit_kind_mask = rd.get<uint16_t>();
     const auto bits = rd.get<uint8_t>(), enums = rd.get<uint8_t>();
-    c.is_aabb = bits & 1, c.exists = (bits >> 1) & 1, c.certain = (bits >> 2) & 1, c.confirmed = (bits >> 3) & 1;
+    c.is_aabb = bits & 1, c.exists = (bits >> 1) & 1, c.certain = (bits >> 2) & 1,
+    c.confirmed = (bits >> 3) & 1;
     c.drop_certain = (bits >> 4) & 1, c.no_duplicate_any_hit = (bits >> 5) & 1;
     c.has_closest_hit = (bits >> 6) & 1, c.acceptable = (bits >> 7) & 1;
     if ((enums & 7) > static_cast<unsigned>(DropReason::no_intersection_shader) ||
@@ -259,25 +264,56 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
 }
 
 namespace {
-struct Fnv {
-    uint64_t h = 0xcbf29ce484222325ull;
+// A 64-bit content hash (not cryptographic: a cache key). Large blobs go through four independent
+// xxHash64-style lanes of 8-byte words, so hashing a million rays costs a few milliseconds.
+class Hasher {
+  public:
     void bytes(const void* p, size_t n) {
         const auto* c = static_cast<const unsigned char*>(p);
-        for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 0x100000001b3ull;
+        size_t i = 0;
+        for (; i + 32 <= n; i += 32)
+            for (int k = 0; k < 4; ++k) lane_[k] = round(lane_[k], load64(c + i + 8 * k));
+        for (; i + 8 <= n; i += 8) lane_[0] = round(lane_[0], load64(c + i));
+        uint64_t rest = 0;
+        if (i < n) std::memcpy(&rest, c + i, n - i);
+        lane_[1] = round(lane_[1], rest ^ (uint64_t{n} << 56));
     }
     template <typename T>
     void value(const T& v) {
+        static_assert(std::is_trivially_copyable_v<T>);
         bytes(&v, sizeof v);
     }
     void blob(const std::vector<std::byte>& v) {
         value(v.size());
         bytes(v.data(), v.size());
     }
+    uint64_t digest() const {
+        uint64_t h = 0;
+        for (int k = 0; k < 4; ++k) h = finalize(h ^ lane_[k] ^ (uint64_t(k) << 32));
+        return h;
+    }
+
+  private:
+    static constexpr uint64_t prime1 = 0x9E3779B185EBCA87ull, prime2 = 0xC2B2AE3D27D4EB4Full;
+    static uint64_t load64(const unsigned char* p) {
+        uint64_t w;
+        std::memcpy(&w, p, 8);
+        return w;
+    }
+    static uint64_t round(uint64_t acc, uint64_t word) { return std::rotl(acc + word * prime2, 31) * prime1; }
+    static uint64_t finalize(uint64_t z) {  // splitmix64
+        z += 0x9E3779B97F4A7C15ull;
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    uint64_t lane_[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull,
+                         0x082EFA98EC4E6C89ull};
 };
 }  // namespace
 
 uint64_t content_key(const SceneState& state, const scene::RayBatch& batch, const TraceOptions& options) {
-    Fnv f;
+    Hasher f;
     f.value(ExpectedBatch::format_version);
     f.value(state.blas_states.size());
     for (const auto* bs : state.blas_states) {
@@ -322,7 +358,7 @@ uint64_t content_key(const SceneState& state, const scene::RayBatch& batch, cons
     f.value(t.k_pos), f.value(t.t_abs), f.value(t.bary_abs), f.value(t.face), f.value(t.strict);
     f.value(options.sample.has_value());
     f.value(options.sample.value_or(0)), f.value(options.sample_seed);
-    return f.h;
+    return f.digest();
 }
 
 }  // namespace asb::reference

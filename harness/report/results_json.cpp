@@ -112,6 +112,15 @@ Json build_to_json(const BuildRecord& build) {
                 {"device_seconds", optional_to_json(build.device_seconds)}};
 }
 
+Json error_curve_to_json(const std::vector<measure::ErrorCurvePoint>& curve) {
+    Json out = Json::array();
+    for (const auto& p : curve)
+        out.push_back(Json{{"repetitions", p.repetitions},
+                           {"time_spent", double_to_json(p.time_spent)},
+                           {"relative_error", double_to_json(p.relative_error)}});
+    return out;
+}
+
 Json timing_to_json(const measure::TimingStats& stats) {
     return Json{{"samples", doubles_to_json(stats.samples)},
                 {"outliers", stats.outliers},
@@ -123,7 +132,9 @@ Json timing_to_json(const measure::TimingStats& stats) {
                 {"relative_error", double_to_json(stats.relative_error)},
                 {"time_spent", double_to_json(stats.time_spent)},
                 {"target_reached", stats.target_reached},
-                {"cpu_wall_median", double_to_json(stats.cpu_wall_median)}};
+                {"cpu_wall_median", double_to_json(stats.cpu_wall_median)},
+                {"ci_coverage", double_to_json(stats.ci_coverage)},
+                {"error_curve", error_curve_to_json(stats.error_curve)}};
 }
 
 Json ledger_to_json(const WorkLedger& ledger) {
@@ -419,6 +430,14 @@ measure::TimingStats timing_from_json(const Reader& reader, const Json& object, 
     stats.time_spent = reader.double_at(object, pointer, "time_spent");
     stats.target_reached = reader.bool_at(object, pointer, "target_reached");
     stats.cpu_wall_median = reader.double_at(object, pointer, "cpu_wall_median");
+    stats.ci_coverage = reader.double_at(object, pointer, "ci_coverage");
+    reader.for_each_element(object, pointer, "error_curve", [&](const Json& value, const std::string& here) {
+        measure::ErrorCurvePoint p;
+        p.repetitions = reader.u32_at(value, here, "repetitions");
+        p.time_spent = reader.double_at(value, here, "time_spent");
+        p.relative_error = reader.double_at(value, here, "relative_error");
+        stats.error_curve.push_back(p);
+    });
     return stats;
 }
 

@@ -109,6 +109,7 @@ class ReferenceCache {
                 }
             }
         }
+        const auto compute_start = Clock::now();
         // The BVHs are rebuilt whenever the traced state changes (a BLAS update, a TLAS frame).
         if (!scene_ || state.blas_states != scene_blas_states_ || state.instances != scene_instances_) {
             scene_ = std::make_unique<reference::ReferenceScene>(state);
@@ -116,6 +117,7 @@ class ReferenceCache {
             scene_instances_ = state.instances;
         }
         auto expected = scene_->trace(batch, options);
+        last_compute_seconds_ = since(compute_start);
         ++ledger_.reference_computed;
         if (!path.empty()) {
             auto bytes = reference::to_bytes(expected);
@@ -129,7 +131,11 @@ class ReferenceCache {
         return expected;
     }
 
+    // Seconds the last computed result took (BVH build and trace; not the cache file I/O).
+    double last_compute_seconds() const { return last_compute_seconds_; }
+
   private:
+    double last_compute_seconds_ = 0;
     std::filesystem::path dir_;
     WorkLedger& ledger_;
     std::unique_ptr<reference::ReferenceScene> scene_;
@@ -139,18 +145,21 @@ class ReferenceCache {
 
 // A stress case's error statistics and violation counts over all its batches, as metrics
 // "stress:<series>/<what>:<x>" that the report plots against x.
-void emit_stress_metrics(const model::StressPoint& point, CaseResult& r) {
+// Rays whose reference has any candidate (certain or ambiguous), and how many of those missed.
+struct MissCount {
+    uint64_t rays_with_candidates = 0;
+    uint64_t missed = 0;
+};
+
+void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, CaseResult& r) {
     char x[32];
     std::snprintf(x, sizeof x, "%.9g", point.x);
     auto key = [&](const char* what) { return "stress:" + point.series + "/" + what + ":" + x; };
-    uint64_t rays = 0, failures = 0, watertight = 0, expected_hits = 0, observed_hits = 0;
+    uint64_t failures = 0, watertight = 0;
     double t_max_ulps = 0, t_p99_ulps = 0, bary_max_abs = 0;
     for (const auto& b : r.batches) {
-        rays += b.rays_checked;
         failures += b.failures;
         watertight += b.watertight_violations;
-        expected_hits += b.hits_expected;
-        observed_hits += b.hits_observed;
         if (auto it = b.errors.find("t"); it != b.errors.end()) {
             t_max_ulps = std::max(t_max_ulps, it->second.max_ulps);
             t_p99_ulps = std::max(t_p99_ulps, it->second.p99_ulps);
@@ -163,11 +172,9 @@ void emit_stress_metrics(const model::StressPoint& point, CaseResult& r) {
     r.metrics[key("barycentric_error_max")] = bary_max_abs;
     r.metrics[key("failures")] = static_cast<double>(failures);
     r.metrics[key("watertight_violations")] = static_cast<double>(watertight);
-    if (rays > 0) {
-        double missing =
-            expected_hits > observed_hits ? static_cast<double>(expected_hits - observed_hits) : 0.0;
-        r.metrics[key("miss_rate")] = missing / static_cast<double>(rays);
-    }
+    if (misses.rays_with_candidates > 0)
+        r.metrics[key("miss_rate")] =
+            static_cast<double>(misses.missed) / static_cast<double>(misses.rays_with_candidates);
 }
 
 // Whether `file` lies inside `folder` (both made absolute).
@@ -211,10 +218,15 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
                 break;
         }
     }
-    for (const auto& b : c.ray_batches)
+    for (const auto& b : c.ray_batches) {
         if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
             f.primitive_culling =
                 require(caps.primitive_culling, "rayTraversalPrimitiveCulling (Skip* ray flags)");
+        // VUID-VkRayTracingPipelineCreateInfoKHR-rayTraversalPrimitiveCulling-03596/03597
+        if (b.pipeline_flags & (model::pipeline_flag::skip_triangles | model::pipeline_flag::skip_aabbs))
+            f.primitive_culling =
+                require(caps.primitive_culling, "rayTraversalPrimitiveCulling (pipeline skip flags)");
+    }
     if (contains(c.check.apis, model::Api::ray_query)) {
         f.ray_query = require(caps.ray_query, "ray query");
     }
@@ -235,6 +247,11 @@ std::vector<std::string> timed_metric_names(const model::Case& c) {
     if (contains(c.check.timed, model::Metric::tlas_build)) names.push_back("tlas_build");
     if (contains(c.check.timed, model::Metric::trace))
         for (const auto& b : c.ray_batches) names.push_back("trace:" + b.name);
+    if (contains(c.check.timed, model::Metric::update))
+        for (const auto& b : c.blases)
+            for (size_t k = 0; k < b.updates.size(); ++k)
+                for (const char* kind : {"update:", "rebuild:"})
+                    names.push_back(kind + b.name + "#" + std::to_string(k + 1));
     return names;
 }
 
@@ -494,6 +511,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         d.bindings = {needs.builtins, needs.log, needs.intersection};
         auto p = std::make_unique<vk::RayTracingPipeline>(dev, ds.commands, d, ds.pipeline_cache.handle());
         ++ledger.pipelines_created;
+        if (p->cache_hit()) ++ledger.pipeline_cache_hits;
         return *pipelines.emplace(flags, std::move(p)).first->second;
     };
     for (const auto& item : coverage_items(c, needs, s.has_aabbs)) r.facts["covers:" + item] = "yes";
@@ -505,6 +523,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 dev, module, probes::ray_query_bindings(needs), probes::ray_query_push_constant_bytes,
                 ds.pipeline_cache.handle());
             ++ledger.pipelines_created;
+            if (query_pipeline_holder->cache_hit()) ++ledger.pipeline_cache_hits;
         }
         return *query_pipeline_holder;
     };
@@ -524,6 +543,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     compare_options.max_mismatching_rays = options.max_mismatches;
     if (options.strict) compare_options.strict = true;
 
+    MissCount misses;
     // Traces every batch against the current TLAS and compares with the reference of `state`.
     auto trace_and_compare = [&](const reference::SceneState& state, const std::string& suffix, bool timed) {
         std::unique_ptr<vk::Buffer> aabb_table;
@@ -583,18 +603,24 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 ledger.queries_issued += tracer.timestamps_issued();
                 ledger.queries_by_type["timestamp"] += tracer.timestamps_issued();
                 const uint64_t computed_before = ledger.reference_computed;
-                const auto reference_start = Clock::now();
                 auto expected = reference_cache.get(state, batch, trace_options);
                 if (ledger.reference_computed != computed_before) {
                     // The reference's cost beside the device's trace of the same batch: the
                     // reference must never dominate a run.
-                    double seconds = since(reference_start);
+                    double seconds = reference_cache.last_compute_seconds();
                     double checked = static_cast<double>(expected.rays.size());
                     r.metrics["reference_rays_per_second:" + batch.name + suffix] = checked / seconds;
                     if (timing.device_seconds > 0 && !batch.rays.empty())
                         r.metrics["reference_over_trace_seconds:" + name + suffix] =
                             (seconds / checked) /
                             (timing.device_seconds / static_cast<double>(batch.rays.size()));
+                }
+                for (const auto& ray : expected.rays) {
+                    if (ray.candidate_count == 0 || ray.undefined) continue;
+                    ++misses.rays_with_candidates;
+                    if (ray.ray < records.hits.size() &&
+                        records.hits[ray.ray].outcome == probes::outcome_miss)
+                        ++misses.missed;
                 }
                 auto verdict = compare::compare_batch(expected, batch, records, compare_options);
                 verdict.batch = name + suffix;
@@ -606,24 +632,55 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     auto state = reference::initial_state(s);
     trace_and_compare(state, "", true);
 
-    // BLAS updates (MODE_UPDATE), each against a full rebuild of the same data; every step traced.
+    // BLAS updates (MODE_UPDATE), each against a full rebuild of the same data into a structure
+    // kept across steps (so neither side pays for fresh memory); every step is traced. With
+    // "update" in check.timed both are repeated adaptively, else each is measured once after a
+    // warm-up of the same operation.
+    const bool time_update = contains(c.check.timed, model::Metric::update);
     for (size_t i = 0; i < s.blases.size(); ++i) {
         const auto& sb = s.blases[i];
         auto& db = blases[i];
+        std::unique_ptr<vk::AccelerationStructure> rebuilt;
         for (size_t k = 0; k < sb.updates.size(); ++k) {
+            const std::string step = sb.name + "#" + std::to_string(k + 1);
             auto inputs = vk::make_blas_inputs(dev, ds.commands, sb.updates[k], sb.build_flags);
             auto sizes = vk::query_build_sizes(dev, inputs);
             auto urec = build_record(sb.name, "update", inputs, sizes);
             urec.device_seconds = timed_build(ds, inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_UPDATE_KHR,
                                               db.structure.get(), *db.structure, sizes.update_scratch);
-            vk::AccelerationStructure rebuilt(dev, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR,
-                                              sizes.acceleration_structure);
-            double rebuild = timed_build(ds, inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr,
-                                         rebuilt, sizes.build_scratch);
-            device_seconds += *urec.device_seconds + rebuild;
-            if (rebuild > 0)
-                r.metrics["update_over_rebuild:" + sb.name + "#" + std::to_string(k + 1)] =
-                    *urec.device_seconds / rebuild;
+            if (!rebuilt)
+                rebuilt = std::make_unique<vk::AccelerationStructure>(
+                    dev, VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, sizes.acceleration_structure);
+            auto update_once = [&] {
+                double cpu = 0;
+                double gpu = timed_build(ds, inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_UPDATE_KHR,
+                                         db.structure.get(), *db.structure, sizes.update_scratch, &cpu);
+                return measure::Sample{gpu, cpu};
+            };
+            auto rebuild_once = [&] {
+                double cpu = 0;
+                double gpu = timed_build(ds, inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr,
+                                         *rebuilt, sizes.build_scratch, &cpu);
+                return measure::Sample{gpu, cpu};
+            };
+            double update_seconds = 0, rebuild_seconds = 0;
+            if (time_update) {
+                auto u = measure_metric("update:" + step, update_once);
+                auto b2 = measure_metric("rebuild:" + step, rebuild_once);
+                update_seconds = u.median;
+                rebuild_seconds = b2.median;
+                device_seconds += u.time_spent + b2.time_spent;
+                r.timings["update:" + step] = std::move(u);
+                r.timings["rebuild:" + step] = std::move(b2);
+            } else {
+                rebuild_once();  // warm-up: the update above already warmed its side
+                update_seconds = update_once().device_seconds;
+                rebuild_seconds = rebuild_once().device_seconds;
+                device_seconds += update_seconds + 2 * rebuild_seconds;
+            }
+            device_seconds += *urec.device_seconds;
+            if (rebuild_seconds > 0)
+                r.metrics["update_over_rebuild:" + step] = update_seconds / rebuild_seconds;
             r.builds.push_back(urec);
             db.inputs = std::move(inputs);
             // The TLAS refers to the BLAS by address, which an in-place update keeps; rebuild it
@@ -651,7 +708,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         trace_and_compare(state, "@frame" + std::to_string(f + 1), false);
     }
 
-    if (c.stress) emit_stress_metrics(*c.stress, r);
+    if (c.stress) emit_stress_metrics(*c.stress, misses, r);
 
     ledger.shaders_compiled = ds.spirv.modules_created() - modules_before;
     ledger.bytes_allocated = dev.bytes_allocated.load() - bytes_before;

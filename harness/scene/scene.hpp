@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/case_model.hpp"
@@ -122,6 +123,8 @@ struct Scene {
 // is missing, a generator parameter out of range, ...). `pointer` is the JSON pointer of the
 // case entry at fault.
 struct SceneError {
+    SceneError(std::string pointer_, std::string message_, std::string missing_file_ = {})
+        : pointer(std::move(pointer_)), message(std::move(message_)), missing_file(std::move(missing_file_)) {}
     std::string pointer;
     std::string message;
     std::string missing_file;  // set when the error is an input file that does not exist

@@ -94,7 +94,8 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
         auto version = info.substr(5, info.find_first_of(" -", 5) - 5);
         if (!version.empty()) c.driver_version = std::string(version);
     }
-    c.api_version = version_string(std::min(props.properties.apiVersion, instance_api));
+    c.api_version_number = std::min(props.properties.apiVersion, instance_api);
+    c.api_version = version_string(c.api_version_number);
     std::memcpy(c.driver_uuid, ids.driverUUID, VK_UUID_SIZE);
     std::memcpy(c.device_uuid, ids.deviceUUID, VK_UUID_SIZE);
     c.is_cpu = props.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;

@@ -20,6 +20,7 @@ struct Capabilities {
     std::string driver_info;
     std::string driver_version;  // decoded per vendor convention
     std::string api_version;
+    uint32_t api_version_number = 0;  // the version in use: min(device, instance)
     uint32_t vendor_id = 0;
     uint32_t device_id = 0;
     uint8_t driver_uuid[VK_UUID_SIZE]{};

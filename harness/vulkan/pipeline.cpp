@@ -8,6 +8,15 @@
 #include "io/atomic_file.hpp"
 
 namespace asb::vk {
+namespace {
+
+// VkPipelineCreationFeedback (core in Vulkan 1.3): the driver found the pipeline in the cache.
+bool cache_hit_of(const VkPipelineCreationFeedback& f) {
+    return (f.flags & VK_PIPELINE_CREATION_FEEDBACK_VALID_BIT) &&
+           (f.flags & VK_PIPELINE_CREATION_FEEDBACK_APPLICATION_PIPELINE_CACHE_HIT_BIT);
+}
+
+}  // namespace
 
 ShaderModule::ShaderModule(Device& device, std::span<const uint32_t> spirv) : device_(device) {
     VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
@@ -140,9 +149,14 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
     info.pGroups = groups.data();
     info.maxPipelineRayRecursionDepth = 1;
     info.layout = layout_;
+    VkPipelineCreationFeedback feedback{};
+    VkPipelineCreationFeedbackCreateInfo feedback_info{VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
+    feedback_info.pPipelineCreationFeedback = &feedback;
+    if (device.caps().api_version_number >= VK_API_VERSION_1_3) info.pNext = &feedback_info;
     check(fn.vkCreateRayTracingPipelinesKHR(device.handle(), VK_NULL_HANDLE, cache, 1, &info, nullptr,
                                             &pipeline_),
           "vkCreateRayTracingPipelinesKHR");
+    cache_hit_ = cache_hit_of(feedback);
 
     // Shader binding table: raygen | miss records (+ miss index) | hit records (+ group index, any-hit
     // action).
@@ -269,8 +283,13 @@ ComputePipeline::ComputePipeline(Device& device, const ShaderModule& shader,
     info.stage.module = shader.handle();
     info.stage.pName = "main";
     info.layout = layout_;
+    VkPipelineCreationFeedback feedback{};
+    VkPipelineCreationFeedbackCreateInfo feedback_info{VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
+    feedback_info.pPipelineCreationFeedback = &feedback;
+    if (device.caps().api_version_number >= VK_API_VERSION_1_3) info.pNext = &feedback_info;
     check(fn.vkCreateComputePipelines(device.handle(), cache, 1, &info, nullptr, &pipeline_),
           "vkCreateComputePipelines");
+    cache_hit_ = cache_hit_of(feedback);
 }
 
 ComputePipeline::~ComputePipeline() {

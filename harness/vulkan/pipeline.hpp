@@ -75,10 +75,13 @@ class ComputePipeline {
     VkPipeline handle() const { return pipeline_; }
     VkPipelineLayout layout() const { return layout_; }
     const DescriptorSet& descriptors() const { return set_; }
+    // The driver found the pipeline in the pipeline cache (VkPipelineCreationFeedback).
+    bool cache_hit() const { return cache_hit_; }
 
   private:
     Device& device_;
     DescriptorSet set_;
+    bool cache_hit_ = false;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline pipeline_ = VK_NULL_HANDLE;
 };
@@ -123,6 +126,7 @@ class RayTracingPipeline {
     VkPipeline handle() const { return pipeline_; }
     VkPipelineLayout layout() const { return layout_; }
     const DescriptorSet& descriptors() const { return *set_; }
+    bool cache_hit() const { return cache_hit_; }
     const VkStridedDeviceAddressRegionKHR& raygen_region() const { return raygen_; }
     const VkStridedDeviceAddressRegionKHR& miss_region() const { return miss_; }
     const VkStridedDeviceAddressRegionKHR& hit_region() const { return hit_; }
@@ -131,6 +135,7 @@ class RayTracingPipeline {
   private:
     Device& device_;
     std::unique_ptr<DescriptorSet> set_;
+    bool cache_hit_ = false;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline pipeline_ = VK_NULL_HANDLE;
     Buffer sbt_;

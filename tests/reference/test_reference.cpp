@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "reference/bvh.hpp"
 #include "reference/decode.hpp"
 #include "reference/reference.hpp"
 #include "scene_builders.hpp"
@@ -638,6 +639,70 @@ TEST(ReferenceProperty, BvhAgreesWithBruteForceOnRandomScenes) {
             }
         }
         EXPECT_GT(hits, 50u) << seed;
+    }
+}
+
+// ---- The BVH: every item in exactly one leaf, and every box holds what lies below it. ----
+
+TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> pos(-1e3, 1e3), size(0, 3);
+    for (size_t n : {size_t{1}, size_t{3}, size_t{100}, size_t{5000}}) {
+        std::vector<std::array<double, 6>> exact(n);
+        std::vector<reference::BoxF> boxes(n);
+        for (size_t i = 0; i < n; ++i) {
+            for (int a = 0; a < 3; ++a) {
+                // Half of the items share one centre (equal Morton codes); all are rounded in fp32.
+                exact[i][a] = i % 2 ? 0.1 : pos(rng) / 3;
+                exact[i][3 + a] = exact[i][a] + size(rng) / 7;
+            }
+            boxes[i] = reference::outward_box(exact[i].data(), exact[i].data() + 3);
+            for (int a = 0; a < 3; ++a) {
+                EXPECT_LE(double{boxes[i].lo[a]}, exact[i][a]);
+                EXPECT_GE(double{boxes[i].hi[a]}, exact[i][3 + a]);
+            }
+        }
+        reference::Bvh bvh;
+        bvh.build(boxes);
+        ASSERT_EQ(bvh.items.size(), n);
+        std::vector<int> seen(n, 0);
+        struct Visit {
+            uint32_t node;
+            int depth;
+        };
+        std::vector<Visit> todo{{0, 1}};
+        while (!todo.empty()) {
+            const Visit v = todo.back();
+            todo.pop_back();
+            ASSERT_LT(v.node, bvh.nodes.size());
+            ASSERT_LE(v.depth, reference::Bvh::max_depth);
+            const auto& node = bvh.nodes[v.node];
+            auto inside = [&](const float* lo, const float* hi) {
+                for (int a = 0; a < 3; ++a)
+                    if (lo[a] < node.lo[a] || hi[a] > node.hi[a]) return false;
+                return true;
+            };
+            if (node.count == 0) {
+                for (uint32_t c : {node.first, node.first + 1}) {
+                    ASSERT_GT(c, v.node);  // children after their parent
+                    EXPECT_TRUE(inside(bvh.nodes[c].lo, bvh.nodes[c].hi));
+                    todo.push_back({c, v.depth + 1});
+                }
+                continue;
+            }
+            EXPECT_LE(node.count, reference::Bvh::leaf_size);
+            for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+                const uint32_t item = bvh.items[i];
+                ASSERT_LT(item, n);
+                ++seen[item];
+                EXPECT_TRUE(inside(boxes[item].lo, boxes[item].hi));
+            }
+        }
+        EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(n));
+        // The same boxes give the same tree.
+        reference::Bvh again;
+        again.build(boxes);
+        EXPECT_EQ(again.items, bvh.items);
     }
 }
 

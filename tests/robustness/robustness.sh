@@ -158,7 +158,8 @@ assert not bad, bad
   shards_merge_to_every_case_once)
     for k in 0 1; do
       run run "$src/cases" --tier quick --no-baseline --shard "$k/2" --reports "$work/shard$k" --cache-dir "$work/c"
-      [ "$rc" -eq 0 ] || fail "shard $k/2 exited $rc: $out"
+      # Whether the cases pass is quick_tier_validates_clean's business; here the split is.
+      [ "$rc" -eq 0 ] || [ "$rc" -eq 1 ] || fail "shard $k/2 exited $rc: $out"
     done
     run merge "$work/shard0/latest" "$work/shard1/latest" --reports "$work/merged"
     [ "$rc" -eq 0 ] || fail "merge exited $rc: $out"
