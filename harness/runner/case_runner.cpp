@@ -117,6 +117,7 @@ class ReferenceCache {
             scene_instances_ = state.instances;
         }
         auto expected = scene_->trace(batch, options);
+        expected.content_key = key;  // what the cached file is looked up by
         last_compute_seconds_ = since(compute_start);
         ++ledger_.reference_computed;
         if (!path.empty()) {

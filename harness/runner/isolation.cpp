@@ -378,7 +378,11 @@ void exhaust_memory() {
 }
 
 std::string describe_status(int status) {
-    if (WIFSIGNALED(status)) return "killed by " + describe_signal(WTERMSIG(status));
+    if (WIFSIGNALED(status))
+        return "killed by " + describe_signal(WTERMSIG(status)) +
+               (WTERMSIG(status) == SIGABRT
+                    ? ": an assertion, std::terminate or a sanitizer report (see stderr)"
+                    : "");
     if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
     return "ended with wait status " + std::to_string(status);
 }
@@ -516,7 +520,10 @@ IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::pat
     InterruptWindow window;
     Pipe fds;
     pid_t pid = start_worker(fds, [&](const FrameWriter& out) {
-        if (c.name == options.hooks.crash_case) std::raise(SIGSEGV);
+        if (c.name == options.hooks.crash_case) {
+            std::signal(SIGSEGV, SIG_DFL);  // a plain crash, also under ASan (which catches SIGSEGV)
+            std::raise(SIGSEGV);
+        }
         if (c.name == options.hooks.hang_case)
             for (;;) ::pause();
         // The size first, so the parent can scale the timeout; a scene error is run_case's to report.

@@ -51,6 +51,53 @@ case "$name" in
     [ "$rc" -eq 2 ] || fail "a missing file must exit 2, got $rc"
     grep -q 'nope.json' <<<"$out" || fail "the message does not name the file: $out"
     ;;
+  ledger_skips_unneeded_work)
+    # smoke: triangles only, no compaction, no any-hit, no built-ins: three modules, no
+    # compaction query, the skips listed.
+    run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "smoke exited $rc: $out"
+    results="$work/r/latest/results.json"
+    grep -q '"shaders_compiled": 3,' "$results" || fail "smoke must compile exactly raygen, miss and closest-hit"
+    grep -q '"compacted_size"' "$results" && grep -q '"compacted_size": [0-9]' "$results" && fail "a compaction query ran"
+    grep -q 'compaction of mesh: not asked for' "$results" || fail "the skipped compaction is not in the ledger"
+    grep -q 'intersection shader: no AABB geometry reached' "$results" || fail "the skipped intersection shader is not in the ledger"
+    grep -q 'built-in probes: not asked for' "$results" || fail "the skipped built-in probes are not in the ledger"
+    ;;
+  ledger_second_run_uses_caches)
+    # The reference result and the pipeline come from the disk caches on the second run.
+    export XDG_CACHE_HOME="$work/xdg"
+    run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r1" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "first run exited $rc: $out"
+    grep -q '"reference_computed": 1,' "$work/r1/latest/results.json" || fail "the first run did not compute the reference"
+    run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r2" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "second run exited $rc: $out"
+    r2="$work/r2/latest/results.json"
+    grep -q '"reference_computed": 0,' "$r2" || fail "the second run recomputed the reference"
+    grep -q '"reference_cache_hits": 1,' "$r2" || fail "the second run did not read the reference cache"
+    ls "$work/c"/pipelines-*.bin >/dev/null 2>&1 || fail "no pipeline cache file was written"
+    grep -q '"pipeline_cache_hits": 1,' "$r2" || echo "note: the driver reported no pipeline-cache hit (creation feedback is optional)"
+    ;;
+  identical_blas_is_built_once)
+    # Two cases with the same BLAS content in one process: the second reuses the first's build.
+    mkdir -p "$work/cases"
+    for n in one two; do
+      printf '{"name": "%s", "geometries": [{"name": "g", "generator": {"kind": "grid", "nx": 8, "ny": 8}}], "ray_batches": [{"generator": {"kind": "ortho_grid", "width": 4, "height": 4}}]}\n' "$n" >"$work/cases/$n.json"
+    done
+    run run "$work/cases" --tier all --no-baseline --no-isolation --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "exited $rc: $out"
+    grep -q '"structures_reused": 1,' "$work/r/latest/results.json" || fail "the identical BLAS was built twice"
+    ;;
+  quick_tier_matches_lavapipe_baseline)
+    # CI's gate: the quick tier under the validation layer, compared with the committed lavapipe
+    # baseline for correctness and exact metrics (sizes): lavapipe's known bugs are expected
+    # failures there; any other failure, any validation message or any size change fails.
+    run run "$src/cases" --tier quick --validate --baseline "$src/baselines/lavapipe-25.0.7.json" \
+      --reports "$work/r" --cache-dir "$work/c" -q
+    [ "$rc" -eq 0 ] || fail "the quick tier does not match the lavapipe baseline (exit $rc): $out"
+    grep -q '"validation_messages": \[\]' "$work/r/latest/results.json" || fail "no validation record"
+    grep -q '"validation_messages": \[ *"' "$work/r/latest/results.json" && fail "validation messages: $(grep -m1 -A2 validation_messages "$work/r/latest/results.json")"
+    grep -c '"verdict": "expected_failure"' "$work/r/latest/results.json" >/dev/null || fail "no expected failure was mapped"
+    ;;
   *)
     fail "unknown test $name"
     ;;
