@@ -479,6 +479,17 @@ int main(int argc, char** argv) {
     update->add_option("--output", baseline_file,
                        "baseline file (default: <baselines>/<device>-<driver>.json)");
     update->add_flag("--allow-failures", allow_failures, "accept a run with unexpected failures");
+    std::vector<std::string> expect_failures;
+    update->add_option("--expect-failure", expect_failures,
+                       "CASE=REASON: record CASE as an expected failure with its reason (repeatable)");
+
+    std::string curve_input, curve_case;
+    auto* curve = app.add_subcommand(
+        "curve",
+        "Print a case's error-against-effort curves: the relative error of each timing's median "
+        "after every repetition, with the time spent, to pick the cheapest --target-error/--time-budget");
+    curve->add_option("results", curve_input, "results.json or run folder")->required();
+    curve->add_option("--case", curve_case, "the case")->required();
 
     try {
         app.parse(argc, argv);
@@ -510,12 +521,43 @@ int main(int argc, char** argv) {
             fs::path dir = baseline_dir.empty() ? fs::path("baselines") : fs::path(baseline_dir);
             fs::path path =
                 baseline_file.empty() ? baseline::baseline_path(dir, r.device) : fs::path(baseline_file);
-            baseline::Baseline b =
-                fs::exists(path) ? baseline::update_baseline(baseline::read_baseline(path), r, allow_failures)
-                                 : baseline::from_run(r, allow_failures);
+            baseline::Baseline existing;
+            if (fs::exists(path)) {
+                existing = baseline::read_baseline(path);
+            } else {
+                existing.baseline_key = r.device.baseline_key;
+                existing.device = r.device;
+            }
+            for (const auto& e : expect_failures) {
+                auto eq = e.find('=');
+                if (eq == std::string::npos || eq == 0 || eq + 1 == e.size())
+                    throw std::runtime_error("--expect-failure " + e + ": expected CASE=REASON");
+                existing.expected_failures[e.substr(0, eq)] = e.substr(eq + 1);
+            }
+            baseline::Baseline b = baseline::update_baseline(existing, r, allow_failures);
             baseline::write_baseline(b, path);
             std::printf("wrote %s (%zu case(s))\n", path.string().c_str(), b.cases.size());
             return exit_ok;
+        }
+        if (*curve) {
+            auto runs = read_results({curve_input});
+            for (const auto& c : runs.front().cases) {
+                if (c.name != curve_case) continue;
+                if (c.timings.empty())
+                    std::printf("%s times nothing (check.timed is empty)\n", c.name.c_str());
+                for (const auto& [metric, t] : c.timings) {
+                    std::printf("%s: median %.6g s, 95%% interval [%.6g, %.6g], %zu samples, %.3g s spent\n",
+                                metric.c_str(), t.median, t.ci_low, t.ci_high, t.samples.size(),
+                                t.time_spent);
+                    std::printf("  %11s %12s %15s\n", "repetitions", "time spent", "relative error");
+                    for (const auto& p : t.error_curve)
+                        std::printf("  %11u %11.3fs %14.2f%%\n", p.repetitions, p.time_spent,
+                                    100.0 * p.relative_error);
+                }
+                return exit_ok;
+            }
+            std::fprintf(stderr, "asbench: %s has no case %s\n", curve_input.c_str(), curve_case.c_str());
+            return exit_input;
         }
     } catch (const vk::VulkanError& e) {
         std::fprintf(stderr, "asbench: %s\n", e.what());

@@ -87,17 +87,6 @@ case "$name" in
     [ "$rc" -eq 0 ] || fail "exited $rc: $out"
     grep -q '"structures_reused": 1,' "$work/r/latest/results.json" || fail "the identical BLAS was built twice"
     ;;
-  quick_tier_matches_lavapipe_baseline)
-    # CI's gate: the quick tier under the validation layer, compared with the committed lavapipe
-    # baseline for correctness and exact metrics (sizes): lavapipe's known bugs are expected
-    # failures there; any other failure, any validation message or any size change fails.
-    run run "$src/cases" --tier quick --validate --baseline "$src/baselines/lavapipe-25.0.7.json" \
-      --reports "$work/r" --cache-dir "$work/c" -q
-    [ "$rc" -eq 0 ] || fail "the quick tier does not match the lavapipe baseline (exit $rc): $out"
-    grep -q '"validation_messages": \[\]' "$work/r/latest/results.json" || fail "no validation record"
-    grep -q '"validation_messages": \[ *"' "$work/r/latest/results.json" && fail "validation messages: $(grep -m1 -A2 validation_messages "$work/r/latest/results.json")"
-    grep -c '"verdict": "expected_failure"' "$work/r/latest/results.json" >/dev/null || fail "no expected failure was mapped"
-    ;;
   *)
     fail "unknown test $name"
     ;;

@@ -144,7 +144,10 @@ assert len(a["cases"]) == len(b["cases"]) == 2
 EOF
     ;;
   quick_tier_validates_clean)
-    run run "$src/cases" --tier quick --validate --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    # CI's gate: under the validation layer and against the committed lavapipe baseline, whose
+    # expected failures are lavapipe's known bugs; any other failure or any size change fails.
+    run run "$src/cases" --tier quick --validate --baseline "$src/baselines/lavapipe-25.0.7.json" \
+      --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "the quick tier under --validate exited $rc: $out"
     check_results "$work/r/latest/results.json" '
 assert r["cases"], "no quick case ran"

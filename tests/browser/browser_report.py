@@ -1,0 +1,356 @@
+#!/usr/bin/env python3
+"""Opens asbench's report.html in headless Chromium and checks what a person would see.
+
+    browser_report.py ASBENCH SOURCE_DIR OUTPUT_DIR
+
+Runs a handful of cases on the default device (lavapipe in CI) twice, writes the one-run page of
+the first run and, with `asbench report`, a page comparing both runs. Each page is loaded in
+headless Chromium (--dump-dom after its scripts ran, a network log, and a screenshot); the checks:
+every plot canvas was drawn (the page's rendered count equals the number of canvases, at least 3,
+one per plot of the page's data block, and one for each metric family the results hold), the page
+caught no script error and Chromium logged no uncaught exception, the verdict table shows every case
+with the verdict results.json holds, and nothing refers to or fetched anything over http(s).
+Screenshots and DOM dumps are left in OUTPUT_DIR. Exits 77 (ctest SKIP) when Chromium is missing.
+"""
+
+import html.parser
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+SKIP = 77
+VOID_ELEMENTS = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source",
+                 "track", "wbr"}
+# Cases of the runs. smoke and builtins_aabbs give every table; the other three give the plots that
+# need timings (perf), an update (api_blas_update) or stress curves (stress).
+FIRST_RUN_CASES = ["quick/smoke.json", "quick/builtins_aabbs.json", "quick/api_blas_update.json",
+                   "stress/stress.ci.watertight.fan_4.json", "perf/small_blases_64.json"]
+SECOND_RUN_CASES = ["quick/smoke.json", "quick/builtins_aabbs.json"]
+# Metric families of results.json and the plot (data-plot) that draws each.
+METRIC_PLOTS = {"trace_rays_per_second:": "trace-rate", "compaction_ratio:": "compaction",
+                "update_over_rebuild:": "update-rebuild", "stress:": "stress"}
+URL_ATTRIBUTES = {"src", "href", "srcset", "poster", "data", "action", "formaction", "background",
+                  "manifest", "ping", "xlink:href"}
+CHROMIUM_TIMEOUT_S = 25
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+class Element:
+    def __init__(self, tag, attributes, parent):
+        self.tag = tag
+        self.attributes = attributes
+        self.parent = parent
+        self.children = []
+        self.text_parts = []
+
+    def text(self):
+        return "".join(self.text_parts + [child.text() for child in self.children]).strip()
+
+    def walk(self):
+        yield self
+        for child in self.children:
+            yield from child.walk()
+
+    def classes(self):
+        return (self.attributes.get("class") or "").split()
+
+
+class TreeBuilder(html.parser.HTMLParser):
+    """The element tree of a serialized DOM (Chromium writes every non-void end tag)."""
+
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.root = Element("#document", {}, None)
+        self.current = self.root
+
+    def handle_starttag(self, tag, attrs):
+        element = Element(tag, {name: (value or "") for name, value in attrs}, self.current)
+        self.current.children.append(element)
+        if tag not in VOID_ELEMENTS:
+            self.current = element
+
+    def handle_startendtag(self, tag, attrs):
+        self.current.children.append(Element(tag, {name: (value or "") for name, value in attrs}, self.current))
+
+    def handle_endtag(self, tag):
+        element = self.current
+        while element is not self.root and element.tag != tag:
+            element = element.parent
+        if element is not self.root:
+            self.current = element.parent
+
+    def handle_data(self, data):
+        self.current.text_parts.append(data)
+
+
+def parse_dom(text):
+    builder = TreeBuilder()
+    builder.feed(text)
+    builder.close()
+    return builder.root
+
+
+def find_chromium():
+    override = os.environ.get("ASBENCH_CHROMIUM")
+    if override:
+        return override if os.access(override, os.X_OK) else None
+    for name in ("chromium", "chromium-browser"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def run_process(command, timeout, label, env=None):
+    """Runs command in its own process group (Chromium forks helpers); kills the group on timeout."""
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               errors="replace", start_new_session=True, env=env)
+    try:
+        stdout, stderr = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        raise Failure(f"{label} did not finish in {timeout} s")
+    return process.returncode, stdout, stderr
+
+
+class Browser:
+    def __init__(self, executable, work):
+        self.executable = executable
+        self.work = work
+        self.profiles = 0
+
+    def _command(self, page, extra):
+        self.profiles += 1
+        profile = os.path.join(self.work, f"chromium-profile-{self.profiles}")
+        return [self.executable, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                "--no-first-run", "--disable-background-networking", "--disable-component-update",
+                "--disable-sync", "--disable-extensions", "--hide-scrollbars", f"--user-data-dir={profile}",
+                "--virtual-time-budget=5000", "--enable-logging=stderr", "--log-level=0",
+                *extra, "file://" + os.path.abspath(page)]
+
+    def dump_dom(self, page, net_log):
+        rc, stdout, stderr = run_process(self._command(page, [f"--log-net-log={net_log}", "--dump-dom"]),
+                                         CHROMIUM_TIMEOUT_S, f"chromium --dump-dom {page}")
+        check(rc == 0, f"chromium --dump-dom exited {rc}:\n{stderr[-3000:]}")
+        check("<html" in stdout, f"chromium printed no DOM for {page}:\n{stderr[-3000:]}")
+        return stdout, stderr
+
+    def screenshot(self, page, png, width, height):
+        rc, _, stderr = run_process(
+            self._command(page, [f"--screenshot={png}", f"--window-size={width},{height}"]),
+            CHROMIUM_TIMEOUT_S, f"chromium --screenshot {page}")
+        check(rc == 0 and os.path.isfile(png), f"chromium --screenshot exited {rc}:\n{stderr[-3000:]}")
+        with open(png, "rb") as file:
+            header = file.read(24)
+        check(header[:8] == b"\x89PNG\r\n\x1a\n" and header[12:16] == b"IHDR", f"{png} is not a PNG")
+        size = (int.from_bytes(header[16:20], "big"), int.from_bytes(header[20:24], "big"))
+        check(size == (width, height), f"{png} is {size[0]} x {size[1]}, asked for {width} x {height}")
+        return stderr
+
+
+# Chromium's --enable-logging line for a console message:
+#   [pid:tid:time:INFO:CONSOLE:12] "Uncaught TypeError: ...", source: file:///.../report.html (12)
+CONSOLE_LINE = re.compile(r':CONSOLE(?::\d+)?\] "(?P<message>.*)", source: (?P<source>\S*)')
+
+
+def console_messages(stderr):
+    return [(m.group("message"), m.group("source")) for m in map(CONSOLE_LINE.search, stderr.splitlines()) if m]
+
+
+def page_requests(net_log):
+    """URLs the page (not the browser itself) asked the network for: requests whose network
+    isolation key is the page's file:// origin."""
+    with open(net_log, encoding="utf-8", errors="replace") as file:
+        text = file.read()
+    # Chromium may be killed before it closes the JSON; the events array is still readable.
+    try:
+        log = json.loads(text)
+    except json.JSONDecodeError:
+        log = json.loads(text.rstrip().rstrip(",") + "]}")
+    urls = []
+    for event in log.get("events", []):
+        params = event.get("params") or {}
+        if "url" in params and "file://" in str(params.get("network_isolation_key", "")):
+            urls.append(params["url"])
+    return sorted(set(urls))
+
+
+def load_results(run_folder):
+    with open(os.path.join(run_folder, "results.json"), encoding="utf-8") as file:
+        return json.load(file)
+
+
+def expected_plot_kinds(runs):
+    kinds = set()
+    for run in runs:
+        for case in run["cases"]:
+            for key in case.get("metrics", {}):
+                for prefix, kind in METRIC_PLOTS.items():
+                    if key.startswith(prefix) and len(key) > len(prefix):
+                        kinds.add(kind)
+            if case.get("batches"):
+                kinds.add("watertight")
+    return kinds
+
+
+def check_page(label, dom_text, stderr, net_log, runs):
+    """Every check of one loaded page; returns the number of canvases drawn."""
+    root = parse_dom(dom_text)
+    elements = list(root.walk())
+    html_element = next((e for e in elements if e.tag == "html"), None)
+    check(html_element is not None, f"{label}: no <html> element in the DOM")
+
+    # Script errors: those the page caught, and uncaught ones Chromium logged.
+    errors_attribute = html_element.attributes.get("data-asbench-errors")
+    check(errors_attribute is not None, f"{label}: the page's script did not publish data-asbench-errors")
+    errors = json.loads(errors_attribute)
+    check(errors == [], f"{label}: the page caught script errors: {errors}")
+    uncaught = [m for m in console_messages(stderr) if "Uncaught" in m[0] or "Error" in m[0]]
+    check(not uncaught, f"{label}: Chromium logged errors: {uncaught}")
+    check(html_element.attributes.get("data-asbench-chartjs") == "true",
+          f"{label}: Chart.js did not load (data-asbench-chartjs="
+          f"{html_element.attributes.get('data-asbench-chartjs')!r})")
+    check(not any(e.attributes.get("id") == "chartjs-missing" for e in elements),
+          f"{label}: the page says Chart.js is missing")
+
+    # Plots: every canvas drawn, one per plot of the data block.
+    rendered_attribute = html_element.attributes.get("data-asbench-rendered")
+    check(rendered_attribute is not None and rendered_attribute.isdigit(),
+          f"{label}: the page's script did not finish (data-asbench-rendered={rendered_attribute!r})")
+    rendered = int(rendered_attribute)
+    canvases = [e for e in elements if e.tag == "canvas"]
+    check(rendered == len(canvases), f"{label}: {rendered} charts drawn but {len(canvases)} canvases")
+    check(len(canvases) >= 3, f"{label}: only {len(canvases)} plots")
+    for canvas in canvases:
+        name = canvas.attributes.get("id", "?")
+        check(name.startswith("plot-") and canvas.attributes.get("data-plot"), f"{label}: odd canvas {name}")
+        check(canvas.attributes.get("data-rendered") == "true", f"{label}: canvas {name} was not drawn")
+        check(int(canvas.attributes.get("width", "0")) > 0 and int(canvas.attributes.get("height", "0")) > 0,
+              f"{label}: canvas {name} has no drawing size")
+    data_element = next((e for e in elements if e.tag == "script" and e.attributes.get("id") == "asbench-data"),
+                        None)
+    check(data_element is not None and data_element.attributes.get("type") == "application/json",
+          f"{label}: no <script type=application/json id=asbench-data>")
+    data = json.loads(data_element.text())
+    plot_ids = sorted(plot["id"] for plot in data["plots"])
+    check(plot_ids == sorted(c.attributes["id"] for c in canvases),
+          f"{label}: canvases {sorted(c.attributes['id'] for c in canvases)} != data block plots {plot_ids}")
+    drawn_kinds = {c.attributes["data-plot"] for c in canvases}
+    missing_kinds = expected_plot_kinds(runs) - drawn_kinds
+    check(not missing_kinds, f"{label}: the results hold data for plots {sorted(missing_kinds)}, not drawn")
+
+    # Sections and tables.
+    for section in ("runs", "verdicts", "sizes", "plots", "coverage", "changes", "problems"):
+        check(any(e.tag == "section" and e.attributes.get("id") == section for e in elements),
+              f"{label}: no section #{section}")
+    verdict_table = next((e for e in elements if e.tag == "table" and "verdicts" in e.classes()), None)
+    check(verdict_table is not None, f"{label}: no verdict table")
+    rows = [e for e in verdict_table.walk() if e.tag == "tr"]
+    header = [c.text() for c in rows[0].children if c.tag == "th"]
+    check(header[:2] == ["Case", "Tier"] and len(header) == 2 + len(runs),
+          f"{label}: verdict table header {header} for {len(runs)} run(s)")
+    table = {}
+    for row in rows[1:]:
+        cells = [c for c in row.children if c.tag == "td"]
+        table[cells[0].text()] = cells[2:]
+    all_names = sorted({case["name"] for run in runs for case in run["cases"]})
+    check(sorted(table) == all_names, f"{label}: verdict table lists {sorted(table)}, the runs hold {all_names}")
+    for r, run in enumerate(runs):
+        verdicts = {case["name"]: case["verdict"] for case in run["cases"]}
+        for name, cells in table.items():
+            shown = cells[r].text()
+            expected = verdicts.get(name, "-")
+            check(shown == expected, f"{label}: verdict of {name} in run {r + 1} shows {shown!r}, "
+                                     f"results.json holds {expected!r}")
+    sizes_table = next((e for e in elements if e.tag == "table" and "sizes" in e.classes()), None)
+    check(sizes_table is not None, f"{label}: no structure size table")
+
+    # Offline: no element refers to http(s), nothing but in-page anchors and data: URIs is
+    # referenced at all, and the page fetched nothing from the network.
+    for element in elements:
+        for name, value in element.attributes.items():
+            check(not re.search(r"https?://", value, re.I),
+                  f"{label}: <{element.tag} {name}={value[:120]!r}> refers to the network")
+            if name in URL_ATTRIBUTES:
+                check(value.startswith("#") or value.startswith("data:"),
+                      f"{label}: <{element.tag} {name}={value[:120]!r}> refers to another file")
+        if element.tag == "style":
+            check(not re.search(r"url\(|@import", element.text(), re.I), f"{label}: a style loads a resource")
+    requests = page_requests(net_log)
+    check(not requests, f"{label}: the page asked the network for {requests}")
+    return len(canvases)
+
+
+def asbench_run(asbench, source, cases, reports, cache):
+    command = [asbench, "run", *[os.path.join(source, "cases", c) for c in cases], "--tier", "all",
+               "--no-baseline", "--time-budget", "0.2", "--reports", reports, "--cache-dir", cache]
+    rc, stdout, stderr = run_process(command, 40, "asbench run")
+    check(rc == 0, f"asbench run exited {rc}:\n{stdout[-3000:]}\n{stderr[-3000:]}")
+    folder = os.path.realpath(os.path.join(reports, "latest"))
+    check(os.path.isfile(os.path.join(folder, "report.html")), f"no report.html in {folder}")
+    return folder
+
+
+def main():
+    if len(sys.argv) != 4:
+        print(__doc__)
+        return 2
+    asbench, source, output = sys.argv[1:]
+    chromium = find_chromium()
+    if not chromium:
+        print("SKIP: Chromium is not installed (Debian package chromium; scripts/setup installs it), "
+              "or ASBENCH_CHROMIUM does not name an executable")
+        return SKIP
+    started = time.monotonic()
+    shutil.rmtree(output, ignore_errors=True)
+    os.makedirs(output)
+    with tempfile.TemporaryDirectory(prefix="asbench-browser-") as work:
+        cache = os.path.join(work, "cache")
+        first = asbench_run(asbench, source, FIRST_RUN_CASES, os.path.join(work, "run1"), cache)
+        second = asbench_run(asbench, source, SECOND_RUN_CASES, os.path.join(work, "run2"), cache)
+        two_runs_page = os.path.join(output, "report_two_runs.html")
+        rc, stdout, stderr = run_process([asbench, "report", first, second, "-o", two_runs_page], 30,
+                                         "asbench report")
+        check(rc == 0 and os.path.isfile(two_runs_page), f"asbench report exited {rc}:\n{stdout}\n{stderr}")
+        one_run_page = os.path.join(output, "report.html")
+        shutil.copyfile(os.path.join(first, "report.html"), one_run_page)
+
+        browser = Browser(chromium, work)
+        pages = [("one run", one_run_page, [load_results(first)]),
+                 ("two runs", two_runs_page, [load_results(first), load_results(second)])]
+        for label, page, runs in pages:
+            stem = os.path.splitext(page)[0]
+            dom, stderr = browser.dump_dom(page, stem + ".netlog.json")
+            with open(stem + ".dom.html", "w", encoding="utf-8") as file:
+                file.write(dom)
+            canvases = check_page(label, dom, stderr, stem + ".netlog.json", runs)
+            shot_stderr = browser.screenshot(page, stem + ".png", 1400, 3000)
+            uncaught = [m for m in console_messages(shot_stderr) if "Uncaught" in m[0] or "Error" in m[0]]
+            check(not uncaught, f"{label}: Chromium logged errors while taking the screenshot: {uncaught}")
+            print(f"{label}: {canvases} plots drawn, no script error, {len(runs)} run column(s), offline; "
+                  f"screenshot: {stem}.png")
+    print(f"browser report test passed in {time.monotonic() - started:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except Failure as failure:
+        print(f"FAIL: {failure}")
+        sys.exit(1)
