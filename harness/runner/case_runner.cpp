@@ -35,12 +35,6 @@ std::string hex64(uint64_t v) {
     return buf;
 }
 
-std::string hex_bytes(const uint8_t* bytes, size_t n) {
-    std::string s;
-    for (size_t i = 0; i < n; ++i) s += hex64(bytes[i]).substr(14);
-    return s;
-}
-
 // One BLAS on the device: its inputs for the current state and the structure traced.
 struct DeviceBlas {
     vk::BuildInputs inputs;
@@ -392,8 +386,8 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 std::string("driver UUID in header ") +
                 (ser.header_driver_uuid_matches
                      ? "matches"
-                     : "DIFFERS (header " + hex_bytes(ser.header_driver_uuid, VK_UUID_SIZE) + ", device " +
-                           hex_bytes(caps.driver_uuid, VK_UUID_SIZE) + ")") +
+                     : "DIFFERS (header " + hex_string(ser.header_driver_uuid, VK_UUID_SIZE) + ", device " +
+                           hex_string(caps.driver_uuid, VK_UUID_SIZE) + ")") +
                 ", size field " + (ser.header_size_matches ? "matches" : "DIFFERS") + ", compatibility " +
                 (ser.compatible ? "COMPATIBLE" : "INCOMPATIBLE");
             if (!ser.header_driver_uuid_matches || !ser.header_size_matches || !ser.compatible)

@@ -7,16 +7,6 @@
 namespace asb::runner {
 namespace {
 
-std::string hex(const uint8_t* bytes, size_t n) {
-    std::string s;
-    char buf[3];
-    for (size_t i = 0; i < n; ++i) {
-        std::snprintf(buf, sizeof buf, "%02x", bytes[i]);
-        s += buf;
-    }
-    return s;
-}
-
 std::string lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -24,6 +14,17 @@ std::string lower(std::string s) {
 }
 
 }  // namespace
+
+std::string hex_string(const uint8_t* bytes, size_t n) {
+    static constexpr char digits[] = "0123456789abcdef";
+    std::string s;
+    s.reserve(2 * n);
+    for (size_t i = 0; i < n; ++i) {
+        s += digits[bytes[i] >> 4];
+        s += digits[bytes[i] & 0xF];
+    }
+    return s;
+}
 
 std::string baseline_key(const vk::Capabilities& caps) {
     // llvmpipe's device name carries the LLVM version and vector width; the driver name is the device.
@@ -46,10 +47,11 @@ DeviceSession::DeviceSession(const vk::Instance& instance, const vk::Instance::P
     : device(instance, physical, features),
       commands(device),
       scratch(device),
-      pipeline_cache(device, cache_dir.empty()
-                                 ? std::filesystem::path()
-                                 : cache_dir / ("pipelines-" + baseline_key(physical.caps) + "-" +
-                                                hex(physical.caps.device_uuid, VK_UUID_SIZE) + ".bin")),
+      pipeline_cache(device,
+                     cache_dir.empty()
+                         ? std::filesystem::path()
+                         : cache_dir / ("pipelines-" + baseline_key(physical.caps) + "-" +
+                                        hex_string(physical.caps.device_uuid, VK_UUID_SIZE) + ".bin")),
       spirv(spirv_dir) {}
 
 DevicePool::DevicePool(bool validation, const std::string& selector, std::filesystem::path cache_dir,

@@ -40,16 +40,6 @@ double seconds_since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-std::string hex(const uint8_t* bytes, size_t n) {
-    std::string s;
-    char buf[3];
-    for (size_t i = 0; i < n; ++i) {
-        std::snprintf(buf, sizeof buf, "%02x", bytes[i]);
-        s += buf;
-    }
-    return s;
-}
-
 // ---- frames on the worker's pipe: "ASBF <kind> <bytes>\n<payload>" ----
 
 struct Frame {
@@ -412,7 +402,7 @@ DeviceIdentity identity_of(const vk::Capabilities& caps) {
     id.vendor_id = caps.vendor_id;
     id.device_id = caps.device_id;
     id.api_version = caps.api_version;
-    id.driver_uuid = hex(caps.driver_uuid, VK_UUID_SIZE);
+    id.driver_uuid = hex_string(caps.driver_uuid, VK_UUID_SIZE);
     id.baseline_key = baseline_key(caps);
     return id;
 }

@@ -16,6 +16,21 @@ bool cache_hit_of(const VkPipelineCreationFeedback& f) {
            (f.flags & VK_PIPELINE_CREATION_FEEDBACK_APPLICATION_PIPELINE_CACHE_HIT_BIT);
 }
 
+// A layout of one descriptor set and one push-constant block seen by `stages`.
+VkPipelineLayout create_pipeline_layout(Device& device, VkDescriptorSetLayout set_layout,
+                                        VkShaderStageFlags stages, uint32_t push_constant_bytes) {
+    VkPushConstantRange push{stages, 0, push_constant_bytes};
+    VkPipelineLayoutCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    info.setLayoutCount = 1;
+    info.pSetLayouts = &set_layout;
+    info.pushConstantRangeCount = 1;
+    info.pPushConstantRanges = &push;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    check(device.fn().vkCreatePipelineLayout(device.handle(), &info, nullptr, &layout),
+          "vkCreatePipelineLayout");
+    return layout;
+}
+
 }  // namespace
 
 ShaderModule::ShaderModule(Device& device, std::span<const uint32_t> spirv) : device_(device) {
@@ -90,14 +105,7 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
         bindings.push_back(
             {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_INTERSECTION_BIT_KHR, nullptr});
     set_ = std::make_unique<DescriptorSet>(device, bindings);
-    VkDescriptorSetLayout set_layout = set_->layout();
-    VkPushConstantRange push{all_rt, 0, d.push_constant_bytes};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 1;
-    pl.pSetLayouts = &set_layout;
-    pl.pushConstantRangeCount = 1;
-    pl.pPushConstantRanges = &push;
-    check(fn.vkCreatePipelineLayout(device.handle(), &pl, nullptr, &layout_), "vkCreatePipelineLayout");
+    layout_ = create_pipeline_layout(device, set_->layout(), all_rt, d.push_constant_bytes);
 
     // Stages: 0 raygen, 1 miss, 2 closest-hit, then any-hit and intersection when used.
     std::vector<VkPipelineShaderStageCreateInfo> stages;
@@ -150,7 +158,8 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
     info.maxPipelineRayRecursionDepth = 1;
     info.layout = layout_;
     VkPipelineCreationFeedback feedback{};
-    VkPipelineCreationFeedbackCreateInfo feedback_info{VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
+    VkPipelineCreationFeedbackCreateInfo feedback_info{
+        VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
     feedback_info.pPipelineCreationFeedback = &feedback;
     if (device.caps().api_version_number >= VK_API_VERSION_1_3) info.pNext = &feedback_info;
     check(fn.vkCreateRayTracingPipelinesKHR(device.handle(), VK_NULL_HANDLE, cache, 1, &info, nullptr,
@@ -269,14 +278,7 @@ ComputePipeline::ComputePipeline(Device& device, const ShaderModule& shader,
                                  uint32_t push_constant_bytes, VkPipelineCache cache)
     : device_(device), set_(device, bindings) {
     const auto& fn = device.fn();
-    VkDescriptorSetLayout set_layout = set_.layout();
-    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
-    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    pl.setLayoutCount = 1;
-    pl.pSetLayouts = &set_layout;
-    pl.pushConstantRangeCount = 1;
-    pl.pPushConstantRanges = &push;
-    check(fn.vkCreatePipelineLayout(device.handle(), &pl, nullptr, &layout_), "vkCreatePipelineLayout");
+    layout_ = create_pipeline_layout(device, set_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, push_constant_bytes);
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
     info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
     info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -284,7 +286,8 @@ ComputePipeline::ComputePipeline(Device& device, const ShaderModule& shader,
     info.stage.pName = "main";
     info.layout = layout_;
     VkPipelineCreationFeedback feedback{};
-    VkPipelineCreationFeedbackCreateInfo feedback_info{VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
+    VkPipelineCreationFeedbackCreateInfo feedback_info{
+        VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
     feedback_info.pPipelineCreationFeedback = &feedback;
     if (device.caps().api_version_number >= VK_API_VERSION_1_3) info.pNext = &feedback_info;
     check(fn.vkCreateComputePipelines(device.handle(), cache, 1, &info, nullptr, &pipeline_),

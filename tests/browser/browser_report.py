@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Opens asbench's report.html in headless Chromium and checks what a person would see.
 
-    browser_report.py ASBENCH SOURCE_DIR OUTPUT_DIR
+    browser_report.py report|self-check ASBENCH SOURCE_DIR OUTPUT_DIR
 
 Runs a handful of cases on the default device (lavapipe in CI) twice, writes the one-run page of
 the first run and, with `asbench report`, a page comparing both runs. Each page is loaded in
@@ -27,17 +27,23 @@ import time
 SKIP = 77
 VOID_ELEMENTS = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source",
                  "track", "wbr"}
-# Cases of the runs. smoke and builtins_aabbs give every table; the other three give the plots that
-# need timings (perf), an update (api_blas_update) or stress curves (stress).
+# Cases of the runs (under cases/). smoke and builtins_aabbs give every table; api_blas_update gives
+# the update plot, the stress case a stress curve, and a cut of perf/small_blases_64 (written by
+# small_perf_case) the plots of timed builds and traces and of compaction.
 FIRST_RUN_CASES = ["quick/smoke.json", "quick/builtins_aabbs.json", "quick/api_blas_update.json",
-                   "stress/stress.ci.watertight.fan_4.json", "perf/small_blases_64.json"]
+                   "stress/stress.ci.watertight.fan_4.json"]
 SECOND_RUN_CASES = ["quick/smoke.json", "quick/builtins_aabbs.json"]
+PERF_CASE = "perf/small_blases_64.json"
+PERF_CASE_BLASES = 4
+PERF_CASE_RAYS = 128  # rays per side of the camera batch
 # Metric families of results.json and the plot (data-plot) that draws each.
 METRIC_PLOTS = {"trace_rays_per_second:": "trace-rate", "compaction_ratio:": "compaction",
                 "update_over_rebuild:": "update-rebuild", "stress:": "stress"}
 URL_ATTRIBUTES = {"src", "href", "srcset", "poster", "data", "action", "formaction", "background",
                   "manifest", "ping", "xlink:href"}
 CHROMIUM_TIMEOUT_S = 25
+# Tall enough for the tables and every plot of the one-run page.
+SCREENSHOT_WIDTH, SCREENSHOT_HEIGHT = 1400, 5000
 
 
 class Failure(Exception):
@@ -168,8 +174,10 @@ class Browser:
 CONSOLE_LINE = re.compile(r':CONSOLE(?::\d+)?\] "(?P<message>.*)", source: (?P<source>\S*)')
 
 
-def console_messages(stderr):
-    return [(m.group("message"), m.group("source")) for m in map(CONSOLE_LINE.search, stderr.splitlines()) if m]
+def page_console_messages(stderr):
+    """Console messages (uncaught exceptions included) that came from a file:// page."""
+    found = (CONSOLE_LINE.search(line) for line in stderr.splitlines())
+    return [m.group("message") for m in found if m and m.group("source").startswith("file://")]
 
 
 def page_requests(net_log):
@@ -220,8 +228,8 @@ def check_page(label, dom_text, stderr, net_log, runs):
     check(errors_attribute is not None, f"{label}: the page's script did not publish data-asbench-errors")
     errors = json.loads(errors_attribute)
     check(errors == [], f"{label}: the page caught script errors: {errors}")
-    uncaught = [m for m in console_messages(stderr) if "Uncaught" in m[0] or "Error" in m[0]]
-    check(not uncaught, f"{label}: Chromium logged errors: {uncaught}")
+    logged = page_console_messages(stderr)
+    check(not logged, f"{label}: the page wrote to the console (its script never does): {logged}")
     check(html_element.attributes.get("data-asbench-chartjs") == "true",
           f"{label}: Chart.js did not load (data-asbench-chartjs="
           f"{html_element.attributes.get('data-asbench-chartjs')!r})")
@@ -296,8 +304,32 @@ def check_page(label, dom_text, stderr, net_log, runs):
     return len(canvases)
 
 
+def small_perf_case(source, folder):
+    """perf/small_blases_64 cut to its first PERF_CASE_BLASES BLASes and a smaller camera batch, so
+    that it runs in a second and its size table leaves the plots on the screenshot."""
+    with open(os.path.join(source, "cases", PERF_CASE), encoding="utf-8") as file:
+        case = json.load(file)
+    kept = {blas["name"] for blas in case["blases"][:PERF_CASE_BLASES]}
+    check(len(kept) == PERF_CASE_BLASES, f"{PERF_CASE} has fewer than {PERF_CASE_BLASES} BLASes")
+    case["name"] = f"browser.small_blases_{PERF_CASE_BLASES}"
+    case["description"] = f"The first {PERF_CASE_BLASES} BLASes of {PERF_CASE}, for the browser test."
+    case["blases"] = case["blases"][:PERF_CASE_BLASES]
+    used = {geometry for blas in case["blases"] for geometry in blas["geometries"]}
+    case["geometries"] = [g for g in case["geometries"] if g["name"] in used]
+    case["tlas"]["instances"] = [i for i in case["tlas"]["instances"] if i["blas"] in kept]
+    for batch in case["ray_batches"]:
+        batch["generator"]["width"] = batch["generator"]["height"] = PERF_CASE_RAYS
+    case["check"].pop("reference_sample", None)
+    path = os.path.join(folder, case["name"] + ".json")
+    os.makedirs(folder, exist_ok=True)
+    with open(path, "w", encoding="utf-8") as file:
+        json.dump(case, file, indent=1)
+    return path
+
+
 def asbench_run(asbench, source, cases, reports, cache):
-    command = [asbench, "run", *[os.path.join(source, "cases", c) for c in cases], "--tier", "all",
+    command = [asbench, "run", *[c if os.path.isabs(c) else os.path.join(source, "cases", c) for c in cases],
+               "--tier", "all",
                "--no-baseline", "--time-budget", "0.2", "--reports", reports, "--cache-dir", cache]
     rc, stdout, stderr = run_process(command, 40, "asbench run")
     check(rc == 0, f"asbench run exited {rc}:\n{stdout[-3000:]}\n{stderr[-3000:]}")
@@ -306,45 +338,116 @@ def asbench_run(asbench, source, cases, reports, cache):
     return folder
 
 
-def main():
-    if len(sys.argv) != 4:
-        print(__doc__)
-        return 2
-    asbench, source, output = sys.argv[1:]
+def prepare(argv):
+    """The arguments, or None when Chromium is missing (the caller skips)."""
+    if len(argv) != 5 or argv[1] not in ("report", "self-check"):
+        raise Failure("usage: browser_report.py report|self-check ASBENCH SOURCE_DIR OUTPUT_DIR")
     chromium = find_chromium()
     if not chromium:
+        return None
+    mode, asbench, source, output = argv[1:]
+    shutil.rmtree(output, ignore_errors=True)
+    os.makedirs(output)
+    return mode, chromium, asbench, source, output
+
+
+def check_reports(chromium, asbench, source, output, work):
+    """The one-run page of a run and the page comparing it with a second run."""
+    cache = os.path.join(work, "cache")
+    perf_case = small_perf_case(source, os.path.join(work, "cases"))
+    first = asbench_run(asbench, source, FIRST_RUN_CASES + [perf_case], os.path.join(work, "run1"), cache)
+    second = asbench_run(asbench, source, SECOND_RUN_CASES, os.path.join(work, "run2"), cache)
+    two_runs_page = os.path.join(output, "report_two_runs.html")
+    rc, stdout, stderr = run_process([asbench, "report", first, second, "-o", two_runs_page], 30,
+                                     "asbench report")
+    check(rc == 0 and os.path.isfile(two_runs_page), f"asbench report exited {rc}:\n{stdout}\n{stderr}")
+    one_run_page = os.path.join(output, "report.html")
+    shutil.copyfile(os.path.join(first, "report.html"), one_run_page)
+
+    browser = Browser(chromium, work)
+    pages = [("one run", one_run_page, [load_results(first)]),
+             ("two runs", two_runs_page, [load_results(first), load_results(second)])]
+    for label, page, runs in pages:
+        stem = os.path.splitext(page)[0]
+        dom, stderr = browser.dump_dom(page, stem + ".netlog.json")
+        with open(stem + ".dom.html", "w", encoding="utf-8") as file:
+            file.write(dom)
+        canvases = check_page(label, dom, stderr, stem + ".netlog.json", runs)
+        shot_stderr = browser.screenshot(page, stem + ".png", SCREENSHOT_WIDTH, SCREENSHOT_HEIGHT)
+        with open(stem + ".chromium.log", "w", encoding="utf-8") as file:
+            file.write(stderr + shot_stderr)
+        logged = page_console_messages(shot_stderr)
+        check(not logged, f"{label}: the page wrote to the console while its screenshot was taken: {logged}")
+        print(f"{label}: {canvases} plots drawn, no script error, {len(runs)} run column(s), offline; "
+              f"screenshot: {stem}.png")
+
+
+def insert_before(text, marker, addition):
+    check(marker in text, f"the page has no {marker!r} to insert before")
+    at = text.index(marker)
+    return text[:at] + addition + text[at:]
+
+
+def without_chartjs(text):
+    """The page without its inlined Chart.js: the <script> element that ends the <head>."""
+    head_end = text.index("</head>")
+    start = text.rfind("<script>\n", 0, head_end)
+    check(start >= 0 and "asbenchErrors" not in text[start:head_end], "the page inlines no Chart.js")
+    return text[:start] + text[head_end:]
+
+
+# Broken copies of a good page, and what check_page must say about each.
+MUTATIONS = [
+    ("script_error", lambda page: insert_before(page, "</body>", "<script>window.asbenchNoSuchThing.call();</script>"),
+     "caught script errors"),
+    ("undrawn_canvas", lambda page: insert_before(page, "</section>\n<section id=\"coverage\"",
+                                                 "<canvas id=\"plot-extra\" data-plot=\"extra\"></canvas>"),
+     "charts drawn but"),
+    ("no_chartjs", without_chartjs, "Chart.js did not load"),
+    ("image_from_the_web", lambda page: insert_before(page, "</body>", "<img src=\"https://asbench.invalid/a.png\" alt=\"\">"),
+     "refers to the network"),
+    ("fetch_from_script", lambda page: insert_before(
+        page, "</body>", "<script>fetch('https://asbench.invalid/data.json').catch(function () {});</script>"),
+     "the page asked the network"),
+]
+
+
+def self_check(chromium, asbench, source, output, work):
+    """check_page passes a good page and fails each broken copy of it with the expected message."""
+    run = asbench_run(asbench, source, FIRST_RUN_CASES, os.path.join(work, "run"), os.path.join(work, "cache"))
+    runs = [load_results(run)]
+    with open(os.path.join(run, "report.html"), encoding="utf-8") as file:
+        good = file.read()
+    browser = Browser(chromium, work)
+    for name, mutate, expected in [("unchanged", lambda page: page, None)] + MUTATIONS:
+        page = os.path.join(output, name + ".html")
+        with open(page, "w", encoding="utf-8") as file:
+            file.write(mutate(good))
+        dom, stderr = browser.dump_dom(page, os.path.join(output, name + ".netlog.json"))
+        try:
+            check_page(name, dom, stderr, os.path.join(output, name + ".netlog.json"), runs)
+            outcome = None
+        except Failure as failure:
+            outcome = str(failure)
+        if expected is None:
+            check(outcome is None, f"the unchanged page fails: {outcome}")
+        else:
+            check(outcome is not None and expected in outcome,
+                  f"{name}: expected a failure saying {expected!r}, got {outcome!r}")
+        print(f"{name}: {'passes' if expected is None else 'fails: ' + outcome.splitlines()[0][:160]}")
+
+
+def main():
+    prepared = prepare(sys.argv)
+    if prepared is None:
         print("SKIP: Chromium is not installed (Debian package chromium; scripts/setup installs it), "
               "or ASBENCH_CHROMIUM does not name an executable")
         return SKIP
+    mode, chromium, asbench, source, output = prepared
     started = time.monotonic()
-    shutil.rmtree(output, ignore_errors=True)
-    os.makedirs(output)
     with tempfile.TemporaryDirectory(prefix="asbench-browser-") as work:
-        cache = os.path.join(work, "cache")
-        first = asbench_run(asbench, source, FIRST_RUN_CASES, os.path.join(work, "run1"), cache)
-        second = asbench_run(asbench, source, SECOND_RUN_CASES, os.path.join(work, "run2"), cache)
-        two_runs_page = os.path.join(output, "report_two_runs.html")
-        rc, stdout, stderr = run_process([asbench, "report", first, second, "-o", two_runs_page], 30,
-                                         "asbench report")
-        check(rc == 0 and os.path.isfile(two_runs_page), f"asbench report exited {rc}:\n{stdout}\n{stderr}")
-        one_run_page = os.path.join(output, "report.html")
-        shutil.copyfile(os.path.join(first, "report.html"), one_run_page)
-
-        browser = Browser(chromium, work)
-        pages = [("one run", one_run_page, [load_results(first)]),
-                 ("two runs", two_runs_page, [load_results(first), load_results(second)])]
-        for label, page, runs in pages:
-            stem = os.path.splitext(page)[0]
-            dom, stderr = browser.dump_dom(page, stem + ".netlog.json")
-            with open(stem + ".dom.html", "w", encoding="utf-8") as file:
-                file.write(dom)
-            canvases = check_page(label, dom, stderr, stem + ".netlog.json", runs)
-            shot_stderr = browser.screenshot(page, stem + ".png", 1400, 3000)
-            uncaught = [m for m in console_messages(shot_stderr) if "Uncaught" in m[0] or "Error" in m[0]]
-            check(not uncaught, f"{label}: Chromium logged errors while taking the screenshot: {uncaught}")
-            print(f"{label}: {canvases} plots drawn, no script error, {len(runs)} run column(s), offline; "
-                  f"screenshot: {stem}.png")
-    print(f"browser report test passed in {time.monotonic() - started:.1f} s")
+        (check_reports if mode == "report" else self_check)(chromium, asbench, source, output, work)
+    print(f"browser {mode} test passed in {time.monotonic() - started:.1f} s")
     return 0
 
 
