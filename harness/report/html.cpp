@@ -705,6 +705,10 @@ constexpr const char* page_script = R"js(
   }
   window.asbenchChartJs = typeof Chart !== 'undefined';
   window.asbenchRendered = rendered;
+  var root = document.documentElement;
+  root.setAttribute('data-asbench-chartjs', String(window.asbenchChartJs));
+  root.setAttribute('data-asbench-rendered', String(rendered));
+  root.setAttribute('data-asbench-errors', JSON.stringify(errors));
 })();
 )js";
 
@@ -751,9 +755,12 @@ std::string report_html(const std::vector<RunResult>& runs, const std::vector<Ba
 
     std::string out = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
                       html_escape(title) + "</title>\n<style>" + page_style + "</style>\n";
+    // The page's state is also mirrored onto <html> (data-asbench-errors, data-asbench-rendered,
+    // data-asbench-chartjs), where a headless browser's DOM dump shows it.
     out +=
         "<script>window.asbenchErrors = []; window.addEventListener('error', function (e) { "
-        "window.asbenchErrors.push(String(e.message)); });</script>\n";
+        "window.asbenchErrors.push(String(e.message)); document.documentElement.setAttribute("
+        "'data-asbench-errors', JSON.stringify(window.asbenchErrors)); });</script>\n";
     if (chartjs) out += "<script>\n" + script_safe(chartjs->second) + "\n</script>\n";
     out += "</head>\n<body>\n<h1>" + html_escape(title) + "</h1>\n";
     for (std::size_t r = 0; r < runs.size(); ++r) {

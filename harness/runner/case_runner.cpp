@@ -222,9 +222,11 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
             f.primitive_culling =
                 require(caps.primitive_culling, "rayTraversalPrimitiveCulling (pipeline skip flags)");
     }
-    if (contains(c.check.apis, model::Api::ray_query)) {
-        f.ray_query = require(caps.ray_query, "ray query");
-    }
+    // A case that checks both APIs still runs its pipeline part where ray query is missing
+    // (run_case records the ray-query part as skipped); one that checks ray query alone skips.
+    if (contains(c.check.apis, model::Api::ray_query))
+        f.ray_query = contains(c.check.apis, model::Api::pipeline) ? caps.ray_query
+                                                                    : require(caps.ray_query, "ray query");
     // gl_CullMaskEXT is recorded wherever the device can report it.
     if (contains(c.check.probes, model::ProbeSet::builtins) && caps.maintenance1) f.maintenance1 = true;
     missing.clear();
@@ -510,6 +512,12 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         return *pipelines.emplace(flags, std::move(p)).first->second;
     };
     for (const auto& item : coverage_items(c, needs, s.has_aabbs)) r.facts["covers:" + item] = "yes";
+    std::vector<model::Api> apis = c.check.apis;
+    if (contains(apis, model::Api::ray_query) && !features.ray_query) {
+        std::erase(apis, model::Api::ray_query);
+        r.facts["skipped:ray_query"] = "device lacks ray query; the pipeline part ran";
+        ledger.skipped.push_back("ray query: the device lacks it");
+    }
     std::unique_ptr<vk::ComputePipeline> query_pipeline_holder;
     auto query_pipeline = [&]() -> const vk::ComputePipeline& {
         if (!query_pipeline_holder) {
@@ -548,7 +556,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 dev, ds.commands, std::as_bytes(std::span(words)), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
         }
         std::unique_ptr<vk::Buffer> query_table, query_groups;
-        const bool ray_query = contains(c.check.apis, model::Api::ray_query);
+        const bool ray_query = contains(apis, model::Api::ray_query);
         if (ray_query) {
             auto words = probes::aabb_table_words(state.blas_states, *state.instances);
             query_table = std::make_unique<vk::Buffer>(vk::make_buffer_with(
@@ -559,7 +567,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
         }
         for (const auto& batch : s.batches) {
-            for (auto api : c.check.apis) {
+            for (auto api : apis) {
                 const bool query = api == model::Api::ray_query;
                 if (query && batch.pipeline_flags != 0) {
                     ledger.skipped.push_back("ray query of batch " + batch.name +

@@ -3,14 +3,20 @@
 
     browser_report.py report|self-check ASBENCH SOURCE_DIR OUTPUT_DIR
 
-Runs a handful of cases on the default device (lavapipe in CI) twice, writes the one-run page of
-the first run and, with `asbench report`, a page comparing both runs. Each page is loaded in
-headless Chromium (--dump-dom after its scripts ran, a network log, and a screenshot); the checks:
-every plot canvas was drawn (the page's rendered count equals the number of canvases, at least 3,
-one per plot of the page's data block, and one for each metric family the results hold), the page
-caught no script error and Chromium logged no uncaught exception, the verdict table shows every case
-with the verdict results.json holds, and nothing refers to or fetched anything over http(s).
-Screenshots and DOM dumps are left in OUTPUT_DIR. Exits 77 (ctest SKIP) when Chromium is missing.
+report: runs a handful of cases on the default device (lavapipe in CI) twice, takes the one-run
+page of the first run and, from `asbench report`, a page comparing both runs. Each page is loaded
+in headless Chromium (--dump-dom after its scripts ran, with a network log; then a screenshot); the
+checks: every plot canvas was drawn (the page's rendered count equals the number of canvases, at
+least 3, one per plot of the page's data block, and one for each metric family the results hold),
+the page caught no script error and wrote nothing to the console (uncaught exceptions included),
+Chart.js loaded, every section is there, the verdict table shows every case with the verdict
+results.json holds, and nothing refers to or fetched anything over http(s). Screenshots, DOM dumps,
+network and Chromium logs are left in OUTPUT_DIR.
+
+self-check: the same checks pass an unchanged page and fail broken copies of it (MUTATIONS), each
+with the expected message.
+
+Exits 77 (ctest SKIP) when Chromium is not installed; ASBENCH_CHROMIUM may name its executable.
 """
 
 import html.parser
@@ -90,7 +96,8 @@ class TreeBuilder(html.parser.HTMLParser):
             self.current = element
 
     def handle_startendtag(self, tag, attrs):
-        self.current.children.append(Element(tag, {name: (value or "") for name, value in attrs}, self.current))
+        attributes = {name: (value or "") for name, value in attrs}
+        self.current.children.append(Element(tag, attributes, self.current))
 
     def handle_endtag(self, tag):
         element = self.current
@@ -183,6 +190,7 @@ def page_console_messages(stderr):
 def page_requests(net_log):
     """URLs the page (not the browser itself) asked the network for: requests whose network
     isolation key is the page's file:// origin."""
+    check(os.path.isfile(net_log), f"Chromium wrote no network log {net_log}")
     with open(net_log, encoding="utf-8", errors="replace") as file:
         text = file.read()
     # Chromium may be killed before it closes the JSON; the events array is still readable.
@@ -248,10 +256,11 @@ def check_page(label, dom_text, stderr, net_log, runs):
         name = canvas.attributes.get("id", "?")
         check(name.startswith("plot-") and canvas.attributes.get("data-plot"), f"{label}: odd canvas {name}")
         check(canvas.attributes.get("data-rendered") == "true", f"{label}: canvas {name} was not drawn")
-        check(int(canvas.attributes.get("width", "0")) > 0 and int(canvas.attributes.get("height", "0")) > 0,
-              f"{label}: canvas {name} has no drawing size")
-    data_element = next((e for e in elements if e.tag == "script" and e.attributes.get("id") == "asbench-data"),
-                        None)
+        width, height = canvas.attributes.get("width", ""), canvas.attributes.get("height", "")
+        check(width.isdigit() and height.isdigit() and int(width) > 0 and int(height) > 0,
+              f"{label}: canvas {name} has no drawing size ({width!r} x {height!r})")
+    data_element = next(
+        (e for e in elements if e.tag == "script" and e.attributes.get("id") == "asbench-data"), None)
     check(data_element is not None and data_element.attributes.get("type") == "application/json",
           f"{label}: no <script type=application/json id=asbench-data>")
     data = json.loads(data_element.text())
@@ -275,9 +284,11 @@ def check_page(label, dom_text, stderr, net_log, runs):
     table = {}
     for row in rows[1:]:
         cells = [c for c in row.children if c.tag == "td"]
+        check(len(cells) == 2 + len(runs), f"{label}: verdict table row {[c.text() for c in cells]}")
         table[cells[0].text()] = cells[2:]
     all_names = sorted({case["name"] for run in runs for case in run["cases"]})
-    check(sorted(table) == all_names, f"{label}: verdict table lists {sorted(table)}, the runs hold {all_names}")
+    check(sorted(table) == all_names,
+          f"{label}: verdict table lists {sorted(table)}, the runs hold {all_names}")
     for r, run in enumerate(runs):
         verdicts = {case["name"]: case["verdict"] for case in run["cases"]}
         for name, cells in table.items():
@@ -328,9 +339,9 @@ def small_perf_case(source, folder):
 
 
 def asbench_run(asbench, source, cases, reports, cache):
-    command = [asbench, "run", *[c if os.path.isabs(c) else os.path.join(source, "cases", c) for c in cases],
-               "--tier", "all",
-               "--no-baseline", "--time-budget", "0.2", "--reports", reports, "--cache-dir", cache]
+    case_files = [c if os.path.isabs(c) else os.path.join(source, "cases", c) for c in cases]
+    command = [asbench, "run", *case_files, "--tier", "all", "--no-baseline", "--time-budget", "0.2",
+               "--reports", reports, "--cache-dir", cache]
     rc, stdout, stderr = run_process(command, 40, "asbench run")
     check(rc == 0, f"asbench run exited {rc}:\n{stdout[-3000:]}\n{stderr[-3000:]}")
     folder = os.path.realpath(os.path.join(reports, "latest"))
@@ -398,23 +409,27 @@ def without_chartjs(text):
 
 # Broken copies of a good page, and what check_page must say about each.
 MUTATIONS = [
-    ("script_error", lambda page: insert_before(page, "</body>", "<script>window.asbenchNoSuchThing.call();</script>"),
+    ("script_error",
+     lambda page: insert_before(page, "</body>", "<script>window.asbenchNoSuchThing.call();</script>"),
      "caught script errors"),
     ("undrawn_canvas", lambda page: insert_before(page, "</section>\n<section id=\"coverage\"",
                                                  "<canvas id=\"plot-extra\" data-plot=\"extra\"></canvas>"),
      "charts drawn but"),
     ("no_chartjs", without_chartjs, "Chart.js did not load"),
-    ("image_from_the_web", lambda page: insert_before(page, "</body>", "<img src=\"https://asbench.invalid/a.png\" alt=\"\">"),
+    ("image_from_the_web",
+     lambda page: insert_before(page, "</body>", "<img src=\"https://asbench.invalid/a.png\" alt=\"\">"),
      "refers to the network"),
-    ("fetch_from_script", lambda page: insert_before(
-        page, "</body>", "<script>fetch('https://asbench.invalid/data.json').catch(function () {});</script>"),
+    ("fetch_from_script",
+     lambda page: insert_before(
+         page, "</body>", "<script>fetch('https://asbench.invalid/d.json').catch(function () {});</script>"),
      "the page asked the network"),
 ]
 
 
 def self_check(chromium, asbench, source, output, work):
     """check_page passes a good page and fails each broken copy of it with the expected message."""
-    run = asbench_run(asbench, source, FIRST_RUN_CASES, os.path.join(work, "run"), os.path.join(work, "cache"))
+    cache = os.path.join(work, "cache")
+    run = asbench_run(asbench, source, FIRST_RUN_CASES, os.path.join(work, "run"), cache)
     runs = [load_results(run)]
     with open(os.path.join(run, "report.html"), encoding="utf-8") as file:
         good = file.read()

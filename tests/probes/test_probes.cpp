@@ -13,7 +13,6 @@ namespace {
 
 model::Case triangle_case() {
     model::Case c;
-    c.name = "t";
     c.sbt.hit_groups = {model::HitGroup{}};
     c.ray_batches.push_back(model::RayBatch{});
     return c;
