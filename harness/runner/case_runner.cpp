@@ -226,7 +226,7 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
     // (run_case records the ray-query part as skipped); one that checks ray query alone skips.
     if (contains(c.check.apis, model::Api::ray_query))
         f.ray_query = contains(c.check.apis, model::Api::pipeline) ? caps.ray_query
-                                                                    : require(caps.ray_query, "ray query");
+                                                                   : require(caps.ray_query, "ray query");
     // gl_CullMaskEXT is recorded wherever the device can report it.
     if (contains(c.check.probes, model::ProbeSet::builtins) && caps.maintenance1) f.maintenance1 = true;
     missing.clear();
@@ -567,6 +567,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                                      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
         }
         for (const auto& batch : s.batches) {
+            std::optional<reference::ExpectedBatch> batch_expected;
             for (auto api : apis) {
                 const bool query = api == model::Api::ray_query;
                 if (query && batch.pipeline_flags != 0) {
@@ -605,8 +606,10 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 }
                 ledger.queries_issued += tracer.timestamps_issued();
                 ledger.queries_by_type["timestamp"] += tracer.timestamps_issued();
+                // One reference result per batch and state serves every API.
                 const uint64_t computed_before = ledger.reference_computed;
-                auto expected = reference_cache.get(state, batch, trace_options);
+                if (!batch_expected) batch_expected = reference_cache.get(state, batch, trace_options);
+                const auto& expected = *batch_expected;
                 if (ledger.reference_computed != computed_before) {
                     // The reference's cost beside the device's trace of the same batch: the
                     // reference must never dominate a run.

@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -117,10 +118,6 @@ std::optional<CaseSize> size_from_text(const std::string& text) {
 
 // ---- the worker process ----
 
-struct Pipe {
-    int read_end = -1, write_end = -1;
-};
-
 // The kernel's count of OOM kills in this process's cgroup (v2), when readable.
 std::optional<uint64_t> cgroup_oom_kills() {
     std::ifstream cgroup("/proc/self/cgroup");
@@ -159,11 +156,12 @@ class InterruptWindow {
     sigset_t old_{}, waiting_{};
 };
 
-// Forks a worker that runs `body` and exits with its return value; never returns in the child.
-pid_t start_worker(Pipe& pipe_fds, const std::function<int(const FrameWriter&)>& body) {
+// Forks a worker that runs `body` (given its end of a socket pair) and exits with its return
+// value; never returns in the child. `parent_end` gets the parent's end, non-blocking.
+pid_t start_worker(int& parent_end, const std::function<int(int worker_end)>& body) {
     int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-    pipe_fds = {fds[0], fds[1]};
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0)
+        throw std::runtime_error(std::string("socketpair: ") + std::strerror(errno));
     std::fflush(nullptr);  // nothing buffered may be written twice
     const pid_t parent = ::getpid();
     pid_t pid = ::fork();
@@ -187,7 +185,7 @@ pid_t start_worker(Pipe& pipe_fds, const std::function<int(const FrameWriter&)>&
         sigprocmask(SIG_SETMASK, &none, nullptr);
         int rc = 70;
         try {
-            rc = body(FrameWriter(fds[1]));
+            rc = body(fds[1]);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "asbench worker: %s\n", e.what());
         } catch (...) {
@@ -200,7 +198,50 @@ pid_t start_worker(Pipe& pipe_fds, const std::function<int(const FrameWriter&)>&
     ::setpgid(pid, pid);  // also here, so the group exists before the parent may kill it
     ::close(fds[1]);
     ::fcntl(fds[0], F_SETFL, ::fcntl(fds[0], F_GETFL) | O_NONBLOCK);
+    parent_end = fds[0];
     return pid;
+}
+
+// Blocking, in the worker: the next frame from the parent, or nothing once the parent has closed
+// its end.
+std::optional<Frame> receive_frame(int fd, std::string& buffer) {
+    std::vector<Frame> frames;
+    for (;;) {
+        parse_frames(buffer, frames);
+        if (!frames.empty()) {
+            // The parent sends one command and waits for its answer: never two at once.
+            if (frames.size() > 1) throw std::runtime_error("worker: two commands at once");
+            return frames.front();
+        }
+        char chunk[4096];
+        ssize_t n = ::read(fd, chunk, sizeof chunk);
+        if (n > 0) buffer.append(chunk, static_cast<size_t>(n));
+        if (n == 0) return std::nullopt;
+        if (n < 0 && errno != EINTR)
+            throw std::runtime_error(std::string("worker socket: ") + std::strerror(errno));
+    }
+}
+
+// In the parent: false when the worker's end is gone.
+bool send_frame(int fd, std::string_view kind, std::string_view payload) {
+    std::string frame = "ASBF " + std::string(kind) + " " + std::to_string(payload.size()) + "\n";
+    frame.append(payload);
+    size_t sent = 0;
+    while (sent < frame.size()) {
+        ssize_t n = ::send(fd, frame.data() + sent, frame.size() - sent, MSG_NOSIGNAL);
+        if (n > 0) {
+            sent += static_cast<size_t>(n);
+            continue;
+        }
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+            pollfd pfd{fd, POLLOUT, 0};
+            ::poll(&pfd, 1, 100);
+            continue;
+        }
+        return false;
+    }
+    return true;
 }
 
 struct WorkerEnd {
@@ -242,28 +283,29 @@ void kill_group_and_reap(pid_t pid, WorkerEnd& end) {
     }
 }
 
-// Reads frames until the worker exits, its timeout passes or the run is interrupted.
-WorkerEnd wait_for_worker(pid_t pid, int read_fd, const InterruptWindow& window,
+// Reads frames until the worker exits, its timeout passes, the run is interrupted or (with
+// `until_results`) a "results" frame has arrived; the worker is then left running. `open`: the
+// socket has not reached end of file; `buffer` keeps what is not yet a whole frame.
+WorkerEnd wait_for_worker(pid_t pid, int fd, bool& open, std::string& buffer, const InterruptWindow& window,
                           const std::function<double(const std::vector<Frame>&)>& timeout_for,
-                          const volatile std::sig_atomic_t* stop_requested,
-                          const std::function<void()>& tick) {
+                          const volatile std::sig_atomic_t* stop_requested, const std::function<void()>& tick,
+                          bool until_results) {
     WorkerEnd end;
     const auto start = Clock::now();
-    std::string buffer;
-    bool open = true;
     auto last_tick = start;
     for (;;) {
-        if (open) open = drain(read_fd, buffer);
-        // Reaped even while the pipe stays open (something the worker started may hold it).
+        if (open) open = drain(fd, buffer);
+        // Reaped even while the socket stays open (something the worker started may hold it).
         if (::waitpid(pid, &end.status, WNOHANG) == pid) {
             end.reaped = true;
-            if (open) drain(read_fd, buffer);  // what it wrote before it exited is in the pipe
+            if (open) open = drain(fd, buffer);  // what it wrote before it exited is in the socket
             parse_frames(buffer, end.frames);
             end.timeout_seconds = timeout_for(end.frames);
             break;
         }
         parse_frames(buffer, end.frames);
         end.timeout_seconds = timeout_for(end.frames);
+        if (until_results && find_frame(end.frames, "results")) break;
         if (stop_requested && *stop_requested) {
             end.interrupted_by = *stop_requested;
             kill_group_and_reap(pid, end);
@@ -283,10 +325,9 @@ WorkerEnd wait_for_worker(pid_t pid, int read_fd, const InterruptWindow& window,
         timespec ts{};
         ts.tv_sec = static_cast<time_t>(wait);
         ts.tv_nsec = static_cast<long>((wait - static_cast<double>(ts.tv_sec)) * 1e9);
-        pollfd pfd{read_fd, POLLIN, 0};
+        pollfd pfd{fd, POLLIN, 0};
         ::ppoll(open ? &pfd : nullptr, open ? 1 : 0, &ts, window.waiting_mask());
     }
-    ::close(read_fd);
     end.seconds = seconds_since(start);
     return end;
 }
@@ -467,8 +508,9 @@ CaseResult run_case_guarded(const model::Case& c, const std::filesystem::path& c
 
 DeviceProbe probe_device_in_worker(const WorkerOptions& options) {
     InterruptWindow window;
-    Pipe fds;
-    pid_t pid = start_worker(fds, [&](const FrameWriter& out) {
+    int fd = -1;
+    pid_t pid = start_worker(fd, [&](int worker_end) {
+        const FrameWriter out(worker_end);
         try {
             DevicePool pool(options.validation, options.device_selector, options.cache_dir,
                             options.spirv_dir);
@@ -483,10 +525,13 @@ DeviceProbe probe_device_in_worker(const WorkerOptions& options) {
         }
     });
     TimeoutPolicy probe_policy = options.timeouts;
+    bool open = true;
+    std::string buffer;
     auto end = wait_for_worker(
-        pid, fds.read_end, window,
+        pid, fd, open, buffer, window,
         [&](const std::vector<Frame>&) { return case_timeout_seconds(probe_policy, std::nullopt); }, nullptr,
-        {});
+        {}, false);
+    ::close(fd);
     if (const Frame* error = find_frame(end.frames, "error")) throw std::runtime_error(error->payload);
     const Frame* device = find_frame(end.frames, "device");
     const Frame* results = find_frame(end.frames, "results");
@@ -502,52 +547,97 @@ DeviceProbe probe_device_in_worker(const WorkerOptions& options) {
     return probe;
 }
 
-IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::path& case_path,
-                                const WorkerOptions& options,
-                                const volatile std::sig_atomic_t& stop_requested,
-                                const std::function<void()>& tick) {
-    const auto oom_kills_before = cgroup_oom_kills();
-    InterruptWindow window;
-    Pipe fds;
-    pid_t pid = start_worker(fds, [&](const FrameWriter& out) {
-        if (c.name == options.hooks.crash_case) {
-            std::signal(SIGSEGV, SIG_DFL);  // a plain crash, also under ASan (which catches SIGSEGV)
-            std::raise(SIGSEGV);
+CaseWorker::CaseWorker(const std::vector<std::pair<std::filesystem::path, model::Case>>& cases,
+                       const WorkerOptions& options)
+    : cases_(cases), options_(options) {}
+
+CaseWorker::~CaseWorker() {
+    retire();
+}
+
+void CaseWorker::retire() {
+    if (pid_ > 0) {
+        WorkerEnd end;
+        kill_group_and_reap(pid_, end);
+    }
+    if (socket_ >= 0) ::close(socket_);
+    pid_ = -1;
+    socket_ = -1;
+    buffer_.clear();
+}
+
+void CaseWorker::start() {
+    buffer_.clear();
+    pid_ = start_worker(socket_, [this](int worker_end) {
+        const FrameWriter out(worker_end);
+        const WorkerOptions& options = options_;
+        std::unique_ptr<DevicePool> pool;  // created for the first case, kept for every later one
+        std::string commands;
+        while (auto command = receive_frame(worker_end, commands)) {
+            if (command->kind != "case") throw std::runtime_error("worker: unknown command " + command->kind);
+            const size_t index = std::stoul(command->payload);
+            if (index >= cases_.size()) throw std::runtime_error("worker: no case " + command->payload);
+            const auto& [case_path, c] = cases_[index];
+            if (c.name == options.hooks.crash_case) {
+                std::signal(SIGSEGV, SIG_DFL);  // a plain crash, also under ASan (which catches SIGSEGV)
+                std::raise(SIGSEGV);
+            }
+            if (c.name == options.hooks.hang_case)
+                for (;;) ::pause();
+            // The size first, so the parent can scale the timeout; a scene error is run_case's to report.
+            try {
+                auto s = scene::build_scene(c, case_path.parent_path());
+                out.send("size", size_text(case_size(c, s)));
+            } catch (const scene::SceneError&) {
+            }
+            CaseResult result;
+            if (!pool)
+                result = guarded(c, case_path, nullptr, [&] {
+                    pool = std::make_unique<DevicePool>(options.validation, options.device_selector,
+                                                        options.cache_dir, options.spirv_dir);
+                    return CaseResult{};
+                });
+            if (pool)
+                result = guarded(c, case_path, pool.get(), [&] {
+                    if (c.name == options.hooks.oom_case) exhaust_memory();
+                    return run_case(c, case_path, *pool, options.run);
+                });
+            RunResult one;
+            one.device = pool ? identity_of(pool->physical().caps) : DeviceIdentity{};
+            one.cases.push_back(std::move(result));
+            out.send("results", report::results_to_json(one));
         }
-        if (c.name == options.hooks.hang_case)
-            for (;;) ::pause();
-        // The size first, so the parent can scale the timeout; a scene error is run_case's to report.
-        try {
-            auto s = scene::build_scene(c, case_path.parent_path());
-            out.send("size", size_text(case_size(c, s)));
-        } catch (const scene::SceneError&) {
-        }
-        std::unique_ptr<DevicePool> pool;
-        CaseResult result = guarded(c, case_path, nullptr, [&] {
-            pool = std::make_unique<DevicePool>(options.validation, options.device_selector,
-                                                options.cache_dir, options.spirv_dir);
-            return CaseResult{};
-        });
-        if (pool)
-            result = guarded(c, case_path, pool.get(), [&] {
-                if (c.name == options.hooks.oom_case) exhaust_memory();
-                return run_case(c, case_path, *pool, options.run);
-            });
-        RunResult one;
-        one.device = pool ? identity_of(pool->physical().caps) : DeviceIdentity{};
-        one.cases.push_back(std::move(result));
-        out.send("results", report::results_to_json(one));
-        pool.reset();  // device teardown happens after the result is safe with the parent
+        pool.reset();  // the parent has closed its end: every result is safe with it
         return 0;
     });
+}
+
+IsolatedCase CaseWorker::run(size_t index, const volatile std::sig_atomic_t& stop_requested,
+                             const std::function<void()>& tick) {
+    const auto& [case_path, c] = cases_.at(index);
+    const auto oom_kills_before = cgroup_oom_kills();
+    InterruptWindow window;
+    if (pid_ > 0) {  // a worker that died between cases is not this case's fault
+        int status = 0;
+        if (::waitpid(pid_, &status, WNOHANG) == pid_) pid_ = -1;
+        if (pid_ < 0) retire();
+    }
+    if (pid_ < 0) start();
+    // A worker gone before it read the command shows up below, as a worker that ended.
+    send_frame(socket_, "case", std::to_string(index));
+    bool open = true;
     auto end = wait_for_worker(
-        pid, fds.read_end, window,
+        pid_, socket_, open, buffer_, window,
         [&](const std::vector<Frame>& frames) {
             std::optional<CaseSize> size;
             if (const Frame* f = find_frame(frames, "size")) size = size_from_text(f->payload);
-            return case_timeout_seconds(options.timeouts, size);
+            return case_timeout_seconds(options_.timeouts, size);
         },
-        &stop_requested, tick);
+        &stop_requested, tick, true);
+    if (end.reaped || end.timed_out || end.interrupted_by) {
+        pid_ = -1;  // reaped, or killed (and reaped where it could be)
+        retire();
+    }
 
     IsolatedCase out;
     out.timeout_seconds = end.timeout_seconds;
@@ -557,11 +647,12 @@ IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::pat
     if (results) {
         try {
             auto run = report::results_from_json(results->payload, "worker of " + c.name);
-            if (run.cases.size() == 1) {
-                out.result = std::move(run.cases.front());
-                have_result = true;
-            }
+            if (run.cases.size() != 1)
+                throw std::runtime_error("it holds " + std::to_string(run.cases.size()) + " cases, not one");
+            out.result = std::move(run.cases.front());
+            have_result = true;
         } catch (const std::exception& e) {
+            retire();  // what else it says cannot be trusted either
             out.result = shell_result(c, case_path);
             out.result.verdict = Verdict::error;
             out.result.reason = std::string("the worker sent an unreadable result: ") + e.what();
@@ -569,8 +660,12 @@ IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::pat
             return out;
         }
     }
-    const bool clean_exit = end.reaped && WIFEXITED(end.status) && WEXITSTATUS(end.status) == 0;
-    if (have_result && clean_exit && !end.timed_out && !end.interrupted_by) return out;
+    if (have_result && !end.reaped) {
+        // Out of memory inside the worker: the case is recorded as it said, and a fresh worker
+        // takes the next case rather than one whose heaps are in an unknown state.
+        if (out.result.reason.rfind("out of memory", 0) == 0) retire();
+        return out;
+    }
 
     if (end.interrupted_by && !have_result) {
         out.interrupted = true;
@@ -581,7 +676,6 @@ IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::pat
         out.result.wall_seconds = end.seconds;
         return out;
     }
-    if (end.interrupted_by) out.interrupted = true;  // the case finished; only its teardown was cut off
 
     std::string what;
     Verdict verdict = Verdict::crashed;
@@ -589,9 +683,9 @@ IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::pat
         verdict = Verdict::timed_out;
         what = "timed out: the worker ran " + format_seconds(end.seconds) + " s, past its limit of " +
                format_seconds(end.timeout_seconds) + " s " +
-               (options.timeouts.fixed_seconds ? std::string("(--case-timeout)")
-                : size_frame                   ? "(scaled to the case's size)"
-                                               : "(before the case's size was known)") +
+               (options_.timeouts.fixed_seconds ? std::string("(--case-timeout)")
+                : size_frame                    ? "(scaled to the case's size)"
+                                                : "(before the case's size was known)") +
                "; its process group was killed with SIGKILL";
     } else if (!end.reaped) {
         what = "the worker could not be reaped";
@@ -610,9 +704,10 @@ IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::pat
         }
     }
     if (have_result) {
-        // The case finished and sent its result; the worker failed afterwards, in device teardown.
-        if (end.interrupted_by) return out;
-        out.result.reason = what + ", after the case had finished (device teardown); the case itself: " +
+        // The case finished and sent its result; the worker ended right afterwards.
+        const bool clean_exit = WIFEXITED(end.status) && WEXITSTATUS(end.status) == 0;
+        if (clean_exit) return out;
+        out.result.reason = what + ", after the case had finished; the case itself: " +
                             std::string(to_string(out.result.verdict)) +
                             (out.result.reason.empty() ? "" : ": " + out.result.reason);
         out.result.verdict = verdict;
@@ -623,6 +718,28 @@ IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::pat
     out.result.reason = what;
     out.result.wall_seconds = end.seconds;
     return out;
+}
+
+std::optional<std::string> CaseWorker::finish() {
+    if (pid_ < 0) return std::nullopt;
+    InterruptWindow window;
+    ::shutdown(socket_, SHUT_WR);  // end of file for the worker: it tears its device down and exits
+    bool open = true;
+    auto end = wait_for_worker(
+        pid_, socket_, open, buffer_, window,
+        [&](const std::vector<Frame>&) { return case_timeout_seconds(options_.timeouts, std::nullopt); },
+        nullptr, {}, false);
+    pid_ = -1;
+    retire();
+    std::string what;
+    if (end.timed_out)
+        what = "timed out after " + format_seconds(end.seconds) + " s and was killed";
+    else if (!end.reaped)
+        what = "could not be reaped";
+    else if (!WIFEXITED(end.status) || WEXITSTATUS(end.status) != 0)
+        what = "was " + describe_status(end.status);
+    if (what.empty()) return std::nullopt;
+    return "the worker " + what + " while tearing its device down after its last case";
 }
 
 }  // namespace asb::runner

@@ -1,23 +1,31 @@
-// Process isolation for `asbench run`: each case runs in a freshly forked worker process that
-// creates its own Vulkan instance and device, runs runner::run_case and sends its CaseResult back
-// over a pipe as results.json text (report::results_to_json of a one-case RunResult). The parent
-// loads no Vulkan driver. A worker killed by a signal becomes verdict crashed, one that outlives
-// its per-case timeout is killed with its whole process group and becomes timed_out, and a worker
-// that runs out of memory says so in its reason; the run goes on.
+// Process isolation for `asbench run`: cases run in a forked worker process that creates its own
+// Vulkan instance and device (one runner::DevicePool) and runs runner::run_case for one case after
+// another: the parent sends it the index of the next case over a socket, the worker answers with the
+// case's size (so the timeout can scale) and then its CaseResult as results.json text
+// (report::results_to_json of a one-case RunResult). The parent loads no Vulkan driver. A worker
+// killed by a signal makes its case crashed, one that outlives the case's timeout is killed with
+// its whole process group and makes it timed_out, one that runs out of memory says so in the
+// case's reason; each time a NEW worker is started for the cases that remain, and the run goes on.
 //
-// Why a fork per case and not a persistent worker: a crash or a corrupted driver state never
-// leaks into the next case, and nothing has to decide whether a surviving worker is still
-// trustworthy. The cost is one instance + device creation per case (tens of milliseconds on
-// lavapipe) and that sharing of identical BLASes by content hash (DeviceSession::blas_by_content)
-// only works within a case; the disk caches (pipelines, reference results) still carry across.
-// `--no-isolation` runs every case in one process, with the sharing, for debugging.
+// Why one persistent worker and not a fork per case: creating the instance and device (loading the
+// driver) costs about 0.3 s per case, and the device, its pipeline cache, the SPIR-V modules and
+// the sharing of identical BLASes by content hash (DeviceSession::blas_by_content) live only as long
+// as the process does. A crash, hang or out-of-memory still costs only the case that caused it,
+// because the worker is replaced. The trade-off: a case that does NOT crash but leaves the driver
+// or device in a bad state (a leaked or corrupted object, a wedged queue, a heap the driver has
+// scribbled on) passes that state on to the cases after it in the same worker; their failures
+// may then be the earlier case's fault. Run a suspect case alone, or with `--no-isolation` under a
+// debugger, to tell. `--no-isolation` runs every case in the parent process, for debugging.
 #pragma once
 
+#include <sys/types.h>
 #include <csignal>
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "runner/case_runner.hpp"
 #include "runner/run_result.hpp"
@@ -90,14 +98,38 @@ struct IsolatedCase {
     double timeout_seconds = 0;  // the timeout that applied last
 };
 
-// Runs one case in a worker. `stop_requested` (set by a signal handler, non-zero: the signal) is
-// watched while the worker runs: the worker is killed and the case recorded as not run. SIGINT and
-// SIGTERM are blocked while waiting and delivered only inside the wait, so none is lost. `tick` is
-// called about once a second while the worker runs (progress redraw); it may be empty.
-IsolatedCase run_case_in_worker(const model::Case& c, const std::filesystem::path& case_path,
-                                const WorkerOptions& options,
-                                const volatile std::sig_atomic_t& stop_requested,
-                                const std::function<void()>& tick);
+// The persistent worker of a run over `cases` (which must outlive it). It is forked on the first
+// run() (the parent has loaded no driver then, nor ever) and again after a case that cost it.
+class CaseWorker {
+  public:
+    CaseWorker(const std::vector<std::pair<std::filesystem::path, model::Case>>& cases,
+               const WorkerOptions& options);
+    ~CaseWorker();  // a worker still running is killed with its process group
+    CaseWorker(const CaseWorker&) = delete;
+    CaseWorker& operator=(const CaseWorker&) = delete;
+
+    // Runs cases[index] in the worker. `stop_requested` (set by a signal handler, non-zero: the
+    // signal) is watched while the case runs: the worker is killed and the case recorded as not
+    // run. SIGINT and SIGTERM are blocked while waiting and delivered only inside the wait, so
+    // none is lost. `tick` is called about once a second while the case runs (progress redraw);
+    // it may be empty.
+    IsolatedCase run(size_t index, const volatile std::sig_atomic_t& stop_requested,
+                     const std::function<void()>& tick);
+
+    // Lets the worker tear its device down and exit; waits a bounded time. Returns what went
+    // wrong in the teardown (the worker crashed, hung, exited non-zero), or nothing.
+    std::optional<std::string> finish();
+
+  private:
+    void start();
+    void retire();  // kills the worker's process group and forgets it
+
+    const std::vector<std::pair<std::filesystem::path, model::Case>>& cases_;
+    WorkerOptions options_;
+    pid_t pid_ = -1;
+    int socket_ = -1;     // the parent's end: commands out, frames in (non-blocking)
+    std::string buffer_;  // bytes received and not yet parsed into frames
+};
 
 // run_case with every exception turned into verdict error, out-of-memory conditions
 // (std::bad_alloc, VK_ERROR_OUT_OF_*_MEMORY) named as such; validation messages drained into

@@ -320,6 +320,9 @@ int cmd_run(const RunArgs& a) {
                      : a.verbose ? report::Verbosity::verbose
                                  : report::Verbosity::normal;
     report::ProgressReporter progress(stdout, ::isatty(STDOUT_FILENO) != 0, verbosity);
+    // Isolated, one persistent worker runs the cases (a new one after a case that cost it its life).
+    std::unique_ptr<runner::CaseWorker> case_worker;
+    if (!pool) case_worker = std::make_unique<runner::CaseWorker>(selected, worker);
     auto start = std::chrono::steady_clock::now();
     for (size_t i = 0; i < selected.size(); ++i) {
         if (interrupted) {
@@ -331,14 +334,16 @@ int cmd_run(const RunArgs& a) {
         if (pool) {
             run.cases.push_back(runner::run_case_guarded(c, path, *pool, options));
         } else {
-            auto isolated =
-                runner::run_case_in_worker(c, path, worker, interrupted, [&progress] { progress.refresh(); });
+            auto isolated = case_worker->run(i, interrupted, [&progress] { progress.refresh(); });
             run.cases.push_back(std::move(isolated.result));
             if (isolated.interrupted) run.complete = false;
         }
         progress.case_finished(run.cases.back());
         if (!run.complete) break;
     }
+    if (case_worker)
+        if (auto teardown_problem = case_worker->finish())
+            std::fprintf(stderr, "asbench: %s\n", teardown_problem->c_str());
     if (interrupted) {
         run.complete = false;
         std::fprintf(

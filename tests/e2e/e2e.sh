@@ -52,12 +52,14 @@ case "$name" in
     grep -q 'nope.json' <<<"$out" || fail "the message does not name the file: $out"
     ;;
   ledger_skips_unneeded_work)
-    # smoke: triangles only, no compaction, no any-hit, no built-ins: three modules, no
+    # smoke: triangles only, no compaction, no any-hit, no built-ins, traced through a pipeline
+    # and a ray query: raygen, miss, closest-hit and the ray-query compute module, no
     # compaction query, the skips listed.
     run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "smoke exited $rc: $out"
     results="$work/r/latest/results.json"
-    grep -q '"shaders_compiled": 3,' "$results" || fail "smoke must compile exactly raygen, miss and closest-hit"
+    grep -q '"shaders_compiled": 4,' "$results" ||
+      fail "smoke must compile exactly raygen, miss, closest-hit and the ray-query module"
     grep -q '"compacted_size"' "$results" && grep -q '"compacted_size": [0-9]' "$results" && fail "a compaction query ran"
     grep -q 'compaction of mesh: not asked for' "$results" || fail "the skipped compaction is not in the ledger"
     grep -q 'intersection shader: no AABB geometry reached' "$results" || fail "the skipped intersection shader is not in the ledger"
@@ -78,12 +80,12 @@ case "$name" in
     grep -q '"pipeline_cache_hits": 1,' "$r2" || echo "note: the driver reported no pipeline-cache hit (creation feedback is optional)"
     ;;
   identical_blas_is_built_once)
-    # Two cases with the same BLAS content in one process: the second reuses the first's build.
+    # Two cases with the same BLAS content in one run: the second reuses the first's build.
     mkdir -p "$work/cases"
     for n in one two; do
       printf '{"name": "%s", "geometries": [{"name": "g", "generator": {"kind": "grid", "nx": 8, "ny": 8}}], "ray_batches": [{"generator": {"kind": "ortho_grid", "width": 4, "height": 4}}]}\n' "$n" >"$work/cases/$n.json"
     done
-    run run "$work/cases" --tier all --no-baseline --no-isolation --reports "$work/r" --cache-dir "$work/c"
+    run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "exited $rc: $out"
     grep -q '"structures_reused": 1,' "$work/r/latest/results.json" || fail "the identical BLAS was built twice"
     ;;
