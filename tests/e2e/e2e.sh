@@ -89,6 +89,14 @@ case "$name" in
     [ "$rc" -eq 0 ] || fail "exited $rc: $out"
     grep -q '"structures_reused": 1,' "$work/r/latest/results.json" || fail "the identical BLAS was built twice"
     ;;
+  stress_ci_subset_matches_lavapipe_baseline)
+    # The reduced stress set (issue: it must run inside CI's budget) against the committed
+    # lavapipe baseline: lavapipe's NaN-AABB bug is an expected failure there.
+    run run "$src/cases" --tier stress --filter 'stress.ci.*' --baseline "$src/baselines/lavapipe-25.0.7.json" \
+      --reports "$work/r" --cache-dir "$work/c" -q
+    [ "$rc" -eq 0 ] || fail "the CI stress subset does not match the lavapipe baseline (exit $rc): $out"
+    grep -q '"stress:' "$work/r/latest/results.json" || fail "no stress metrics were recorded"
+    ;;
   *)
     fail "unknown test $name"
     ;;
