@@ -8,35 +8,6 @@ namespace asb::report::detail {
 
 using runner::Verdict;
 
-std::string_view verdict_name(Verdict verdict) {
-    switch (verdict) {
-        case Verdict::passed:
-            return "passed";
-        case Verdict::failed:
-            return "failed";
-        case Verdict::skipped:
-            return "skipped";
-        case Verdict::error:
-            return "error";
-        case Verdict::crashed:
-            return "crashed";
-        case Verdict::timed_out:
-            return "timed_out";
-        case Verdict::expected_failure:
-            return "expected_failure";
-        case Verdict::unexpected_pass:
-            return "unexpected_pass";
-    }
-    return "unknown";
-}
-
-std::optional<Verdict> verdict_from_name(std::string_view name) {
-    for (Verdict verdict : all_verdicts) {
-        if (verdict_name(verdict) == name) return verdict;
-    }
-    return std::nullopt;
-}
-
 std::string_view severity_name(compare::Severity severity) {
     switch (severity) {
         case compare::Severity::pass:

@@ -12,9 +12,6 @@
 
 namespace asb::report::detail {
 
-// The report's own verdict table (the names results.json uses).
-std::string_view verdict_name(runner::Verdict verdict);
-std::optional<runner::Verdict> verdict_from_name(std::string_view name);
 inline constexpr runner::Verdict all_verdicts[] = {
     runner::Verdict::passed,           runner::Verdict::failed,
     runner::Verdict::skipped,          runner::Verdict::error,

@@ -397,7 +397,7 @@ std::vector<Plot> make_plots(const std::vector<RunResult>& runs, const std::vect
 
 std::string verdict_cell(const CaseResult* case_result) {
     if (!case_result) return "<td class=\"absent\">-</td>";
-    const std::string verdict(detail::verdict_name(case_result->verdict));
+    const std::string verdict(runner::to_string(case_result->verdict));
     return "<td class=\"verdict v-" + verdict + "\" title=\"" + html_escape(case_result->reason) + "\">" +
            verdict + "</td>";
 }
@@ -599,7 +599,7 @@ std::string problems_section(const std::vector<RunResult>& runs, const std::vect
             if (case_result.verdict == runner::Verdict::passed) continue;
             any = true;
             out += "<details><summary>" + html_escape(case_result.name) + " on " + html_escape(names[r]) +
-                   ": " + std::string(detail::verdict_name(case_result.verdict)) + "</summary>\n<ul>";
+                   ": " + std::string(runner::to_string(case_result.verdict)) + "</summary>\n<ul>";
             if (!case_result.reason.empty())
                 out += "<li>Reason: " + html_escape(case_result.reason) + "</li>";
             for (const auto& line : detail::first_mismatch_lines(case_result, 20, true)) {
@@ -731,7 +731,7 @@ std::string report_html(const std::vector<RunResult>& runs, const std::vector<Ba
     for (std::size_t r = 0; r < runs.size(); ++r) {
         std::map<std::string, std::string> verdicts;
         for (const auto& case_result : runs[r].cases) {
-            verdicts[case_result.name] = std::string(detail::verdict_name(case_result.verdict));
+            verdicts[case_result.name] = std::string(runner::to_string(case_result.verdict));
         }
         data_runs.push_back(Json{{"label", names[r]},
                                  {"run_id", runs[r].run_id},

@@ -94,7 +94,7 @@ std::string counts_attrs(const SuiteCounts& counts) {
 }
 
 std::string problem_body(const CaseResult& case_result) {
-    std::string body = std::string(detail::verdict_name(case_result.verdict));
+    std::string body = std::string(runner::to_string(case_result.verdict));
     if (!case_result.reason.empty()) body += ": " + case_result.reason;
     body += "\n";
     const auto lines = detail::first_mismatch_lines(case_result, mismatches_in_failure, true);
@@ -108,10 +108,9 @@ std::string testcase_xml(const CaseResult& case_result) {
     std::string out = "    <testcase" + attr("name", case_result.name) +
                       attr("classname", "asbench." + tier) + attr("file", case_result.file) +
                       seconds_attr(case_result.wall_seconds);
-    const std::string message = case_result.reason.empty()
-                                    ? std::string(detail::verdict_name(case_result.verdict))
-                                    : case_result.reason;
-    const std::string type(detail::verdict_name(case_result.verdict));
+    const std::string message =
+        case_result.reason.empty() ? std::string(runner::to_string(case_result.verdict)) : case_result.reason;
+    const std::string type(runner::to_string(case_result.verdict));
     if (is_failure(case_result.verdict)) {
         out += ">\n      <failure" + attr("message", message) + attr("type", type) + ">" +
                xml_escape(problem_body(case_result), false) + "</failure>\n    </testcase>\n";

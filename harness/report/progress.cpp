@@ -102,7 +102,7 @@ void ProgressReporter::case_finished(const runner::CaseResult& case_result) {
         verbosity_ == Verbosity::verbose || bad || (!is_terminal_ && verbosity_ == Verbosity::normal);
     if (show) {
         std::string line = std::string("[") + std::to_string(finished_) + "/" + std::to_string(total_) +
-                           "] " + std::string(detail::verdict_name(case_result.verdict)) + " " +
+                           "] " + std::string(runner::to_string(case_result.verdict)) + " " +
                            one_line(case_result.name) + " (" +
                            detail::format_double("%.2f", case_result.wall_seconds) + " s)";
         if (!case_result.reason.empty() && case_result.verdict != runner::Verdict::passed) {
@@ -134,12 +134,12 @@ void ProgressReporter::finish(const runner::RunResult& run, const std::filesyste
             };
             std::string timing = metrics.timing_error ? detail::format_percent(*metrics.timing_error) : "-";
             if (metrics.timing_error && !metrics.timing_targets_reached) timing += " (missed)";
-            rows.push_back(
-                {one_line(case_result.name), std::string(detail::verdict_name(case_result.verdict)),
-                 range(metrics.build_rate, detail::format_si), range(metrics.trace_rate, detail::format_si),
-                 metrics.structure_bytes ? detail::format_bytes(*metrics.structure_bytes) : "-",
-                 range(metrics.compaction_ratio, detail::format_ratio), timing,
-                 std::to_string(metrics.mismatches)});
+            rows.push_back({one_line(case_result.name), std::string(runner::to_string(case_result.verdict)),
+                            range(metrics.build_rate, detail::format_si),
+                            range(metrics.trace_rate, detail::format_si),
+                            metrics.structure_bytes ? detail::format_bytes(*metrics.structure_bytes) : "-",
+                            range(metrics.compaction_ratio, detail::format_ratio), timing,
+                            std::to_string(metrics.mismatches)});
         }
         std::vector<std::size_t> widths(header.size());
         for (std::size_t c = 0; c < header.size(); ++c) {
@@ -162,7 +162,7 @@ void ProgressReporter::finish(const runner::RunResult& run, const std::filesyste
     std::string separator = ": ";
     for (runner::Verdict verdict : detail::all_verdicts) {
         if (counts[verdict] == 0) continue;
-        out += separator + std::to_string(counts[verdict]) + " " + std::string(detail::verdict_name(verdict));
+        out += separator + std::to_string(counts[verdict]) + " " + std::string(runner::to_string(verdict));
         separator = ", ";
     }
     out += " in " + format_clock(elapsed()) + "\n";

@@ -168,7 +168,7 @@ Json case_to_json(const CaseResult& case_result) {
                 {"file", case_result.file},
                 {"tier", case_result.tier},
                 {"tags", case_result.tags},
-                {"verdict", detail::verdict_name(case_result.verdict)},
+                {"verdict", runner::to_string(case_result.verdict)},
                 {"reason", case_result.reason},
                 {"batches", std::move(batches)},
                 {"builds", std::move(builds)},
@@ -467,7 +467,7 @@ CaseResult case_from_json(const Reader& reader, const Json& object, const std::s
     case_result.tier = reader.string_at(object, pointer, "tier");
     case_result.tags = reader.strings_at(object, pointer, "tags");
     const std::string verdict = reader.string_at(object, pointer, "verdict");
-    const auto parsed = detail::verdict_from_name(verdict);
+    const auto parsed = runner::verdict_from_string(verdict);
     if (!parsed) reader.fail(Reader::child(pointer, "verdict"), "unknown verdict \"" + verdict + "\"");
     case_result.verdict = *parsed;
     case_result.reason = reader.string_at(object, pointer, "reason");

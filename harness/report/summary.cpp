@@ -67,7 +67,7 @@ std::string summary_markdown(const RunResult& run, const std::vector<BaselineCha
     out += "- Cases: " + std::to_string(run.cases.size());
     for (runner::Verdict verdict : detail::all_verdicts) {
         if (counts[verdict] > 0) {
-            out += ", " + std::to_string(counts[verdict]) + " " + std::string(detail::verdict_name(verdict));
+            out += ", " + std::to_string(counts[verdict]) + " " + std::string(runner::to_string(verdict));
         }
     }
     out += "\n\n";
@@ -94,7 +94,7 @@ std::string summary_markdown(const RunResult& run, const std::vector<BaselineCha
                 timing = detail::format_percent(*metrics.timing_error);
                 if (!metrics.timing_targets_reached) timing += " (target missed)";
             }
-            std::string verdict(detail::verdict_name(case_result.verdict));
+            std::string verdict(runner::to_string(case_result.verdict));
             if (detail::verdict_is_bad(case_result.verdict)) verdict = "**" + verdict + "**";
             out += "| " + cell(case_result.name) + " | " + cell(case_result.tier) + " | " + verdict + " | " +
                    range(metrics.build_rate, detail::format_si) + " | " +
@@ -115,7 +115,7 @@ std::string summary_markdown(const RunResult& run, const std::vector<BaselineCha
         if (!any_not_passed) out += "## Cases that did not pass\n\n";
         any_not_passed = true;
         out += "### " + inline_text(case_result.name) + ": " +
-               std::string(detail::verdict_name(case_result.verdict)) + "\n\n";
+               std::string(runner::to_string(case_result.verdict)) + "\n\n";
         out += "- File: `" + inline_text(case_result.file) + "`\n";
         if (!case_result.reason.empty()) out += "- Reason: " + inline_text(case_result.reason) + "\n";
         for (const auto& line : detail::first_mismatch_lines(case_result, 5, true)) {
