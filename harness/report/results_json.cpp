@@ -144,6 +144,7 @@ Json ledger_to_json(const WorkLedger& ledger) {
                 {"structures_reused", ledger.structures_reused},
                 {"shaders_compiled", ledger.shaders_compiled},
                 {"pipelines_created", ledger.pipelines_created},
+                {"pipelines_reused", ledger.pipelines_reused},
                 {"pipeline_cache_hits", ledger.pipeline_cache_hits},
                 {"bytes_allocated", ledger.bytes_allocated},
                 {"queries_issued", ledger.queries_issued},
@@ -447,6 +448,10 @@ WorkLedger ledger_from_json(const Reader& reader, const Json& object, const std:
     ledger.structures_reused = reader.u64_at(object, pointer, "structures_reused");
     ledger.shaders_compiled = reader.u64_at(object, pointer, "shaders_compiled");
     ledger.pipelines_created = reader.u64_at(object, pointer, "pipelines_created");
+    // Absent from results written before pipelines were shared between cases.
+    auto u64 = [&](const Json& value, const std::string& here) { return reader.as_u64(value, here); };
+    ledger.pipelines_reused =
+        reader.optional_at<uint64_t>(object, pointer, "pipelines_reused", u64).value_or(0);
     ledger.pipeline_cache_hits = reader.u64_at(object, pointer, "pipeline_cache_hits");
     ledger.bytes_allocated = reader.u64_at(object, pointer, "bytes_allocated");
     ledger.queries_issued = reader.u64_at(object, pointer, "queries_issued");

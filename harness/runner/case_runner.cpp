@@ -253,7 +253,7 @@ std::vector<std::string> timed_metric_names(const model::Case& c) {
 }
 
 CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path, DevicePool& pool,
-                    const RunOptions& options) {
+                    const RunOptions& options, const std::function<void(const scene::Scene&)>& scene_built) {
     const auto wall_start = Clock::now();
     CaseResult r;
     r.name = c.name;
@@ -288,6 +288,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         r.wall_seconds = since(wall_start);
         return r;
     }
+    if (scene_built) scene_built(s);
 
     DeviceSession& ds = pool.session(features);
     vk::Device& dev = ds.device;
@@ -492,24 +493,33 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         g.any_hit_action = probes::any_hit_action_code(h.any_hit_action);
         groups.push_back(g);
     }
-    std::map<uint32_t, std::unique_ptr<vk::RayTracingPipeline>> pipelines;
+    // The session owns the pipelines; an earlier case's is bound when its key matches.
+    std::map<uint32_t, const vk::RayTracingPipeline*> pipelines;  // this case's, by flags
     auto pipeline_for = [&](uint32_t flags) -> const vk::RayTracingPipeline& {
         auto it = pipelines.find(flags);
         if (it != pipelines.end()) return *it->second;
         vk::PipelineDescription d;
-        d.raygen = &ds.spirv.module(dev, shaders.raygen);
-        d.miss = &ds.spirv.module(dev, shaders.miss);
-        d.closest_hit = &ds.spirv.module(dev, shaders.closest_hit);
-        if (shaders.any_hit) d.any_hit = &ds.spirv.module(dev, *shaders.any_hit);
-        if (shaders.intersection) d.intersection = &ds.spirv.module(dev, *shaders.intersection);
         d.hit_groups = groups;
         d.miss_shaders = s.sbt.miss_shaders;
         d.flags = flags;
         d.bindings = {needs.builtins, needs.log, needs.intersection};
-        auto p = std::make_unique<vk::RayTracingPipeline>(dev, ds.commands, d, ds.pipeline_cache.handle());
-        ++ledger.pipelines_created;
-        if (p->cache_hit()) ++ledger.pipeline_cache_hits;
-        return *pipelines.emplace(flags, std::move(p)).first->second;
+        std::string key = ray_tracing_pipeline_key(shaders, d);
+        auto shared = ds.ray_tracing_pipelines.find(key);
+        if (shared != ds.ray_tracing_pipelines.end()) {
+            ++ledger.pipelines_reused;
+        } else {
+            d.raygen = &ds.spirv.module(dev, shaders.raygen);
+            d.miss = &ds.spirv.module(dev, shaders.miss);
+            d.closest_hit = &ds.spirv.module(dev, shaders.closest_hit);
+            if (shaders.any_hit) d.any_hit = &ds.spirv.module(dev, *shaders.any_hit);
+            if (shaders.intersection) d.intersection = &ds.spirv.module(dev, *shaders.intersection);
+            auto p =
+                std::make_unique<vk::RayTracingPipeline>(dev, ds.commands, d, ds.pipeline_cache.handle());
+            ++ledger.pipelines_created;
+            if (p->cache_hit()) ++ledger.pipeline_cache_hits;
+            shared = ds.ray_tracing_pipelines.emplace(std::move(key), std::move(p)).first;
+        }
+        return *pipelines.emplace(flags, shared->second.get()).first->second;
     };
     for (const auto& item : coverage_items(c, needs, s.has_aabbs)) r.facts["covers:" + item] = "yes";
     std::vector<model::Api> apis = c.check.apis;
@@ -518,17 +528,25 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         r.facts["skipped:ray_query"] = "device lacks ray query; the pipeline part ran";
         ledger.skipped.push_back("ray query: the device lacks it");
     }
-    std::unique_ptr<vk::ComputePipeline> query_pipeline_holder;
+    const vk::ComputePipeline* query_pipeline_of_case = nullptr;
     auto query_pipeline = [&]() -> const vk::ComputePipeline& {
-        if (!query_pipeline_holder) {
-            const auto& module = ds.spirv.module(dev, needs.log ? "probe.comp.log" : "probe.comp");
-            query_pipeline_holder = std::make_unique<vk::ComputePipeline>(
-                dev, module, probes::ray_query_bindings(needs), probes::ray_query_push_constant_bytes,
-                ds.pipeline_cache.handle());
+        if (query_pipeline_of_case) return *query_pipeline_of_case;
+        const std::string module_name = needs.log ? "probe.comp.log" : "probe.comp";
+        const auto bindings = probes::ray_query_bindings(needs);
+        std::string key = compute_pipeline_key(module_name, bindings, probes::ray_query_push_constant_bytes);
+        auto shared = ds.compute_pipelines.find(key);
+        if (shared != ds.compute_pipelines.end()) {
+            ++ledger.pipelines_reused;
+        } else {
+            auto p = std::make_unique<vk::ComputePipeline>(dev, ds.spirv.module(dev, module_name), bindings,
+                                                           probes::ray_query_push_constant_bytes,
+                                                           ds.pipeline_cache.handle());
             ++ledger.pipelines_created;
-            if (query_pipeline_holder->cache_hit()) ++ledger.pipeline_cache_hits;
+            if (p->cache_hit()) ++ledger.pipeline_cache_hits;
+            shared = ds.compute_pipelines.emplace(std::move(key), std::move(p)).first;
         }
-        return *query_pipeline_holder;
+        query_pipeline_of_case = shared->second.get();
+        return *query_pipeline_of_case;
     };
     if (!contains(c.check.apis, model::Api::pipeline))
         ledger.skipped.push_back("ray-tracing pipeline: not asked for");

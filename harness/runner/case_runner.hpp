@@ -12,6 +12,10 @@
 #include "runner/device_pool.hpp"
 #include "runner/run_result.hpp"
 
+namespace asb::scene {
+struct Scene;
+}
+
 namespace asb::runner {
 
 // Measures one timed metric ("blas_build:<blas>", "tlas_build", "trace:<batch>") given one
@@ -35,8 +39,11 @@ struct RunOptions {
 // The names of the metrics a case times, as run_case will pass them to the measurer.
 std::vector<std::string> timed_metric_names(const model::Case& c);
 
+// `scene_built`, where given, is called once with the case's scene as soon as it is built, before
+// any device work (the isolated worker reports the case's size from it).
 CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path, DevicePool& pool,
-                    const RunOptions& options);
+                    const RunOptions& options,
+                    const std::function<void(const scene::Scene&)>& scene_built = {});
 
 // The features a case needs from the device; fills `missing` with what the device lacks.
 vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities& caps, std::string& missing);

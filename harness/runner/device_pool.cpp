@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <stdexcept>
 
 namespace asb::runner {
 namespace {
@@ -39,6 +40,35 @@ std::string baseline_key(const vk::Capabilities& caps) {
     }
     while (!out.empty() && out.back() == '-') out.pop_back();
     return out;
+}
+
+std::string ray_tracing_pipeline_key(const probes::ShaderSet& shaders, const vk::PipelineDescription& d) {
+    std::string key = "rgen " + shaders.raygen + "\nmiss " + shaders.miss + "\nchit " + shaders.closest_hit +
+                      "\nahit " + shaders.any_hit.value_or("-") + "\nrint " +
+                      shaders.intersection.value_or("-");
+    for (const auto& g : d.hit_groups)
+        key += "\ngroup procedural " + std::to_string(g.procedural) + " closest_hit " +
+               std::to_string(g.closest_hit) + " any_hit " + std::to_string(g.any_hit) + " intersection " +
+               std::to_string(g.intersection) + " any_hit_action " + std::to_string(g.any_hit_action);
+    key += "\nmiss_shaders " + std::to_string(d.miss_shaders) + "\nflags " + std::to_string(d.flags) +
+           "\nbindings builtins " + std::to_string(d.bindings.builtins) + " log " +
+           std::to_string(d.bindings.log) + " aabb_table " + std::to_string(d.bindings.aabb_table) +
+           "\npush_constant_bytes " + std::to_string(d.push_constant_bytes);
+    return key;
+}
+
+std::string compute_pipeline_key(const std::string& module_name,
+                                 const std::vector<VkDescriptorSetLayoutBinding>& bindings,
+                                 uint32_t push_constant_bytes) {
+    std::string key = "comp " + module_name;
+    for (const auto& b : bindings) {
+        if (b.pImmutableSamplers)
+            throw std::logic_error("compute_pipeline_key: immutable samplers are not part of the key");
+        key += "\nbinding " + std::to_string(b.binding) + " type " + std::to_string(b.descriptorType) +
+               " count " + std::to_string(b.descriptorCount) + " stages " + std::to_string(b.stageFlags);
+    }
+    key += "\npush_constant_bytes " + std::to_string(push_constant_bytes);
+    return key;
 }
 
 DeviceSession::DeviceSession(const vk::Instance& instance, const vk::Instance::PhysicalDevice& physical,

@@ -1,6 +1,7 @@
 // The process's device context: one Vulkan instance, the chosen physical device, and one
 // logical device per distinct feature set that cases ask for (created on first use), each
-// with its command pool, scratch buffer, pipeline cache, SPIR-V modules and BLAS cache.
+// with its command pool, scratch buffer, pipeline cache, SPIR-V modules, BLAS cache and the
+// pipelines cases have created.
 #pragma once
 
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "probes/tracer.hpp"
 #include "vulkan/acceleration.hpp"
@@ -30,7 +32,23 @@ class DeviceSession {
     // BLASes built from identical inputs (content hash) in this run, for cases that do not
     // measure the build.
     std::map<uint64_t, std::shared_ptr<vk::AccelerationStructure>> blas_by_content;
+    // Pipelines by canonical key (ray_tracing_pipeline_key, compute_pipeline_key), created by the
+    // first case that needs one and bound by later ones. Sharing is safe because every trace
+    // rewrites the pipeline's descriptor set before it records (probes::BatchTracer::trace) and
+    // waits for its submission; the shader binding table is fixed by the key.
+    std::map<std::string, std::unique_ptr<vk::RayTracingPipeline>> ray_tracing_pipelines;
+    std::map<std::string, std::unique_ptr<vk::ComputePipeline>> compute_pipelines;
 };
+
+// What identifies a ray-tracing pipeline: the probe variants by name (which, within one
+// session, fix the modules `description` points at) and every other field of `description`.
+std::string ray_tracing_pipeline_key(const probes::ShaderSet& shaders,
+                                     const vk::PipelineDescription& description);
+
+// What identifies a compute pipeline: its module's variant name, its bindings and push constants.
+std::string compute_pipeline_key(const std::string& module_name,
+                                 const std::vector<VkDescriptorSetLayoutBinding>& bindings,
+                                 uint32_t push_constant_bytes);
 
 class DevicePool {
   public:

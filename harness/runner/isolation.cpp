@@ -506,47 +506,6 @@ CaseResult run_case_guarded(const model::Case& c, const std::filesystem::path& c
     return guarded(c, case_path, &pool, [&] { return run_case(c, case_path, pool, options); });
 }
 
-DeviceProbe probe_device_in_worker(const WorkerOptions& options) {
-    InterruptWindow window;
-    int fd = -1;
-    pid_t pid = start_worker(fd, [&](int worker_end) {
-        const FrameWriter out(worker_end);
-        try {
-            DevicePool pool(options.validation, options.device_selector, options.cache_dir,
-                            options.spirv_dir);
-            RunResult identity;
-            identity.device = identity_of(pool.physical().caps);
-            out.send("device", pool.physical().caps.is_cpu ? "is_cpu 1\n" : "is_cpu 0\n");
-            out.send("results", report::results_to_json(identity));
-            return 0;
-        } catch (const std::exception& e) {
-            out.send("error", e.what());
-            return 3;
-        }
-    });
-    TimeoutPolicy probe_policy = options.timeouts;
-    bool open = true;
-    std::string buffer;
-    auto end = wait_for_worker(
-        pid, fd, open, buffer, window,
-        [&](const std::vector<Frame>&) { return case_timeout_seconds(probe_policy, std::nullopt); }, nullptr,
-        {}, false);
-    ::close(fd);
-    if (const Frame* error = find_frame(end.frames, "error")) throw std::runtime_error(error->payload);
-    const Frame* device = find_frame(end.frames, "device");
-    const Frame* results = find_frame(end.frames, "results");
-    if (!device || !results) {
-        std::string how = end.timed_out ? "timed out after " + format_seconds(end.seconds) + " s"
-                          : end.reaped  ? describe_status(end.status)
-                                        : "could not be reaped";
-        throw std::runtime_error("the device probe worker " + how + " before it named a device");
-    }
-    DeviceProbe probe;
-    probe.identity = report::results_from_json(results->payload, "device probe worker").device;
-    probe.is_cpu = device->payload.find("is_cpu 1") != std::string::npos;
-    return probe;
-}
-
 CaseWorker::CaseWorker(const std::vector<std::pair<std::filesystem::path, model::Case>>& cases,
                        const WorkerOptions& options)
     : cases_(cases), options_(options) {}
@@ -571,9 +530,26 @@ void CaseWorker::start() {
     pid_ = start_worker(socket_, [this](int worker_end) {
         const FrameWriter out(worker_end);
         const WorkerOptions& options = options_;
-        std::unique_ptr<DevicePool> pool;  // created for the first case, kept for every later one
+        std::unique_ptr<DevicePool> pool;  // opened by the probe or the first case, kept for every later one
+        auto open_pool = [&] {
+            pool = std::make_unique<DevicePool>(options.validation, options.device_selector,
+                                                options.cache_dir, options.spirv_dir);
+        };
         std::string commands;
         while (auto command = receive_frame(worker_end, commands)) {
+            if (command->kind == "probe") {
+                try {
+                    if (!pool) open_pool();
+                } catch (const std::exception& e) {
+                    out.send("error", e.what());
+                    return 3;
+                }
+                RunResult identity;
+                identity.device = identity_of(pool->physical().caps);
+                out.send("device", pool->physical().caps.is_cpu ? "is_cpu 1\n" : "is_cpu 0\n");
+                out.send("results", report::results_to_json(identity));
+                continue;
+            }
             if (command->kind != "case") throw std::runtime_error("worker: unknown command " + command->kind);
             const size_t index = std::stoul(command->payload);
             if (index >= cases_.size()) throw std::runtime_error("worker: no case " + command->payload);
@@ -584,23 +560,19 @@ void CaseWorker::start() {
             }
             if (c.name == options.hooks.hang_case)
                 for (;;) ::pause();
-            // The size first, so the parent can scale the timeout; a scene error is run_case's to report.
-            try {
-                auto s = scene::build_scene(c, case_path.parent_path());
-                out.send("size", size_text(case_size(c, s)));
-            } catch (const scene::SceneError&) {
-            }
             CaseResult result;
             if (!pool)
                 result = guarded(c, case_path, nullptr, [&] {
-                    pool = std::make_unique<DevicePool>(options.validation, options.device_selector,
-                                                        options.cache_dir, options.spirv_dir);
+                    open_pool();
                     return CaseResult{};
                 });
             if (pool)
                 result = guarded(c, case_path, pool.get(), [&] {
                     if (c.name == options.hooks.oom_case) exhaust_memory();
-                    return run_case(c, case_path, *pool, options.run);
+                    // The size as soon as the scene is built, so the parent can scale the timeout.
+                    return run_case(c, case_path, *pool, options.run, [&](const scene::Scene& s) {
+                        out.send("size", size_text(case_size(c, s)));
+                    });
                 });
             RunResult one;
             one.device = pool ? identity_of(pool->physical().caps) : DeviceIdentity{};
@@ -612,17 +584,50 @@ void CaseWorker::start() {
     });
 }
 
-IsolatedCase CaseWorker::run(size_t index, const volatile std::sig_atomic_t& stop_requested,
-                             const std::function<void()>& tick) {
-    const auto& [case_path, c] = cases_.at(index);
-    const auto oom_kills_before = cgroup_oom_kills();
-    InterruptWindow window;
-    if (pid_ > 0) {  // a worker that died between cases is not this case's fault
+void CaseWorker::ensure_running() {
+    if (pid_ > 0) {  // a worker that died between commands is not the next command's fault
         int status = 0;
         if (::waitpid(pid_, &status, WNOHANG) == pid_) pid_ = -1;
         if (pid_ < 0) retire();
     }
     if (pid_ < 0) start();
+}
+
+DeviceProbe CaseWorker::probe() {
+    InterruptWindow window;
+    ensure_running();
+    send_frame(socket_, "probe", "");
+    bool open = true;
+    auto end = wait_for_worker(
+        pid_, socket_, open, buffer_, window,
+        [&](const std::vector<Frame>&) { return case_timeout_seconds(options_.timeouts, std::nullopt); },
+        nullptr, {}, true);
+    const Frame* error = find_frame(end.frames, "error");
+    const Frame* device = find_frame(end.frames, "device");
+    const Frame* results = find_frame(end.frames, "results");
+    if (end.reaped || end.timed_out) {
+        pid_ = -1;  // reaped, or killed (and reaped where it could be)
+        retire();
+    }
+    if (error) throw std::runtime_error(error->payload);
+    if (!device || !results) {
+        std::string how = end.timed_out ? "timed out after " + format_seconds(end.seconds) + " s"
+                          : end.reaped  ? describe_status(end.status)
+                                        : "could not be reaped";
+        throw std::runtime_error("the worker " + how + " before it named a device");
+    }
+    DeviceProbe probe;
+    probe.identity = report::results_from_json(results->payload, "device probe of the worker").device;
+    probe.is_cpu = device->payload.find("is_cpu 1") != std::string::npos;
+    return probe;
+}
+
+IsolatedCase CaseWorker::run(size_t index, const volatile std::sig_atomic_t& stop_requested,
+                             const std::function<void()>& tick) {
+    const auto& [case_path, c] = cases_.at(index);
+    const auto oom_kills_before = cgroup_oom_kills();
+    InterruptWindow window;
+    ensure_running();
     // A worker gone before it read the command shows up below, as a worker that ended.
     send_frame(socket_, "case", std::to_string(index));
     bool open = true;

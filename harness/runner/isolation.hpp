@@ -1,15 +1,17 @@
 // Process isolation for `asbench run`: cases run in a forked worker process that creates its own
 // Vulkan instance and device (one runner::DevicePool) and runs runner::run_case for one case after
-// another: the parent sends it the index of the next case over a socket, the worker answers with the
-// case's size (so the timeout can scale) and then its CaseResult as results.json text
-// (report::results_to_json of a one-case RunResult). The parent loads no Vulkan driver. A worker
+// another. The parent first asks it which device it opened (the probe; the pool it creates for
+// that serves the cases), then sends it the index of the next case over a socket; the worker
+// answers with the case's size (so the timeout can scale) and then its CaseResult as results.json
+// text (report::results_to_json of a one-case RunResult). The parent loads no Vulkan driver. A worker
 // killed by a signal makes its case crashed, one that outlives the case's timeout is killed with
 // its whole process group and makes it timed_out, one that runs out of memory says so in the
 // case's reason; each time a NEW worker is started for the cases that remain, and the run goes on.
 //
 // Why one persistent worker and not a fork per case: creating the instance and device (loading the
-// driver) costs about 0.3 s per case, and the device, its pipeline cache, the SPIR-V modules and
-// the sharing of identical BLASes by content hash (DeviceSession::blas_by_content) live only as long
+// driver) costs about 0.3 s per case, and the device, its pipeline cache, the SPIR-V modules, the
+// pipelines shared by key (DeviceSession::ray_tracing_pipelines, ::compute_pipelines) and the
+// sharing of identical BLASes by content hash (DeviceSession::blas_by_content) live only as long
 // as the process does. A crash, hang or out-of-memory still costs only the case that caused it,
 // because the worker is replaced. The trade-off: a case that does NOT crash but leaves the driver
 // or device in a bad state (a leaked or corrupted object, a wedged queue, a heap the driver has
@@ -88,10 +90,6 @@ struct DeviceProbe {
     bool is_cpu = false;
 };
 
-// Opens the device in a worker process and reports which one it is, so that the parent never
-// loads the driver. Throws std::runtime_error with the worker's reason when no device fits.
-DeviceProbe probe_device_in_worker(const WorkerOptions& options);
-
 struct IsolatedCase {
     CaseResult result;
     bool interrupted = false;    // the run was interrupted while the case ran: it counts as not run
@@ -99,7 +97,8 @@ struct IsolatedCase {
 };
 
 // The persistent worker of a run over `cases` (which must outlive it). It is forked on the first
-// run() (the parent has loaded no driver then, nor ever) and again after a case that cost it.
+// probe() or run() (the parent has loaded no driver then, nor ever) and again after a case that
+// cost it.
 class CaseWorker {
   public:
     CaseWorker(const std::vector<std::pair<std::filesystem::path, model::Case>>& cases,
@@ -107,6 +106,11 @@ class CaseWorker {
     ~CaseWorker();  // a worker still running is killed with its process group
     CaseWorker(const CaseWorker&) = delete;
     CaseWorker& operator=(const CaseWorker&) = delete;
+
+    // Opens the device in the worker (started if none runs) and reports which one it is; the
+    // worker keeps it for the cases. Throws std::runtime_error with the worker's reason when no
+    // device fits or the worker fails before it names one (the worker is then gone).
+    DeviceProbe probe();
 
     // Runs cases[index] in the worker. `stop_requested` (set by a signal handler, non-zero: the
     // signal) is watched while the case runs: the worker is killed and the case recorded as not
@@ -122,7 +126,8 @@ class CaseWorker {
 
   private:
     void start();
-    void retire();  // kills the worker's process group and forgets it
+    void ensure_running();  // starts a worker where none runs (none yet, or the last one ended)
+    void retire();          // kills the worker's process group and forgets it
 
     const std::vector<std::pair<std::filesystem::path, model::Case>>& cases_;
     WorkerOptions options_;

@@ -284,9 +284,13 @@ int cmd_run(const RunArgs& a) {
 
     install_interrupt_handlers();  // before any worker exists, so none is orphaned by a ^C
 
-    // Isolated, the parent never loads the driver: a worker names the device. In-process, one
-    // pool serves every case (and shares identical BLASes between them).
+    // Isolated, the parent never loads the driver: the persistent worker that runs the cases (a
+    // new one after a case that cost it its life) names the device, and keeps it open for them.
+    // In-process, one pool serves every case (and shares identical BLASes and pipelines between
+    // them). The run's duration includes opening the device.
+    auto start = std::chrono::steady_clock::now();
     std::unique_ptr<runner::DevicePool> pool;
+    std::unique_ptr<runner::CaseWorker> case_worker;
     runner::DeviceIdentity device;
     bool device_is_cpu = false;
     try {
@@ -295,7 +299,8 @@ int cmd_run(const RunArgs& a) {
             device = runner::identity_of(pool->physical().caps);
             device_is_cpu = pool->physical().caps.is_cpu;
         } else {
-            auto probe = runner::probe_device_in_worker(worker);
+            case_worker = std::make_unique<runner::CaseWorker>(selected, worker);
+            auto probe = case_worker->probe();
             device = probe.identity;
             device_is_cpu = probe.is_cpu;
         }
@@ -320,10 +325,6 @@ int cmd_run(const RunArgs& a) {
                      : a.verbose ? report::Verbosity::verbose
                                  : report::Verbosity::normal;
     report::ProgressReporter progress(stdout, ::isatty(STDOUT_FILENO) != 0, verbosity);
-    // Isolated, one persistent worker runs the cases (a new one after a case that cost it its life).
-    std::unique_ptr<runner::CaseWorker> case_worker;
-    if (!pool) case_worker = std::make_unique<runner::CaseWorker>(selected, worker);
-    auto start = std::chrono::steady_clock::now();
     for (size_t i = 0; i < selected.size(); ++i) {
         if (interrupted) {
             run.complete = false;

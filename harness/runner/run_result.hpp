@@ -50,7 +50,8 @@ struct WorkLedger {
     uint64_t structures_built = 0;
     uint64_t structures_reused = 0;  // served by content hash from an earlier build in the run
     uint64_t shaders_compiled = 0;   // shader modules created
-    uint64_t pipelines_created = 0;
+    uint64_t pipelines_created = 0;  // created by this case
+    uint64_t pipelines_reused = 0;   // created by an earlier case on the same device in the process
     uint64_t pipeline_cache_hits = 0;
     uint64_t bytes_allocated = 0;
     uint64_t queries_issued = 0;  // by type name below

@@ -1,6 +1,7 @@
 # End-to-end tests of the asbench binary on the machine's Vulkan device (lavapipe in CI).
 foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rejected missing_case_file
                      ledger_skips_unneeded_work ledger_second_run_uses_caches identical_blas_is_built_once
+                     identical_pipeline_is_created_once
                      stress_ci_subset_matches_lavapipe_baseline)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})

@@ -89,6 +89,26 @@ case "$name" in
     [ "$rc" -eq 0 ] || fail "exited $rc: $out"
     grep -q '"structures_reused": 1,' "$work/r/latest/results.json" || fail "the identical BLAS was built twice"
     ;;
+  identical_pipeline_is_created_once)
+    # Two cases with the same pipeline needs in one run: the second binds the first's pipelines.
+    # A case that reaches AABBs needs an intersection shader, so a pipeline of its own.
+    mkdir -p "$work/cases"
+    for n in a_first b_same_needs; do
+      printf '{"name": "%s", "geometries": [{"name": "g", "generator": {"kind": "grid", "nx": 8, "ny": 8}}], "ray_batches": [{"generator": {"kind": "ortho_grid", "width": 4, "height": 4}}]}\n' "$n" >"$work/cases/$n.json"
+    done
+    printf '{"name": "c_aabbs", "geometries": [{"name": "boxes", "type": "aabbs", "boxes": [[-1, -1, 0, 1, 1, 1]]}], "ray_batches": [{"generator": {"kind": "ortho_grid", "width": 4, "height": 4}}], "sbt": {"hit_groups": [{"intersection": true}]}}\n' >"$work/cases/c_aabbs.json"
+    run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "exited $rc: $out"
+    python3 - "$work/r/latest/results.json" <<'EOF_PY' || fail "pipelines were not shared as they should be"
+import json, sys
+by = {c["name"]: c["ledger"] for c in json.load(open(sys.argv[1]))["cases"]}
+first, same, aabbs = by["a_first"], by["b_same_needs"], by["c_aabbs"]
+assert first["pipelines_created"] >= 1 and first["pipelines_reused"] == 0, first
+assert same["pipelines_created"] == 0 and same["pipelines_reused"] >= 1, same
+assert same["pipelines_reused"] == first["pipelines_created"], (first, same)
+assert aabbs["pipelines_created"] >= 1, aabbs
+EOF_PY
+    ;;
   stress_ci_subset_matches_lavapipe_baseline)
     # The reduced stress set (issue: it must run inside CI's budget) against the committed
     # lavapipe baseline: lavapipe's NaN-AABB bug is an expected failure there.

@@ -53,6 +53,13 @@ TEST(ResultsJson, AbsentOptionalReadsAsNone) {
     EXPECT_TRUE(back.cases[1].builds[0].compacted_size.has_value());
 }
 
+TEST(ResultsJson, ResultsWithoutPipelinesReusedReadAsZero) {
+    auto document = full_document();
+    for (auto& case_document : document["cases"]) case_document["ledger"].erase("pipelines_reused");
+    const auto back = results_from_json(document.dump(), "memory");
+    for (const auto& case_result : back.cases) EXPECT_EQ(case_result.ledger.pipelines_reused, 0u);
+}
+
 TEST(ResultsJson, WrongSchemaVersionNamesFileAndVersion) {
     auto document = full_document();
     document["schema_version"] = runner::results_schema_version + 1;

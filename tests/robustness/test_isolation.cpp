@@ -1,10 +1,12 @@
 // Unit tests of the isolation helpers that need no device: the per-case timeout, the size of a
-// case's work, signal names and the test hooks. The worker processes themselves are exercised by
-// robustness.sh through the asbench binary.
+// case's work, signal names and the test hooks; and the keys pipelines are shared between cases
+// by. The worker processes themselves are exercised by robustness.sh through the asbench binary.
 #include <gtest/gtest.h>
 
 #include <csignal>
 #include <cstdlib>
+#include <functional>
+#include <set>
 
 #include "model/case_loader.hpp"
 #include "runner/isolation.hpp"
@@ -99,6 +101,63 @@ TEST(TestHooks, AreReadFromTheEnvironment) {
     ::unsetenv("ASBENCH_TEST_CRASH_CASE");
     ::unsetenv("ASBENCH_TEST_HANG_CASE");
     EXPECT_EQ(asb::runner::TestHooks::from_environment().crash_case, "");
+}
+
+TEST(PipelineKeys, EveryFieldOfARayTracingPipelineChangesItsKey) {
+    using asb::probes::ShaderSet;
+    using asb::vk::PipelineDescription;
+    const ShaderSet shaders{"probe.rgen", "probe.rmiss", "probe.rchit", std::nullopt, std::nullopt};
+    PipelineDescription description;
+    description.hit_groups = {asb::vk::HitGroupShaders{}};
+    const std::vector<std::function<void(ShaderSet&, PipelineDescription&)>> edits = {
+        [](ShaderSet& s, PipelineDescription&) { s.raygen = "probe.rgen.builtins"; },
+        [](ShaderSet& s, PipelineDescription&) { s.miss = "probe.rmiss.builtins"; },
+        [](ShaderSet& s, PipelineDescription&) { s.closest_hit = "probe.rchit.builtins"; },
+        [](ShaderSet& s, PipelineDescription&) { s.any_hit = "probe.rahit"; },
+        [](ShaderSet& s, PipelineDescription&) { s.intersection = "probe.rint"; },
+        [](ShaderSet&, PipelineDescription& d) { d.hit_groups[0].procedural = true; },
+        [](ShaderSet&, PipelineDescription& d) { d.hit_groups[0].closest_hit = false; },
+        [](ShaderSet&, PipelineDescription& d) { d.hit_groups[0].any_hit = true; },
+        [](ShaderSet&, PipelineDescription& d) { d.hit_groups[0].intersection = true; },
+        [](ShaderSet&, PipelineDescription& d) { d.hit_groups[0].any_hit_action = 2; },
+        [](ShaderSet&, PipelineDescription& d) { d.hit_groups.push_back(d.hit_groups[0]); },
+        [](ShaderSet&, PipelineDescription& d) { d.hit_groups.clear(); },
+        [](ShaderSet&, PipelineDescription& d) { d.miss_shaders = 2; },
+        [](ShaderSet&, PipelineDescription& d) {
+            d.flags = VK_PIPELINE_CREATE_RAY_TRACING_SKIP_AABBS_BIT_KHR;
+        },
+        [](ShaderSet&, PipelineDescription& d) { d.bindings.builtins = true; },
+        [](ShaderSet&, PipelineDescription& d) { d.bindings.log = true; },
+        [](ShaderSet&, PipelineDescription& d) { d.bindings.aabb_table = true; },
+        [](ShaderSet&, PipelineDescription& d) { d.push_constant_bytes = 28; },
+    };
+    std::set<std::string> keys{asb::runner::ray_tracing_pipeline_key(shaders, description)};
+    EXPECT_EQ(asb::runner::ray_tracing_pipeline_key(shaders, description), *keys.begin());
+    for (const auto& edit : edits) {
+        ShaderSet s = shaders;
+        PipelineDescription d = description;
+        edit(s, d);
+        keys.insert(asb::runner::ray_tracing_pipeline_key(s, d));
+    }
+    EXPECT_EQ(keys.size(), edits.size() + 1);
+}
+
+TEST(PipelineKeys, ComputeKeysDifferInModuleBindingsAndPushConstants) {
+    const std::vector<VkDescriptorSetLayoutBinding> bindings = {
+        {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr}};
+    auto more = bindings;
+    more.push_back({4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+    auto other_type = bindings;
+    other_type[1].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    const std::set<std::string> keys = {asb::runner::compute_pipeline_key("probe.comp", bindings, 28),
+                                        asb::runner::compute_pipeline_key("probe.comp.log", bindings, 28),
+                                        asb::runner::compute_pipeline_key("probe.comp", more, 28),
+                                        asb::runner::compute_pipeline_key("probe.comp", other_type, 28),
+                                        asb::runner::compute_pipeline_key("probe.comp", bindings, 24)};
+    EXPECT_EQ(keys.size(), 5u);
+    EXPECT_EQ(asb::runner::compute_pipeline_key("probe.comp", bindings, 28),
+              asb::runner::compute_pipeline_key("probe.comp", bindings, 28));
 }
 
 }  // namespace
