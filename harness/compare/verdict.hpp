@@ -14,9 +14,9 @@ enum class Severity { pass, warning, failure };
 // One field of one ray that the comparator rejected (or warned about).
 struct Mismatch {
     uint32_t ray = 0;
-    std::string stage;  // "raygen", "closest_hit", ... or "record" for the hit record
-    std::string field;  // "primitive_id", "t", ...
-    std::string rule;  // the oracle rule, e.g. "R5.5 closest hit", "R2.1 watertightness"
+    std::string stage;     // "raygen", "closest_hit", ... or "record" for the hit record
+    std::string field;     // "primitive_id", "t", ...
+    std::string rule;      // the oracle rule, e.g. "R5.5 closest hit", "R2.1 watertightness"
     std::string expected;  // the expected set or value with its tolerance
     std::string observed;
     Severity severity = Severity::failure;
@@ -33,8 +33,8 @@ struct ErrorStats {
 struct BatchVerdict {
     std::string batch;
     uint64_t rays = 0;
-    uint64_t rays_checked = 0;  // a seeded sample may be checked on perf cases
-    uint64_t rays_ambiguous = 0;  // more than one acceptable outcome
+    uint64_t rays_checked = 0;            // a seeded sample may be checked on perf cases
+    uint64_t rays_ambiguous = 0;          // more than one acceptable outcome
     uint64_t rays_skipped_undefined = 0;  // UNDEF inputs, not judged
     uint64_t failures = 0;
     uint64_t warnings = 0;
@@ -43,7 +43,7 @@ struct BatchVerdict {
     uint64_t log_overflows = 0;  // rays whose invocation log overflowed: only the logged entries were checked
     std::map<std::string, uint64_t> failures_by_rule;
     std::map<std::string, ErrorStats> errors;  // by field name
-    std::vector<Mismatch> first_mismatches;  // the first N, in ray order
+    std::vector<Mismatch> first_mismatches;    // the first N, in ray order
 };
 
 }  // namespace asb::compare

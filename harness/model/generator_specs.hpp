@@ -10,12 +10,12 @@ namespace asb::model {
 
 // Where a generator may appear in a case.
 enum class GeneratorUse {
-    triangles,  // /geometries/N/generator for triangle geometry
-    aabbs,  // /geometries/N/generator for AABB geometry
-    rays,  // /ray_batches/N/generator
-    instances,  // /tlas/instances/N/generator
+    triangles,    // /geometries/N/generator for triangle geometry
+    aabbs,        // /geometries/N/generator for AABB geometry
+    rays,         // /ray_batches/N/generator
+    instances,    // /tlas/instances/N/generator
     deformation,  // /blases/N/updates/K/geometries/M/deform
-    motion,  // /tlas/frames/N/motion
+    motion,       // /tlas/frames/N/motion
 };
 
 struct ParamSpec {

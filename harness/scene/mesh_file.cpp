@@ -86,8 +86,8 @@ Mesh load_mesh_file(const std::filesystem::path& path, const std::optional<std::
                     const std::string& pointer) {
     std::error_code error;
     if (!std::filesystem::is_regular_file(path, error))
-        throw SceneError{pointer + "/path", "mesh file '" + path.string() + "' does not exist or is not a file",
-                         path.string()};
+        throw SceneError{pointer + "/path",
+                         "mesh file '" + path.string() + "' does not exist or is not a file", path.string()};
     std::string extension = path.extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });

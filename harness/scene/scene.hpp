@@ -124,7 +124,9 @@ struct Scene {
 // case entry at fault.
 struct SceneError {
     SceneError(std::string pointer_, std::string message_, std::string missing_file_ = {})
-        : pointer(std::move(pointer_)), message(std::move(message_)), missing_file(std::move(missing_file_)) {}
+        : pointer(std::move(pointer_)),
+          message(std::move(message_)),
+          missing_file(std::move(missing_file_)) {}
     std::string pointer;
     std::string message;
     std::string missing_file;  // set when the error is an input file that does not exist

@@ -21,7 +21,9 @@ std::string all_messages(const LoadResult& result) {
 }
 
 // Every case file under `dir` (scene pieces and the schema excepted).
-std::vector<fs::path> case_files(const fs::path& dir) { return asb::model::discover_case_files(dir); }
+std::vector<fs::path> case_files(const fs::path& dir) {
+    return asb::model::discover_case_files(dir);
+}
 
 void expect_round_trip(const fs::path& file) {
     SCOPED_TRACE(file.string());
