@@ -101,7 +101,7 @@ struct GeneratorCall {
 };
 
 struct InlineTriangles {
-    std::vector<Vec3> positions;  // may hold NaN (written as "nan" in JSON) to make primitives inactive
+    std::vector<Vec3> positions;    // may hold NaN (written as "nan" in JSON) to make primitives inactive
     std::vector<uint32_t> indices;  // empty with index_type none
 
     bool operator==(const InlineTriangles&) const = default;
@@ -192,10 +192,10 @@ struct Blas {
 
 struct Instance {
     Matrix3x4 transform = identity_3x4;
-    uint32_t custom_index = 0;  // 24 bits
-    uint32_t mask = 0xFF;  // 8 bits
-    uint32_t sbt_offset = 0;  // 24 bits
-    uint32_t flags = 0;  // instance_flag bits
+    uint32_t custom_index = 0;        // 24 bits
+    uint32_t mask = 0xFF;             // 8 bits
+    uint32_t sbt_offset = 0;          // 24 bits
+    uint32_t flags = 0;               // instance_flag bits
     std::optional<std::string> blas;  // nullopt: null reference (inactive instance)
 
     bool operator==(const Instance&) const = default;
@@ -251,9 +251,9 @@ struct RayBatch {
 
 // Any-hit behaviour of a hit group, deterministic so the reference can follow it.
 enum class AnyHitAction {
-    accept,  // record and accept
-    ignore,  // ignoreIntersectionEXT
-    terminate,  // terminateRayEXT
+    accept,                  // record and accept
+    ignore,                  // ignoreIntersectionEXT
+    terminate,               // terminateRayEXT
     ignore_even_primitives,  // ignore when gl_PrimitiveID is even, accept otherwise
 };
 
@@ -275,20 +275,20 @@ struct ShaderBindingTable {
 
 // What the probes record per ray.
 enum class ProbeSet {
-    hit,  // hit/miss, t, primitive, instance, custom index, geometry index, hit kind
-    builtins,  // every built-in in every stage that runs
+    hit,          // hit/miss, t, primitive, instance, custom index, geometry index, hit kind
+    builtins,     // every built-in in every stage that runs
     any_hit_log,  // per-ray log of any-hit and intersection invocations
 };
 
 enum class Api { pipeline, ray_query };
 
-enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization };
+enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization, reference };
 
 struct Tolerances {
-    std::optional<double> k_pos;  // T_pos multiplier (64 strict .. 256 lenient)
-    std::optional<double> t_abs;  // absolute floor on T_t
+    std::optional<double> k_pos;     // T_pos multiplier (64 strict .. 256 lenient)
+    std::optional<double> t_abs;     // absolute floor on T_t
     std::optional<double> bary_abs;  // absolute floor on T_bary
-    bool strict = false;  // watertightness and SHOULD rules fail instead of warn
+    bool strict = false;             // watertightness and SHOULD rules fail instead of warn
 
     bool operator==(const Tolerances&) const = default;
 };
@@ -296,7 +296,7 @@ struct Tolerances {
 struct Check {
     std::vector<ProbeSet> probes{ProbeSet::hit};
     std::vector<Api> apis{Api::pipeline};
-    std::vector<Metric> timed;  // empty: nothing is timed beyond one measurement of each step
+    std::vector<Metric> timed;                 // empty: nothing is timed beyond one measurement of each step
     std::optional<uint32_t> reference_sample;  // check a seeded sample of this many rays
     Tolerances tolerances;
 

@@ -83,13 +83,13 @@ inline constexpr NamedValue probe_names[] = {{"hit", static_cast<uint32_t>(Probe
                                              {"any_hit_log", static_cast<uint32_t>(ProbeSet::any_hit_log)}};
 inline constexpr NamedValue api_names[] = {{"pipeline", static_cast<uint32_t>(Api::pipeline)},
                                            {"ray_query", static_cast<uint32_t>(Api::ray_query)}};
-inline constexpr NamedValue metric_names[] = {
-    {"blas_build", static_cast<uint32_t>(Metric::blas_build)},
-    {"tlas_build", static_cast<uint32_t>(Metric::tlas_build)},
-    {"compaction", static_cast<uint32_t>(Metric::compaction)},
-    {"update", static_cast<uint32_t>(Metric::update)},
-    {"trace", static_cast<uint32_t>(Metric::trace)},
-    {"serialization", static_cast<uint32_t>(Metric::serialization)}};
+inline constexpr NamedValue metric_names[] = {{"blas_build", static_cast<uint32_t>(Metric::blas_build)},
+                                              {"tlas_build", static_cast<uint32_t>(Metric::tlas_build)},
+                                              {"compaction", static_cast<uint32_t>(Metric::compaction)},
+                                              {"update", static_cast<uint32_t>(Metric::update)},
+                                              {"trace", static_cast<uint32_t>(Metric::trace)},
+                                              {"serialization", static_cast<uint32_t>(Metric::serialization)},
+                                              {"reference", static_cast<uint32_t>(Metric::reference)}};
 
 // The name of `value` in `table`, or "" when it has none.
 inline std::string_view name_of(std::span<const NamedValue> table, uint32_t value) {

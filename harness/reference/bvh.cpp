@@ -1,4 +1,6 @@
 #include "reference/bvh.hpp"
+#include "reference/memory.hpp"
+#include "reference/parallel.hpp"
 
 #include <algorithm>
 #include <array>
@@ -33,7 +35,9 @@ uint32_t spread_bits(uint32_t v) {
 
 // Stable LSD radix sort of (code << 32 | item) keys on their 30 code bits.
 void sort_by_code(std::vector<uint64_t>& keys) {
-    std::vector<uint64_t> other(keys.size());
+    std::vector<uint64_t> other;
+    reserve_huge(other, keys.size());
+    other.resize(keys.size());
     for (int shift = 32; shift < 62; shift += 10) {
         std::array<uint32_t, 1025> start{};
         for (uint64_t k : keys) ++start[((k >> shift) & 0x3FF) + 1];
@@ -43,12 +47,10 @@ void sort_by_code(std::vector<uint64_t>& keys) {
     }
 }
 
-void grow(Bvh::Node& n, const BoxF& b) {
-    for (int a = 0; a < 3; ++a) n.lo[a] = std::min(n.lo[a], b.lo[a]), n.hi[a] = std::max(n.hi[a], b.hi[a]);
+void grow(BoxF& b, const float lo[3], const float hi[3]) {
+    for (int a = 0; a < 3; ++a) b.lo[a] = std::min(b.lo[a], lo[a]), b.hi[a] = std::max(b.hi[a], hi[a]);
 }
-void grow(Bvh::Node& n, const Bvh::Node& b) {
-    for (int a = 0; a < 3; ++a) n.lo[a] = std::min(n.lo[a], b.lo[a]), n.hi[a] = std::max(n.hi[a], b.hi[a]);
-}
+constexpr BoxF empty_box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
 
 }  // namespace
 
@@ -62,6 +64,8 @@ void Bvh::build(std::span<const BoxF> boxes) {
     const size_t n = boxes.size();
     nodes.clear();
     items.clear();
+    root = {};
+    root_box = empty_box;
     if (n == 0) return;
 
     // Morton codes of the box centres over the bounds of the centres (10 bits per axis).
@@ -73,69 +77,87 @@ void Bvh::build(std::span<const BoxF> boxes) {
         }
     double scale[3];
     for (int a = 0; a < 3; ++a) scale[a] = chi[a] > clo[a] ? 1023.0 / (chi[a] - clo[a]) : 0.0;
-    std::vector<uint64_t> keys(n);
-    for (size_t i = 0; i < n; ++i) {
-        uint32_t code = 0;
-        for (int a = 0; a < 3; ++a) {
-            const double c = 0.5 * (double{boxes[i].lo[a]} + double{boxes[i].hi[a]});
-            const auto cell = static_cast<uint32_t>(std::clamp((c - clo[a]) * scale[a], 0.0, 1023.0));
-            code |= spread_bits(cell) << (2 - a);
+    std::vector<uint64_t> keys;
+    reserve_huge(keys, n);
+    keys.resize(n);
+    parallel_ranges(n, 16384, [&](unsigned, size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i) {
+            uint32_t code = 0;
+            for (int a = 0; a < 3; ++a) {
+                const double c = 0.5 * (double{boxes[i].lo[a]} + double{boxes[i].hi[a]});
+                const auto cell = static_cast<uint32_t>(std::clamp((c - clo[a]) * scale[a], 0.0, 1023.0));
+                code |= spread_bits(cell) << (2 - a);
+            }
+            keys[i] = uint64_t{code} << 32 | i;
         }
-        keys[i] = uint64_t{code} << 32 | i;
-    }
+    });
     sort_by_code(keys);
+    reserve_huge(items, n);
     items.resize(n);
     for (size_t i = 0; i < n; ++i) items[i] = static_cast<uint32_t>(keys[i]);
     auto code_at = [&](uint32_t i) { return static_cast<uint32_t>(keys[i] >> 32); };
 
-    // Top down, children allocated in pairs: a child always has a larger index than its parent.
+    // Top down: a range of more than leaf_size items becomes a node, its halves its children.
+    root = {0, static_cast<uint32_t>(n)};
+    if (n <= leaf_size) {
+        for (uint32_t i = 0; i < n; ++i) grow(root_box, boxes[items[i]].lo, boxes[items[i]].hi);
+        return;
+    }
+    auto split_point = [&](uint32_t begin, uint32_t end) {
+        const uint32_t first_code = code_at(begin), last_code = code_at(end - 1);
+        if (first_code == last_code) return begin + (end - begin) / 2;  // equal codes: halves
+        // The first item with the highest differing bit set (codes are sorted).
+        const uint32_t bit = 1u << (31 - std::countl_zero(first_code ^ last_code));
+        uint32_t lo = begin, hi = end - 1;
+        while (lo + 1 < hi) {
+            const uint32_t m = lo + (hi - lo) / 2;
+            ((code_at(m) & bit) ? hi : lo) = m;
+        }
+        return hi;
+    };
     struct Range {
         uint32_t node, begin, end;
     };
-    nodes.reserve(2 * (n / leaf_size + 1));
-    nodes.push_back({});
+    reserve_huge(nodes, n / 2 + 1);
+    nodes.emplace_back();
+    root = {0, 0};
     std::vector<Range> todo{{0, 0, static_cast<uint32_t>(n)}};
     while (!todo.empty()) {
         const Range r = todo.back();
         todo.pop_back();
-        Node& node = nodes[r.node];
-        const uint32_t count = r.end - r.begin;
-        if (count <= leaf_size) {
-            node.first = r.begin;
-            node.count = count;
-            continue;
-        }
-        const uint32_t first_code = code_at(r.begin), last_code = code_at(r.end - 1);
-        uint32_t mid = r.begin + count / 2;  // equal codes: halves
-        if (first_code != last_code) {
-            // The first item with the highest differing bit set (codes are sorted).
-            const uint32_t bit = 1u << (31 - std::countl_zero(first_code ^ last_code));
-            uint32_t lo = r.begin, hi = r.end - 1;
-            while (lo + 1 < hi) {
-                const uint32_t m = lo + (hi - lo) / 2;
-                ((code_at(m) & bit) ? hi : lo) = m;
+        const uint32_t mid = split_point(r.begin, r.end);
+        const uint32_t bounds[3] = {r.begin, mid, r.end};
+        for (int k = 0; k < 2; ++k) {
+            const uint32_t begin = bounds[k], count = bounds[k + 1] - bounds[k];
+            if (count <= leaf_size) {
+                nodes[r.node].child[k] = {begin, count};
+                continue;
             }
-            mid = hi;
+            const auto child = static_cast<uint32_t>(nodes.size());
+            nodes.emplace_back();
+            nodes[r.node].child[k] = {child, 0};
+            todo.push_back({child, begin, begin + count});
         }
-        const auto left = static_cast<uint32_t>(nodes.size());
-        node.first = left;
-        node.count = 0;
-        nodes.push_back({});
-        nodes.push_back({});
-        todo.push_back({left + 1, mid, r.end});
-        todo.push_back({left, r.begin, mid});
     }
-    // Bounds bottom up: children come after their parent.
+    // Boxes bottom up: children come after their parent.
+    std::vector<BoxF> node_box;
+    reserve_huge(node_box, nodes.size());
+    node_box.assign(nodes.size(), empty_box);
     for (size_t k = nodes.size(); k-- > 0;) {
         Node& node = nodes[k];
-        for (int a = 0; a < 3; ++a) node.lo[a] = INFINITY, node.hi[a] = -INFINITY;
-        if (node.count == 0) {
-            grow(node, nodes[node.first]);
-            grow(node, nodes[node.first + 1]);
-        } else {
-            for (uint32_t i = node.first; i < node.first + node.count; ++i) grow(node, boxes[items[i]]);
+        for (int c = 0; c < 2; ++c) {
+            BoxF b = empty_box;
+            const Ref ref = node.child[c];
+            if (ref.count == 0)
+                b = node_box[ref.first];
+            else
+                for (uint32_t i = ref.first; i < ref.first + ref.count; ++i)
+                    grow(b, boxes[items[i]].lo, boxes[items[i]].hi);
+            for (int a = 0; a < 3; ++a) node.box[a][0][c] = b.lo[a], node.box[a][1][c] = b.hi[a];
+            grow(node_box[k], b.lo, b.hi);
         }
     }
+    root_box = node_box[0];
 }
 
 }  // namespace asb::reference

@@ -18,22 +18,28 @@ struct BoxF {
 BoxF outward_box(const double lo[3], const double hi[3]);
 
 struct Bvh {
-    // 32 bytes. Interior (count == 0): children at `first` and `first + 1`. Leaf: items
-    // [first, first + count).
-    struct Node {
-        float lo[3];
-        uint32_t first;
-        float hi[3];
-        uint32_t count;
+    // A reference to a subtree: an interior node (count == 0: nodes[first]) or a leaf (items
+    // [first, first + count)).
+    struct Ref {
+        uint32_t first = 0, count = 0;
+    };
+    // One cache line: the boxes of both children, laid out for testing both at once:
+    // box[axis][side][child], side 0 the lo corner and 1 the hi corner.
+    struct alignas(64) Node {
+        float box[3][2][2];
+        Ref child[2];
     };
     static constexpr uint32_t leaf_size = 4;
     // Morton splits give at most 30 levels and equal codes split in halves, so no tree is deeper
     // than 30 + 32: a traversal stack of this many entries never overflows.
     static constexpr int max_depth = 64;
 
-    std::vector<Node> nodes;      // nodes[0] is the root (when there are items)
+    BoxF root_box{};              // holds every item (when there are items)
+    Ref root;                     // a leaf when there are at most leaf_size items
+    std::vector<Node> nodes;      // children always come after their parent
     std::vector<uint32_t> items;  // item (box) indices, in leaf order
 
+    bool empty() const { return items.empty(); }
     // Items sorted by the Morton code of their box centres (ties in index order), split top down
     // at the highest differing code bit. Deterministic for the same boxes.
     void build(std::span<const BoxF> boxes);

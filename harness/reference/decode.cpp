@@ -1,5 +1,6 @@
 #include "reference/decode.hpp"
 #include "reference/memory.hpp"
+#include "reference/parallel.hpp"
 
 #include <algorithm>
 #include <array>
@@ -91,42 +92,46 @@ DecodedGeometry decode_triangles(const scene::Geometry& geo) {
         for (int i = 0; i < 12; ++i) m[i] = load<float>(g.transform_bytes, geo.transform_offset + 4ull * i);
     }
     const uint32_t index_size = g.index_type == model::IndexType::uint16 ? 2 : 4;
-    for (uint32_t j = 0; j < geo.primitive_count; ++j) {
-        double* v = &out.data[size_t{j} * 9];
-        bool nan_x = false;
-        for (int k = 0; k < 3; ++k) {
-            uint64_t byte;
-            if (g.index_type == model::IndexType::none) {
-                // primitiveOffset + stride * firstVertex, then 3j + k vertices on.
-                byte = geo.primitive_offset + uint64_t{g.vertex_stride} * (geo.first_vertex + 3ull * j + k);
-            } else {
-                const uint64_t at = geo.primitive_offset + uint64_t{index_size} * (3ull * j + k);
-                const uint64_t index =
-                    index_size == 2 ? load<uint16_t>(g.index_bytes, at) : load<uint32_t>(g.index_bytes, at);
-                byte = (index + geo.first_vertex) * g.vertex_stride;
-            }
-            float p[3];
-            decode_vertex_at(g, byte, p);
-            if (std::isnan(p[0])) nan_x = true;
-            for (int c = 0; c < 3; ++c) v[3 * k + c] = p[c];
-        }
-        if (nan_x) {
-            out.active[j] = 0;
-            continue;
-        }
-        if (has_transform) {
+    // Primitives are independent: each range of them writes only its own outputs.
+    parallel_ranges(geo.primitive_count, 16384, [&](unsigned, size_t first, size_t last) {
+        for (auto j = static_cast<uint32_t>(first); j < last; ++j) {
+            double* v = &out.data[size_t{j} * 9];
+            bool nan_x = false;
             for (int k = 0; k < 3; ++k) {
-                const double x = v[3 * k], y = v[3 * k + 1], z = v[3 * k + 2];
-                for (int r = 0; r < 3; ++r)
-                    v[3 * k + r] = m[4 * r] * x + m[4 * r + 1] * y + m[4 * r + 2] * z + m[4 * r + 3];
+                uint64_t byte;
+                if (g.index_type == model::IndexType::none) {
+                    // primitiveOffset + stride * firstVertex, then 3j + k vertices on.
+                    byte =
+                        geo.primitive_offset + uint64_t{g.vertex_stride} * (geo.first_vertex + 3ull * j + k);
+                } else {
+                    const uint64_t at = geo.primitive_offset + uint64_t{index_size} * (3ull * j + k);
+                    const uint64_t index = index_size == 2 ? load<uint16_t>(g.index_bytes, at)
+                                                           : load<uint32_t>(g.index_bytes, at);
+                    byte = (index + geo.first_vertex) * g.vertex_stride;
+                }
+                float p[3];
+                decode_vertex_at(g, byte, p);
+                if (std::isnan(p[0])) nan_x = true;
+                for (int c = 0; c < 3; ++c) v[3 * k + c] = p[c];
             }
+            if (nan_x) {
+                out.active[j] = 0;
+                continue;
+            }
+            if (has_transform) {
+                for (int k = 0; k < 3; ++k) {
+                    const double x = v[3 * k], y = v[3 * k + 1], z = v[3 * k + 2];
+                    for (int r = 0; r < 3; ++r)
+                        v[3 * k + r] = m[4 * r] * x + m[4 * r + 1] * y + m[4 * r + 2] * z + m[4 * r + 3];
+                }
+            }
+            const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
+            const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
+            const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                 e1[0] * e2[1] - e1[1] * e2[0]};
+            if (n[0] == 0 && n[1] == 0 && n[2] == 0) out.degenerate[j] = 1;
         }
-        const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
-        const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
-        const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                             e1[0] * e2[1] - e1[1] * e2[0]};
-        if (n[0] == 0 && n[1] == 0 && n[2] == 0) out.degenerate[j] = 1;
-    }
+    });
     return out;
 }
 

@@ -12,9 +12,14 @@
 #include <stdexcept>
 #include <thread>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "reference/bvh.hpp"
 #include "reference/decode.hpp"
 #include "reference/memory.hpp"
+#include "reference/parallel.hpp"
 
 namespace asb::reference {
 
@@ -64,38 +69,78 @@ RayFrame make_frame(const double o[3], const double d[3]) {
     return f;
 }
 
-TriangleHit intersect_in_frame(const RayFrame& f, const double* v0, const double* v1, const double* v2) {
-    TriangleHit h;
-    const double* v[3] = {v0, v1, v2};
-    double p[3][2], z[3];
+// The triangle's vertices relative to the ray origin, projected onto the ray-space basis (p), and
+// the 2D edge functions w (w[i] belongs to the edge opposite V_i).
+struct ProjectedTriangle {
+    const double* v;  // V0, V1, V2
+    double p[3][2];
+    double w[3];
+    double sum;  // w[0] + w[1] + w[2]: twice the signed projected area
+};
+
+ProjectedTriangle project_triangle(const RayFrame& f, const double* v) {
+    ProjectedTriangle q;
+    q.v = v;
     for (int i = 0; i < 3; ++i) {
-        const double r[3] = {v[i][0] - f.o[0], v[i][1] - f.o[1], v[i][2] - f.o[2]};
-        p[i][0] = dot3(r, f.e1);
-        p[i][1] = dot3(r, f.e2);
-        z[i] = dot3(r, f.d) / f.d_len2;
+        const double r[3] = {v[3 * i] - f.o[0], v[3 * i + 1] - f.o[1], v[3 * i + 2] - f.o[2]};
+        q.p[i][0] = dot3(r, f.e1);
+        q.p[i][1] = dot3(r, f.e2);
     }
     auto cross2 = [](const double* a, const double* b) { return a[0] * b[1] - a[1] * b[0]; };
-    const double w0 = cross2(p[1], p[2]), w1 = cross2(p[2], p[0]), w2 = cross2(p[0], p[1]);
-    const double sum = w0 + w1 + w2;
-    const double e1[3] = {v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2]};
-    const double e2[3] = {v2[0] - v0[0], v2[1] - v0[1], v2[2] - v0[2]};
-    double n[3];
+    q.w[0] = cross2(q.p[1], q.p[2]);
+    q.w[1] = cross2(q.p[2], q.p[0]);
+    q.w[2] = cross2(q.p[0], q.p[1]);
+    q.sum = q.w[0] + q.w[1] + q.w[2];
+    return q;
+}
+
+// The unnormalised geometric normal cross(V1 - V0, V2 - V0).
+void triangle_normal(const double* v, double n[3]) {
+    const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
+    const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
     cross3(e1, e2, n);
+}
+
+// Cheap conservative rejection: the ray passes farther than `pad` (x1e3 when grazing) outside an edge.
+bool triangle_rejected(const RayFrame& f, const ProjectedTriangle& q, const double n[3], double pad,
+                       double face) {
+    if (q.sum == 0) return false;
+    const double nd = dot3(n, f.d);
+    const bool grazing = nd * nd <= face * face * dot3(n, n) * f.d_len2;
+    const double band = grazing ? pad * 1e3 : pad;
+    for (int i = 0; i < 3; ++i) {
+        const double s = q.sum > 0 ? q.w[i] : -q.w[i];
+        if (s >= 0) continue;
+        const double* a = q.p[(i + 1) % 3];
+        const double* b = q.p[(i + 2) % 3];
+        const double l2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
+        if (s * s > band * band * l2) return true;
+    }
+    return false;
+}
+
+TriangleHit finish_intersection(const RayFrame& f, const ProjectedTriangle& q, const double n[3]) {
+    TriangleHit h;
     h.n_dot_d = dot3(n, f.d);
     const double n_len = std::sqrt(dot3(n, n));
     h.cos_theta = n_len > 0 ? h.n_dot_d / (n_len * f.d_len) : 0.0;
-    if (sum == 0 || n_len == 0) return h;
+    if (q.sum == 0 || n_len == 0) return h;
     h.plane_hit = true;
-    const double b0 = w0 / sum, b1 = w1 / sum, b2 = w2 / sum;
+    const double b0 = q.w[0] / q.sum, b1 = q.w[1] / q.sum, b2 = q.w[2] / q.sum;
     h.u = b1;
     h.v = b2;
+    double z[3];  // the vertices along the direction, in units of t
+    for (int i = 0; i < 3; ++i) {
+        const double r[3] = {q.v[3 * i] - f.o[0], q.v[3 * i + 1] - f.o[1], q.v[3 * i + 2] - f.o[2]};
+        z[i] = dot3(r, f.d) / f.d_len2;
+    }
     h.t = b0 * z[0] + b1 * z[1] + b2 * z[2];
     auto len2 = [](const double* a, const double* b) {
         const double dx = a[0] - b[0], dy = a[1] - b[1];
         return std::sqrt(dx * dx + dy * dy);
     };
-    const double l0 = len2(p[1], p[2]), l1 = len2(p[2], p[0]), l2 = len2(p[0], p[1]);
-    const double area2 = std::abs(sum);
+    const double l0 = len2(q.p[1], q.p[2]), l1 = len2(q.p[2], q.p[0]), l2 = len2(q.p[0], q.p[1]);
+    const double area2 = std::abs(q.sum);
     h.edge_distance[0] = l0 > 0 ? b0 * area2 / l0 : -inf;  // edge V1-V2
     h.edge_distance[1] = l1 > 0 ? b1 * area2 / l1 : -inf;  // edge V2-V0
     h.edge_distance[2] = l2 > 0 ? b2 * area2 / l2 : -inf;  // edge V0-V1
@@ -103,34 +148,11 @@ TriangleHit intersect_in_frame(const RayFrame& f, const double* v0, const double
     return h;
 }
 
-// Cheap conservative rejection: the ray passes farther than `pad` (x1e3 when grazing) outside an edge.
-bool triangle_rejected(const RayFrame& f, const double* v, double pad, double face) {
-    double p[3][2];
-    for (int i = 0; i < 3; ++i) {
-        const double r[3] = {v[3 * i] - f.o[0], v[3 * i + 1] - f.o[1], v[3 * i + 2] - f.o[2]};
-        p[i][0] = dot3(r, f.e1);
-        p[i][1] = dot3(r, f.e2);
-    }
-    const double w[3] = {p[1][0] * p[2][1] - p[1][1] * p[2][0], p[2][0] * p[0][1] - p[2][1] * p[0][0],
-                         p[0][0] * p[1][1] - p[0][1] * p[1][0]};
-    const double sum = w[0] + w[1] + w[2];
-    if (sum == 0) return false;
-    const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
-    const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
+// `v`: V0, V1, V2 as 9 consecutive doubles.
+TriangleHit intersect_in_frame(const RayFrame& f, const double* v) {
     double n[3];
-    cross3(e1, e2, n);
-    const double nd = dot3(n, f.d);
-    const bool grazing = nd * nd <= face * face * dot3(n, n) * f.d_len2;
-    const double band = grazing ? pad * 1e3 : pad;
-    for (int i = 0; i < 3; ++i) {
-        const double s = sum > 0 ? w[i] : -w[i];
-        if (s >= 0) continue;
-        const double* a = p[(i + 1) % 3];
-        const double* b = p[(i + 2) % 3];
-        const double l2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
-        if (s * s > band * band * l2) return true;
-    }
-    return false;
+    triangle_normal(v, n);
+    return finish_intersection(f, project_triangle(f, v), n);
 }
 
 struct Slab {
@@ -157,37 +179,72 @@ Slab slab(const RayFrame& f, const double* lo, const double* hi, double pad) {
     return s;
 }
 
-// Where the ray enters the box grown by `pad`, clipped to [t_lo, t_hi]; +inf when it misses it.
-double node_entry(const RayFrame& f, const Bvh::Node& node, double pad, double t_lo, double t_hi) {
+// A ray set up for conservative box tests against boxes grown by a fixed pad: per axis, the
+// reciprocal direction (+-inf for a zero component), which side of a box it meets first, and the
+// origin shifted by the pad so that no test needs it. Branch free: a zero direction component
+// gives +-inf (outside the slab: a miss) or NaN (on its boundary: inside, which the min/max below
+// ignore, as they return their first argument when the second is NaN).
+struct BoxRay {
+    double inv_d[3];
+    double o_near[3], o_far[3];  // origin + pad toward the near and the far side
+    int near_hi[3];              // the near side is the box's hi (the direction is negative)
+};
+
+BoxRay make_box_ray(const double o[3], const double d[3], double pad) {
+    BoxRay r;
+    for (int a = 0; a < 3; ++a) {
+        r.inv_d[a] = 1.0 / d[a];
+        r.near_hi[a] = std::signbit(r.inv_d[a]) ? 1 : 0;
+        // near side lo: lo - pad - o = lo - (o + pad); near side hi: hi + pad - o = hi - (o - pad).
+        r.o_near[a] = r.near_hi[a] ? o[a] - pad : o[a] + pad;
+        r.o_far[a] = r.near_hi[a] ? o[a] + pad : o[a] - pad;
+    }
+    return r;
+}
+
+// Where the ray enters the box [lo, hi] grown by the pad of `r`, clipped to [t_lo, t_hi]; +inf when
+// it misses it.
+double box_entry(const BoxRay& r, const float lo[3], const float hi[3], double t_lo, double t_hi) {
     double te = t_lo, tx = t_hi;
     for (int a = 0; a < 3; ++a) {
-        const double l = node.lo[a] - pad, h = node.hi[a] + pad;
-        if (f.d[a] == 0) {
-            if (f.o[a] < l || f.o[a] > h) return inf;
-            continue;
-        }
-        double t0 = (l - f.o[a]) * f.inv_d[a], t1 = (h - f.o[a]) * f.inv_d[a];
-        if (t0 > t1) std::swap(t0, t1);
-        te = std::max(te, t0);
-        tx = std::min(tx, t1);
+        const float* near = r.near_hi[a] ? hi : lo;
+        const float* far = r.near_hi[a] ? lo : hi;
+        te = std::max(te, (double{near[a]} - r.o_near[a]) * r.inv_d[a]);
+        tx = std::min(tx, (double{far[a]} - r.o_far[a]) * r.inv_d[a]);
     }
     return te <= tx ? te : inf;
 }
 
-bool node_hit(const RayFrame& f, const Bvh::Node& node, double pad, double t_lo, double t_hi) {
-    double te = t_lo, tx = t_hi;
+// box_entry of both children of `node` at once (in the two lanes of an SSE2 register where there
+// is one: every x86-64 processor has SSE2).
+void child_entries(const BoxRay& r, const Bvh::Node& node, double t_lo, double t_hi, double entry[2]) {
+#if defined(__SSE2__)
+    __m128d te = _mm_set1_pd(t_lo), tx = _mm_set1_pd(t_hi);
     for (int a = 0; a < 3; ++a) {
-        const double l = node.lo[a] - pad, h = node.hi[a] + pad;
-        if (f.d[a] == 0) {
-            if (f.o[a] < l || f.o[a] > h) return false;
-            continue;
-        }
-        double t0 = (l - f.o[a]) * f.inv_d[a], t1 = (h - f.o[a]) * f.inv_d[a];
-        if (t0 > t1) std::swap(t0, t1);
-        te = std::max(te, t0);
-        tx = std::min(tx, t1);
+        // The two children's floats, widened (__m128i loads may alias anything).
+        const __m128d near = _mm_cvtps_pd(
+            _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(node.box[a][r.near_hi[a]]))));
+        const __m128d far = _mm_cvtps_pd(_mm_castsi128_ps(
+            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(node.box[a][1 - r.near_hi[a]]))));
+        const __m128d inv = _mm_set1_pd(r.inv_d[a]);
+        // max/min return their second operand when either is NaN: te and tx stay as they were.
+        te = _mm_max_pd(_mm_mul_pd(_mm_sub_pd(near, _mm_set1_pd(r.o_near[a])), inv), te);
+        tx = _mm_min_pd(_mm_mul_pd(_mm_sub_pd(far, _mm_set1_pd(r.o_far[a])), inv), tx);
     }
-    return te <= tx;
+    const __m128d missed = _mm_cmpgt_pd(te, tx);
+    _mm_storeu_pd(entry, _mm_or_pd(_mm_and_pd(missed, _mm_set1_pd(inf)), _mm_andnot_pd(missed, te)));
+#else
+    double te[2] = {t_lo, t_lo}, tx[2] = {t_hi, t_hi};
+    for (int a = 0; a < 3; ++a) {
+        const float* near = node.box[a][r.near_hi[a]];
+        const float* far = node.box[a][1 - r.near_hi[a]];
+        for (int c = 0; c < 2; ++c) {
+            te[c] = std::max(te[c], (double{near[c]} - r.o_near[a]) * r.inv_d[a]);
+            tx[c] = std::min(tx[c], (double{far[c]} - r.o_far[a]) * r.inv_d[a]);
+        }
+    }
+    for (int c = 0; c < 2; ++c) entry[c] = te[c] <= tx[c] ? te[c] : inf;
+#endif
 }
 
 // Per-worker buffers, reused from ray to ray (no heap allocation per ray once they have grown).
@@ -342,7 +399,9 @@ SceneState initial_state(const scene::Scene& s) {
 
 TriangleHit intersect_triangle(const double o[3], const double d[3], const double v0[3], const double v1[3],
                                const double v2[3]) {
-    return intersect_in_frame(make_frame(o, d), v0, v1, v2);
+    double v[9];
+    for (int a = 0; a < 3; ++a) v[a] = v0[a], v[3 + a] = v1[a], v[6 + a] = v2[a];
+    return intersect_in_frame(make_frame(o, d), v);
 }
 
 ObjectRay object_ray(const ExpectedInstance& inst, const scene::Ray& r) {
@@ -400,8 +459,10 @@ struct ReferenceScene::Impl {
     void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
     void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
                              double& t_far, std::vector<Candidate>& cands, bool& undefined) const;
-    void watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f, size_t first,
-                    TraceScratch& scratch, uint32_t ray_index, double& watertight_t) const;
+    // Groups the candidates [first, end) of one instance into shared edges and closed fans;
+    // group numbers are unique among the ray's candidates, which begin at ray_first.
+    void watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f, size_t ray_first,
+                    size_t first, TraceScratch& scratch, uint32_t ray_index, double& watertight_t) const;
 };
 
 ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique<Impl>()) {
@@ -415,31 +476,52 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
         if (state.blas_states[b] == nullptr) continue;
         RefBlas& rb = im.blases[b];
         rb.geometries = decode_blas(*state.blas_states[b]);
-        std::vector<BoxF> boxes;
-        std::vector<RefBlas::Item> items;
+        size_t primitives = 0;
+        for (const auto& geo : rb.geometries) primitives += geo.primitive_count;
+        std::vector<RefBlas::Item> items;  // the active, non-degenerate primitives in input order
+        reserve_huge(items, primitives);
         for (uint32_t g = 0; g < rb.geometries.size(); ++g) {
             const auto& geo = rb.geometries[g];
-            for (uint32_t j = 0; j < geo.primitive_count; ++j) {
-                if (!geo.active[j] || geo.degenerate[j]) continue;
+            for (uint32_t j = 0; j < geo.primitive_count; ++j)
+                if (geo.active[j] && !geo.degenerate[j]) items.push_back({g, j});
+        }
+        // Their boxes, and the BLAS bounds and magnitude, range by range.
+        std::vector<BoxF> boxes;
+        reserve_huge(boxes, items.size());
+        boxes.resize(items.size());
+        struct Bounds {
+            double max_abs = 0;
+            double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+        };
+        std::vector<Bounds> range_bounds(std::max(1u, std::thread::hardware_concurrency()));
+        parallel_ranges(items.size(), 16384, [&](unsigned k, size_t first, size_t last) {
+            Bounds bounds;
+            for (size_t i = first; i < last; ++i) {
+                const auto& geo = rb.geometries[items[i].geometry];
                 double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
                 const int per = geo.is_aabb ? 6 : 9;
-                const double* v = &geo.data[size_t{j} * per];
+                const double* v = &geo.data[size_t{items[i].primitive} * per];
                 const int points = geo.is_aabb ? 2 : 3;
-                for (int k = 0; k < points; ++k)
+                for (int p = 0; p < points; ++p)
                     for (int a = 0; a < 3; ++a) {
-                        lo[a] = std::min(lo[a], v[3 * k + a]);
-                        hi[a] = std::max(hi[a], v[3 * k + a]);
-                        rb.max_abs = std::max(rb.max_abs, std::abs(v[3 * k + a]));
+                        lo[a] = std::min(lo[a], v[3 * p + a]);
+                        hi[a] = std::max(hi[a], v[3 * p + a]);
+                        bounds.max_abs = std::max(bounds.max_abs, std::abs(v[3 * p + a]));
                     }
-                for (int a = 0; a < 3; ++a) {
-                    rb.lo[a] = std::min(rb.lo[a], lo[a]);
-                    rb.hi[a] = std::max(rb.hi[a], hi[a]);
-                }
-                boxes.push_back(outward_box(lo, hi));
-                items.push_back({g, j});
+                for (int a = 0; a < 3; ++a)
+                    bounds.lo[a] = std::min(bounds.lo[a], lo[a]),
+                    bounds.hi[a] = std::max(bounds.hi[a], hi[a]);
+                boxes[i] = outward_box(lo, hi);
             }
+            range_bounds[k] = bounds;
+        });
+        for (const Bounds& bounds : range_bounds) {
+            rb.max_abs = std::max(rb.max_abs, bounds.max_abs);
+            for (int a = 0; a < 3; ++a)
+                rb.lo[a] = std::min(rb.lo[a], bounds.lo[a]), rb.hi[a] = std::max(rb.hi[a], bounds.hi[a]);
         }
         rb.bvh.build(boxes);
+        reserve_huge(rb.items, items.size());
         rb.items.resize(items.size());
         for (size_t i = 0; i < items.size(); ++i) rb.items[i] = items[rb.bvh.items[i]];
     }
@@ -532,32 +614,41 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     // Nearest child first, so that t_far shrinks early. A node is entered while the ray meets its box
     // (grown by pad) within [tmin - t_band, t_far + t_band], t_far as it is when the node is reached.
     struct Pending {
-        uint32_t node;
+        Bvh::Ref ref;
         double entry;
     };
     Pending stack[Bvh::max_depth + 2];
     int sp = 0;
     const std::vector<Bvh::Node>& nodes = rb.bvh.nodes;
+    const BoxRay box_ray = make_box_ray(o, d, pad);
     const double t_lo = tmin - t_band;
-    if (const double e = node_entry(f, nodes[0], pad, t_lo, t_far + t_band); e < inf) stack[sp++] = {0, e};
+    if (const double e = box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + t_band);
+        e < inf)
+        stack[sp++] = {rb.bvh.root, e};
     while (sp > 0) {
         const Pending top = stack[--sp];
         if (top.entry > t_far + t_band) continue;
-        const Bvh::Node& node = nodes[top.node];
-        if (node.count == 0) {
-            const double t_hi = t_far + t_band;
-            Pending a{node.first, node_entry(f, nodes[node.first], pad, t_lo, t_hi)};
-            Pending b{node.first + 1, node_entry(f, nodes[node.first + 1], pad, t_lo, t_hi)};
-            if (a.entry > b.entry) std::swap(a, b);
-            if (b.entry < inf) stack[sp++] = b;
-            if (a.entry < inf) stack[sp++] = a;
+        if (top.ref.count == 0) {
+            const Bvh::Node& node = nodes[top.ref.first];
+            double entry[2];
+            child_entries(box_ray, node, t_lo, t_far + t_band, entry);
+            const int near = entry[1] < entry[0] ? 1 : 0;
+            if (entry[1 - near] < inf) stack[sp++] = {node.child[1 - near], entry[1 - near]};
+            if (entry[near] < inf) stack[sp++] = {node.child[near], entry[near]};
             continue;
         }
-        for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        for (uint32_t i = top.ref.first; i < top.ref.first + top.ref.count; ++i) {
             const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
             const DecodedGeometry& geo = rb.geometries[g];
             if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
-            if (!geo.is_aabb && triangle_rejected(f, &geo.data[size_t{j} * 9], pad, ctx.tol.face)) continue;
+            ProjectedTriangle projected;
+            double normal[3];
+            if (!geo.is_aabb) {
+                const double* v = &geo.data[size_t{j} * 9];
+                projected = project_triangle(f, v);
+                triangle_normal(v, normal);
+                if (triangle_rejected(f, projected, normal, pad, ctx.tol.face)) continue;
+            }
             Candidate c;
             c.instance_id = inst.index;
             c.geometry_index = g;
@@ -577,7 +668,7 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
                 second_root;  // a sphere whose root choice is ambiguous gives two entries
             if (!geo.is_aabb) {
                 const double* v = &geo.data[size_t{j} * 9];
-                const TriangleHit h = intersect_in_frame(f, v, v + 3, v + 6);
+                const TriangleHit h = finish_intersection(f, projected, normal);
                 if (!h.plane_hit) continue;
                 const double S = std::max(
                     {o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
@@ -774,8 +865,8 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
 }
 
 void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f,
-                                      size_t first, TraceScratch& scratch, uint32_t ray_index,
-                                      double& watertight_t) const {
+                                      size_t ray_first, size_t first, TraceScratch& scratch,
+                                      uint32_t ray_index, double& watertight_t) const {
     std::vector<Candidate>& cands = scratch.candidates;
     // Triangles of this instance that are ambiguous only through the edge band.
     std::vector<TraceScratch::Near>& near = scratch.near;
@@ -786,7 +877,7 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
         if (c.is_aabb || c.certain || c.instance_id != inst.index) continue;
         const DecodedGeometry& geo = inst.blas->geometries[c.geometry_index];
         const double* v = &geo.data[size_t{c.primitive_id} * 9];
-        const TriangleHit h = intersect_in_frame(f, v, v + 3, v + 6);
+        const TriangleHit h = intersect_in_frame(f, v);
         if (std::abs(h.cos_theta) <= ctx.tol.face) continue;
         const double S = std::max(
             {max_abs3(f.o), max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(f.d)});
@@ -803,7 +894,8 @@ void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance
     if (near.size() < 2) return;
     auto same = [](const double* a, const double* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; };
     uint32_t next_group = 1;
-    for (const Candidate& c : cands) next_group = std::max(next_group, c.watertight_group + 1);
+    for (size_t k = ray_first; k < first; ++k)
+        next_group = std::max(next_group, cands[k].watertight_group + 1);
     auto assign = [&](std::span<const size_t> members) {
         const uint32_t group = next_group++;
         bool all_confirmed = true;
@@ -924,23 +1016,37 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
     if (!instances.empty() && cull_mask != 0) {
         double o[3], d[3];
         for (int a = 0; a < 3; ++a) o[a] = ray.origin[a], d[a] = ray.direction[a];
-        const RayFrame wf = make_frame(o, d);
+        // Instance boxes are met within a band that grows with their magnitude and the origin's.
         const double world_pad = 1e-5 * (max_abs3(o) + 1.0);
-        uint32_t stack[Bvh::max_depth + 2];
-        int sp = 0;
-        stack[sp++] = 0;
-        while (sp > 0) {
-            const Bvh::Node& node = tlas.nodes[stack[--sp]];
+        // A box is entered while the ray meets it within the band, t_far as it is when the box is
+        // reached (so a box that was met when pushed is tested again when popped).
+        struct Pending {
+            Bvh::Ref ref;
+            BoxF box;
+        };
+        auto met = [&](const BoxF& b) {
             const double band = 1e-3 * (std::abs(t_far) + 1.0);
-            if (!node_hit(wf, node, world_pad * (1 + max_abs3(node.lo) + max_abs3(node.hi)), ray.tmin - band,
-                          t_far + band))
-                continue;
-            if (node.count == 0) {
-                stack[sp++] = node.first + 1;
-                stack[sp++] = node.first;
+            const double pad = world_pad * (1 + max_abs3(b.lo) + max_abs3(b.hi));
+            return box_entry(make_box_ray(o, d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
+        };
+        Pending stack[Bvh::max_depth + 2];
+        int sp = 0;
+        stack[sp++] = {tlas.root, tlas.root_box};
+        while (sp > 0) {
+            const Pending top = stack[--sp];
+            if (!met(top.box)) continue;
+            const Bvh::Ref ref = top.ref;
+            if (ref.count == 0) {
+                const Bvh::Node& node = tlas.nodes[ref.first];
+                for (int c = 1; c >= 0; --c) {
+                    Pending child{node.child[c], {}};
+                    for (int a = 0; a < 3; ++a)
+                        child.box.lo[a] = node.box[a][0][c], child.box.hi[a] = node.box[a][1][c];
+                    stack[sp++] = child;
+                }
                 continue;
             }
-            for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+            for (uint32_t i = ref.first; i < ref.first + ref.count; ++i) {
                 const RefInstance& inst = instances[i];
                 if ((raw_instances[inst.index].mask & cull_mask) == 0) continue;
                 const size_t inst_first = cands.size();
@@ -954,7 +1060,8 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                             oo[r] += inst.inv[3 * r + c] * ray.origin[c],
                                 dd[r] += inst.inv[3 * r + c] * ray.direction[c];
                     }
-                    watertight(ctx, inst, make_frame(oo, dd), inst_first, scratch, index, out.watertight_t);
+                    watertight(ctx, inst, make_frame(oo, dd), first, inst_first, scratch, index,
+                               out.watertight_t);
                 }
             }
         }
@@ -1064,15 +1171,36 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
         selected.resize(n);
         for (uint32_t i = 0; i < n; ++i) selected[i] = i;
     }
-    // Workers take chunks of rays in turn; each chunk keeps its own candidate list, and the lists
-    // are joined in chunk order, so the result does not depend on the thread count or timing.
+    // Workers take chunks of rays in turn and append each chunk's candidates in chunk order (a
+    // chunk that finishes early waits in `pending` for those before it), so the result does not
+    // depend on the thread count or timing, and candidates are copied once, from a worker's
+    // reused buffer into the result.
     constexpr size_t chunk = 2048;
     const size_t chunks = (selected.size() + chunk - 1) / chunk;
     unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
     threads = static_cast<unsigned>(std::min<size_t>(threads, std::max<size_t>(chunks, 1)));
     reserve_huge(out.rays, selected.size());
     out.rays.resize(selected.size());
-    std::vector<std::vector<Candidate>> chunk_candidates(chunks);
+    reserve_huge(out.candidates, selected.size() + selected.size() / 4);
+    std::vector<std::vector<Candidate>> pending(chunks);
+    std::vector<uint8_t> finished(chunks, 0);
+    size_t next_to_append = 0;
+    std::mutex append_mutex;
+    bool too_many = false;
+    auto append = [&](size_t c, const std::vector<Candidate>& list) {  // with append_mutex held
+        if (out.candidates.size() + list.size() > std::numeric_limits<uint32_t>::max()) too_many = true;
+        const auto base = static_cast<uint32_t>(out.candidates.size());
+        const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
+        for (size_t i = begin; i < end; ++i) out.rays[i].first_candidate += base;
+        append_huge(out.candidates, list.data(), list.data() + list.size());
+    };
+    auto append_ready = [&]() {  // with append_mutex held
+        while (next_to_append < chunks && finished[next_to_append]) {
+            append(next_to_append, pending[next_to_append]);
+            std::vector<Candidate>().swap(pending[next_to_append]);
+            ++next_to_append;
+        }
+    };
     std::atomic<size_t> next{0};
     auto worker = [&]() {
         TraceScratch scratch;
@@ -1080,25 +1208,25 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
             scratch.candidates.clear();
             const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
             for (size_t i = begin; i < end; ++i) impl_->trace_ray(ctx, selected[i], out.rays[i], scratch);
-            chunk_candidates[c].assign(scratch.candidates.begin(), scratch.candidates.end());
+            std::unique_lock lock(append_mutex);
+            if (c == next_to_append) {
+                append(c, scratch.candidates);
+                ++next_to_append;
+                append_ready();
+                continue;
+            }
+            lock.unlock();
+            pending[c] = scratch.candidates;
+            lock.lock();
+            finished[c] = 1;
+            append_ready();
         }
     };
     std::vector<std::thread> pool;
     for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
     worker();
     for (auto& t : pool) t.join();
-    size_t total = 0;
-    for (const auto& list : chunk_candidates) total += list.size();
-    if (total > std::numeric_limits<uint32_t>::max())
-        throw std::length_error("reference: more than 2^32 candidates in one batch");
-    reserve_huge(out.candidates, total);
-    for (size_t c = 0; c < chunks; ++c) {
-        const auto base = static_cast<uint32_t>(out.candidates.size());
-        const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
-        for (size_t i = begin; i < end; ++i) out.rays[i].first_candidate += base;
-        out.candidates.insert(out.candidates.end(), chunk_candidates[c].begin(), chunk_candidates[c].end());
-        std::vector<Candidate>().swap(chunk_candidates[c]);
-    }
+    if (too_many) throw std::length_error("reference: more than 2^32 candidates in one batch");
     return out;
 }
 

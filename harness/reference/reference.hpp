@@ -169,7 +169,7 @@ struct ExpectedBlas {
 
 struct ExpectedBatch {
     // The cached binary format (to_bytes); part of content_key, so a new version never reads old files.
-    static constexpr uint32_t format_version = 2;
+    static constexpr uint32_t format_version = 3;
     uint64_t content_key = 0;
     std::string batch;
     uint64_t ray_count = 0;

@@ -38,7 +38,8 @@ std::vector<fs::path> case_files(const std::vector<std::string>& inputs) {
     return out;
 }
 
-// The number of items a metric processes: primitives of a BLAS, instances, or rays of a batch.
+// The number of items a metric processes: primitives of a BLAS, instances, or rays of a batch
+// (traced by the device, or by the CPU reference).
 double items_of(const runner::CaseResult& r, const std::string& metric) {
     auto colon = metric.find(':');
     std::string kind = metric.substr(0, colon),
@@ -47,8 +48,10 @@ double items_of(const runner::CaseResult& r, const std::string& metric) {
         if ((kind == "blas_build" && b.structure == what && b.operation == "build") ||
             (kind == "tlas_build" && b.structure == "tlas" && b.operation == "build"))
             return static_cast<double>(b.primitive_count);
-    for (const auto& b : r.batches)
+    for (const auto& b : r.batches) {
         if (kind == "trace" && b.batch == what) return static_cast<double>(b.rays);
+        if (kind == "reference" && b.batch == what) return static_cast<double>(b.rays_checked);
+    }
     return 0;
 }
 

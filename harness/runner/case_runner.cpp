@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <sstream>
 
 #include "compare/compare.hpp"
@@ -244,6 +245,8 @@ std::vector<std::string> timed_metric_names(const model::Case& c) {
     if (contains(c.check.timed, model::Metric::tlas_build)) names.push_back("tlas_build");
     if (contains(c.check.timed, model::Metric::trace))
         for (const auto& b : c.ray_batches) names.push_back("trace:" + b.name);
+    if (contains(c.check.timed, model::Metric::reference))
+        for (const auto& b : c.ray_batches) names.push_back("reference:" + b.name);
     if (contains(c.check.timed, model::Metric::update))
         for (const auto& b : c.blases)
             for (size_t k = 0; k < b.updates.size(); ++k)
@@ -308,6 +311,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     const bool time_blas = contains(c.check.timed, model::Metric::blas_build);
     const bool time_tlas = contains(c.check.timed, model::Metric::tlas_build);
     const bool time_trace = contains(c.check.timed, model::Metric::trace);
+    const bool time_reference = contains(c.check.timed, model::Metric::reference);
 
     // BLASes.
     std::vector<DeviceBlas> blases(s.blases.size());
@@ -607,15 +611,20 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 device_seconds += timing.device_seconds;
                 auto records = tracer.read_back();
                 const std::string name = batch.name + api_suffix;
+                // The device's time for this batch: the median when the trace is timed, else the
+                // one trace (cold: it may include the driver's compilation).
+                double trace_seconds = timing.device_seconds;
                 if (timed && time_trace) {
                     auto stats = measure_metric("trace:" + name, [&] {
                         auto t = tracer.trace(tlas.handle());
                         return measure::Sample{t.device_seconds, t.cpu_seconds};
                     });
                     device_seconds += stats.time_spent;
-                    if (stats.median > 0)
+                    if (stats.median > 0) {
+                        trace_seconds = stats.median;
                         r.metrics["trace_rays_per_second:" + name] =
                             static_cast<double>(batch.rays.size()) / stats.median;
+                    }
                     r.timings["trace:" + name] = std::move(stats);
                 } else if (timed) {
                     auto single = measure::summarize({timing.device_seconds});
@@ -628,16 +637,32 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 const uint64_t computed_before = ledger.reference_computed;
                 if (!batch_expected) batch_expected = reference_cache.get(state, batch, trace_options);
                 const auto& expected = *batch_expected;
-                if (ledger.reference_computed != computed_before) {
-                    // The reference's cost beside the device's trace of the same batch: the
-                    // reference must never dominate a run.
-                    double seconds = reference_cache.last_compute_seconds();
-                    double checked = static_cast<double>(expected.rays.size());
-                    r.metrics["reference_rays_per_second:" + batch.name + suffix] = checked / seconds;
-                    if (timing.device_seconds > 0 && !batch.rays.empty())
+                // The reference's cost (BVH build and trace) beside the device's trace of the same
+                // batch, per checked ray: the reference must never dominate a run. Timed (check.timed
+                // "reference"), it is repeated like a device timing, from a fresh ReferenceScene each
+                // time and never from the cache; else it is the one computation of this run, if any.
+                const double checked = static_cast<double>(expected.rays.size());
+                std::optional<double> reference_seconds;
+                if (ledger.reference_computed != computed_before)
+                    reference_seconds = reference_cache.last_compute_seconds();
+                if (timed && time_reference && !query) {
+                    auto stats = measure_metric("reference:" + batch.name + suffix, [&] {
+                        const auto start = Clock::now();
+                        const reference::ReferenceScene fresh(state);
+                        const auto traced = fresh.trace(batch, trace_options);
+                        const double seconds = since(start);
+                        return measure::Sample{seconds, seconds};
+                    });
+                    if (stats.median > 0) reference_seconds = stats.median;
+                    r.timings["reference:" + batch.name + suffix] = std::move(stats);
+                }
+                if (reference_seconds && *reference_seconds > 0 && checked > 0) {
+                    r.metrics["reference_rays_per_second:" + batch.name + suffix] =
+                        checked / *reference_seconds;
+                    if (trace_seconds > 0 && !batch.rays.empty())
                         r.metrics["reference_over_trace_seconds:" + name + suffix] =
-                            (seconds / checked) /
-                            (timing.device_seconds / static_cast<double>(batch.rays.size()));
+                            (*reference_seconds / checked) /
+                            (trace_seconds / static_cast<double>(batch.rays.size()));
                 }
                 for (const auto& ray : expected.rays) {
                     if (ray.candidate_count == 0 || ray.undefined) continue;

@@ -472,7 +472,8 @@ CaseSize case_size(const model::Case& c, const scene::Scene& s) {
     for (auto metric : c.check.timed) {
         if (metric == model::Metric::blas_build) size.timed_metrics += static_cast<uint32_t>(s.blases.size());
         if (metric == model::Metric::tlas_build) size.timed_metrics += 1;
-        if (metric == model::Metric::trace) size.timed_metrics += static_cast<uint32_t>(s.batches.size());
+        if (metric == model::Metric::trace || metric == model::Metric::reference)
+            size.timed_metrics += static_cast<uint32_t>(s.batches.size());
     }
     return size;
 }

@@ -2,8 +2,8 @@
 // regular n x n grid of quads (2 n^2 triangles). grid_1M: 708 x 708 quads (1,002,528 triangles)
 // and 1M rays; grid_small: 50 x 50 quads and 64K rays. Select with --benchmark_filter=grid_1M.
 // runner_path_grid_200k: what the runner does for cases/perf/grid_200k.json (316 x 316 quads, a
-// 1024 x 1024 orthographic batch, a sample of 65,536 rays): content key, scene build, sampled trace
-// and serialization, all timed (reported per checked ray).
+// 1024 x 1024 orthographic batch, a sample of 65,536 rays); runner_path_grid_1M: for
+// cases/perf/grid_1m.json (708 x 708 quads, the same batch, every ray checked).
 #include <benchmark/benchmark.h>
 
 #include "reference/reference.hpp"
@@ -78,12 +78,14 @@ scene::RayBatch ortho_batch(uint32_t side, float size, float z) {
     return b;
 }
 
-void BM_runner_path_grid_200k(benchmark::State& state) {
+// What the runner does for a perf grid case: content key, scene build, trace (of a sample when
+// `sample` is non-zero) and serialization, all timed (reported per checked ray).
+void runner_path(benchmark::State& state, uint32_t quads, uint32_t sample) {
     const scene::Scene s =
-        testing::make_scene({{testing::grid(316, 316, 10.0f, 0.0f)}}, {testing::instance(0)});
+        testing::make_scene({{testing::grid(quads, quads, 10.0f, 0.0f)}}, {testing::instance(0)});
     const scene::RayBatch rays = ortho_batch(1024, 10.0f, 8.0f);
     reference::TraceOptions opt;
-    opt.sample = 65536;
+    if (sample) opt.sample = sample;
     const reference::SceneState scene_state = reference::initial_state(s);
     size_t bytes = 0;
     for (auto _ : state) {
@@ -95,8 +97,16 @@ void BM_runner_path_grid_200k(benchmark::State& state) {
         benchmark::DoNotOptimize(bytes);
     }
     state.counters["cache_bytes"] = static_cast<double>(bytes);
-    state.counters["Mrays/s"] = benchmark::Counter(static_cast<double>(*opt.sample) * 1e-6,
-                                                   benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["Mrays/s"] =
+        benchmark::Counter(static_cast<double>(sample ? sample : rays.rays.size()) * 1e-6,
+                           benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_runner_path_grid_200k(benchmark::State& s) {
+    runner_path(s, 316, 65536);
+}
+void BM_runner_path_grid_1M(benchmark::State& s) {
+    runner_path(s, 708, 0);
 }
 
 void BM_trace_grid_small(benchmark::State& s) {
@@ -119,4 +129,5 @@ BENCHMARK(BM_trace_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRe
 BENCHMARK(BM_build_grid_small)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_build_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_runner_path_grid_200k)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_runner_path_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 BENCHMARK_MAIN();

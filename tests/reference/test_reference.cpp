@@ -666,36 +666,44 @@ TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
         bvh.build(boxes);
         ASSERT_EQ(bvh.items.size(), n);
         std::vector<int> seen(n, 0);
+        auto inside = [](const float* lo, const float* hi, const reference::BoxF& outer) {
+            for (int a = 0; a < 3; ++a)
+                if (lo[a] < outer.lo[a] || hi[a] > outer.hi[a]) return false;
+            return true;
+        };
         struct Visit {
-            uint32_t node;
+            reference::Bvh::Ref ref;
+            reference::BoxF box;  // the box the parent holds for it
+            uint32_t parent;
             int depth;
         };
-        std::vector<Visit> todo{{0, 1}};
+        std::vector<Visit> todo{{bvh.root, bvh.root_box, 0, 1}};
         while (!todo.empty()) {
             const Visit v = todo.back();
             todo.pop_back();
-            ASSERT_LT(v.node, bvh.nodes.size());
             ASSERT_LE(v.depth, reference::Bvh::max_depth);
-            const auto& node = bvh.nodes[v.node];
-            auto inside = [&](const float* lo, const float* hi) {
-                for (int a = 0; a < 3; ++a)
-                    if (lo[a] < node.lo[a] || hi[a] > node.hi[a]) return false;
-                return true;
-            };
-            if (node.count == 0) {
-                for (uint32_t c : {node.first, node.first + 1}) {
-                    ASSERT_GT(c, v.node);  // children after their parent
-                    EXPECT_TRUE(inside(bvh.nodes[c].lo, bvh.nodes[c].hi));
-                    todo.push_back({c, v.depth + 1});
+            if (v.ref.count == 0) {
+                ASSERT_LT(v.ref.first, bvh.nodes.size());
+                if (v.depth > 1) {
+                    ASSERT_GT(v.ref.first, v.parent);  // children after their parent
+                }
+                const auto& node = bvh.nodes[v.ref.first];
+                for (int c = 0; c < 2; ++c) {
+                    reference::BoxF child;
+                    for (int a = 0; a < 3; ++a)
+                        child.lo[a] = node.box[a][0][c], child.hi[a] = node.box[a][1][c];
+                    EXPECT_TRUE(inside(child.lo, child.hi, v.box));
+                    todo.push_back({node.child[c], child, v.ref.first, v.depth + 1});
                 }
                 continue;
             }
-            EXPECT_LE(node.count, reference::Bvh::leaf_size);
-            for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+            EXPECT_LE(v.ref.count, reference::Bvh::leaf_size);
+            for (uint32_t i = v.ref.first; i < v.ref.first + v.ref.count; ++i) {
+                ASSERT_LT(i, n);
                 const uint32_t item = bvh.items[i];
                 ASSERT_LT(item, n);
                 ++seen[item];
-                EXPECT_TRUE(inside(boxes[item].lo, boxes[item].hi));
+                EXPECT_TRUE(inside(boxes[item].lo, boxes[item].hi, v.box));
             }
         }
         EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(n));
