@@ -642,6 +642,36 @@ TEST(ReferenceProperty, BvhAgreesWithBruteForceOnRandomScenes) {
     }
 }
 
+// Axis-aligned rays (zero direction components: the BVH's box test must neither lose nor invent
+// boxes through them) over a grid large enough for the parallel build and several trace chunks:
+// every ray over the grid has an acceptable hit, and the result is the same, byte for byte, for
+// any thread count.
+TEST(ReferenceProperty, AxisAlignedRaysAndResultIndependentOfThreadCount) {
+    const auto s = make_scene({{grid(100, 100, 10.0f, 0.0f)}}, {instance(0)});  // 20,000 triangles
+    std::vector<scene::Ray> rays;
+    for (uint32_t y = 0; y < 96; ++y)
+        for (uint32_t x = 0; x < 96; ++x) {
+            const float px = 10.0f * (static_cast<float>(x) + 0.5f) / 96,
+                        py = 10.0f * (static_cast<float>(y) + 0.5f) / 96;
+            rays.push_back(ray({px, py, 5.0f}, {0.0f, 0.0f, -1.0f}, 0.0f, 1e30f));   // x and y zero
+            rays.push_back(ray({px, py, -5.0f}, {0.0f, -0.0f, 1.0f}, 0.0f, 1e30f));  // from below, -0
+        }
+    const auto b = batch(rays);
+    reference::TraceOptions one, three;
+    one.threads = 1;
+    three.threads = 3;
+    const auto e1 = trace(s, b, one);
+    const auto e3 = trace(s, b, three);
+    ASSERT_EQ(e1.rays.size(), rays.size());
+    size_t certain = 0;  // rays on a quad's diagonal or edge are ambiguous (a miss is allowed there)
+    for (const auto& r : e1.rays) {
+        EXPECT_GE(r.acceptable_count, 1u) << "ray " << r.ray;
+        certain += r.miss_allowed ? 0 : 1;
+    }
+    EXPECT_GT(certain, rays.size() * 9 / 10);
+    EXPECT_EQ(reference::to_bytes(e1), reference::to_bytes(e3));
+}
+
 // ---- The BVH: every item in exactly one leaf, and every box holds what lies below it. ----
 
 TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
