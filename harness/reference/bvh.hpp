@@ -20,8 +20,9 @@ BoxF outward_box(const double lo[3], const double hi[3]);
 struct Bvh {
     // A reference to a subtree: an interior node (count == 0: nodes[first]) or a leaf (items
     // [first, first + count)).
+    // (Trivial, so traversal stacks of it need no initialisation.)
     struct Ref {
-        uint32_t first = 0, count = 0;
+        uint32_t first, count;
     };
     // One cache line: the boxes of both children, laid out for testing both at once:
     // box[axis][side][child], side 0 the lo corner and 1 the hi corner.
@@ -35,7 +36,7 @@ struct Bvh {
     static constexpr int max_depth = 64;
 
     BoxF root_box{};              // holds every item (when there are items)
-    Ref root;                     // a leaf when there are at most leaf_size items
+    Ref root{};                   // a leaf when there are at most leaf_size items
     std::vector<Node> nodes;      // children always come after their parent
     std::vector<uint32_t> items;  // item (box) indices, in leaf order
 

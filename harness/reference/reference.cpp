@@ -622,244 +622,259 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     const std::vector<Bvh::Node>& nodes = rb.bvh.nodes;
     const BoxRay box_ray = make_box_ray(o, d, pad);
     const double t_lo = tmin - t_band;
-    if (const double e = box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + t_band);
-        e < inf)
-        stack[sp++] = {rb.bvh.root, e};
-    while (sp > 0) {
-        const Pending top = stack[--sp];
-        if (top.entry > t_far + t_band) continue;
+    // The ray descends into the nearer child it meets without a round trip through the stack;
+    // the farther one is pushed, written unconditionally and kept by advancing sp (which child a
+    // ray enters is a coin toss for the branch predictor).
+    Pending top{rb.bvh.root,
+                box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + t_band)};
+    bool have = top.entry < inf;
+    while (have) {
         if (top.ref.count == 0) {
             const Bvh::Node& node = nodes[top.ref.first];
             double entry[2];
             child_entries(box_ray, node, t_lo, t_far + t_band, entry);
             const int near = entry[1] < entry[0] ? 1 : 0;
-            if (entry[1 - near] < inf) stack[sp++] = {node.child[1 - near], entry[1 - near]};
-            if (entry[near] < inf) stack[sp++] = {node.child[near], entry[near]};
-            continue;
-        }
-        for (uint32_t i = top.ref.first; i < top.ref.first + top.ref.count; ++i) {
-            const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
-            const DecodedGeometry& geo = rb.geometries[g];
-            if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
-            ProjectedTriangle projected;
-            double normal[3];
-            if (!geo.is_aabb) {
-                const double* v = &geo.data[size_t{j} * 9];
-                projected = project_triangle(f, v);
-                triangle_normal(v, normal);
-                if (triangle_rejected(f, projected, normal, pad, ctx.tol.face)) continue;
+            stack[sp] = {node.child[1 - near], entry[1 - near]};
+            sp += entry[1 - near] < inf ? 1 : 0;
+            if (entry[near] < inf) {
+                top = {node.child[near], entry[near]};
+                continue;
             }
-            Candidate c;
-            c.instance_id = inst.index;
-            c.geometry_index = g;
-            c.primitive_id = j;
-            c.is_aabb = geo.is_aabb;
-            c.hit_group =
-                (si.sbt_offset & 0xFFFFFF) + g * (batch.sbt_stride & 0xF) + (batch.sbt_offset & 0xF);
-            c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
-            bool opaque = geo.flags & model::geometry_flag::opaque;
-            if (inst_flags & model::instance_flag::force_opaque) opaque = true;
-            if (inst_flags & model::instance_flag::force_no_opaque) opaque = false;
-            if (flags & model::ray_flag::opaque) opaque = true;
-            if (flags & model::ray_flag::no_opaque) opaque = false;
-            const model::HitGroup* hg =
-                c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;
-            std::optional<Candidate>
-                second_root;  // a sphere whose root choice is ambiguous gives two entries
-            if (!geo.is_aabb) {
-                const double* v = &geo.data[size_t{j} * 9];
-                const TriangleHit h = finish_intersection(f, projected, normal);
-                if (!h.plane_hit) continue;
-                const double S = std::max(
-                    {o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
-                const double t_pos = k_eps_kappa * S;
-                const bool grazing = std::abs(h.cos_theta) <= ctx.tol.face;
-                double t_tol =
-                    t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
-                t_tol = std::max(t_tol, ctx.tol.t_abs);
-                const double md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
-                if (md < -t_pos && !grazing) continue;
-                if (grazing && md < -t_pos * 1e3) continue;
-                if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
-                c.t = h.t;
-                c.t_tol = t_tol;
-                c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
-                c.attr[0] = h.u;
-                c.attr[1] = h.v;
-                c.attr_tol = std::max(ctx.tol.bary_abs, t_pos / h.min_altitude);
-                const bool front = (h.n_dot_d < 0) != flip;
-                c.hit_kind_mask =
-                    grazing ? (hit_kind_bit(hit_kind_front_facing) | hit_kind_bit(hit_kind_back_facing))
-                            : hit_kind_bit(front ? hit_kind_front_facing : hit_kind_back_facing);
-                if (!cull_disable) {
-                    const bool cull_back = flags & model::ray_flag::cull_back_facing_triangles;
-                    const bool cull_front = flags & model::ray_flag::cull_front_facing_triangles;
-                    if ((cull_back || cull_front) && grazing) {
-                        c.dropped = DropReason::face_culled;
-                        c.drop_certain = 0;
-                    } else if ((cull_back && !front) || (cull_front && front)) {
-                        c.dropped = DropReason::face_culled;
-                    }
+        } else {
+            for (uint32_t i = top.ref.first; i < top.ref.first + top.ref.count; ++i) {
+                const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
+                const DecodedGeometry& geo = rb.geometries[g];
+                if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
+                ProjectedTriangle projected;
+                double normal[3];
+                if (!geo.is_aabb) {
+                    const double* v = &geo.data[size_t{j} * 9];
+                    projected = project_triangle(f, v);
+                    triangle_normal(v, normal);
+                    if (triangle_rejected(f, projected, normal, pad, ctx.tol.face)) continue;
                 }
-            } else {
-                const double* box = &geo.data[size_t{j} * 6];
-                const double S = std::max({o_abs, max_abs3(box), max_abs3(box + 3)});
-                const double t_pos = k_eps_kappa * S;
-                const Slab enlarged = slab(f, box, box + 3, t_pos);
-                if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0))
-                    continue;
-                const Slab exact = slab(f, box, box + 3, 0);
-                const Slab shrunk = slab(f, box, box + 3, -t_pos);
-                const bool exact_touch =
-                    exact.hit && std::max(exact.t_enter, tmin) <= std::min(exact.t_exit, tmax0);
-                const bool robust =
-                    shrunk.hit && std::max(shrunk.t_enter, tmin) < std::min(shrunk.t_exit, tmax0);
-                c.box_touch = robust ? 1 : 2;
-                c.box_entry = std::max(exact_touch ? exact.t_enter : enlarged.t_enter, tmin);
-                c.t_tol = std::max(t_pos / f.d_len, ctx.tol.t_abs);  // until a shape report refines it
-                c.exists = 0;
-                if (hg == nullptr || !hg->intersection) {
-                    c.dropped = DropReason::no_intersection_shader;
-                } else if (geo.shape == model::AabbShape::box) {
-                    if (exact_touch || enlarged.hit) {
-                        const Slab& s = exact_touch ? exact : enlarged;
-                        int axis = 0;
-                        for (int a = 1; a < 3; ++a)
-                            if (s.near_t[a] > s.near_t[axis]) axis = a;
-                        const double t_hit = std::max(s.t_enter, tmin);
-                        const double dmin = std::max(std::abs(f.d[axis]), 1e-300);
-                        const double tol = t_pos / dmin + 4 * eps32 * std::abs(t_hit) + ctx.tol.t_abs;
-                        c.t = t_hit;
-                        c.t_tol = tol;
-                        uint32_t kinds = 0;
-                        if (s.t_enter < tmin + tol) kinds |= hit_kind_bit(hit_kind_box_inside);
-                        if (s.t_enter > tmin - tol)
-                            for (int a = 0; a < 3; ++a)
-                                if (f.d[a] != 0 && s.near_t[a] >= s.t_enter - t_pos / std::abs(f.d[a]) - tol)
-                                    kinds |= hit_kind_bit(2 * a + (f.d[a] < 0 ? 1 : 0));
-                        c.hit_kind_mask = kinds;
-                        const bool kind_fixed = std::popcount(kinds) == 1;
-                        const int kind_axis = s.t_enter < tmin ? -1 : axis;
-                        double p[3], q[3];
-                        double attr_tol = 0;
-                        for (int a = 0; a < 3; ++a) {
-                            p[a] = f.o[a] + t_hit * f.d[a];
-                            const double ext = box[3 + a] - box[a];
-                            q[a] = ext > 0 ? (p[a] - box[a]) / ext : 0.0;
-                            if (ext > 0)
-                                attr_tol = std::max(attr_tol, (t_pos + std::abs(f.d[a]) * tol) / ext);
+                Candidate c;
+                c.instance_id = inst.index;
+                c.geometry_index = g;
+                c.primitive_id = j;
+                c.is_aabb = geo.is_aabb;
+                c.hit_group =
+                    (si.sbt_offset & 0xFFFFFF) + g * (batch.sbt_stride & 0xF) + (batch.sbt_offset & 0xF);
+                c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
+                bool opaque = geo.flags & model::geometry_flag::opaque;
+                if (inst_flags & model::instance_flag::force_opaque) opaque = true;
+                if (inst_flags & model::instance_flag::force_no_opaque) opaque = false;
+                if (flags & model::ray_flag::opaque) opaque = true;
+                if (flags & model::ray_flag::no_opaque) opaque = false;
+                const model::HitGroup* hg =
+                    c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;
+                std::optional<Candidate>
+                    second_root;  // a sphere whose root choice is ambiguous gives two entries
+                if (!geo.is_aabb) {
+                    const double* v = &geo.data[size_t{j} * 9];
+                    const TriangleHit h = finish_intersection(f, projected, normal);
+                    if (!h.plane_hit) continue;
+                    const double S = std::max(
+                        {o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
+                    const double t_pos = k_eps_kappa * S;
+                    const bool grazing = std::abs(h.cos_theta) <= ctx.tol.face;
+                    double t_tol =
+                        t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
+                    t_tol = std::max(t_tol, ctx.tol.t_abs);
+                    const double md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
+                    if (md < -t_pos && !grazing) continue;
+                    if (grazing && md < -t_pos * 1e3) continue;
+                    if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
+                    c.t = h.t;
+                    c.t_tol = t_tol;
+                    c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
+                    c.attr[0] = h.u;
+                    c.attr[1] = h.v;
+                    c.attr_tol = std::max(ctx.tol.bary_abs, t_pos / h.min_altitude);
+                    const bool front = (h.n_dot_d < 0) != flip;
+                    c.hit_kind_mask =
+                        grazing ? (hit_kind_bit(hit_kind_front_facing) | hit_kind_bit(hit_kind_back_facing))
+                                : hit_kind_bit(front ? hit_kind_front_facing : hit_kind_back_facing);
+                    if (!cull_disable) {
+                        const bool cull_back = flags & model::ray_flag::cull_back_facing_triangles;
+                        const bool cull_front = flags & model::ray_flag::cull_front_facing_triangles;
+                        if ((cull_back || cull_front) && grazing) {
+                            c.dropped = DropReason::face_culled;
+                            c.drop_certain = 0;
+                        } else if ((cull_back && !front) || (cull_front && front)) {
+                            c.dropped = DropReason::face_culled;
                         }
-                        if (kind_axis < 0) {
-                            c.attr[0] = q[0], c.attr[1] = q[1];
-                        } else {
-                            c.attr[0] = q[(kind_axis + 1) % 3], c.attr[1] = q[(kind_axis + 2) % 3];
-                        }
-                        c.attr_tol = kind_fixed ? attr_tol + 1e-6 : 2.0;  // tied faces: attributes unchecked
-                        const bool hit_exact = exact_touch;
-                        c.exists = 1;
-                        c.certain = robust && hit_exact && t_hit < tmax0 - tol &&
-                                    (shrunk.t_exit - shrunk.t_enter) > 0 && exact.t_exit > tmin + tol;
                     }
                 } else {
-                    double cen[3], oc[3];
-                    double r = inf;
-                    for (int a = 0; a < 3; ++a) {
-                        cen[a] = 0.5 * (box[a] + box[3 + a]);
-                        r = std::min(r, 0.5 * (box[3 + a] - box[a]));
-                        oc[a] = f.o[a] - cen[a];
-                    }
-                    const double aa = f.d_len2, bb = dot3(oc, f.d), kk = dot3(oc, oc) - r * r;
-                    const double disc = bb * bb - aa * kk;
-                    const double oc_len = std::sqrt(dot3(oc, oc));
-                    const double db = f.d_len * t_pos, dk = 2 * oc_len * t_pos + t_pos * t_pos;
-                    const double ddisc = 2 * std::abs(bb) * db + aa * dk +
-                                         8 * eps32 * (bb * bb + aa * (oc_len * oc_len + r * r));
-                    if (disc >= -ddisc && r > 0) {
-                        const double sq = std::sqrt(std::max(disc, 0.0));
-                        const double dsq = std::min(ddisc / (2 * std::max(sq, 1e-300)), std::sqrt(ddisc));
-                        const double roots[2] = {(-bb - sq) / aa, (-bb + sq) / aa};
-                        const bool disc_certain = disc > ddisc;
-                        double tol[2];
-                        bool possible[2], certain[2];
-                        for (int root = 0; root < 2; ++root) {
-                            tol[root] = (db + dsq) / aa + 4 * eps32 * std::abs(roots[root]) + ctx.tol.t_abs;
-                            possible[root] =
-                                roots[root] >= tmin - tol[root] && roots[root] <= tmax0 + tol[root];
-                            certain[root] = disc_certain && roots[root] > tmin + tol[root] &&
-                                            roots[root] < tmax0 - tol[root];
-                        }
-                        possible[1] = possible[1] && !certain[0];
-                        certain[1] = certain[1] && !possible[0];
-                        certain[0] = certain[0] && true;
-                        bool first_root = true;
-                        for (int root = 0; root < 2; ++root) {
-                            if (!possible[root]) continue;
-                            Candidate alt = c;
-                            alt.exists = 1;
-                            alt.certain = certain[root];
-                            alt.t = roots[root];
-                            alt.t_tol = tol[root];
-                            alt.hit_kind_mask = hit_kind_bit(static_cast<uint32_t>(root));
-                            for (int ax = 0; ax < 2; ++ax)
-                                alt.attr[ax] = (f.o[ax] + roots[root] * f.d[ax] - cen[ax]) / r;
-                            alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + 1e-6;
-                            if (first_root) {
-                                c = alt;
-                                first_root = false;
+                    const double* box = &geo.data[size_t{j} * 6];
+                    const double S = std::max({o_abs, max_abs3(box), max_abs3(box + 3)});
+                    const double t_pos = k_eps_kappa * S;
+                    const Slab enlarged = slab(f, box, box + 3, t_pos);
+                    if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0))
+                        continue;
+                    const Slab exact = slab(f, box, box + 3, 0);
+                    const Slab shrunk = slab(f, box, box + 3, -t_pos);
+                    const bool exact_touch =
+                        exact.hit && std::max(exact.t_enter, tmin) <= std::min(exact.t_exit, tmax0);
+                    const bool robust =
+                        shrunk.hit && std::max(shrunk.t_enter, tmin) < std::min(shrunk.t_exit, tmax0);
+                    c.box_touch = robust ? 1 : 2;
+                    c.box_entry = std::max(exact_touch ? exact.t_enter : enlarged.t_enter, tmin);
+                    c.t_tol = std::max(t_pos / f.d_len, ctx.tol.t_abs);  // until a shape report refines it
+                    c.exists = 0;
+                    if (hg == nullptr || !hg->intersection) {
+                        c.dropped = DropReason::no_intersection_shader;
+                    } else if (geo.shape == model::AabbShape::box) {
+                        if (exact_touch || enlarged.hit) {
+                            const Slab& s = exact_touch ? exact : enlarged;
+                            int axis = 0;
+                            for (int a = 1; a < 3; ++a)
+                                if (s.near_t[a] > s.near_t[axis]) axis = a;
+                            const double t_hit = std::max(s.t_enter, tmin);
+                            const double dmin = std::max(std::abs(f.d[axis]), 1e-300);
+                            const double tol = t_pos / dmin + 4 * eps32 * std::abs(t_hit) + ctx.tol.t_abs;
+                            c.t = t_hit;
+                            c.t_tol = tol;
+                            uint32_t kinds = 0;
+                            if (s.t_enter < tmin + tol) kinds |= hit_kind_bit(hit_kind_box_inside);
+                            if (s.t_enter > tmin - tol)
+                                for (int a = 0; a < 3; ++a)
+                                    if (f.d[a] != 0 &&
+                                        s.near_t[a] >= s.t_enter - t_pos / std::abs(f.d[a]) - tol)
+                                        kinds |= hit_kind_bit(2 * a + (f.d[a] < 0 ? 1 : 0));
+                            c.hit_kind_mask = kinds;
+                            const bool kind_fixed = std::popcount(kinds) == 1;
+                            const int kind_axis = s.t_enter < tmin ? -1 : axis;
+                            double p[3], q[3];
+                            double attr_tol = 0;
+                            for (int a = 0; a < 3; ++a) {
+                                p[a] = f.o[a] + t_hit * f.d[a];
+                                const double ext = box[3 + a] - box[a];
+                                q[a] = ext > 0 ? (p[a] - box[a]) / ext : 0.0;
+                                if (ext > 0)
+                                    attr_tol = std::max(attr_tol, (t_pos + std::abs(f.d[a]) * tol) / ext);
+                            }
+                            if (kind_axis < 0) {
+                                c.attr[0] = q[0], c.attr[1] = q[1];
                             } else {
-                                alt.box_touch = 0;  // the intersection obligation stays with the first entry
-                                second_root = alt;
+                                c.attr[0] = q[(kind_axis + 1) % 3], c.attr[1] = q[(kind_axis + 2) % 3];
+                            }
+                            c.attr_tol =
+                                kind_fixed ? attr_tol + 1e-6 : 2.0;  // tied faces: attributes unchecked
+                            const bool hit_exact = exact_touch;
+                            c.exists = 1;
+                            c.certain = robust && hit_exact && t_hit < tmax0 - tol &&
+                                        (shrunk.t_exit - shrunk.t_enter) > 0 && exact.t_exit > tmin + tol;
+                        }
+                    } else {
+                        double cen[3], oc[3];
+                        double r = inf;
+                        for (int a = 0; a < 3; ++a) {
+                            cen[a] = 0.5 * (box[a] + box[3 + a]);
+                            r = std::min(r, 0.5 * (box[3 + a] - box[a]));
+                            oc[a] = f.o[a] - cen[a];
+                        }
+                        const double aa = f.d_len2, bb = dot3(oc, f.d), kk = dot3(oc, oc) - r * r;
+                        const double disc = bb * bb - aa * kk;
+                        const double oc_len = std::sqrt(dot3(oc, oc));
+                        const double db = f.d_len * t_pos, dk = 2 * oc_len * t_pos + t_pos * t_pos;
+                        const double ddisc = 2 * std::abs(bb) * db + aa * dk +
+                                             8 * eps32 * (bb * bb + aa * (oc_len * oc_len + r * r));
+                        if (disc >= -ddisc && r > 0) {
+                            const double sq = std::sqrt(std::max(disc, 0.0));
+                            const double dsq = std::min(ddisc / (2 * std::max(sq, 1e-300)), std::sqrt(ddisc));
+                            const double roots[2] = {(-bb - sq) / aa, (-bb + sq) / aa};
+                            const bool disc_certain = disc > ddisc;
+                            double tol[2];
+                            bool possible[2], certain[2];
+                            for (int root = 0; root < 2; ++root) {
+                                tol[root] =
+                                    (db + dsq) / aa + 4 * eps32 * std::abs(roots[root]) + ctx.tol.t_abs;
+                                possible[root] =
+                                    roots[root] >= tmin - tol[root] && roots[root] <= tmax0 + tol[root];
+                                certain[root] = disc_certain && roots[root] > tmin + tol[root] &&
+                                                roots[root] < tmax0 - tol[root];
+                            }
+                            possible[1] = possible[1] && !certain[0];
+                            certain[1] = certain[1] && !possible[0];
+                            certain[0] = certain[0] && true;
+                            bool first_root = true;
+                            for (int root = 0; root < 2; ++root) {
+                                if (!possible[root]) continue;
+                                Candidate alt = c;
+                                alt.exists = 1;
+                                alt.certain = certain[root];
+                                alt.t = roots[root];
+                                alt.t_tol = tol[root];
+                                alt.hit_kind_mask = hit_kind_bit(static_cast<uint32_t>(root));
+                                for (int ax = 0; ax < 2; ++ax)
+                                    alt.attr[ax] = (f.o[ax] + roots[root] * f.d[ax] - cen[ax]) / r;
+                                alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + 1e-6;
+                                if (first_root) {
+                                    c = alt;
+                                    first_root = false;
+                                } else {
+                                    alt.box_touch =
+                                        0;  // the intersection obligation stays with the first entry
+                                    second_root = alt;
+                                }
                             }
                         }
                     }
+                    if (c.dropped == DropReason::none &&
+                        (((flags & model::ray_flag::cull_opaque) && opaque) ||
+                         ((flags & model::ray_flag::cull_no_opaque) && !opaque))) {
+                        c.dropped = DropReason::opacity_culled;
+                    }
                 }
-                if (c.dropped == DropReason::none &&
+                if (!geo.is_aabb && c.dropped == DropReason::none &&
                     (((flags & model::ray_flag::cull_opaque) && opaque) ||
-                     ((flags & model::ray_flag::cull_no_opaque) && !opaque))) {
+                     ((flags & model::ray_flag::cull_no_opaque) && !opaque)))
                     c.dropped = DropReason::opacity_culled;
+                if (hg == nullptr) {
+                    undefined = true;
+                    continue;
                 }
-            }
-            if (!geo.is_aabb && c.dropped == DropReason::none &&
-                (((flags & model::ray_flag::cull_opaque) && opaque) ||
-                 ((flags & model::ray_flag::cull_no_opaque) && !opaque)))
-                c.dropped = DropReason::opacity_culled;
-            if (hg == nullptr) {
-                undefined = true;
-                continue;
-            }
-            c.has_closest_hit = hg->closest_hit;
-            if (!opaque && hg->any_hit) {
-                switch (hg->any_hit_action) {
-                    case model::AnyHitAction::accept:
-                        c.any_hit = AnyHitBehaviour::accept;
-                        break;
-                    case model::AnyHitAction::ignore:
-                        c.any_hit = AnyHitBehaviour::ignore;
-                        break;
-                    case model::AnyHitAction::terminate:
-                        c.any_hit = AnyHitBehaviour::terminate;
-                        break;
-                    case model::AnyHitAction::ignore_even_primitives:
-                        c.any_hit = (j % 2 == 0) ? AnyHitBehaviour::ignore : AnyHitBehaviour::accept;
-                        break;
+                c.has_closest_hit = hg->closest_hit;
+                if (!opaque && hg->any_hit) {
+                    switch (hg->any_hit_action) {
+                        case model::AnyHitAction::accept:
+                            c.any_hit = AnyHitBehaviour::accept;
+                            break;
+                        case model::AnyHitAction::ignore:
+                            c.any_hit = AnyHitBehaviour::ignore;
+                            break;
+                        case model::AnyHitAction::terminate:
+                            c.any_hit = AnyHitBehaviour::terminate;
+                            break;
+                        case model::AnyHitAction::ignore_even_primitives:
+                            c.any_hit = (j % 2 == 0) ? AnyHitBehaviour::ignore : AnyHitBehaviour::accept;
+                            break;
+                    }
                 }
+                c.confirmed = c.exists && c.any_hit != AnyHitBehaviour::ignore;
+                if (c.exists && c.dropped == DropReason::none && c.any_hit == AnyHitBehaviour::ignore)
+                    c.dropped = DropReason::ignored;
+                if (second_root) {
+                    Candidate alt = *second_root;
+                    alt.has_closest_hit = c.has_closest_hit;
+                    alt.any_hit = c.any_hit;
+                    alt.dropped = c.dropped;
+                    alt.confirmed = c.confirmed;
+                    cands.push_back(alt);
+                }
+                if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
+                    const double cap = 1e3 * pad / f.d_len + 1e-6 * std::abs(c.t) + ctx.tol.t_abs;
+                    t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
+                }
+                cands.push_back(c);
             }
-            c.confirmed = c.exists && c.any_hit != AnyHitBehaviour::ignore;
-            if (c.exists && c.dropped == DropReason::none && c.any_hit == AnyHitBehaviour::ignore)
-                c.dropped = DropReason::ignored;
-            if (second_root) {
-                Candidate alt = *second_root;
-                alt.has_closest_hit = c.has_closest_hit;
-                alt.any_hit = c.any_hit;
-                alt.dropped = c.dropped;
-                alt.confirmed = c.confirmed;
-                cands.push_back(alt);
-            }
-            if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
-                const double cap = 1e3 * pad / f.d_len + 1e-6 * std::abs(c.t) + ctx.tol.t_abs;
-                t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
-            }
-            cands.push_back(c);
+        }
+        // The next pending subtree the ray still meets within the range, t_far as it is now.
+        have = false;
+        while (sp > 0 && !have) {
+            top = stack[--sp];
+            have = top.entry <= t_far + t_band;
         }
     }
 }
