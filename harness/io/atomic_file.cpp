@@ -11,7 +11,8 @@
 
 namespace asb::io {
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
+void write_file_atomically(const std::filesystem::path& path, std::string_view content,
+                           Durability durability) {
     auto fail = [&](const char* what, const std::filesystem::path& p) {
         throw std::runtime_error(std::string(what) + " " + p.string() + ": " + std::strerror(errno));
     };
@@ -36,7 +37,7 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
         p += n;
         left -= static_cast<size_t>(n);
     }
-    if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    if ((durability == Durability::durable && ::fsync(fd) != 0) || ::close(fd) != 0) {
         int saved = errno;
         ::unlink(tmp.c_str());
         errno = saved;

@@ -151,6 +151,8 @@ Json ledger_to_json(const WorkLedger& ledger) {
                 {"queries_by_type", std::move(queries)},
                 {"reference_cache_hits", ledger.reference_cache_hits},
                 {"reference_computed", ledger.reference_computed},
+                {"pipeline_seconds", double_to_json(ledger.pipeline_seconds)},
+                {"reference_seconds", double_to_json(ledger.reference_seconds)},
                 {"skipped", ledger.skipped}};
 }
 
@@ -461,6 +463,12 @@ WorkLedger ledger_from_json(const Reader& reader, const Json& object, const std:
                            });
     ledger.reference_cache_hits = reader.u64_at(object, pointer, "reference_cache_hits");
     ledger.reference_computed = reader.u64_at(object, pointer, "reference_computed");
+    // Absent from results written before the ledger timed these.
+    auto real = [&](const Json& value, const std::string& here) { return reader.as_double(value, here); };
+    ledger.pipeline_seconds =
+        reader.optional_at<double>(object, pointer, "pipeline_seconds", real).value_or(0);
+    ledger.reference_seconds =
+        reader.optional_at<double>(object, pointer, "reference_seconds", real).value_or(0);
     ledger.skipped = reader.strings_at(object, pointer, "skipped");
     return ledger;
 }

@@ -115,11 +115,12 @@ class ReferenceCache {
         expected.content_key = key;  // what the cached file is looked up by
         last_compute_seconds_ = since(compute_start);
         ++ledger_.reference_computed;
+        ledger_.reference_seconds += last_compute_seconds_;
         if (!path.empty()) {
             auto bytes = reference::to_bytes(expected);
             std::string content(reinterpret_cast<const char*>(bytes.data()), bytes.size());
             try {
-                io::write_file_atomically(path, content);
+                io::write_file_atomically(path, content, io::Durability::cache);
             } catch (const std::exception& e) {
                 std::fprintf(stderr, "asbench: warning: reference cache not written: %s\n", e.what());
             }
@@ -517,8 +518,10 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
             d.closest_hit = &ds.spirv.module(dev, shaders.closest_hit);
             if (shaders.any_hit) d.any_hit = &ds.spirv.module(dev, *shaders.any_hit);
             if (shaders.intersection) d.intersection = &ds.spirv.module(dev, *shaders.intersection);
+            const auto create_start = Clock::now();
             auto p =
                 std::make_unique<vk::RayTracingPipeline>(dev, ds.commands, d, ds.pipeline_cache.handle());
+            ledger.pipeline_seconds += since(create_start);
             ++ledger.pipelines_created;
             if (p->cache_hit()) ++ledger.pipeline_cache_hits;
             shared = ds.ray_tracing_pipelines.emplace(std::move(key), std::move(p)).first;
@@ -542,9 +545,11 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         if (shared != ds.compute_pipelines.end()) {
             ++ledger.pipelines_reused;
         } else {
+            const auto create_start = Clock::now();
             auto p = std::make_unique<vk::ComputePipeline>(dev, ds.spirv.module(dev, module_name), bindings,
                                                            probes::ray_query_push_constant_bytes,
                                                            ds.pipeline_cache.handle());
+            ledger.pipeline_seconds += since(create_start);
             ++ledger.pipelines_created;
             if (p->cache_hit()) ++ledger.pipeline_cache_hits;
             shared = ds.compute_pipelines.emplace(std::move(key), std::move(p)).first;

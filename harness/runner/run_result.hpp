@@ -58,6 +58,10 @@ struct WorkLedger {
     std::map<std::string, uint64_t> queries_by_type;
     uint64_t reference_cache_hits = 0;
     uint64_t reference_computed = 0;
+    // Where the time outside the device's timestamps went, in part: creating this case's own
+    // pipelines (the driver compiling), and computing reference results that were not cached.
+    double pipeline_seconds = 0;
+    double reference_seconds = 0;
     std::vector<std::string> skipped;  // "compaction: not asked for", ...
 };
 

@@ -155,6 +155,8 @@ RunResult make_full_run() {
     triangles.ledger.shaders_compiled = 5;
     triangles.ledger.pipelines_created = 1;
     triangles.ledger.pipelines_reused = 2;
+    triangles.ledger.pipeline_seconds = 0.0125;
+    triangles.ledger.reference_seconds = 0.5;
     triangles.ledger.pipeline_cache_hits = 3;
     triangles.ledger.bytes_allocated = 123456789;
     triangles.ledger.queries_issued = 4;
@@ -299,6 +301,8 @@ void expect_same_case(const CaseResult& expected, const CaseResult& actual) {
     EXPECT_EQ(a.shaders_compiled, b.shaders_compiled) << where;
     EXPECT_EQ(a.pipelines_created, b.pipelines_created) << where;
     EXPECT_EQ(a.pipelines_reused, b.pipelines_reused) << where;
+    EXPECT_EQ(a.pipeline_seconds, b.pipeline_seconds) << where;
+    EXPECT_EQ(a.reference_seconds, b.reference_seconds) << where;
     EXPECT_EQ(a.pipeline_cache_hits, b.pipeline_cache_hits) << where;
     EXPECT_EQ(a.bytes_allocated, b.bytes_allocated) << where;
     EXPECT_EQ(a.queries_issued, b.queries_issued) << where;
