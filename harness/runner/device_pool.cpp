@@ -71,17 +71,23 @@ std::string compute_pipeline_key(const std::string& module_name,
     return key;
 }
 
+std::string pipeline_cache_file_name(const vk::Capabilities& caps, const vk::DeviceFeatures& features) {
+    const std::string enabled = std::string(features.ray_query ? "q" : "") +
+                                (features.maintenance1 ? "m" : "") + (features.primitive_culling ? "c" : "") +
+                                (features.position_fetch ? "p" : "");
+    return "pipelines-" + baseline_key(caps) + "-" + hex_string(caps.device_uuid, VK_UUID_SIZE) +
+           "-features-" + (enabled.empty() ? "none" : enabled) + ".bin";
+}
+
 DeviceSession::DeviceSession(const vk::Instance& instance, const vk::Instance::PhysicalDevice& physical,
                              const vk::DeviceFeatures& features, const std::filesystem::path& cache_dir,
                              const std::filesystem::path& spirv_dir)
     : device(instance, physical, features),
       commands(device),
       scratch(device),
-      pipeline_cache(device,
-                     cache_dir.empty()
-                         ? std::filesystem::path()
-                         : cache_dir / ("pipelines-" + baseline_key(physical.caps) + "-" +
-                                        hex_string(physical.caps.device_uuid, VK_UUID_SIZE) + ".bin")),
+      pipeline_cache(device, cache_dir.empty()
+                                 ? std::filesystem::path()
+                                 : cache_dir / pipeline_cache_file_name(physical.caps, features)),
       spirv(spirv_dir) {}
 
 DevicePool::DevicePool(bool validation, const std::string& selector, std::filesystem::path cache_dir,

@@ -50,6 +50,11 @@ std::string compute_pipeline_key(const std::string& module_name,
                                  const std::vector<VkDescriptorSetLayoutBinding>& bindings,
                                  uint32_t push_constant_bytes);
 
+// The pipeline-cache file of one logical device: by device, driver and UUID, and by the enabled
+// feature set (each set is its own VkDevice and VkPipelineCache; one file for all of them would
+// keep only the last session's pipelines).
+std::string pipeline_cache_file_name(const vk::Capabilities& caps, const vk::DeviceFeatures& features);
+
 class DevicePool {
   public:
     // `selector`: an index or a name substring; empty picks lavapipe when present, else the first

@@ -160,4 +160,24 @@ TEST(PipelineKeys, ComputeKeysDifferInModuleBindingsAndPushConstants) {
               asb::runner::compute_pipeline_key("probe.comp", bindings, 28));
 }
 
+// Each enabled feature set is its own VkDevice and VkPipelineCache, so each has its own file:
+// one shared file kept only the pipelines of the session destroyed last.
+TEST(PipelineKeys, EachFeatureSetHasItsOwnPipelineCacheFile) {
+    asb::vk::Capabilities caps;
+    caps.driver_name = "llvmpipe";
+    caps.driver_version = "25.0.7";
+    std::set<std::string> names;
+    for (int bits = 0; bits < 16; ++bits) {
+        asb::vk::DeviceFeatures f;
+        f.ray_query = bits & 1;
+        f.maintenance1 = bits & 2;
+        f.primitive_culling = bits & 4;
+        f.position_fetch = bits & 8;
+        const std::string name = asb::runner::pipeline_cache_file_name(caps, f);
+        EXPECT_EQ(name.rfind("pipelines-lavapipe-25.0.7-", 0), 0u) << name;
+        names.insert(name);
+    }
+    EXPECT_EQ(names.size(), 16u);
+}
+
 }  // namespace
