@@ -617,27 +617,52 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
         Bvh::Ref ref;
         double entry;
     };
-    Pending stack[Bvh::max_depth + 2];
+    Pending stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
     int sp = 0;
     const std::vector<Bvh::Node>& nodes = rb.bvh.nodes;
     const BoxRay box_ray = make_box_ray(o, d, pad);
     const double t_lo = tmin - t_band;
-    // The ray descends into the nearer child it meets without a round trip through the stack;
-    // the farther one is pushed, written unconditionally and kept by advancing sp (which child a
-    // ray enters is a coin toss for the branch predictor).
+    // Two levels a step: the subtrees one or two levels down (the grandchildren under an interior
+    // child, whose own box is not tested as theirs lie inside it; a leaf child itself) are tested
+    // together, halving the chain of dependent steps of a descent. The ray goes on into the
+    // nearest it meets without a round trip through the stack; the others it meets are pushed,
+    // farthest first, written unconditionally and kept by advancing sp (which subtree a ray
+    // enters is a coin toss for the branch predictor).
     Pending top{rb.bvh.root,
                 box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + t_band)};
     bool have = top.entry < inf;
     while (have) {
         if (top.ref.count == 0) {
             const Bvh::Node& node = nodes[top.ref.first];
-            double entry[2];
-            child_entries(box_ray, node, t_lo, t_far + t_band, entry);
-            const int near = entry[1] < entry[0] ? 1 : 0;
-            stack[sp] = {node.child[1 - near], entry[1 - near]};
-            sp += entry[1 - near] < inf ? 1 : 0;
-            if (entry[near] < inf) {
-                top = {node.child[near], entry[near]};
+            const double t_hi = t_far + t_band;
+            Pending next[4];
+            double entry[2] = {inf, inf};
+            if (node.child[0].count != 0 || node.child[1].count != 0)
+                child_entries(box_ray, node, t_lo, t_hi, entry);
+            for (int c = 0; c < 2; ++c) {
+                const Bvh::Ref child = node.child[c];
+                if (child.count == 0) {
+                    const Bvh::Node& below = nodes[child.first];
+                    double e[2];
+                    child_entries(box_ray, below, t_lo, t_hi, e);
+                    next[2 * c] = {below.child[0], e[0]};
+                    next[2 * c + 1] = {below.child[1], e[1]};
+                } else {
+                    next[2 * c] = {child, entry[c]};
+                    next[2 * c + 1] = {child, inf};
+                }
+            }
+            // Sorted by entry (a network of five compare-exchanges), nearest first.
+            auto order = [&](int a, int b) {
+                if (next[b].entry < next[a].entry) std::swap(next[a], next[b]);
+            };
+            order(0, 1), order(2, 3), order(0, 2), order(1, 3), order(1, 2);
+            for (int k = 3; k >= 1; --k) {
+                stack[sp] = next[k];
+                sp += next[k].entry < inf ? 1 : 0;
+            }
+            if (next[0].entry < inf) {
+                top = next[0];
                 continue;
             }
         } else {
