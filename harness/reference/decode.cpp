@@ -125,10 +125,8 @@ DecodedGeometry decode_triangles(const scene::Geometry& geo) {
                         v[3 * k + r] = m[4 * r] * x + m[4 * r + 1] * y + m[4 * r + 2] * z + m[4 * r + 3];
                 }
             }
-            const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
-            const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
-            const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                                 e1[0] * e2[1] - e1[1] * e2[0]};
+            double n[3];
+            triangle_normal(v, n);
             if (n[0] == 0 && n[1] == 0 && n[2] == 0) out.degenerate[j] = 1;
         }
     });
@@ -154,6 +152,14 @@ DecodedGeometry decode_aabbs(const scene::Geometry& geo) {
 }
 
 }  // namespace
+
+void triangle_normal(const double* v, double n[3]) {
+    const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
+    const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
 
 std::vector<DecodedGeometry> decode_blas(const scene::BlasState& state) {
     std::vector<DecodedGeometry> out;

@@ -27,6 +27,10 @@ struct DecodedGeometry {
 
 std::vector<DecodedGeometry> decode_blas(const scene::BlasState& state);
 
+// The unnormalised geometric normal cross(V1 - V0, V2 - V0) of a triangle given as 9 doubles
+// (V0, V1, V2): zero for a degenerate one (R2.6).
+void triangle_normal(const double* v, double n[3]);
+
 // Reads the vertex of index `vertex_index` as the device does (formats of R7.2, stride).
 void decode_vertex(const scene::TriangleGeometry& g, uint64_t vertex_index, float out[3]);
 void decode_vertex_at(const scene::TriangleGeometry& g, uint64_t byte_offset, float out[3]);

@@ -94,13 +94,6 @@ ProjectedTriangle project_triangle(const RayFrame& f, const double* v) {
     return q;
 }
 
-// The unnormalised geometric normal cross(V1 - V0, V2 - V0).
-void triangle_normal(const double* v, double n[3]) {
-    const double e1[3] = {v[3] - v[0], v[4] - v[1], v[5] - v[2]};
-    const double e2[3] = {v[6] - v[0], v[7] - v[1], v[8] - v[2]};
-    cross3(e1, e2, n);
-}
-
 // Cheap conservative rejection: the ray passes farther than `pad` (x1e3 when grazing) outside an edge.
 bool triangle_rejected(const RayFrame& f, const ProjectedTriangle& q, const double n[3], double pad,
                        double face) {
@@ -190,10 +183,11 @@ struct BoxRay {
     int near_hi[3];              // the near side is the box's hi (the direction is negative)
 };
 
-BoxRay make_box_ray(const double o[3], const double d[3], double pad) {
+// `inv_d`: 1 / the direction, per axis (RayFrame::inv_d).
+BoxRay make_box_ray(const double o[3], const double inv_d[3], double pad) {
     BoxRay r;
     for (int a = 0; a < 3; ++a) {
-        r.inv_d[a] = 1.0 / d[a];
+        r.inv_d[a] = inv_d[a];
         r.near_hi[a] = std::signbit(r.inv_d[a]) ? 1 : 0;
         // near side lo: lo - pad - o = lo - (o + pad); near side hi: hi + pad - o = hi - (o - pad).
         r.o_near[a] = r.near_hi[a] ? o[a] - pad : o[a] + pad;
@@ -493,7 +487,7 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
             double max_abs = 0;
             double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
         };
-        std::vector<Bounds> range_bounds(std::max(1u, std::thread::hardware_concurrency()));
+        std::vector<Bounds> range_bounds(default_thread_count());
         parallel_ranges(items.size(), 16384, [&](unsigned k, size_t first, size_t last) {
             Bounds bounds;
             for (size_t i = first; i < last; ++i) {
@@ -620,7 +614,7 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     Pending stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
     int sp = 0;
     const std::vector<Bvh::Node>& nodes = rb.bvh.nodes;
-    const BoxRay box_ray = make_box_ray(o, d, pad);
+    const BoxRay box_ray = make_box_ray(f.o, f.inv_d, pad);
     const double t_lo = tmin - t_band;
     // Two levels a step: the subtrees one or two levels down (the grandchildren under an interior
     // child, whose own box is not tested as theirs lie inside it; a leaf child itself) are tested
@@ -1058,6 +1052,7 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
         for (int a = 0; a < 3; ++a) o[a] = ray.origin[a], d[a] = ray.direction[a];
         // Instance boxes are met within a band that grows with their magnitude and the origin's.
         const double world_pad = 1e-5 * (max_abs3(o) + 1.0);
+        const double inv_d[3] = {1.0 / d[0], 1.0 / d[1], 1.0 / d[2]};
         // A box is entered while the ray meets it within the band, t_far as it is when the box is
         // reached (so a box that was met when pushed is tested again when popped).
         struct Pending {
@@ -1067,7 +1062,7 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
         auto met = [&](const BoxF& b) {
             const double band = 1e-3 * (std::abs(t_far) + 1.0);
             const double pad = world_pad * (1 + max_abs3(b.lo) + max_abs3(b.hi));
-            return box_entry(make_box_ray(o, d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
+            return box_entry(make_box_ray(o, inv_d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
         };
         Pending stack[Bvh::max_depth + 2];
         int sp = 0;
@@ -1217,7 +1212,7 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
     // reused buffer into the result.
     constexpr size_t chunk = 2048;
     const size_t chunks = (selected.size() + chunk - 1) / chunk;
-    unsigned threads = options.threads ? options.threads : std::max(1u, std::thread::hardware_concurrency());
+    unsigned threads = options.threads ? options.threads : default_thread_count();
     threads = static_cast<unsigned>(std::min<size_t>(threads, std::max<size_t>(chunks, 1)));
     reserve_huge(out.rays, selected.size());
     out.rays.resize(selected.size());

@@ -25,6 +25,23 @@ double since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+// The device session's pipeline of `key`: an earlier case's when one created it, else made by
+// `create` (with its shader modules), timed and counted in this case's ledger.
+template <typename Pipeline, typename Create>
+const Pipeline& session_pipeline(std::map<std::string, std::unique_ptr<Pipeline>>& session_pipelines,
+                                 std::string key, WorkLedger& ledger, const Create& create) {
+    if (auto it = session_pipelines.find(key); it != session_pipelines.end()) {
+        ++ledger.pipelines_reused;
+        return *it->second;
+    }
+    const auto start = Clock::now();
+    std::unique_ptr<Pipeline> pipeline = create();
+    ledger.pipeline_seconds += since(start);
+    ++ledger.pipelines_created;
+    if (pipeline->cache_hit()) ++ledger.pipeline_cache_hits;
+    return *session_pipelines.emplace(std::move(key), std::move(pipeline)).first->second;
+}
+
 template <class T>
 bool contains(const std::vector<T>& v, const T& x) {
     return std::find(v.begin(), v.end(), x) != v.end();
@@ -508,25 +525,17 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         d.miss_shaders = s.sbt.miss_shaders;
         d.flags = flags;
         d.bindings = {needs.builtins, needs.log, needs.intersection};
-        std::string key = ray_tracing_pipeline_key(shaders, d);
-        auto shared = ds.ray_tracing_pipelines.find(key);
-        if (shared != ds.ray_tracing_pipelines.end()) {
-            ++ledger.pipelines_reused;
-        } else {
-            d.raygen = &ds.spirv.module(dev, shaders.raygen);
-            d.miss = &ds.spirv.module(dev, shaders.miss);
-            d.closest_hit = &ds.spirv.module(dev, shaders.closest_hit);
-            if (shaders.any_hit) d.any_hit = &ds.spirv.module(dev, *shaders.any_hit);
-            if (shaders.intersection) d.intersection = &ds.spirv.module(dev, *shaders.intersection);
-            const auto create_start = Clock::now();
-            auto p =
-                std::make_unique<vk::RayTracingPipeline>(dev, ds.commands, d, ds.pipeline_cache.handle());
-            ledger.pipeline_seconds += since(create_start);
-            ++ledger.pipelines_created;
-            if (p->cache_hit()) ++ledger.pipeline_cache_hits;
-            shared = ds.ray_tracing_pipelines.emplace(std::move(key), std::move(p)).first;
-        }
-        return *pipelines.emplace(flags, shared->second.get()).first->second;
+        const auto& shared =
+            session_pipeline(ds.ray_tracing_pipelines, ray_tracing_pipeline_key(shaders, d), ledger, [&] {
+                d.raygen = &ds.spirv.module(dev, shaders.raygen);
+                d.miss = &ds.spirv.module(dev, shaders.miss);
+                d.closest_hit = &ds.spirv.module(dev, shaders.closest_hit);
+                if (shaders.any_hit) d.any_hit = &ds.spirv.module(dev, *shaders.any_hit);
+                if (shaders.intersection) d.intersection = &ds.spirv.module(dev, *shaders.intersection);
+                return std::make_unique<vk::RayTracingPipeline>(dev, ds.commands, d,
+                                                                ds.pipeline_cache.handle());
+            });
+        return *pipelines.emplace(flags, &shared).first->second;
     };
     for (const auto& item : coverage_items(c, needs, s.has_aabbs)) r.facts["covers:" + item] = "yes";
     std::vector<model::Api> apis = c.check.apis;
@@ -540,21 +549,13 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         if (query_pipeline_of_case) return *query_pipeline_of_case;
         const std::string module_name = needs.log ? "probe.comp.log" : "probe.comp";
         const auto bindings = probes::ray_query_bindings(needs);
-        std::string key = compute_pipeline_key(module_name, bindings, probes::ray_query_push_constant_bytes);
-        auto shared = ds.compute_pipelines.find(key);
-        if (shared != ds.compute_pipelines.end()) {
-            ++ledger.pipelines_reused;
-        } else {
-            const auto create_start = Clock::now();
-            auto p = std::make_unique<vk::ComputePipeline>(dev, ds.spirv.module(dev, module_name), bindings,
-                                                           probes::ray_query_push_constant_bytes,
-                                                           ds.pipeline_cache.handle());
-            ledger.pipeline_seconds += since(create_start);
-            ++ledger.pipelines_created;
-            if (p->cache_hit()) ++ledger.pipeline_cache_hits;
-            shared = ds.compute_pipelines.emplace(std::move(key), std::move(p)).first;
-        }
-        query_pipeline_of_case = shared->second.get();
+        query_pipeline_of_case = &session_pipeline(
+            ds.compute_pipelines,
+            compute_pipeline_key(module_name, bindings, probes::ray_query_push_constant_bytes), ledger, [&] {
+                return std::make_unique<vk::ComputePipeline>(dev, ds.spirv.module(dev, module_name), bindings,
+                                                             probes::ray_query_push_constant_bytes,
+                                                             ds.pipeline_cache.handle());
+            });
         return *query_pipeline_of_case;
     };
     if (!contains(c.check.apis, model::Api::pipeline))

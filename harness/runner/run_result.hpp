@@ -59,7 +59,8 @@ struct WorkLedger {
     uint64_t reference_cache_hits = 0;
     uint64_t reference_computed = 0;
     // Where the time outside the device's timestamps went, in part: creating this case's own
-    // pipelines (the driver compiling), and computing reference results that were not cached.
+    // pipelines and their shader modules (the driver compiling), and computing reference results
+    // that were not cached.
     double pipeline_seconds = 0;
     double reference_seconds = 0;
     std::vector<std::string> skipped;  // "compaction: not asked for", ...
