@@ -7,6 +7,7 @@
 
 #include "baseline/baseline.hpp"
 #include "io/atomic_file.hpp"
+#include "io/json_double.hpp"
 
 namespace asb::baseline {
 namespace {
@@ -16,9 +17,7 @@ using Json = nlohmann::ordered_json;
 constexpr std::string_view format_name = "asbench-baseline";
 
 Json double_to_json(double value) {
-    if (std::isnan(value)) return "nan";
-    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-    return value;
+    return io::double_to_json<Json>(value);
 }
 
 Json exact_to_json(const ExactValue& value) {
@@ -106,10 +105,8 @@ class Reader {
     double real() const {
         if (value_.is_number()) return value_.get<double>();
         if (value_.is_string()) {
-            const auto& text = value_.get_ref<const std::string&>();
-            if (text == "nan") return std::numeric_limits<double>::quiet_NaN();
-            if (text == "inf") return std::numeric_limits<double>::infinity();
-            if (text == "-inf") return -std::numeric_limits<double>::infinity();
+            if (auto special = io::double_from_json_string(value_.get_ref<const std::string&>()))
+                return *special;
         }
         fail("expected a number (or \"inf\", \"-inf\", \"nan\"), found " + describe_value());
     }

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "io/json_double.hpp"
 #include "report/detail.hpp"
 #include "report/report.hpp"
 
@@ -22,9 +23,7 @@ using runner::WorkLedger;
 // ---- writing ----
 
 Json double_to_json(double value) {
-    if (std::isnan(value)) return "nan";
-    if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-    return value;
+    return io::double_to_json<Json>(value);
 }
 
 template <typename T>
@@ -268,9 +267,7 @@ class Reader {
         if (value.is_number()) return value.get<double>();
         if (value.is_string()) {
             const auto& text = value.get_ref<const std::string&>();
-            if (text == "nan") return std::numeric_limits<double>::quiet_NaN();
-            if (text == "inf") return std::numeric_limits<double>::infinity();
-            if (text == "-inf") return -std::numeric_limits<double>::infinity();
+            if (auto special = io::double_from_json_string(text)) return *special;
             fail(pointer, "expected a number or \"nan\", \"inf\", \"-inf\", got the string \"" + text + "\"");
         }
         fail(pointer, "expected a number, got " + type_name(value));
