@@ -1,18 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end checks of the asbench binary on the default device (lavapipe here).
 #   e2e.sh ASBENCH SOURCE_DIR TEST_NAME
-set -uo pipefail
-asbench=$1
-src=$2
-name=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-
-run() {  # run ARGS... -> sets rc, out (stdout+stderr)
-  out=$("$asbench" "$@" 2>&1)
-  rc=$?
-}
+source "$(dirname "$0")/../asbench_script.sh"
 
 case "$name" in
   devices)

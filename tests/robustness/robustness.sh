@@ -3,18 +3,7 @@
 # out-of-memory cases in worker processes, SIGINT, the quick tier under validation, shards.
 #   robustness.sh ASBENCH SOURCE_DIR TEST_NAME
 # The test hooks (ASBENCH_TEST_*_CASE) act on copies of the smoke case under new names.
-set -uo pipefail
-asbench=$1
-src=$2
-name=$3
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-
-run() {  # run ARGS... -> sets rc, out (stdout+stderr)
-  out=$("$asbench" "$@" 2>&1)
-  rc=$?
-}
+source "$(dirname "$0")/../asbench_script.sh"
 
 # copies_of_smoke NAME...: one copy of cases/quick/smoke.json per name, in $work/cases.
 copies_of_smoke() {
