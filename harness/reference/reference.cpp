@@ -209,36 +209,123 @@ double box_entry(const BoxRay& r, const float lo[3], const float hi[3], double t
     return te <= tx ? te : inf;
 }
 
-// box_entry of both children of `node` at once (in the two lanes of an SSE2 register where there
-// is one: every x86-64 processor has SSE2).
-void child_entries(const BoxRay& r, const Bvh::Node& node, double t_lo, double t_hi, double entry[2]) {
-#if defined(__SSE2__)
-    __m128d te = _mm_set1_pd(t_lo), tx = _mm_set1_pd(t_hi);
+// The ray of a BLAS traversal in fp32, for testing four boxes at once in the lanes of one SSE
+// register (every x86-64 processor has SSE). Conservative like BoxRay: its pad is the box pad
+// plus a margin that covers every fp32 rounding of the test (see make_box_ray4), so a box the
+// exact test meets within the pad is met here too.
+struct BoxRay4 {
+    float inv_d[3];
+    float o_near[3], o_far[3];
+    int near_hi[3];
+};
+
+float float_down(double x) {  // a float <= x (x not NaN)
+    const auto f = static_cast<float>(x);
+    return f - std::abs(f) * 0x1p-22f - 0x1p-126f;
+}
+float float_up(double x) {  // a float >= x
+    const auto f = static_cast<float>(x);
+    return f + std::abs(f) * 0x1p-22f + 0x1p-126f;
+}
+
+// `magnitude` bounds |o| and every box coordinate; `t_max` the largest t_hi of the traversal.
+// fp32 rounds the shifted origin, the difference to a box side, the reciprocal and their product,
+// each by at most 2^-24 relative: in distance along an axis, within 8 eps32 (magnitude + pad) in
+// all, which the margin covers four times over. A direction component whose reciprocal overflows
+// fp32 is tested as zero (the slab, grown by how far the ray moves along it up to t_max).
+BoxRay4 make_box_ray4(const double o[3], const double inv_d[3], double pad, double magnitude, double t_max) {
+    BoxRay4 r;
+    const double margin = 32 * eps32 * (magnitude + pad);
     for (int a = 0; a < 3; ++a) {
-        // The two children's floats, widened (__m128i loads may alias anything).
-        const __m128d near = _mm_cvtps_pd(
-            _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(node.box[a][r.near_hi[a]]))));
-        const __m128d far = _mm_cvtps_pd(_mm_castsi128_ps(
-            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(node.box[a][1 - r.near_hi[a]]))));
-        const __m128d inv = _mm_set1_pd(r.inv_d[a]);
-        // max/min return their second operand when either is NaN: te and tx stay as they were.
-        te = _mm_max_pd(_mm_mul_pd(_mm_sub_pd(near, _mm_set1_pd(r.o_near[a])), inv), te);
-        tx = _mm_min_pd(_mm_mul_pd(_mm_sub_pd(far, _mm_set1_pd(r.o_far[a])), inv), tx);
+        double axis_pad = pad + margin;
+        r.inv_d[a] = static_cast<float>(inv_d[a]);
+        if (std::isinf(r.inv_d[a]) && !std::isinf(inv_d[a])) axis_pad += t_max / std::abs(inv_d[a]);
+        r.near_hi[a] = std::signbit(r.inv_d[a]) ? 1 : 0;
+        r.o_near[a] = static_cast<float>(r.near_hi[a] ? o[a] - axis_pad : o[a] + axis_pad);
+        r.o_far[a] = static_cast<float>(r.near_hi[a] ? o[a] + axis_pad : o[a] - axis_pad);
     }
-    const __m128d missed = _mm_cmpgt_pd(te, tx);
-    _mm_storeu_pd(entry, _mm_or_pd(_mm_and_pd(missed, _mm_set1_pd(inf)), _mm_andnot_pd(missed, te)));
+    return r;
+}
+
+#if defined(__SSE2__)
+using Lanes4 = __m128;
 #else
-    double te[2] = {t_lo, t_lo}, tx[2] = {t_hi, t_hi};
+struct Lanes4 {
+    float v[4];
+};
+#endif
+
+// Where the ray enters each of four boxes within [t_lo, t_hi] (+inf: missed, or a lane not in
+// `used`); returns the lanes met, as bits. load(a, side) gives the four boxes' lo (side 0) or hi
+// (side 1) coordinates on axis a.
+template <typename Load>
+unsigned box_entries4(const BoxRay4& r, const Load& load, float t_lo, float t_hi, unsigned used,
+                      double entry[4]) {
+    float te_lanes[4];
+    unsigned met = 0;
+#if defined(__SSE2__)
+    __m128 te = _mm_set1_ps(t_lo), tx = _mm_set1_ps(t_hi);
     for (int a = 0; a < 3; ++a) {
-        const float* near = node.box[a][r.near_hi[a]];
-        const float* far = node.box[a][1 - r.near_hi[a]];
-        for (int c = 0; c < 2; ++c) {
-            te[c] = std::max(te[c], (double{near[c]} - r.o_near[a]) * r.inv_d[a]);
-            tx[c] = std::min(tx[c], (double{far[c]} - r.o_far[a]) * r.inv_d[a]);
+        const __m128 inv = _mm_set1_ps(r.inv_d[a]);
+        // max/min return their second operand when either is NaN: te and tx stay as they were.
+        te = _mm_max_ps(_mm_mul_ps(_mm_sub_ps(load(a, r.near_hi[a]), _mm_set1_ps(r.o_near[a])), inv), te);
+        tx = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(load(a, 1 - r.near_hi[a]), _mm_set1_ps(r.o_far[a])), inv), tx);
+    }
+    met = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(te, tx))) & used;
+    _mm_storeu_ps(te_lanes, te);
+#else
+    float tx_lanes[4];
+    for (int lane = 0; lane < 4; ++lane) te_lanes[lane] = t_lo, tx_lanes[lane] = t_hi;
+    for (int a = 0; a < 3; ++a) {
+        const Lanes4 near = load(a, r.near_hi[a]), far = load(a, 1 - r.near_hi[a]);
+        for (int lane = 0; lane < 4; ++lane) {
+            const float tn = (near.v[lane] - r.o_near[a]) * r.inv_d[a];
+            const float tf = (far.v[lane] - r.o_far[a]) * r.inv_d[a];
+            te_lanes[lane] = tn > te_lanes[lane] ? tn : te_lanes[lane];  // a NaN leaves them as they were
+            tx_lanes[lane] = tf < tx_lanes[lane] ? tf : tx_lanes[lane];
         }
     }
-    for (int c = 0; c < 2; ++c) entry[c] = te[c] <= tx[c] ? te[c] : inf;
+    for (int lane = 0; lane < 4; ++lane)
+        if (te_lanes[lane] <= tx_lanes[lane]) met |= 1u << lane;
+    met &= used;
 #endif
+    for (int lane = 0; lane < 4; ++lane) entry[lane] = (met >> lane & 1) ? double{te_lanes[lane]} : inf;
+    return met;
+}
+
+// Two pairs of floats as the four lanes (first[0], first[1], second[0], second[1]).
+Lanes4 load_pairs(const float* first, const float* second) {
+#if defined(__SSE2__)
+    return _mm_movelh_ps(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(first))),
+                         _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(second))));
+#else
+    return {{first[0], first[1], second[0], second[1]}};
+#endif
+}
+
+// The subtrees one or two levels below `node`, as four lanes: under an interior child c, its two
+// children (lanes 2c, 2c + 1); a leaf child c is lane 3c (the other lane of its pair is unused).
+// Writes each lane's subtree and where the ray enters its box within [t_lo, t_hi] (+inf: missed
+// or unused).
+void grandchild_entries(const BoxRay4& r, const std::vector<Bvh::Node>& nodes, const Bvh::Node& node,
+                        float t_lo, float t_hi, Bvh::Ref ref[4], double entry[4]) {
+    const Bvh::Node* pair[2];  // an interior child, or the node itself (a leaf child is lane c of its pair)
+    unsigned used = 0;
+    for (int c = 0; c < 2; ++c) {
+        const Bvh::Ref child = node.child[c];
+        pair[c] = child.count == 0 ? &nodes[child.first] : &node;
+        if (child.count == 0) {
+            ref[2 * c] = pair[c]->child[0];
+            ref[2 * c + 1] = pair[c]->child[1];
+            used |= 3u << (2 * c);
+        } else {
+            ref[2 * c] = ref[2 * c + 1] = child;
+            used |= 1u << (3 * c);
+        }
+    }
+    box_entries4(
+        r, [&](int a, int side) { return load_pairs(pair[0]->box[a][side], pair[1]->box[a][side]); }, t_lo,
+        t_hi, used, entry);
 }
 
 // Per-worker buffers, reused from ray to ray (no heap allocation per ray once they have grown).
@@ -451,8 +538,11 @@ struct ReferenceScene::Impl {
     };
 
     void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
+    // Appends the candidates of one instance; `frame` becomes the object-space ray's frame when
+    // any was appended.
     void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
-                             double& t_far, std::vector<Candidate>& cands, bool& undefined) const;
+                             double& t_far, std::vector<Candidate>& cands, bool& undefined,
+                             RayFrame& frame) const;
     // Groups the candidates [first, end) of one instance into shared edges and closed fans;
     // group numbers are unique among the ray's candidates, which begin at ray_first.
     void watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f, size_t ray_first,
@@ -580,7 +670,8 @@ uint64_t ReferenceScene::active_primitive_count() const {
 
 void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const RefInstance& inst,
                                                const scene::Ray& ray, double& t_far,
-                                               std::vector<Candidate>& cands, bool& undefined) const {
+                                               std::vector<Candidate>& cands, bool& undefined,
+                                               RayFrame& frame) const {
     const scene::Instance& si = raw_instances[inst.index];
     const RefBlas& rb = *inst.blas;
     const auto& sbt = scene->sbt;
@@ -594,7 +685,8 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
             o[r] += inst.inv[3 * r + c] * ray.origin[c], d[r] += inst.inv[3 * r + c] * ray.direction[c];
     }
     if (d[0] == 0 && d[1] == 0 && d[2] == 0) return;
-    const RayFrame f = make_frame(o, d);
+    frame = make_frame(o, d);
+    const RayFrame& f = frame;
     const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
     const double o_abs = max_abs3(o);
     // Bound on T_pos for anything inside the BLAS: S <= |o| + 2 max|V| (|t d| <= |o| + max|V| inside).
@@ -616,6 +708,8 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     const std::vector<Bvh::Node>& nodes = rb.bvh.nodes;
     const BoxRay box_ray = make_box_ray(f.o, f.inv_d, pad);
     const double t_lo = tmin - t_band;
+    const BoxRay4 box_ray4 = make_box_ray4(f.o, f.inv_d, pad, o_abs + rb.max_abs, t_far + t_band);
+    const float t_lo4 = float_down(t_lo);
     // Two levels a step: the subtrees one or two levels down (the grandchildren under an interior
     // child, whose own box is not tested as theirs lie inside it; a leaf child itself) are tested
     // together, halving the chain of dependent steps of a descent. The ray goes on into the
@@ -627,25 +721,12 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     bool have = top.entry < inf;
     while (have) {
         if (top.ref.count == 0) {
-            const Bvh::Node& node = nodes[top.ref.first];
-            const double t_hi = t_far + t_band;
+            Bvh::Ref ref[4];
+            double entry[4];
+            grandchild_entries(box_ray4, nodes, nodes[top.ref.first], t_lo4, float_up(t_far + t_band), ref,
+                               entry);
             Pending next[4];
-            double entry[2] = {inf, inf};
-            if (node.child[0].count != 0 || node.child[1].count != 0)
-                child_entries(box_ray, node, t_lo, t_hi, entry);
-            for (int c = 0; c < 2; ++c) {
-                const Bvh::Ref child = node.child[c];
-                if (child.count == 0) {
-                    const Bvh::Node& below = nodes[child.first];
-                    double e[2];
-                    child_entries(box_ray, below, t_lo, t_hi, e);
-                    next[2 * c] = {below.child[0], e[0]};
-                    next[2 * c + 1] = {below.child[1], e[1]};
-                } else {
-                    next[2 * c] = {child, entry[c]};
-                    next[2 * c + 1] = {child, inf};
-                }
-            }
+            for (int k = 0; k < 4; ++k) next[k] = {ref[k], entry[k]};
             // Sorted by entry (a network of five compare-exchanges), nearest first.
             auto order = [&](int a, int b) {
                 if (next[b].entry < next[a].entry) std::swap(next[a], next[b]);
@@ -1085,19 +1166,10 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                 const RefInstance& inst = instances[i];
                 if ((raw_instances[inst.index].mask & cull_mask) == 0) continue;
                 const size_t inst_first = cands.size();
-                instance_candidates(ctx, inst, ray, t_far, cands, undefined);
-                if (cands.size() - inst_first >= 2) {
-                    double oo[3], dd[3];
-                    for (int r = 0; r < 3; ++r) {
-                        oo[r] = inst.inv_t[r];
-                        dd[r] = 0;
-                        for (int c = 0; c < 3; ++c)
-                            oo[r] += inst.inv[3 * r + c] * ray.origin[c],
-                                dd[r] += inst.inv[3 * r + c] * ray.direction[c];
-                    }
-                    watertight(ctx, inst, make_frame(oo, dd), first, inst_first, scratch, index,
-                               out.watertight_t);
-                }
+                RayFrame frame;
+                instance_candidates(ctx, inst, ray, t_far, cands, undefined, frame);
+                if (cands.size() - inst_first >= 2)
+                    watertight(ctx, inst, frame, first, inst_first, scratch, index, out.watertight_t);
             }
         }
     }
@@ -1134,6 +1206,17 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
 
 ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& options) const {
     ExpectedBatch out;
+    trace(batch, options, out);
+    return out;
+}
+
+void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& options,
+                           ExpectedBatch& out) const {
+    out.rays.clear();
+    out.candidates.clear();
+    out.instances.clear();
+    out.blases.clear();
+    out.content_key = 0;
     out.batch = batch.name;
     out.ray_count = batch.rays.size();
     out.flags = batch.flags;
@@ -1199,24 +1282,21 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
 
     // The rays to check.
     const auto n = static_cast<uint32_t>(batch.rays.size());
-    std::vector<uint32_t> selected;
-    if (options.sample && *options.sample < n) {
-        selected = sample_rays(n, *options.sample, options.sample_seed);
-    } else {
-        selected.resize(n);
-        for (uint32_t i = 0; i < n; ++i) selected[i] = i;
-    }
+    const bool sampled = options.sample && *options.sample < n;
+    const std::vector<uint32_t> sample =
+        sampled ? sample_rays(n, *options.sample, options.sample_seed) : std::vector<uint32_t>();
+    const size_t checked = sampled ? sample.size() : n;
     // Workers take chunks of rays in turn and append each chunk's candidates in chunk order (a
     // chunk that finishes early waits in `pending` for those before it), so the result does not
     // depend on the thread count or timing, and candidates are copied once, from a worker's
     // reused buffer into the result.
     constexpr size_t chunk = 2048;
-    const size_t chunks = (selected.size() + chunk - 1) / chunk;
+    const size_t chunks = (checked + chunk - 1) / chunk;
     unsigned threads = options.threads ? options.threads : default_thread_count();
     threads = static_cast<unsigned>(std::min<size_t>(threads, std::max<size_t>(chunks, 1)));
-    reserve_huge(out.rays, selected.size());
-    out.rays.resize(selected.size());
-    reserve_huge(out.candidates, selected.size() + selected.size() / 4);
+    reserve_huge(out.rays, checked);
+    out.rays.resize(checked);
+    reserve_huge(out.candidates, checked + checked / 4);
     std::vector<std::vector<Candidate>> pending(chunks);
     std::vector<uint8_t> finished(chunks, 0);
     size_t next_to_append = 0;
@@ -1225,7 +1305,7 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
     auto append = [&](size_t c, const std::vector<Candidate>& list) {  // with append_mutex held
         if (out.candidates.size() + list.size() > std::numeric_limits<uint32_t>::max()) too_many = true;
         const auto base = static_cast<uint32_t>(out.candidates.size());
-        const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
+        const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
         for (size_t i = begin; i < end; ++i) out.rays[i].first_candidate += base;
         append_huge(out.candidates, list.data(), list.data() + list.size());
     };
@@ -1241,8 +1321,9 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
         TraceScratch scratch;
         for (size_t c = next++; c < chunks; c = next++) {
             scratch.candidates.clear();
-            const size_t begin = c * chunk, end = std::min(selected.size(), (c + 1) * chunk);
-            for (size_t i = begin; i < end; ++i) impl_->trace_ray(ctx, selected[i], out.rays[i], scratch);
+            const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
+            for (size_t i = begin; i < end; ++i)
+                impl_->trace_ray(ctx, sampled ? sample[i] : static_cast<uint32_t>(i), out.rays[i], scratch);
             std::unique_lock lock(append_mutex);
             if (c == next_to_append) {
                 append(c, scratch.candidates);
@@ -1262,7 +1343,6 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
     worker();
     for (auto& t : pool) t.join();
     if (too_many) throw std::length_error("reference: more than 2^32 candidates in one batch");
-    return out;
 }
 
 }  // namespace asb::reference

@@ -226,6 +226,9 @@ class ReferenceScene {
     ReferenceScene& operator=(const ReferenceScene&) = delete;
 
     ExpectedBatch trace(const scene::RayBatch& batch, const TraceOptions& options) const;
+    // The same result, written over `out`, whose storage is reused: repeated traces (a timed
+    // benchmark) allocate and fault in no fresh memory, as a device writes a buffer it owns.
+    void trace(const scene::RayBatch& batch, const TraceOptions& options, ExpectedBatch& out) const;
     uint64_t active_primitive_count() const;
 
     struct Impl;

@@ -652,10 +652,13 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 if (ledger.reference_computed != computed_before)
                     reference_seconds = reference_cache.last_compute_seconds();
                 if (timed && time_reference && !query) {
+                    // The result's storage is reused from repetition to repetition, as the
+                    // device's trace writes a buffer it owns (fresh memory costs page faults).
+                    reference::ExpectedBatch traced;
                     auto stats = measure_metric("reference:" + batch.name + suffix, [&] {
                         const auto start = Clock::now();
                         const reference::ReferenceScene fresh(state);
-                        const auto traced = fresh.trace(batch, trace_options);
+                        fresh.trace(batch, trace_options, traced);
                         const double seconds = since(start);
                         return measure::Sample{seconds, seconds};
                     });

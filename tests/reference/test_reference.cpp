@@ -672,6 +672,38 @@ TEST(ReferenceProperty, AxisAlignedRaysAndResultIndependentOfThreadCount) {
     EXPECT_EQ(reference::to_bytes(e1), reference::to_bytes(e3));
 }
 
+// A direction component too small for its reciprocal to be an fp32 number (the BVH tests boxes
+// in fp32) while the ray still moves along it: over t = 2.5e38 a component of 2.5e-39 carries the
+// ray 0.625 across the grid. Every ray must find the quad below where it really lands.
+TEST(ReferenceProperty, DirectionComponentWhoseReciprocalOverflowsFp32) {
+    const auto s = make_scene({{grid(100, 100, 10.0f, 0.0f)}}, {instance(0)});
+    std::vector<scene::Ray> rays;
+    for (uint32_t y = 0; y < 40; ++y)
+        for (uint32_t x = 0; x < 40; ++x) {
+            const float px = 0.5f + 8.0f * (static_cast<float>(x) + 0.37f) / 40,
+                        py = 0.5f + 9.0f * (static_cast<float>(y) + 0.61f) / 40;
+            rays.push_back(ray({px, py, 5.0f}, {2.5e-39f, 0.0f, -2e-38f}, 0.0f, 3e38f));
+        }
+    const auto e = trace(s, batch(rays), {});
+    ASSERT_EQ(e.rays.size(), rays.size());
+    size_t certain = 0;
+    for (const auto& r : e.rays) {
+        const double expected_t = 5.0 / double{2e-38f};
+        bool found = false;
+        for (uint32_t a : reference::acceptable(e, r)) {
+            const Candidate& c = e.candidates[a];
+            const double hit_x = double{rays[r.ray].origin[0]} + c.t * double{2.5e-39f};
+            // The quad the candidate belongs to (two triangles per quad, row by row) holds the hit.
+            const double quad_x = 0.1 * static_cast<double>(c.primitive_id / 2 % 100);
+            found = found || (std::abs(c.t - expected_t) < 1e-6 * expected_t && hit_x >= quad_x - 1e-3 &&
+                              hit_x <= quad_x + 0.1 + 1e-3);
+        }
+        EXPECT_TRUE(found) << "ray " << r.ray;
+        certain += r.miss_allowed ? 0 : 1;
+    }
+    EXPECT_GT(certain, rays.size() * 8 / 10);
+}
+
 // ---- The BVH: every item in exactly one leaf, and every box holds what lies below it. ----
 
 TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
