@@ -137,7 +137,7 @@ void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
     if (aabb_table) bindings_.push_back({5, aabb_table});
 }
 
-BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas) {
+BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas, uint32_t ray_limit) {
     const auto& fn = device_.fn();
     // Descriptors are written per trace: the pipeline may be shared with other batches.
     const auto& descriptors = pipeline_ ? pipeline_->descriptors() : query_pipeline_->descriptors();
@@ -154,7 +154,11 @@ BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas) {
                 VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR, stage,
                 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
                     VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
-    const uint32_t rays = static_cast<uint32_t>(batch_.rays.size());
+    const auto batch_rays = static_cast<uint32_t>(batch_.rays.size());
+    const bool limited = ray_limit < batch_rays;
+    const uint32_t rays = limited ? ray_limit : batch_rays;
+    const uint32_t launch_width = limited ? rays : batch_.launch_width;
+    const uint32_t launch_height = limited ? 1 : batch_.launch_height;
     uint32_t push[7] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
                         batch_.sbt_stride, batch_.miss_index, rays,
                         hit_group_count_};
@@ -172,8 +176,8 @@ BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas) {
         t = timestamps_.begin(cmd, stage);
         if (rays > 0)
             fn.vkCmdTraceRaysKHR(cmd, &pipeline_->raygen_region(), &pipeline_->miss_region(),
-                                 &pipeline_->hit_region(), &pipeline_->callable_region(), batch_.launch_width,
-                                 batch_.launch_height, 1);
+                                 &pipeline_->hit_region(), &pipeline_->callable_region(), launch_width,
+                                 launch_height, 1);
     } else {
         fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->handle());
         fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->layout(), 0, 1, &set,

@@ -54,13 +54,14 @@ class BatchTracer {
                 const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer& aabb_table,
                 const vk::Buffer& hit_groups, uint32_t hit_group_count);
 
-    // Clears the records, traces the batch once against `tlas`, waits; returns the device
-    // seconds of the trace (GPU timestamps) and the CPU wall seconds of the submission.
+    // Clears the records, traces the batch once against `tlas` (only its first `ray_limit` rays,
+    // in a launch of that width, when it has more), waits; returns the device seconds of the
+    // trace (GPU timestamps) and the CPU wall seconds of the submission.
     struct Timing {
         double device_seconds = 0;
         double cpu_seconds = 0;
     };
-    Timing trace(VkAccelerationStructureKHR tlas);
+    Timing trace(VkAccelerationStructureKHR tlas, uint32_t ray_limit = UINT32_MAX);
     BatchRecords read_back();
     uint64_t timestamps_issued() const { return timestamps_.issued(); }
 

@@ -604,21 +604,31 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                     continue;
                 }
                 std::unique_ptr<probes::BatchTracer> tracer_holder;
-                if (query)
+                const void* pipeline = nullptr;
+                if (query) {
+                    pipeline = &query_pipeline();
                     tracer_holder = std::make_unique<probes::BatchTracer>(
                         dev, ds.commands, query_pipeline(), batch, needs, *query_table, *query_groups,
                         static_cast<uint32_t>(s.sbt.hit_groups.size()));
-                else
+                } else {
+                    pipeline = &pipeline_for(batch.pipeline_flags);
                     tracer_holder = std::make_unique<probes::BatchTracer>(
                         dev, ds.commands, pipeline_for(batch.pipeline_flags), batch, needs, aabb_table.get());
+                }
                 auto& tracer = *tracer_holder;
                 const std::string api_suffix = query ? " [ray_query]" : "";
+                if (!batch.rays.empty() && ds.dispatched_pipelines.insert(pipeline).second) {
+                    // A pipeline's first dispatch is one ray, its time counted as creating the
+                    // pipeline (where a driver compiles at first dispatch, as lavapipe does), so
+                    // that the batch's trace is the device tracing and nothing else.
+                    ledger.pipeline_seconds += tracer.trace(tlas.handle(), 1).cpu_seconds;
+                }
                 auto timing = tracer.trace(tlas.handle());
                 device_seconds += timing.device_seconds;
                 auto records = tracer.read_back();
                 const std::string name = batch.name + api_suffix;
                 // The device's time for this batch: the median when the trace is timed, else the
-                // one trace (cold: it may include the driver's compilation).
+                // one trace.
                 double trace_seconds = timing.device_seconds;
                 if (timed && time_trace) {
                     auto stats = measure_metric("trace:" + name, [&] {

@@ -59,8 +59,9 @@ struct WorkLedger {
     uint64_t reference_cache_hits = 0;
     uint64_t reference_computed = 0;
     // Where the time outside the device's timestamps went, in part: creating this case's own
-    // pipelines and their shader modules (the driver compiling), and computing reference results
-    // that were not cached.
+    // pipelines and their shader modules, with each new pipeline's first dispatch (one ray: the
+    // driver compiling, at creation or at first dispatch), and computing reference results that
+    // were not cached.
     double pipeline_seconds = 0;
     double reference_seconds = 0;
     std::vector<std::string> skipped;  // "compaction: not asked for", ...

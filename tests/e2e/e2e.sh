@@ -96,6 +96,10 @@ assert first["pipelines_created"] >= 1 and first["pipelines_reused"] == 0, first
 assert same["pipelines_created"] == 0 and same["pipelines_reused"] >= 1, same
 assert same["pipelines_reused"] == first["pipelines_created"], (first, same)
 assert aabbs["pipelines_created"] >= 1, aabbs
+# A new pipeline's first dispatch is one ray of its own (where a driver may compile, outside the
+# batch's timed trace); a shared pipeline has had it: the first case traces twice, the second once.
+stamps = lambda ledger: ledger["queries_by_type"]["timestamp"]
+assert stamps(first) == 2 * stamps(same), (first, same)
 EOF_PY
     ;;
   stress_ci_subset_matches_lavapipe_baseline)
