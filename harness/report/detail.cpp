@@ -88,6 +88,8 @@ KeyMetrics key_metrics(const runner::CaseResult& case_result) {
         }
     }
     for (const auto& [key, stats] : case_result.timings) {
+        // One sample (the single trace of a case that times nothing) has no interval to report.
+        if (stats.samples.size() == 1) continue;
         metrics.timing_error =
             std::max(metrics.timing_error.value_or(stats.relative_error), stats.relative_error);
         metrics.timing_targets_reached = metrics.timing_targets_reached && stats.target_reached;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "report/progress.hpp"
@@ -64,6 +65,10 @@ class Progress : public ::testing::Test {
         mismatch.reproduce = "ray ...";
         batch.first_mismatches = {mismatch};
         result.batches = {batch};
+        measure::TimingStats single;  // its one trace, not timed: no interval ("-", not "inf%")
+        single.samples = {0.001};
+        single.relative_error = std::numeric_limits<double>::infinity();
+        result.timings["trace:b"] = single;
         return result;
     }
     static runner::RunResult run_of_both() {
