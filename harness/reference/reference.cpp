@@ -313,12 +313,13 @@ void grandchild_entries(const BoxRay4& r, const std::vector<Bvh::Node>& nodes, c
     unsigned used = 0;
     for (int c = 0; c < 2; ++c) {
         const Bvh::Ref child = node.child[c];
-        pair[c] = child.count == 0 ? &nodes[child.first] : &node;
         if (child.count == 0) {
+            pair[c] = &nodes[child.first];
             ref[2 * c] = pair[c]->child[0];
             ref[2 * c + 1] = pair[c]->child[1];
             used |= 3u << (2 * c);
         } else {
+            pair[c] = &node;
             ref[2 * c] = ref[2 * c + 1] = child;
             used |= 1u << (3 * c);
         }

@@ -606,14 +606,16 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 std::unique_ptr<probes::BatchTracer> tracer_holder;
                 const void* pipeline = nullptr;
                 if (query) {
-                    pipeline = &query_pipeline();
+                    const vk::ComputePipeline& bound = query_pipeline();
+                    pipeline = &bound;
                     tracer_holder = std::make_unique<probes::BatchTracer>(
-                        dev, ds.commands, query_pipeline(), batch, needs, *query_table, *query_groups,
+                        dev, ds.commands, bound, batch, needs, *query_table, *query_groups,
                         static_cast<uint32_t>(s.sbt.hit_groups.size()));
                 } else {
-                    pipeline = &pipeline_for(batch.pipeline_flags);
-                    tracer_holder = std::make_unique<probes::BatchTracer>(
-                        dev, ds.commands, pipeline_for(batch.pipeline_flags), batch, needs, aabb_table.get());
+                    const vk::RayTracingPipeline& bound = pipeline_for(batch.pipeline_flags);
+                    pipeline = &bound;
+                    tracer_holder = std::make_unique<probes::BatchTracer>(dev, ds.commands, bound, batch,
+                                                                          needs, aabb_table.get());
                 }
                 auto& tracer = *tracer_holder;
                 const std::string api_suffix = query ? " [ray_query]" : "";
