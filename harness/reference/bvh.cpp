@@ -33,16 +33,31 @@ uint32_t spread_bits(uint32_t v) {
     return v;
 }
 
-// Stable LSD radix sort of (code << 32 | item) keys on their 30 code bits.
-void sort_by_code(std::vector<uint64_t>& keys) {
-    std::vector<uint64_t> other;
+// Stable LSD radix sort of (code << 32 | item) keys on their 30 code bits; `other` is its buffer.
+// Each pass counts and scatters contiguous ranges in parallel: a range's items of one digit go
+// after those of the ranges before it, so the order is the sequential sort's.
+void sort_by_code(std::vector<uint64_t>& keys, std::vector<uint64_t>& other) {
+    constexpr size_t grain = 65536;
     reserve_huge(other, keys.size());
     other.resize(keys.size());
+    std::vector<std::array<uint32_t, 1024>> start(default_thread_count());
     for (int shift = 32; shift < 62; shift += 10) {
-        std::array<uint32_t, 1025> start{};
-        for (uint64_t k : keys) ++start[((k >> shift) & 0x3FF) + 1];
-        for (size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
-        for (uint64_t k : keys) other[start[(k >> shift) & 0x3FF]++] = k;
+        const unsigned ranges =
+            parallel_ranges(keys.size(), grain, [&](unsigned k, size_t first, size_t last) {
+                start[k].fill(0);
+                for (size_t i = first; i < last; ++i) ++start[k][(keys[i] >> shift) & 0x3FF];
+            });
+        uint32_t total = 0;
+        for (size_t digit = 0; digit < 1024; ++digit)
+            for (unsigned k = 0; k < ranges; ++k) {
+                const uint32_t count = start[k][digit];
+                start[k][digit] = total;
+                total += count;
+            }
+        parallel_ranges(keys.size(), grain, [&](unsigned k, size_t first, size_t last) {
+            std::array<uint32_t, 1024>& next = start[k];
+            for (size_t i = first; i < last; ++i) other[next[(keys[i] >> shift) & 0x3FF]++] = keys[i];
+        });
         keys.swap(other);
     }
 }
@@ -69,15 +84,26 @@ void Bvh::build(std::span<const BoxF> boxes) {
     if (n == 0) return;
 
     // Morton codes of the box centres over the bounds of the centres (10 bits per axis).
+    // (Minima and maxima are exact, so the ranges' bounds combine to the same bounds in any order.)
+    struct CentreBounds {
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    };
+    std::vector<CentreBounds> range_bounds(default_thread_count());
+    parallel_ranges(n, 65536, [&](unsigned k, size_t first, size_t last) {
+        CentreBounds cb;
+        for (size_t i = first; i < last; ++i)
+            for (int a = 0; a < 3; ++a) {
+                const double c = 0.5 * (double{boxes[i].lo[a]} + double{boxes[i].hi[a]});
+                cb.lo[a] = std::min(cb.lo[a], c), cb.hi[a] = std::max(cb.hi[a], c);
+            }
+        range_bounds[k] = cb;
+    });
     double clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (const BoxF& b : boxes)
-        for (int a = 0; a < 3; ++a) {
-            const double c = 0.5 * (double{b.lo[a]} + double{b.hi[a]});
-            clo[a] = std::min(clo[a], c), chi[a] = std::max(chi[a], c);
-        }
+    for (const CentreBounds& cb : range_bounds)
+        for (int a = 0; a < 3; ++a) clo[a] = std::min(clo[a], cb.lo[a]), chi[a] = std::max(chi[a], cb.hi[a]);
     double scale[3];
     for (int a = 0; a < 3; ++a) scale[a] = chi[a] > clo[a] ? 1023.0 / (chi[a] - clo[a]) : 0.0;
-    std::vector<uint64_t> keys;
+    std::vector<uint64_t>& keys = keys_;
     reserve_huge(keys, n);
     keys.resize(n);
     parallel_ranges(n, 16384, [&](unsigned, size_t first, size_t last) {
@@ -91,10 +117,12 @@ void Bvh::build(std::span<const BoxF> boxes) {
             keys[i] = uint64_t{code} << 32 | i;
         }
     });
-    sort_by_code(keys);
+    sort_by_code(keys, sort_buffer_);
     reserve_huge(items, n);
     items.resize(n);
-    for (size_t i = 0; i < n; ++i) items[i] = static_cast<uint32_t>(keys[i]);
+    parallel_ranges(n, 65536, [&](unsigned, size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i) items[i] = static_cast<uint32_t>(keys[i]);
+    });
     auto code_at = [&](uint32_t i) { return static_cast<uint32_t>(keys[i] >> 32); };
 
     // Top down: a range of more than leaf_size items becomes a node, its halves its children.
@@ -139,25 +167,81 @@ void Bvh::build(std::span<const BoxF> boxes) {
             todo.push_back({child, begin, begin + count});
         }
     }
-    // Boxes bottom up: children come after their parent.
-    std::vector<BoxF> node_box;
-    reserve_huge(node_box, nodes.size());
-    node_box.assign(nodes.size(), empty_box);
-    for (size_t k = nodes.size(); k-- > 0;) {
-        Node& node = nodes[k];
-        for (int c = 0; c < 2; ++c) {
-            BoxF b = empty_box;
-            const Ref ref = node.child[c];
-            if (ref.count == 0)
-                b = node_box[ref.first];
-            else
+    // Boxes: those of leaf children in parallel, then bottom up (children come after their parent).
+    auto set_child_box = [](Node& node, int c, const BoxF& b) {
+        for (int a = 0; a < 3; ++a) node.box[a][0][c] = b.lo[a], node.box[a][1][c] = b.hi[a];
+    };
+    auto child_box = [](const Node& node, int c) {
+        BoxF b;
+        for (int a = 0; a < 3; ++a) b.lo[a] = node.box[a][0][c], b.hi[a] = node.box[a][1][c];
+        return b;
+    };
+    parallel_ranges(nodes.size(), 16384, [&](unsigned, size_t first, size_t last) {
+        for (size_t k = first; k < last; ++k)
+            for (int c = 0; c < 2; ++c) {
+                const Ref ref = nodes[k].child[c];
+                if (ref.count == 0) continue;
+                BoxF b = empty_box;
                 for (uint32_t i = ref.first; i < ref.first + ref.count; ++i)
                     grow(b, boxes[items[i]].lo, boxes[items[i]].hi);
-            for (int a = 0; a < 3; ++a) node.box[a][0][c] = b.lo[a], node.box[a][1][c] = b.hi[a];
+                set_child_box(nodes[k], c, b);
+            }
+    });
+    std::vector<BoxF>& node_box = node_box_;
+    reserve_huge(node_box, nodes.size());
+    node_box.resize(nodes.size());
+    for (size_t k = nodes.size(); k-- > 0;) {
+        Node& node = nodes[k];
+        node_box[k] = empty_box;
+        for (int c = 0; c < 2; ++c) {
+            if (node.child[c].count == 0) set_child_box(node, c, node_box[node.child[c].first]);
+            const BoxF b = child_box(node, c);
             grow(node_box[k], b.lo, b.hi);
         }
     }
     root_box = node_box[0];
+}
+
+void Bvh::widen() {
+    wide.clear();
+    if (nodes.empty()) return;
+    reserve_huge(wide, nodes.size());  // never more wide nodes than nodes: no reallocation below
+    wide.emplace_back();
+    widen_todo_.assign(1, {0u, 0u});
+    while (!widen_todo_.empty()) {
+        const auto [node_index, wide_index] = widen_todo_.back();
+        widen_todo_.pop_back();
+        const Node& node = nodes[node_index];
+        WideNode& out = wide[wide_index];
+        auto set_lane = [&](int lane, const Node& holder, int c) {
+            for (int a = 0; a < 3; ++a)
+                out.box[a][0][lane] = holder.box[a][0][c], out.box[a][1][lane] = holder.box[a][1][c];
+            out.child[lane] = holder.child[c];
+        };
+        for (int c = 0; c < 2; ++c) {
+            if (node.child[c].count == 0) {
+                const Node& child = nodes[node.child[c].first];
+                set_lane(2 * c, child, 0);
+                set_lane(2 * c + 1, child, 1);
+            } else {
+                set_lane(3 * c, node, c);
+                const int unused = 2 * c + 1 - c;  // the other lane of the pair
+                for (int a = 0; a < 3; ++a)
+                    out.box[a][0][unused] = INFINITY, out.box[a][1][unused] = -INFINITY;
+                out.child[unused] = {0, unused_lane};
+            }
+        }
+        // Interior lanes get wide nodes of their own, side by side in lane order, widened depth
+        // first from the last lane: the order in which build() made the nodes, which are then
+        // read mostly in memory order.
+        for (int lane = 0; lane < 4; ++lane)
+            if (out.child[lane].count == 0) {
+                const uint32_t grandchild = out.child[lane].first;
+                out.child[lane].first = static_cast<uint32_t>(wide.size());
+                wide.emplace_back();
+                widen_todo_.push_back({grandchild, out.child[lane].first});
+            }
+    }
 }
 
 }  // namespace asb::reference

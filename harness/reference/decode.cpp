@@ -77,9 +77,11 @@ void decode_vertex_at(const scene::TriangleGeometry& g, uint64_t base, float out
 
 namespace {
 
-DecodedGeometry decode_triangles(const scene::Geometry& geo) {
+// Both decoders write over `out`, reusing its storage.
+void decode_triangles(const scene::Geometry& geo, DecodedGeometry& out) {
     const auto& g = geo.triangles;
-    DecodedGeometry out;
+    out.is_aabb = false;
+    out.shape = model::AabbShape::box;
     out.flags = geo.flags;
     out.primitive_count = geo.primitive_count;
     reserve_huge(out.data, size_t{geo.primitive_count} * 9);
@@ -92,6 +94,7 @@ DecodedGeometry decode_triangles(const scene::Geometry& geo) {
         for (int i = 0; i < 12; ++i) m[i] = load<float>(g.transform_bytes, geo.transform_offset + 4ull * i);
     }
     const uint32_t index_size = g.index_type == model::IndexType::uint16 ? 2 : 4;
+    const bool xyz_float = g.vertex_format == model::VertexFormat::r32g32b32_sfloat;
     // Primitives are independent: each range of them writes only its own outputs.
     parallel_ranges(geo.primitive_count, 16384, [&](unsigned, size_t first, size_t last) {
         for (auto j = static_cast<uint32_t>(first); j < last; ++j) {
@@ -110,7 +113,13 @@ DecodedGeometry decode_triangles(const scene::Geometry& geo) {
                     byte = (index + geo.first_vertex) * g.vertex_stride;
                 }
                 float p[3];
-                decode_vertex_at(g, byte, p);
+                if (xyz_float) {  // the common format without the general decoder's dispatch
+                    if (byte + 12 > g.vertex_bytes.size())
+                        throw std::out_of_range("reference: read past the input bytes");
+                    std::memcpy(p, g.vertex_bytes.data() + byte, 12);
+                } else {
+                    decode_vertex_at(g, byte, p);
+                }
                 if (std::isnan(p[0])) nan_x = true;
                 for (int c = 0; c < 3; ++c) v[3 * k + c] = p[c];
             }
@@ -130,11 +139,9 @@ DecodedGeometry decode_triangles(const scene::Geometry& geo) {
             if (n[0] == 0 && n[1] == 0 && n[2] == 0) out.degenerate[j] = 1;
         }
     });
-    return out;
 }
 
-DecodedGeometry decode_aabbs(const scene::Geometry& geo) {
-    DecodedGeometry out;
+void decode_aabbs(const scene::Geometry& geo, DecodedGeometry& out) {
     out.is_aabb = true;
     out.flags = geo.flags;
     out.shape = geo.aabbs.shape;
@@ -148,7 +155,6 @@ DecodedGeometry decode_aabbs(const scene::Geometry& geo) {
             out.data[size_t{j} * 6 + c] = load<float>(geo.aabbs.aabb_bytes, base + 4ull * c);
         if (std::isnan(out.data[size_t{j} * 6])) out.active[j] = 0;
     }
-    return out;
 }
 
 }  // namespace
@@ -161,11 +167,20 @@ void triangle_normal(const double* v, double n[3]) {
     n[2] = e1[0] * e2[1] - e1[1] * e2[0];
 }
 
+void decode_blas(const scene::BlasState& state, std::vector<DecodedGeometry>& out) {
+    out.resize(state.geometries.size());
+    for (size_t i = 0; i < state.geometries.size(); ++i) {
+        const scene::Geometry& g = state.geometries[i];
+        if (g.is_triangles)
+            decode_triangles(g, out[i]);
+        else
+            decode_aabbs(g, out[i]);
+    }
+}
+
 std::vector<DecodedGeometry> decode_blas(const scene::BlasState& state) {
     std::vector<DecodedGeometry> out;
-    out.reserve(state.geometries.size());
-    for (const auto& g : state.geometries)
-        out.push_back(g.is_triangles ? decode_triangles(g) : decode_aabbs(g));
+    decode_blas(state, out);
     return out;
 }
 

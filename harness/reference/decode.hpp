@@ -26,6 +26,9 @@ struct DecodedGeometry {
 };
 
 std::vector<DecodedGeometry> decode_blas(const scene::BlasState& state);
+// The same, written over `out`, whose storage is reused (a rebuild of the same scene allocates
+// nothing).
+void decode_blas(const scene::BlasState& state, std::vector<DecodedGeometry>& out);
 
 // The unnormalised geometric normal cross(V1 - V0, V2 - V0) of a triangle given as 9 doubles
 // (V0, V1, V2): zero for a degenerate one (R2.6).

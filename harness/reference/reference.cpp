@@ -293,40 +293,28 @@ unsigned box_entries4(const BoxRay4& r, const Load& load, float t_lo, float t_hi
     return met;
 }
 
-// Two pairs of floats as the four lanes (first[0], first[1], second[0], second[1]).
-Lanes4 load_pairs(const float* first, const float* second) {
-#if defined(__SSE2__)
-    return _mm_movelh_ps(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(first))),
-                         _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(second))));
-#else
-    return {{first[0], first[1], second[0], second[1]}};
-#endif
-}
-
-// The subtrees one or two levels below `node`, as four lanes: under an interior child c, its two
-// children (lanes 2c, 2c + 1); a leaf child c is lane 3c (the other lane of its pair is unused).
-// Writes each lane's subtree and where the ray enters its box within [t_lo, t_hi] (+inf: missed
-// or unused).
-void grandchild_entries(const BoxRay4& r, const std::vector<Bvh::Node>& nodes, const Bvh::Node& node,
-                        float t_lo, float t_hi, Bvh::Ref ref[4], double entry[4]) {
-    const Bvh::Node* pair[2];  // an interior child, or the node itself (a leaf child is lane c of its pair)
+// The subtrees of a wide node as four lanes: writes each lane's subtree and where the ray enters
+// its box within [t_lo, t_hi] (+inf: missed or unused).
+void wide_entries(const BoxRay4& r, const Bvh::WideNode& node, float t_lo, float t_hi, Bvh::Ref ref[4],
+                  double entry[4]) {
     unsigned used = 0;
-    for (int c = 0; c < 2; ++c) {
-        const Bvh::Ref child = node.child[c];
-        if (child.count == 0) {
-            pair[c] = &nodes[child.first];
-            ref[2 * c] = pair[c]->child[0];
-            ref[2 * c + 1] = pair[c]->child[1];
-            used |= 3u << (2 * c);
-        } else {
-            pair[c] = &node;
-            ref[2 * c] = ref[2 * c + 1] = child;
-            used |= 1u << (3 * c);
-        }
+    for (int lane = 0; lane < 4; ++lane) {
+        ref[lane] = node.child[lane];
+        used |= node.child[lane].count != Bvh::unused_lane ? 1u << lane : 0u;
     }
+#if defined(__SSE2__)
     box_entries4(
-        r, [&](int a, int side) { return load_pairs(pair[0]->box[a][side], pair[1]->box[a][side]); }, t_lo,
-        t_hi, used, entry);
+        r, [&](int a, int side) { return _mm_load_ps(node.box[a][side]); }, t_lo, t_hi, used, entry);
+#else
+    box_entries4(
+        r,
+        [&](int a, int side) {
+            Lanes4 l;
+            for (int lane = 0; lane < 4; ++lane) l.v[lane] = node.box[a][side][lane];
+            return l;
+        },
+        t_lo, t_hi, used, entry);
+#endif
 }
 
 // Per-worker buffers, reused from ray to ray (no heap allocation per ray once they have grown).
@@ -346,6 +334,9 @@ struct TraceScratch {
     std::vector<Near> near;
     std::vector<size_t> partners, fan;
     std::vector<FanEdge> edges;
+    // The object-space frame of the last instance traced, reused while the direction repeats.
+    RayFrame frame;
+    bool frame_valid = false;
 };
 
 struct RefBlas {
@@ -358,6 +349,9 @@ struct RefBlas {
     double max_abs = 0;       // over all active vertex / box coordinates
     double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
     bool empty() const { return items.empty(); }
+    // Kept for a rebuild: the active primitives in input order and their boxes.
+    std::vector<Item> input_items;
+    std::vector<BoxF> item_boxes;
 };
 
 struct RefInstance {
@@ -540,10 +534,12 @@ struct ReferenceScene::Impl {
 
     void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
     // Appends the candidates of one instance; `frame` becomes the object-space ray's frame when
-    // any was appended.
+    // any was appended. A frame that is `frame_valid` and has the same direction is reused with
+    // the new origin (its basis depends on the direction alone: the rays of an orthographic batch
+    // share one).
     void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
-                             double& t_far, std::vector<Candidate>& cands, bool& undefined,
-                             RayFrame& frame) const;
+                             double& t_far, std::vector<Candidate>& cands, bool& undefined, RayFrame& frame,
+                             bool& frame_valid) const;
     // Groups the candidates [first, end) of one instance into shared edges and closed fans;
     // group numbers are unique among the ray's candidates, which begin at ray_first.
     void watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f, size_t ray_first,
@@ -551,6 +547,10 @@ struct ReferenceScene::Impl {
 };
 
 ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique<Impl>()) {
+    rebuild(state);
+}
+
+void ReferenceScene::rebuild(const SceneState& state) {
     if (state.scene == nullptr || state.instances == nullptr)
         throw std::invalid_argument("reference: incomplete SceneState");
     Impl& im = *impl_;
@@ -558,12 +558,21 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
     im.raw_instances = *state.instances;
     im.blases.resize(state.blas_states.size());
     for (size_t b = 0; b < state.blas_states.size(); ++b) {
-        if (state.blas_states[b] == nullptr) continue;
         RefBlas& rb = im.blases[b];
-        rb.geometries = decode_blas(*state.blas_states[b]);
+        rb.max_abs = 0;
+        for (int a = 0; a < 3; ++a) rb.lo[a] = inf, rb.hi[a] = -inf;
+        if (state.blas_states[b] == nullptr) {
+            rb.geometries.clear();
+            rb.items.clear();
+            rb.bvh.build({});
+            rb.bvh.widen();
+            continue;
+        }
+        decode_blas(*state.blas_states[b], rb.geometries);
         size_t primitives = 0;
         for (const auto& geo : rb.geometries) primitives += geo.primitive_count;
-        std::vector<RefBlas::Item> items;  // the active, non-degenerate primitives in input order
+        std::vector<RefBlas::Item>& items = rb.input_items;
+        items.clear();
         reserve_huge(items, primitives);
         for (uint32_t g = 0; g < rb.geometries.size(); ++g) {
             const auto& geo = rb.geometries[g];
@@ -571,7 +580,7 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
                 if (geo.active[j] && !geo.degenerate[j]) items.push_back({g, j});
         }
         // Their boxes, and the BLAS bounds and magnitude, range by range.
-        std::vector<BoxF> boxes;
+        std::vector<BoxF>& boxes = rb.item_boxes;
         reserve_huge(boxes, items.size());
         boxes.resize(items.size());
         struct Bounds {
@@ -606,12 +615,16 @@ ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique
                 rb.lo[a] = std::min(rb.lo[a], bounds.lo[a]), rb.hi[a] = std::max(rb.hi[a], bounds.hi[a]);
         }
         rb.bvh.build(boxes);
+        rb.bvh.widen();
         reserve_huge(rb.items, items.size());
         rb.items.resize(items.size());
-        for (size_t i = 0; i < items.size(); ++i) rb.items[i] = items[rb.bvh.items[i]];
+        parallel_ranges(items.size(), 65536, [&](unsigned, size_t first, size_t last) {
+            for (size_t i = first; i < last; ++i) rb.items[i] = items[rb.bvh.items[i]];
+        });
     }
     std::vector<BoxF> boxes;
     std::vector<RefInstance> instances;
+    im.instances.clear();
     for (uint32_t i = 0; i < im.raw_instances.size(); ++i) {
         const auto& si = im.raw_instances[i];
         if (si.blas < 0 || static_cast<size_t>(si.blas) >= im.blases.size()) continue;
@@ -672,7 +685,7 @@ uint64_t ReferenceScene::active_primitive_count() const {
 void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const RefInstance& inst,
                                                const scene::Ray& ray, double& t_far,
                                                std::vector<Candidate>& cands, bool& undefined,
-                                               RayFrame& frame) const {
+                                               RayFrame& frame, bool& frame_valid) const {
     const scene::Instance& si = raw_instances[inst.index];
     const RefBlas& rb = *inst.blas;
     const auto& sbt = scene->sbt;
@@ -686,7 +699,12 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
             o[r] += inst.inv[3 * r + c] * ray.origin[c], d[r] += inst.inv[3 * r + c] * ray.direction[c];
     }
     if (d[0] == 0 && d[1] == 0 && d[2] == 0) return;
-    frame = make_frame(o, d);
+    if (frame_valid && std::memcmp(frame.d, d, sizeof d) == 0) {  // bitwise: -0 and +0 differ in 1/d
+        for (int a = 0; a < 3; ++a) frame.o[a] = o[a];
+    } else {
+        frame = make_frame(o, d);
+        frame_valid = true;
+    }
     const RayFrame& f = frame;
     const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
     const double o_abs = max_abs3(o);
@@ -706,14 +724,15 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     };
     Pending stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
     int sp = 0;
-    const std::vector<Bvh::Node>& nodes = rb.bvh.nodes;
+    const std::vector<Bvh::WideNode>& wide = rb.bvh.wide;
     const BoxRay box_ray = make_box_ray(f.o, f.inv_d, pad);
     const double t_lo = tmin - t_band;
     const BoxRay4 box_ray4 = make_box_ray4(f.o, f.inv_d, pad, o_abs + rb.max_abs, t_far + t_band);
     const float t_lo4 = float_down(t_lo);
-    // Two levels a step: the subtrees one or two levels down (the grandchildren under an interior
-    // child, whose own box is not tested as theirs lie inside it; a leaf child itself) are tested
-    // together, halving the chain of dependent steps of a descent. The ray goes on into the
+    // Two levels a step, through the wide nodes: the subtrees one or two levels down (the
+    // grandchildren under an interior child, whose own box is not tested as theirs lie inside it;
+    // a leaf child itself) are tested together from one node's memory, halving the chain of
+    // dependent steps of a descent. The ray goes on into the
     // nearest it meets without a round trip through the stack; the others it meets are pushed,
     // farthest first, written unconditionally and kept by advancing sp (which subtree a ray
     // enters is a coin toss for the branch predictor).
@@ -724,8 +743,7 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
         if (top.ref.count == 0) {
             Bvh::Ref ref[4];
             double entry[4];
-            grandchild_entries(box_ray4, nodes, nodes[top.ref.first], t_lo4, float_up(t_far + t_band), ref,
-                               entry);
+            wide_entries(box_ray4, wide[top.ref.first], t_lo4, float_up(t_far + t_band), ref, entry);
             Pending next[4];
             for (int k = 0; k < 4; ++k) next[k] = {ref[k], entry[k]};
             // Sorted by entry (a network of five compare-exchanges), nearest first.
@@ -1117,6 +1135,7 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                                      TraceScratch& scratch) const {
     std::vector<Candidate>& cands = scratch.candidates;
     const scene::Ray& ray = ctx.batch->rays[index];
+    out = ExpectedRay{};  // the result's storage is reused: every field is written here
     out.ray = index;
     out.miss_shader = ctx.batch->miss_index & 0xFFFF;
     out.first_candidate = static_cast<uint32_t>(cands.size());
@@ -1167,10 +1186,10 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                 const RefInstance& inst = instances[i];
                 if ((raw_instances[inst.index].mask & cull_mask) == 0) continue;
                 const size_t inst_first = cands.size();
-                RayFrame frame;
-                instance_candidates(ctx, inst, ray, t_far, cands, undefined, frame);
+                instance_candidates(ctx, inst, ray, t_far, cands, undefined, scratch.frame,
+                                    scratch.frame_valid);
                 if (cands.size() - inst_first >= 2)
-                    watertight(ctx, inst, frame, first, inst_first, scratch, index, out.watertight_t);
+                    watertight(ctx, inst, scratch.frame, first, inst_first, scratch, index, out.watertight_t);
             }
         }
     }
@@ -1213,7 +1232,6 @@ ExpectedBatch ReferenceScene::trace(const scene::RayBatch& batch, const TraceOpt
 
 void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& options,
                            ExpectedBatch& out) const {
-    out.rays.clear();
     out.candidates.clear();
     out.instances.clear();
     out.blases.clear();
@@ -1296,7 +1314,7 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
     unsigned threads = options.threads ? options.threads : default_thread_count();
     threads = static_cast<unsigned>(std::min<size_t>(threads, std::max<size_t>(chunks, 1)));
     reserve_huge(out.rays, checked);
-    out.rays.resize(checked);
+    out.rays.resize(checked);  // kept elements are overwritten by trace_ray
     reserve_huge(out.candidates, checked + checked / 4);
     std::vector<std::vector<Candidate>> pending(chunks);
     std::vector<uint8_t> finished(chunks, 0);

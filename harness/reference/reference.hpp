@@ -225,6 +225,10 @@ class ReferenceScene {
     ReferenceScene(const ReferenceScene&) = delete;
     ReferenceScene& operator=(const ReferenceScene&) = delete;
 
+    // Builds the scene of `state` again into the storage of the last build (as a device builds
+    // into an acceleration structure it owns): a rebuild of the same scene allocates nothing.
+    void rebuild(const SceneState& state);
+
     ExpectedBatch trace(const scene::RayBatch& batch, const TraceOptions& options) const;
     // The same result, written over `out`, whose storage is reused: repeated traces (a timed
     // benchmark) allocate and fault in no fresh memory, as a device writes a buffer it owns.

@@ -657,33 +657,54 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
                 const auto& expected = *batch_expected;
                 // The reference's cost (BVH build and trace) beside the device's trace of the same
                 // batch, per checked ray: the reference must never dominate a run. Timed (check.timed
-                // "reference"), it is repeated like a device timing, from a fresh ReferenceScene each
-                // time and never from the cache; else it is the one computation of this run, if any.
+                // "reference"), it is repeated like a device timing, never from the cache: each
+                // repetition builds the BVH and traces the batch; else it is the one computation of
+                // this run, if any.
                 const double checked = static_cast<double>(expected.rays.size());
+                const double device_seconds_per_ray =
+                    batch.rays.empty() ? 0.0 : trace_seconds / static_cast<double>(batch.rays.size());
                 std::optional<double> reference_seconds;
                 if (ledger.reference_computed != computed_before)
                     reference_seconds = reference_cache.last_compute_seconds();
                 if (timed && time_reference && !query) {
-                    // The result's storage is reused from repetition to repetition, as the
-                    // device's trace writes a buffer it owns (fresh memory costs page faults).
+                    // Like the device's, the repetitions build and trace into storage they own: the
+                    // first allocates the BVH and the result, the others reuse them (fresh memory
+                    // costs page faults, which the device's timings do not include either).
+                    std::unique_ptr<reference::ReferenceScene> timed_scene;
                     reference::ExpectedBatch traced;
+                    std::vector<double> build_parts, trace_parts;  // of the repetitions that reused
                     auto stats = measure_metric("reference:" + batch.name + suffix, [&] {
                         const auto start = Clock::now();
-                        const reference::ReferenceScene fresh(state);
-                        fresh.trace(batch, trace_options, traced);
+                        const bool reused = timed_scene != nullptr;
+                        if (reused)
+                            timed_scene->rebuild(state);
+                        else
+                            timed_scene = std::make_unique<reference::ReferenceScene>(state);
+                        const double built = since(start);
+                        timed_scene->trace(batch, trace_options, traced);
                         const double seconds = since(start);
+                        if (reused) build_parts.push_back(built), trace_parts.push_back(seconds - built);
                         return measure::Sample{seconds, seconds};
                     });
                     if (stats.median > 0) reference_seconds = stats.median;
                     r.timings["reference:" + batch.name + suffix] = std::move(stats);
+                    // The split, by the medians of its parts: the trace against the device's trace,
+                    // and the BVH build (which every batch of the same state shares).
+                    if (!trace_parts.empty() && checked > 0) {
+                        const double build_median = measure::median_of(build_parts);
+                        const double trace_median = measure::median_of(trace_parts);
+                        r.metrics["reference_bvh_build_seconds:" + batch.name + suffix] = build_median;
+                        if (device_seconds_per_ray > 0 && trace_median > 0)
+                            r.metrics["reference_trace_over_trace_seconds:" + name + suffix] =
+                                (trace_median / checked) / device_seconds_per_ray;
+                    }
                 }
                 if (reference_seconds && *reference_seconds > 0 && checked > 0) {
                     r.metrics["reference_rays_per_second:" + batch.name + suffix] =
                         checked / *reference_seconds;
-                    if (trace_seconds > 0 && !batch.rays.empty())
+                    if (device_seconds_per_ray > 0)
                         r.metrics["reference_over_trace_seconds:" + name + suffix] =
-                            (*reference_seconds / checked) /
-                            (trace_seconds / static_cast<double>(batch.rays.size()));
+                            (*reference_seconds / checked) / device_seconds_per_ray;
                 }
                 for (const auto& ray : expected.rays) {
                     if (ray.candidate_count == 0 || ray.undefined) continue;

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "reference/bvh.hpp"
@@ -769,11 +771,110 @@ TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
             }
         }
         EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(n));
-        // The same boxes give the same tree.
+        // The same boxes give the same tree, also when built over the storage of another tree.
         reference::Bvh again;
         again.build(boxes);
         EXPECT_EQ(again.items, bvh.items);
+        reference::Bvh reused;
+        reused.build(std::vector<reference::BoxF>(boxes.begin(), boxes.begin() + (n + 1) / 2));
+        reused.widen();
+        reused.build(boxes);
+        reused.widen();
+        bvh.widen();
+        EXPECT_EQ(reused.items, bvh.items);
+        ASSERT_EQ(reused.nodes.size(), bvh.nodes.size());
+        ASSERT_EQ(reused.wide.size(), bvh.wide.size());
+        EXPECT_EQ(std::memcmp(reused.nodes.data(), bvh.nodes.data(), bvh.nodes.size() * sizeof(bvh.nodes[0])),
+                  0);
+        EXPECT_EQ(std::memcmp(reused.wide.data(), bvh.wide.data(), bvh.wide.size() * sizeof(bvh.wide[0])), 0);
     }
+}
+
+// widen(): every wide node holds, lane for lane, the subtrees two levels below its binary node
+// (one level for a leaf child) with their boxes bit for bit, and nothing else.
+TEST(ReferenceBvh, WideNodesHoldTheSubtreesTwoLevelsDown) {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> pos(-50, 50), size(0, 2);
+    for (size_t n : {size_t{3}, size_t{5}, size_t{9}, size_t{777}, size_t{20000}}) {
+        std::vector<reference::BoxF> boxes(n);
+        for (auto& b : boxes) {
+            double lo[3], hi[3];
+            for (int a = 0; a < 3; ++a) lo[a] = pos(rng), hi[a] = lo[a] + size(rng);
+            b = reference::outward_box(lo, hi);
+        }
+        reference::Bvh bvh;
+        bvh.build(boxes);
+        bvh.widen();
+        if (bvh.root.count != 0) {
+            EXPECT_TRUE(bvh.wide.empty());
+            continue;
+        }
+        std::vector<int> visited(bvh.wide.size(), 0);
+        std::vector<std::pair<uint32_t, uint32_t>> todo{{0u, 0u}};  // (binary node, wide node)
+        size_t leaf_items = 0;
+        while (!todo.empty()) {
+            const auto [node_index, wide_index] = todo.back();
+            todo.pop_back();
+            ASSERT_LT(wide_index, bvh.wide.size());
+            ++visited[wide_index];
+            const auto& node = bvh.nodes[node_index];
+            const auto& w = bvh.wide[wide_index];
+            for (int c = 0; c < 2; ++c) {
+                // The lanes of child c and the binary node holding their boxes and references.
+                const bool interior = node.child[c].count == 0;
+                const auto& holder = interior ? bvh.nodes[node.child[c].first] : node;
+                for (int k = 0; k < 2; ++k) {
+                    const int lane = 2 * c + k;
+                    const int held = interior ? k : c;
+                    if (!interior && lane != 3 * c) {
+                        EXPECT_EQ(w.child[lane].count, reference::Bvh::unused_lane);
+                        continue;
+                    }
+                    for (int a = 0; a < 3; ++a)
+                        for (int side = 0; side < 2; ++side)
+                            EXPECT_EQ(std::bit_cast<uint32_t>(w.box[a][side][lane]),
+                                      std::bit_cast<uint32_t>(holder.box[a][side][held]));
+                    const auto ref = holder.child[held];
+                    ASSERT_EQ(w.child[lane].count, ref.count);
+                    if (ref.count == 0) {
+                        EXPECT_GT(w.child[lane].first, wide_index);  // children after their parent
+                        todo.push_back({ref.first, w.child[lane].first});
+                    } else {
+                        EXPECT_EQ(w.child[lane].first, ref.first);
+                        leaf_items += ref.count;
+                    }
+                }
+            }
+        }
+        EXPECT_EQ(leaf_items, n);
+        EXPECT_EQ(std::count(visited.begin(), visited.end(), 1), static_cast<long>(visited.size()));
+    }
+}
+
+// A ReferenceScene rebuilt over the storage of another scene traces exactly as a fresh one.
+TEST(ReferenceScene, RebuildMatchesAFreshBuild) {
+    const model::Matrix3x4 moved = {1, 0, 0, 3, 0, 1, 0, 1, 0, 0, 1, 2};
+    const auto grid_scene = make_scene({{grid(60, 40, 10.0f, 0.5f)}}, {instance(0), instance(0, moved)});
+    const auto quad_scene =
+        make_scene({{grid(1, 1, 1000.0f, 0.25f), aabbs({{2, 2, -1, 4, 4, 1}})}}, {instance(0)});
+    std::vector<scene::Ray> rays;
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<float> unit(-1, 1);
+    for (int i = 0; i < 3000; ++i)
+        rays.push_back(ray({5 + 5 * unit(rng), 5 + 5 * unit(rng), 6},
+                           {0.1f * unit(rng), 0.1f * unit(rng), -1}, 0, 1e30f));
+    const auto b = batch(rays);
+    reference::TraceOptions opt;
+    const auto grid_bytes = reference::to_bytes(trace(grid_scene, b, opt));
+    const auto quad_bytes = reference::to_bytes(trace(quad_scene, b, opt));
+    reference::ReferenceScene ref(reference::initial_state(grid_scene));
+    ref.rebuild(reference::initial_state(quad_scene));
+    EXPECT_EQ(reference::to_bytes(ref.trace(b, opt)), quad_bytes);
+    ref.rebuild(reference::initial_state(grid_scene));
+    reference::ExpectedBatch reused = ref.trace(b, opt);
+    EXPECT_EQ(reference::to_bytes(reused), grid_bytes);
+    ref.trace(b, opt, reused);  // over its own storage
+    EXPECT_EQ(reference::to_bytes(reused), grid_bytes);
 }
 
 }  // namespace
