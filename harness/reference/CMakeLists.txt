@@ -2,3 +2,6 @@
 add_library(asb_reference STATIC bvh.cpp decode.cpp reference.cpp serialize.cpp)
 target_include_directories(asb_reference PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_link_libraries(asb_reference PUBLIC Threads::Threads)
+# The reference never reads errno: without it, a square root is the one instruction rather than a
+# call guarded for negative arguments (results are the same, bit for bit; measured 1-2% faster).
+target_compile_options(asb_reference PRIVATE -fno-math-errno)

@@ -5,18 +5,14 @@
 // the exact (double) boxes of its items: the tree only culls, it never decides an outcome.
 #pragma once
 
+#include "reference/box.hpp"
+
 #include <cstdint>
 #include <span>
 #include <utility>
 #include <vector>
 
 namespace asb::reference {
-
-// An axis-aligned box in fp32 that contains the double box it was made from.
-struct BoxF {
-    float lo[3], hi[3];
-};
-BoxF outward_box(const double lo[3], const double hi[3]);
 
 struct Bvh {
     // A reference to a subtree: an interior node (count == 0: nodes[first]) or a leaf (items

@@ -40,6 +40,38 @@ T load(const std::vector<std::byte>& bytes, uint64_t offset) {
     return value;
 }
 
+// The bounds of a range of primitives, combined over ranges in any order (minima and maxima are
+// exact).
+struct Bounds {
+    double max_abs = 0;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    void add(const Bounds& o) {
+        max_abs = std::max(max_abs, o.max_abs);
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], o.lo[a]), hi[a] = std::max(hi[a], o.hi[a]);
+    }
+};
+
+// The box of a primitive of `points` points (3 doubles each), added to `bounds`.
+BoxF bound_primitive(const double* v, int points, Bounds& bounds) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int p = 0; p < points; ++p)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], v[3 * p + a]);
+            hi[a] = std::max(hi[a], v[3 * p + a]);
+            bounds.max_abs = std::max(bounds.max_abs, std::abs(v[3 * p + a]));
+        }
+    for (int a = 0; a < 3; ++a)
+        bounds.lo[a] = std::min(bounds.lo[a], lo[a]), bounds.hi[a] = std::max(bounds.hi[a], hi[a]);
+    return outward_box(lo, hi);
+}
+
+void set_bounds(DecodedGeometry& out, const std::vector<Bounds>& ranges) {
+    Bounds all;
+    for (const Bounds& b : ranges) all.add(b);
+    out.max_abs = all.max_abs;
+    for (int a = 0; a < 3; ++a) out.lo[a] = all.lo[a], out.hi[a] = all.hi[a];
+}
+
 }  // namespace
 
 void decode_vertex(const scene::TriangleGeometry& g, uint64_t vertex_index, float out[3]) {
@@ -88,6 +120,9 @@ void decode_triangles(const scene::Geometry& geo, DecodedGeometry& out) {
     out.data.resize(size_t{geo.primitive_count} * 9);
     out.active.assign(geo.primitive_count, 1);
     out.degenerate.assign(geo.primitive_count, 0);
+    reserve_huge(out.boxes, geo.primitive_count);
+    out.boxes.resize(geo.primitive_count);
+    std::vector<Bounds> range_bounds(default_thread_count());
     bool has_transform = !g.transform_bytes.empty();
     std::array<double, 12> m{};
     if (has_transform) {
@@ -96,7 +131,8 @@ void decode_triangles(const scene::Geometry& geo, DecodedGeometry& out) {
     const uint32_t index_size = g.index_type == model::IndexType::uint16 ? 2 : 4;
     const bool xyz_float = g.vertex_format == model::VertexFormat::r32g32b32_sfloat;
     // Primitives are independent: each range of them writes only its own outputs.
-    parallel_ranges(geo.primitive_count, 16384, [&](unsigned, size_t first, size_t last) {
+    parallel_ranges(geo.primitive_count, 16384, [&](unsigned range, size_t first, size_t last) {
+        Bounds bounds;
         for (auto j = static_cast<uint32_t>(first); j < last; ++j) {
             double* v = &out.data[size_t{j} * 9];
             bool nan_x = false;
@@ -136,9 +172,14 @@ void decode_triangles(const scene::Geometry& geo, DecodedGeometry& out) {
             }
             double n[3];
             triangle_normal(v, n);
-            if (n[0] == 0 && n[1] == 0 && n[2] == 0) out.degenerate[j] = 1;
+            if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+                out.degenerate[j] = 1;
+            else
+                out.boxes[j] = bound_primitive(v, 3, bounds);
         }
+        range_bounds[range] = bounds;
     });
+    set_bounds(out, range_bounds);
 }
 
 void decode_aabbs(const scene::Geometry& geo, DecodedGeometry& out) {
@@ -149,12 +190,18 @@ void decode_aabbs(const scene::Geometry& geo, DecodedGeometry& out) {
     out.data.resize(size_t{geo.primitive_count} * 6);
     out.active.assign(geo.primitive_count, 1);
     out.degenerate.assign(geo.primitive_count, 0);
+    out.boxes.resize(geo.primitive_count);
+    std::vector<Bounds> bounds(1);
     for (uint32_t j = 0; j < geo.primitive_count; ++j) {
         const uint64_t base = geo.primitive_offset + uint64_t{geo.aabbs.stride} * j;
         for (int c = 0; c < 6; ++c)
             out.data[size_t{j} * 6 + c] = load<float>(geo.aabbs.aabb_bytes, base + 4ull * c);
-        if (std::isnan(out.data[size_t{j} * 6])) out.active[j] = 0;
+        if (std::isnan(out.data[size_t{j} * 6]))
+            out.active[j] = 0;
+        else
+            out.boxes[j] = bound_primitive(&out.data[size_t{j} * 6], 2, bounds[0]);
     }
+    set_bounds(out, bounds);
 }
 
 }  // namespace

@@ -2,9 +2,11 @@
 // asb_reference but exposed so the tests can check decoding directly.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
+#include "reference/box.hpp"
 #include "scene/scene.hpp"
 
 namespace asb::reference {
@@ -23,6 +25,12 @@ struct DecodedGeometry {
     std::vector<uint8_t> active;      // NaN x (R3) -> 0
     std::vector<uint8_t> degenerate;  // zero area (R2.6) -> 1 (triangles)
     uint32_t primitive_count = 0;
+    // Of the active, non-degenerate primitives: each one's box (the min and max of its vertices or
+    // corners, rounded outward; other primitives' boxes are undefined), and over all of them the
+    // largest |coordinate| and the bounds (max_abs 0 and empty bounds when there are none).
+    std::vector<BoxF> boxes;
+    double max_abs = 0;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
 };
 
 std::vector<DecodedGeometry> decode_blas(const scene::BlasState& state);

@@ -334,10 +334,15 @@ struct TraceScratch {
     std::vector<Near> near;
     std::vector<size_t> partners, fan;
     std::vector<FanEdge> edges;
+    // Per candidate of `candidates`: for a non-grazing triangle that is ambiguous only through
+    // the edge band (t clear of tmin and tmax), edge_info_near, the edges within T_pos (bit e: the
+    // edge opposite V_e) and whether n . d < 0; else 0. Computed with the candidate.
+    std::vector<uint8_t> edge_info;
     // The object-space frame of the last instance traced, reused while the direction repeats.
     RayFrame frame;
     bool frame_valid = false;
 };
+constexpr uint8_t edge_info_facing_negative = 8, edge_info_near = 16;
 
 struct RefBlas {
     std::vector<DecodedGeometry> geometries;
@@ -533,17 +538,16 @@ struct ReferenceScene::Impl {
     };
 
     void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
-    // Appends the candidates of one instance; `frame` becomes the object-space ray's frame when
-    // any was appended. A frame that is `frame_valid` and has the same direction is reused with
-    // the new origin (its basis depends on the direction alone: the rays of an orthographic batch
-    // share one).
+    // Appends the candidates of one instance to scratch.candidates (and their edge_info);
+    // scratch.frame becomes the object-space ray's frame when any was appended. A frame that is
+    // frame_valid and has the same direction is reused with the new origin (its basis depends on
+    // the direction alone: the rays of an orthographic batch share one).
     void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
-                             double& t_far, std::vector<Candidate>& cands, bool& undefined, RayFrame& frame,
-                             bool& frame_valid) const;
+                             double& t_far, TraceScratch& scratch, bool& undefined) const;
     // Groups the candidates [first, end) of one instance into shared edges and closed fans;
     // group numbers are unique among the ray's candidates, which begin at ray_first.
-    void watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f, size_t ray_first,
-                    size_t first, TraceScratch& scratch, uint32_t ray_index, double& watertight_t) const;
+    void watertight(const RefInstance& inst, size_t ray_first, size_t first, TraceScratch& scratch,
+                    double& watertight_t) const;
 };
 
 ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique<Impl>()) {
@@ -579,40 +583,26 @@ void ReferenceScene::rebuild(const SceneState& state) {
             for (uint32_t j = 0; j < geo.primitive_count; ++j)
                 if (geo.active[j] && !geo.degenerate[j]) items.push_back({g, j});
         }
-        // Their boxes, and the BLAS bounds and magnitude, range by range.
-        std::vector<BoxF>& boxes = rb.item_boxes;
-        reserve_huge(boxes, items.size());
-        boxes.resize(items.size());
-        struct Bounds {
-            double max_abs = 0;
-            double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-        };
-        std::vector<Bounds> range_bounds(default_thread_count());
-        parallel_ranges(items.size(), 16384, [&](unsigned k, size_t first, size_t last) {
-            Bounds bounds;
-            for (size_t i = first; i < last; ++i) {
-                const auto& geo = rb.geometries[items[i].geometry];
-                double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-                const int per = geo.is_aabb ? 6 : 9;
-                const double* v = &geo.data[size_t{items[i].primitive} * per];
-                const int points = geo.is_aabb ? 2 : 3;
-                for (int p = 0; p < points; ++p)
-                    for (int a = 0; a < 3; ++a) {
-                        lo[a] = std::min(lo[a], v[3 * p + a]);
-                        hi[a] = std::max(hi[a], v[3 * p + a]);
-                        bounds.max_abs = std::max(bounds.max_abs, std::abs(v[3 * p + a]));
-                    }
-                for (int a = 0; a < 3; ++a)
-                    bounds.lo[a] = std::min(bounds.lo[a], lo[a]),
-                    bounds.hi[a] = std::max(bounds.hi[a], hi[a]);
-                boxes[i] = outward_box(lo, hi);
-            }
-            range_bounds[k] = bounds;
-        });
-        for (const Bounds& bounds : range_bounds) {
-            rb.max_abs = std::max(rb.max_abs, bounds.max_abs);
+        // Their boxes and the BLAS bounds, from the decoded geometries' (which hold those of the
+        // active, non-degenerate primitives): every primitive of a single geometry is an item as
+        // a rule, and then its boxes are the items' as they are.
+        for (const auto& geo : rb.geometries) {
+            rb.max_abs = std::max(rb.max_abs, geo.max_abs);
             for (int a = 0; a < 3; ++a)
-                rb.lo[a] = std::min(rb.lo[a], bounds.lo[a]), rb.hi[a] = std::max(rb.hi[a], bounds.hi[a]);
+                rb.lo[a] = std::min(rb.lo[a], geo.lo[a]), rb.hi[a] = std::max(rb.hi[a], geo.hi[a]);
+        }
+        std::span<const BoxF> boxes;
+        if (rb.geometries.size() == 1 && items.size() == rb.geometries[0].primitive_count) {
+            boxes = rb.geometries[0].boxes;
+        } else {
+            std::vector<BoxF>& gathered = rb.item_boxes;
+            reserve_huge(gathered, items.size());
+            gathered.resize(items.size());
+            parallel_ranges(items.size(), 65536, [&](unsigned, size_t first, size_t last) {
+                for (size_t i = first; i < last; ++i)
+                    gathered[i] = rb.geometries[items[i].geometry].boxes[items[i].primitive];
+            });
+            boxes = gathered;
         }
         rb.bvh.build(boxes);
         rb.bvh.widen();
@@ -683,9 +673,11 @@ uint64_t ReferenceScene::active_primitive_count() const {
 }
 
 void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const RefInstance& inst,
-                                               const scene::Ray& ray, double& t_far,
-                                               std::vector<Candidate>& cands, bool& undefined,
-                                               RayFrame& frame, bool& frame_valid) const {
+                                               const scene::Ray& ray, double& t_far, TraceScratch& scratch,
+                                               bool& undefined) const {
+    std::vector<Candidate>& cands = scratch.candidates;
+    std::vector<uint8_t>& edge_info = scratch.edge_info;
+    RayFrame& frame = scratch.frame;
     const scene::Instance& si = raw_instances[inst.index];
     const RefBlas& rb = *inst.blas;
     const auto& sbt = scene->sbt;
@@ -699,11 +691,11 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
             o[r] += inst.inv[3 * r + c] * ray.origin[c], d[r] += inst.inv[3 * r + c] * ray.direction[c];
     }
     if (d[0] == 0 && d[1] == 0 && d[2] == 0) return;
-    if (frame_valid && std::memcmp(frame.d, d, sizeof d) == 0) {  // bitwise: -0 and +0 differ in 1/d
+    if (scratch.frame_valid && std::memcmp(frame.d, d, sizeof d) == 0) {  // bitwise: -0 and +0 differ in 1/d
         for (int a = 0; a < 3; ++a) frame.o[a] = o[a];
     } else {
         frame = make_frame(o, d);
-        frame_valid = true;
+        scratch.frame_valid = true;
     }
     const RayFrame& f = frame;
     const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
@@ -788,7 +780,8 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
                 const model::HitGroup* hg =
                     c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;
                 std::optional<Candidate>
-                    second_root;  // a sphere whose root choice is ambiguous gives two entries
+                    second_root;        // a sphere whose root choice is ambiguous gives two entries
+                uint8_t near_info = 0;  // TraceScratch::edge_info of the candidate
                 if (!geo.is_aabb) {
                     const double* v = &geo.data[size_t{j} * 9];
                     const TriangleHit h = finish_intersection(f, projected, normal);
@@ -807,6 +800,16 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
                     c.t = h.t;
                     c.t_tol = t_tol;
                     c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
+                    // What watertight() needs of an ambiguous triangle within T_pos of an edge.
+                    if (!c.certain && !grazing && h.t > tmin + t_tol && h.t < tmax0 - t_tol) {
+                        uint8_t near_edges = 0;
+                        for (int e = 0; e < 3; ++e)
+                            if (std::abs(h.edge_distance[e]) <= t_pos)
+                                near_edges |= static_cast<uint8_t>(1u << e);
+                        if (near_edges != 0)
+                            near_info =
+                                near_edges | (h.n_dot_d < 0 ? edge_info_facing_negative : 0) | edge_info_near;
+                    }
                     c.attr[0] = h.u;
                     c.attr[1] = h.v;
                     c.attr_tol = std::max(ctx.tol.bary_abs, t_pos / h.min_altitude);
@@ -981,12 +984,14 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
                     alt.dropped = c.dropped;
                     alt.confirmed = c.confirmed;
                     cands.push_back(alt);
+                    edge_info.push_back(0);
                 }
                 if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
                     const double cap = 1e3 * pad / f.d_len + 1e-6 * std::abs(c.t) + ctx.tol.t_abs;
                     t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
                 }
                 cands.push_back(c);
+                edge_info.push_back(near_info);
             }
         }
         // The next pending subtree the ray still meets within the range, t_far as it is now.
@@ -998,32 +1003,18 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     }
 }
 
-void ReferenceScene::Impl::watertight(const TraceContext& ctx, const RefInstance& inst, const RayFrame& f,
-                                      size_t ray_first, size_t first, TraceScratch& scratch,
-                                      uint32_t ray_index, double& watertight_t) const {
+void ReferenceScene::Impl::watertight(const RefInstance& inst, size_t ray_first, size_t first,
+                                      TraceScratch& scratch, double& watertight_t) const {
     std::vector<Candidate>& cands = scratch.candidates;
     // Triangles of this instance that are ambiguous only through the edge band.
     std::vector<TraceScratch::Near>& near = scratch.near;
     near.clear();
-    const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
     for (size_t k = first; k < cands.size(); ++k) {
+        const uint8_t info = scratch.edge_info[k];
+        if (!(info & edge_info_near)) continue;
         const Candidate& c = cands[k];
-        if (c.is_aabb || c.certain || c.instance_id != inst.index) continue;
-        const DecodedGeometry& geo = inst.blas->geometries[c.geometry_index];
-        const double* v = &geo.data[size_t{c.primitive_id} * 9];
-        const TriangleHit h = intersect_in_frame(f, v);
-        if (std::abs(h.cos_theta) <= ctx.tol.face) continue;
-        const double S = std::max(
-            {max_abs3(f.o), max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(f.d)});
-        const double t_pos = k_eps_kappa * S;
-        if (!(c.t > ctx.batch->rays[ray_index].tmin + c.t_tol &&
-              c.t < ctx.batch->rays[ray_index].tmax - c.t_tol))
-            continue;
-        int mask = 0;
-        for (int e = 0; e < 3; ++e)
-            if (std::abs(h.edge_distance[e]) <= t_pos) mask |= 1 << e;
-        if (mask == 0) continue;
-        near.push_back({k, v, mask, h.n_dot_d < 0 ? -1.0 : 1.0});
+        const double* v = &inst.blas->geometries[c.geometry_index].data[size_t{c.primitive_id} * 9];
+        near.push_back({k, v, info & 7, info & edge_info_facing_negative ? -1.0 : 1.0});
     }
     if (near.size() < 2) return;
     auto same = [](const double* a, const double* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; };
@@ -1186,10 +1177,9 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                 const RefInstance& inst = instances[i];
                 if ((raw_instances[inst.index].mask & cull_mask) == 0) continue;
                 const size_t inst_first = cands.size();
-                instance_candidates(ctx, inst, ray, t_far, cands, undefined, scratch.frame,
-                                    scratch.frame_valid);
+                instance_candidates(ctx, inst, ray, t_far, scratch, undefined);
                 if (cands.size() - inst_first >= 2)
-                    watertight(ctx, inst, scratch.frame, first, inst_first, scratch, index, out.watertight_t);
+                    watertight(inst, first, inst_first, scratch, out.watertight_t);
             }
         }
     }
@@ -1340,6 +1330,7 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
         TraceScratch scratch;
         for (size_t c = next++; c < chunks; c = next++) {
             scratch.candidates.clear();
+            scratch.edge_info.clear();
             const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
             for (size_t i = begin; i < end; ++i)
                 impl_->trace_ray(ctx, sampled ? sample[i] : static_cast<uint32_t>(i), out.rays[i], scratch);

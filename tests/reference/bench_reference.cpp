@@ -62,6 +62,20 @@ void build(benchmark::State& state, uint32_t quads) {
         benchmark::Counter(2.0 * quads * quads * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The same build over the storage of the last one (ReferenceScene::rebuild), as the runner's
+// timed reference repetitions do: beside `build`, the cost of fresh memory.
+void rebuild(benchmark::State& state, uint32_t quads) {
+    const GridCase c = make_case(quads, 1);
+    const reference::SceneState scene_state = reference::initial_state(c.scene);
+    reference::ReferenceScene ref(scene_state);
+    for (auto _ : state) {
+        ref.rebuild(scene_state);
+        benchmark::DoNotOptimize(ref.active_primitive_count());
+    }
+    state.counters["Mtris/s"] =
+        benchmark::Counter(2.0 * quads * quads * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // An orthographic batch straight down (-z) over the square [0, size]^2, pixel centres.
 scene::RayBatch ortho_batch(uint32_t side, float size, float z) {
     std::vector<scene::Ray> rays;
@@ -121,13 +135,17 @@ void BM_build_grid_small(benchmark::State& s) {
 void BM_build_grid_1M(benchmark::State& s) {
     build(s, 708);
 }
+void BM_rebuild_grid_1M(benchmark::State& s) {
+    rebuild(s, 708);
+}
 
 }  // namespace
 
 BENCHMARK(BM_trace_grid_small)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_trace_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 BENCHMARK(BM_build_grid_small)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_build_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_build_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(4)->UseRealTime();
+BENCHMARK(BM_rebuild_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(4)->UseRealTime();
 BENCHMARK(BM_runner_path_grid_200k)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_runner_path_grid_1M)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 BENCHMARK_MAIN();
