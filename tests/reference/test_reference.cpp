@@ -784,9 +784,11 @@ TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
         EXPECT_EQ(reused.items, bvh.items);
         ASSERT_EQ(reused.nodes.size(), bvh.nodes.size());
         ASSERT_EQ(reused.wide.size(), bvh.wide.size());
-        EXPECT_EQ(std::memcmp(reused.nodes.data(), bvh.nodes.data(), bvh.nodes.size() * sizeof(bvh.nodes[0])),
-                  0);
-        EXPECT_EQ(std::memcmp(reused.wide.data(), bvh.wide.data(), bvh.wide.size() * sizeof(bvh.wide[0])), 0);
+        auto same_bytes = [](const auto& a, const auto& b) {  // (no memcmp of empty vectors' null data)
+            return a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+        };
+        EXPECT_TRUE(same_bytes(reused.nodes, bvh.nodes));
+        EXPECT_TRUE(same_bytes(reused.wide, bvh.wide));
     }
 }
 
