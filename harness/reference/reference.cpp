@@ -294,19 +294,19 @@ unsigned box_entries4(const BoxRay4& r, const Load& load, float t_lo, float t_hi
 }
 
 // The subtrees of a wide node as four lanes: writes each lane's subtree and where the ray enters
-// its box within [t_lo, t_hi] (+inf: missed or unused).
-void wide_entries(const BoxRay4& r, const Bvh::WideNode& node, float t_lo, float t_hi, Bvh::Ref ref[4],
-                  double entry[4]) {
+// its box within [t_lo, t_hi] (+inf: missed or unused); returns the lanes met, as bits.
+unsigned wide_entries(const BoxRay4& r, const Bvh::WideNode& node, float t_lo, float t_hi, Bvh::Ref ref[4],
+                      double entry[4]) {
     unsigned used = 0;
     for (int lane = 0; lane < 4; ++lane) {
         ref[lane] = node.child[lane];
         used |= node.child[lane].count != Bvh::unused_lane ? 1u << lane : 0u;
     }
 #if defined(__SSE2__)
-    box_entries4(
+    return box_entries4(
         r, [&](int a, int side) { return _mm_load_ps(node.box[a][side]); }, t_lo, t_hi, used, entry);
 #else
-    box_entries4(
+    return box_entries4(
         r,
         [&](int a, int side) {
             Lanes4 l;
@@ -341,6 +341,12 @@ struct TraceScratch {
     // The object-space frame of the last instance traced, reused while the direction repeats.
     RayFrame frame;
     bool frame_valid = false;
+    // The same for the second ray of a pair (trace_ray_pair), whose candidates wait here until
+    // the first ray's are complete.
+    std::vector<Candidate> pair_candidates;
+    std::vector<uint8_t> pair_edge_info;
+    RayFrame pair_frame;
+    bool pair_frame_valid = false;
 };
 constexpr uint8_t edge_info_facing_negative = 8, edge_info_near = 16;
 
@@ -538,16 +544,56 @@ struct ReferenceScene::Impl {
     };
 
     void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
-    // Appends the candidates of one instance to scratch.candidates (and their edge_info);
-    // scratch.frame becomes the object-space ray's frame when any was appended. A frame that is
-    // frame_valid and has the same direction is reused with the new origin (its basis depends on
-    // the direction alone: the rays of an orthographic batch share one).
+    // Where one ray's trace writes: its candidates with their edge_info (TraceScratch), and its
+    // object-space frame, reused while the direction repeats (frame_valid).
+    struct RayBuffers {
+        std::vector<Candidate>* cands;
+        std::vector<uint8_t>* edge_info;
+        RayFrame* frame;
+        bool* frame_valid;
+    };
+    struct WalkEntry {
+        Bvh::Ref ref;
+        double entry;  // where the ray enters the subtree's box (+inf: not met)
+    };
+    // One ray's traversal of one instance's BLAS, resumable step by step (advance), so that two
+    // rays can be walked in turn: each step is a chain of dependent loads and compares, and the
+    // other ray's step fills the wait.
+    struct InstanceWalk {
+        const RefInstance* inst;
+        const RayFrame* f;
+        const std::vector<Bvh::WideNode>* wide;
+        double k_eps_kappa, o_abs, pad, t_band, tmin, tmax0;
+        BoxRay4 box_ray4;
+        float t_lo4;
+        WalkEntry stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
+        int sp;
+        WalkEntry top;
+        bool have;  // top is still to be visited
+    };
+    // Sets up the walk of `inst` (false: the object-space direction is zero, nothing to walk).
+    bool begin_walk(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray, double t_far,
+                    RayBuffers& buf, InstanceWalk& w) const;
+    // One step: a wide node's four subtrees, or a leaf's candidates; then the next pending subtree.
+    void advance(const TraceContext& ctx, InstanceWalk& w, double& t_far, RayBuffers& buf,
+                 bool& undefined) const;
+    void leaf_candidates(const TraceContext& ctx, const InstanceWalk& w, Bvh::Ref leaf, double& t_far,
+                         RayBuffers& buf, bool& undefined) const;
+    // Appends the candidates of one instance (a whole walk) to the ray's buffers.
     void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
-                             double& t_far, TraceScratch& scratch, bool& undefined) const;
+                             double& t_far, RayBuffers& buf, bool& undefined) const;
     // Groups the candidates [first, end) of one instance into shared edges and closed fans;
     // group numbers are unique among the ray's candidates, which begin at ray_first.
-    void watertight(const RefInstance& inst, size_t ray_first, size_t first, TraceScratch& scratch,
-                    double& watertight_t) const;
+    void watertight(const RefInstance& inst, size_t ray_first, size_t first, std::vector<Candidate>& cands,
+                    const std::vector<uint8_t>& edge_info, TraceScratch& scratch, double& watertight_t) const;
+    // Two rays of a scene whose TLAS holds one instance, their walks in turn; the same results as
+    // trace_ray for each, the second ray's candidates after the first's.
+    void trace_ray_pair(const TraceContext& ctx, uint32_t index_a, uint32_t index_b, ExpectedRay& out_a,
+                        ExpectedRay& out_b, TraceScratch& scratch) const;
+    // trace_ray's parts: the ray's record and whether it is defined; its acceptable hits.
+    bool begin_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, size_t first) const;
+    void finish_ray(const TraceContext& ctx, const scene::Ray& ray, ExpectedRay& out,
+                    std::vector<Candidate>& cands, size_t first, double t_far, bool undefined) const;
 };
 
 ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique<Impl>()) {
@@ -672,17 +718,9 @@ uint64_t ReferenceScene::active_primitive_count() const {
     return n;
 }
 
-void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const RefInstance& inst,
-                                               const scene::Ray& ray, double& t_far, TraceScratch& scratch,
-                                               bool& undefined) const {
-    std::vector<Candidate>& cands = scratch.candidates;
-    std::vector<uint8_t>& edge_info = scratch.edge_info;
-    RayFrame& frame = scratch.frame;
-    const scene::Instance& si = raw_instances[inst.index];
+bool ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
+                                      double t_far, RayBuffers& buf, InstanceWalk& w) const {
     const RefBlas& rb = *inst.blas;
-    const auto& sbt = scene->sbt;
-    const scene::RayBatch& batch = *ctx.batch;
-    const uint32_t flags = batch.flags;
     double o[3], d[3];
     for (int r = 0; r < 3; ++r) {
         o[r] = inst.inv_t[r];
@@ -690,53 +728,59 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
         for (int c = 0; c < 3; ++c)
             o[r] += inst.inv[3 * r + c] * ray.origin[c], d[r] += inst.inv[3 * r + c] * ray.direction[c];
     }
-    if (d[0] == 0 && d[1] == 0 && d[2] == 0) return;
-    if (scratch.frame_valid && std::memcmp(frame.d, d, sizeof d) == 0) {  // bitwise: -0 and +0 differ in 1/d
+    if (d[0] == 0 && d[1] == 0 && d[2] == 0) return false;
+    RayFrame& frame = *buf.frame;
+    if (*buf.frame_valid && std::memcmp(frame.d, d, sizeof d) == 0) {  // bitwise: -0 and +0 differ in 1/d
         for (int a = 0; a < 3; ++a) frame.o[a] = o[a];
     } else {
         frame = make_frame(o, d);
-        scratch.frame_valid = true;
+        *buf.frame_valid = true;
     }
     const RayFrame& f = frame;
-    const double k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
-    const double o_abs = max_abs3(o);
+    w.inst = &inst;
+    w.f = &frame;
+    w.wide = &rb.bvh.wide;
+    w.k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
+    w.o_abs = max_abs3(o);
     // Bound on T_pos for anything inside the BLAS: S <= |o| + 2 max|V| (|t d| <= |o| + max|V| inside).
-    const double pad = k_eps_kappa * 2 * (o_abs + rb.max_abs) + 1e-300;
-    const double t_band = 1e3 * pad / f.d_len;
-    const double tmin = ray.tmin, tmax0 = ray.tmax;
-    const uint32_t inst_flags = si.flags & 0xFF;
-    const bool cull_disable = inst_flags & model::instance_flag::triangle_facing_cull_disable;
-    const bool flip = inst_flags & model::instance_flag::triangle_flip_facing;
+    w.pad = w.k_eps_kappa * 2 * (w.o_abs + rb.max_abs) + 1e-300;
+    w.t_band = 1e3 * w.pad / f.d_len;
+    w.tmin = ray.tmin;
+    w.tmax0 = ray.tmax;
+    // Nearest child first, so that t_far shrinks early. A node is entered while the ray meets its
+    // box (grown by pad) within [tmin - t_band, t_far + t_band], t_far as it is when the node is
+    // reached.
+    const double t_lo = w.tmin - w.t_band;
+    w.box_ray4 = make_box_ray4(f.o, f.inv_d, w.pad, w.o_abs + rb.max_abs, t_far + w.t_band);
+    w.t_lo4 = float_down(t_lo);
+    w.sp = 0;
+    const BoxRay box_ray = make_box_ray(f.o, f.inv_d, w.pad);
+    w.top = {rb.bvh.root, box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + w.t_band)};
+    w.have = w.top.entry < inf;
+    return true;
+}
 
-    // Nearest child first, so that t_far shrinks early. A node is entered while the ray meets its box
-    // (grown by pad) within [tmin - t_band, t_far + t_band], t_far as it is when the node is reached.
-    struct Pending {
-        Bvh::Ref ref;
-        double entry;
-    };
-    Pending stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
-    int sp = 0;
-    const std::vector<Bvh::WideNode>& wide = rb.bvh.wide;
-    const BoxRay box_ray = make_box_ray(f.o, f.inv_d, pad);
-    const double t_lo = tmin - t_band;
-    const BoxRay4 box_ray4 = make_box_ray4(f.o, f.inv_d, pad, o_abs + rb.max_abs, t_far + t_band);
-    const float t_lo4 = float_down(t_lo);
-    // Two levels a step, through the wide nodes: the subtrees one or two levels down (the
-    // grandchildren under an interior child, whose own box is not tested as theirs lie inside it;
-    // a leaf child itself) are tested together from one node's memory, halving the chain of
-    // dependent steps of a descent. The ray goes on into the
-    // nearest it meets without a round trip through the stack; the others it meets are pushed,
-    // farthest first, written unconditionally and kept by advancing sp (which subtree a ray
-    // enters is a coin toss for the branch predictor).
-    Pending top{rb.bvh.root,
-                box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + t_band)};
-    bool have = top.entry < inf;
-    while (have) {
-        if (top.ref.count == 0) {
-            Bvh::Ref ref[4];
-            double entry[4];
-            wide_entries(box_ray4, wide[top.ref.first], t_lo4, float_up(t_far + t_band), ref, entry);
-            Pending next[4];
+void ReferenceScene::Impl::advance(const TraceContext& ctx, InstanceWalk& w, double& t_far, RayBuffers& buf,
+                                   bool& undefined) const {
+    if (w.top.ref.count == 0) {
+        // Two levels a step, through the wide nodes: the subtrees one or two levels down (the
+        // grandchildren under an interior child, whose own box is not tested as theirs lie inside
+        // it; a leaf child itself) are tested together from one node's memory, halving the chain
+        // of dependent steps of a descent. The ray goes on into the nearest it meets without a
+        // round trip through the stack; the others it meets are pushed, farthest first, written
+        // unconditionally and kept by advancing sp (which subtree a ray enters is a coin toss for
+        // the branch predictor).
+        Bvh::Ref ref[4];
+        double entry[4];
+        const unsigned met = wide_entries(w.box_ray4, (*w.wide)[w.top.ref.first], w.t_lo4,
+                                          float_up(t_far + w.t_band), ref, entry);
+        if (met != 0 && (met & (met - 1)) == 0) {  // one subtree met: where the sort would put it
+            const int k = std::countr_zero(met);
+            w.top = {ref[k], entry[k]};
+            return;
+        }
+        if (met != 0) {
+            WalkEntry next[4];
             for (int k = 0; k < 4; ++k) next[k] = {ref[k], entry[k]};
             // Sorted by entry (a network of five compare-exchanges), nearest first.
             auto order = [&](int a, int b) {
@@ -744,273 +788,285 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
             };
             order(0, 1), order(2, 3), order(0, 2), order(1, 3), order(1, 2);
             for (int k = 3; k >= 1; --k) {
-                stack[sp] = next[k];
-                sp += next[k].entry < inf ? 1 : 0;
+                w.stack[w.sp] = next[k];
+                w.sp += next[k].entry < inf ? 1 : 0;
             }
-            if (next[0].entry < inf) {
-                top = next[0];
-                continue;
-            }
-        } else {
-            for (uint32_t i = top.ref.first; i < top.ref.first + top.ref.count; ++i) {
-                const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
-                const DecodedGeometry& geo = rb.geometries[g];
-                if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
-                ProjectedTriangle projected;
-                double normal[3];
-                if (!geo.is_aabb) {
-                    const double* v = &geo.data[size_t{j} * 9];
-                    projected = project_triangle(f, v);
-                    triangle_normal(v, normal);
-                    if (triangle_rejected(f, projected, normal, pad, ctx.tol.face)) continue;
-                }
-                Candidate c;
-                c.instance_id = inst.index;
-                c.geometry_index = g;
-                c.primitive_id = j;
-                c.is_aabb = geo.is_aabb;
-                c.hit_group =
-                    (si.sbt_offset & 0xFFFFFF) + g * (batch.sbt_stride & 0xF) + (batch.sbt_offset & 0xF);
-                c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
-                bool opaque = geo.flags & model::geometry_flag::opaque;
-                if (inst_flags & model::instance_flag::force_opaque) opaque = true;
-                if (inst_flags & model::instance_flag::force_no_opaque) opaque = false;
-                if (flags & model::ray_flag::opaque) opaque = true;
-                if (flags & model::ray_flag::no_opaque) opaque = false;
-                const model::HitGroup* hg =
-                    c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;
-                std::optional<Candidate>
-                    second_root;        // a sphere whose root choice is ambiguous gives two entries
-                uint8_t near_info = 0;  // TraceScratch::edge_info of the candidate
-                if (!geo.is_aabb) {
-                    const double* v = &geo.data[size_t{j} * 9];
-                    const TriangleHit h = finish_intersection(f, projected, normal);
-                    if (!h.plane_hit) continue;
-                    const double S = std::max(
-                        {o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
-                    const double t_pos = k_eps_kappa * S;
-                    const bool grazing = std::abs(h.cos_theta) <= ctx.tol.face;
-                    double t_tol =
-                        t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
-                    t_tol = std::max(t_tol, ctx.tol.t_abs);
-                    const double md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
-                    if (md < -t_pos && !grazing) continue;
-                    if (grazing && md < -t_pos * 1e3) continue;
-                    if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
-                    c.t = h.t;
-                    c.t_tol = t_tol;
-                    c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
-                    // What watertight() needs of an ambiguous triangle within T_pos of an edge.
-                    if (!c.certain && !grazing && h.t > tmin + t_tol && h.t < tmax0 - t_tol) {
-                        uint8_t near_edges = 0;
-                        for (int e = 0; e < 3; ++e)
-                            if (std::abs(h.edge_distance[e]) <= t_pos)
-                                near_edges |= static_cast<uint8_t>(1u << e);
-                        if (near_edges != 0)
-                            near_info =
-                                near_edges | (h.n_dot_d < 0 ? edge_info_facing_negative : 0) | edge_info_near;
-                    }
-                    c.attr[0] = h.u;
-                    c.attr[1] = h.v;
-                    c.attr_tol = std::max(ctx.tol.bary_abs, t_pos / h.min_altitude);
-                    const bool front = (h.n_dot_d < 0) != flip;
-                    c.hit_kind_mask =
-                        grazing ? (hit_kind_bit(hit_kind_front_facing) | hit_kind_bit(hit_kind_back_facing))
-                                : hit_kind_bit(front ? hit_kind_front_facing : hit_kind_back_facing);
-                    if (!cull_disable) {
-                        const bool cull_back = flags & model::ray_flag::cull_back_facing_triangles;
-                        const bool cull_front = flags & model::ray_flag::cull_front_facing_triangles;
-                        if ((cull_back || cull_front) && grazing) {
-                            c.dropped = DropReason::face_culled;
-                            c.drop_certain = 0;
-                        } else if ((cull_back && !front) || (cull_front && front)) {
-                            c.dropped = DropReason::face_culled;
-                        }
-                    }
-                } else {
-                    const double* box = &geo.data[size_t{j} * 6];
-                    const double S = std::max({o_abs, max_abs3(box), max_abs3(box + 3)});
-                    const double t_pos = k_eps_kappa * S;
-                    const Slab enlarged = slab(f, box, box + 3, t_pos);
-                    if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0))
-                        continue;
-                    const Slab exact = slab(f, box, box + 3, 0);
-                    const Slab shrunk = slab(f, box, box + 3, -t_pos);
-                    const bool exact_touch =
-                        exact.hit && std::max(exact.t_enter, tmin) <= std::min(exact.t_exit, tmax0);
-                    const bool robust =
-                        shrunk.hit && std::max(shrunk.t_enter, tmin) < std::min(shrunk.t_exit, tmax0);
-                    c.box_touch = robust ? 1 : 2;
-                    c.box_entry = std::max(exact_touch ? exact.t_enter : enlarged.t_enter, tmin);
-                    c.t_tol = std::max(t_pos / f.d_len, ctx.tol.t_abs);  // until a shape report refines it
-                    c.exists = 0;
-                    if (hg == nullptr || !hg->intersection) {
-                        c.dropped = DropReason::no_intersection_shader;
-                    } else if (geo.shape == model::AabbShape::box) {
-                        if (exact_touch || enlarged.hit) {
-                            const Slab& s = exact_touch ? exact : enlarged;
-                            int axis = 0;
-                            for (int a = 1; a < 3; ++a)
-                                if (s.near_t[a] > s.near_t[axis]) axis = a;
-                            const double t_hit = std::max(s.t_enter, tmin);
-                            const double dmin = std::max(std::abs(f.d[axis]), 1e-300);
-                            const double tol = t_pos / dmin + 4 * eps32 * std::abs(t_hit) + ctx.tol.t_abs;
-                            c.t = t_hit;
-                            c.t_tol = tol;
-                            uint32_t kinds = 0;
-                            if (s.t_enter < tmin + tol) kinds |= hit_kind_bit(hit_kind_box_inside);
-                            if (s.t_enter > tmin - tol)
-                                for (int a = 0; a < 3; ++a)
-                                    if (f.d[a] != 0 &&
-                                        s.near_t[a] >= s.t_enter - t_pos / std::abs(f.d[a]) - tol)
-                                        kinds |= hit_kind_bit(2 * a + (f.d[a] < 0 ? 1 : 0));
-                            c.hit_kind_mask = kinds;
-                            const bool kind_fixed = std::popcount(kinds) == 1;
-                            const int kind_axis = s.t_enter < tmin ? -1 : axis;
-                            double p[3], q[3];
-                            double attr_tol = 0;
-                            for (int a = 0; a < 3; ++a) {
-                                p[a] = f.o[a] + t_hit * f.d[a];
-                                const double ext = box[3 + a] - box[a];
-                                q[a] = ext > 0 ? (p[a] - box[a]) / ext : 0.0;
-                                if (ext > 0)
-                                    attr_tol = std::max(attr_tol, (t_pos + std::abs(f.d[a]) * tol) / ext);
-                            }
-                            if (kind_axis < 0) {
-                                c.attr[0] = q[0], c.attr[1] = q[1];
-                            } else {
-                                c.attr[0] = q[(kind_axis + 1) % 3], c.attr[1] = q[(kind_axis + 2) % 3];
-                            }
-                            c.attr_tol =
-                                kind_fixed ? attr_tol + 1e-6 : 2.0;  // tied faces: attributes unchecked
-                            const bool hit_exact = exact_touch;
-                            c.exists = 1;
-                            c.certain = robust && hit_exact && t_hit < tmax0 - tol &&
-                                        (shrunk.t_exit - shrunk.t_enter) > 0 && exact.t_exit > tmin + tol;
-                        }
-                    } else {
-                        double cen[3], oc[3];
-                        double r = inf;
-                        for (int a = 0; a < 3; ++a) {
-                            cen[a] = 0.5 * (box[a] + box[3 + a]);
-                            r = std::min(r, 0.5 * (box[3 + a] - box[a]));
-                            oc[a] = f.o[a] - cen[a];
-                        }
-                        const double aa = f.d_len2, bb = dot3(oc, f.d), kk = dot3(oc, oc) - r * r;
-                        const double disc = bb * bb - aa * kk;
-                        const double oc_len = std::sqrt(dot3(oc, oc));
-                        const double db = f.d_len * t_pos, dk = 2 * oc_len * t_pos + t_pos * t_pos;
-                        const double ddisc = 2 * std::abs(bb) * db + aa * dk +
-                                             8 * eps32 * (bb * bb + aa * (oc_len * oc_len + r * r));
-                        if (disc >= -ddisc && r > 0) {
-                            const double sq = std::sqrt(std::max(disc, 0.0));
-                            const double dsq = std::min(ddisc / (2 * std::max(sq, 1e-300)), std::sqrt(ddisc));
-                            const double roots[2] = {(-bb - sq) / aa, (-bb + sq) / aa};
-                            const bool disc_certain = disc > ddisc;
-                            double tol[2];
-                            bool possible[2], certain[2];
-                            for (int root = 0; root < 2; ++root) {
-                                tol[root] =
-                                    (db + dsq) / aa + 4 * eps32 * std::abs(roots[root]) + ctx.tol.t_abs;
-                                possible[root] =
-                                    roots[root] >= tmin - tol[root] && roots[root] <= tmax0 + tol[root];
-                                certain[root] = disc_certain && roots[root] > tmin + tol[root] &&
-                                                roots[root] < tmax0 - tol[root];
-                            }
-                            possible[1] = possible[1] && !certain[0];
-                            certain[1] = certain[1] && !possible[0];
-                            certain[0] = certain[0] && true;
-                            bool first_root = true;
-                            for (int root = 0; root < 2; ++root) {
-                                if (!possible[root]) continue;
-                                Candidate alt = c;
-                                alt.exists = 1;
-                                alt.certain = certain[root];
-                                alt.t = roots[root];
-                                alt.t_tol = tol[root];
-                                alt.hit_kind_mask = hit_kind_bit(static_cast<uint32_t>(root));
-                                for (int ax = 0; ax < 2; ++ax)
-                                    alt.attr[ax] = (f.o[ax] + roots[root] * f.d[ax] - cen[ax]) / r;
-                                alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + 1e-6;
-                                if (first_root) {
-                                    c = alt;
-                                    first_root = false;
-                                } else {
-                                    alt.box_touch =
-                                        0;  // the intersection obligation stays with the first entry
-                                    second_root = alt;
-                                }
-                            }
-                        }
-                    }
-                    if (c.dropped == DropReason::none &&
-                        (((flags & model::ray_flag::cull_opaque) && opaque) ||
-                         ((flags & model::ray_flag::cull_no_opaque) && !opaque))) {
-                        c.dropped = DropReason::opacity_culled;
-                    }
-                }
-                if (!geo.is_aabb && c.dropped == DropReason::none &&
-                    (((flags & model::ray_flag::cull_opaque) && opaque) ||
-                     ((flags & model::ray_flag::cull_no_opaque) && !opaque)))
-                    c.dropped = DropReason::opacity_culled;
-                if (hg == nullptr) {
-                    undefined = true;
-                    continue;
-                }
-                c.has_closest_hit = hg->closest_hit;
-                if (!opaque && hg->any_hit) {
-                    switch (hg->any_hit_action) {
-                        case model::AnyHitAction::accept:
-                            c.any_hit = AnyHitBehaviour::accept;
-                            break;
-                        case model::AnyHitAction::ignore:
-                            c.any_hit = AnyHitBehaviour::ignore;
-                            break;
-                        case model::AnyHitAction::terminate:
-                            c.any_hit = AnyHitBehaviour::terminate;
-                            break;
-                        case model::AnyHitAction::ignore_even_primitives:
-                            c.any_hit = (j % 2 == 0) ? AnyHitBehaviour::ignore : AnyHitBehaviour::accept;
-                            break;
-                    }
-                }
-                c.confirmed = c.exists && c.any_hit != AnyHitBehaviour::ignore;
-                if (c.exists && c.dropped == DropReason::none && c.any_hit == AnyHitBehaviour::ignore)
-                    c.dropped = DropReason::ignored;
-                if (second_root) {
-                    Candidate alt = *second_root;
-                    alt.has_closest_hit = c.has_closest_hit;
-                    alt.any_hit = c.any_hit;
-                    alt.dropped = c.dropped;
-                    alt.confirmed = c.confirmed;
-                    cands.push_back(alt);
-                    edge_info.push_back(0);
-                }
-                if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
-                    const double cap = 1e3 * pad / f.d_len + 1e-6 * std::abs(c.t) + ctx.tol.t_abs;
-                    t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
-                }
-                cands.push_back(c);
-                edge_info.push_back(near_info);
-            }
+            w.top = next[0];
+            return;
         }
-        // The next pending subtree the ray still meets within the range, t_far as it is now.
-        have = false;
-        while (sp > 0 && !have) {
-            top = stack[--sp];
-            have = top.entry <= t_far + t_band;
-        }
+    } else {
+        leaf_candidates(ctx, w, w.top.ref, t_far, buf, undefined);
+    }
+    // The next pending subtree the ray still meets within the range, t_far as it is now.
+    w.have = false;
+    while (w.sp > 0 && !w.have) {
+        w.top = w.stack[--w.sp];
+        w.have = w.top.entry <= t_far + w.t_band;
     }
 }
 
+void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const InstanceWalk& w, Bvh::Ref leaf,
+                                           double& t_far, RayBuffers& buf, bool& undefined) const {
+    const RefInstance& inst = *w.inst;
+    const scene::Instance& si = raw_instances[inst.index];
+    const RefBlas& rb = *inst.blas;
+    const auto& sbt = scene->sbt;
+    const scene::RayBatch& batch = *ctx.batch;
+    const uint32_t flags = batch.flags;
+    const RayFrame& f = *w.f;
+    const double* d = f.d;
+    const double k_eps_kappa = w.k_eps_kappa, o_abs = w.o_abs, pad = w.pad, tmin = w.tmin, tmax0 = w.tmax0;
+    const uint32_t inst_flags = si.flags & 0xFF;
+    const bool cull_disable = inst_flags & model::instance_flag::triangle_facing_cull_disable;
+    const bool flip = inst_flags & model::instance_flag::triangle_flip_facing;
+    std::vector<Candidate>& cands = *buf.cands;
+    std::vector<uint8_t>& edge_info = *buf.edge_info;
+    for (uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
+        const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
+        const DecodedGeometry& geo = rb.geometries[g];
+        if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
+        ProjectedTriangle projected;
+        double normal[3];
+        if (!geo.is_aabb) {
+            const double* v = &geo.data[size_t{j} * 9];
+            projected = project_triangle(f, v);
+            triangle_normal(v, normal);
+            if (triangle_rejected(f, projected, normal, pad, ctx.tol.face)) continue;
+        }
+        Candidate c;
+        c.instance_id = inst.index;
+        c.geometry_index = g;
+        c.primitive_id = j;
+        c.is_aabb = geo.is_aabb;
+        c.hit_group = (si.sbt_offset & 0xFFFFFF) + g * (batch.sbt_stride & 0xF) + (batch.sbt_offset & 0xF);
+        c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
+        bool opaque = geo.flags & model::geometry_flag::opaque;
+        if (inst_flags & model::instance_flag::force_opaque) opaque = true;
+        if (inst_flags & model::instance_flag::force_no_opaque) opaque = false;
+        if (flags & model::ray_flag::opaque) opaque = true;
+        if (flags & model::ray_flag::no_opaque) opaque = false;
+        const model::HitGroup* hg =
+            c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;
+        std::optional<Candidate> second_root;  // a sphere whose root choice is ambiguous gives two entries
+        uint8_t near_info = 0;                 // TraceScratch::edge_info of the candidate
+        if (!geo.is_aabb) {
+            const double* v = &geo.data[size_t{j} * 9];
+            const TriangleHit h = finish_intersection(f, projected, normal);
+            if (!h.plane_hit) continue;
+            const double S =
+                std::max({o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
+            const double t_pos = k_eps_kappa * S;
+            const bool grazing = std::abs(h.cos_theta) <= ctx.tol.face;
+            double t_tol = t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
+            t_tol = std::max(t_tol, ctx.tol.t_abs);
+            const double md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
+            if (md < -t_pos && !grazing) continue;
+            if (grazing && md < -t_pos * 1e3) continue;
+            if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
+            c.t = h.t;
+            c.t_tol = t_tol;
+            c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
+            // What watertight() needs of an ambiguous triangle within T_pos of an edge.
+            if (!c.certain && !grazing && h.t > tmin + t_tol && h.t < tmax0 - t_tol) {
+                uint8_t near_edges = 0;
+                for (int e = 0; e < 3; ++e)
+                    if (std::abs(h.edge_distance[e]) <= t_pos) near_edges |= static_cast<uint8_t>(1u << e);
+                if (near_edges != 0)
+                    near_info = near_edges | (h.n_dot_d < 0 ? edge_info_facing_negative : 0) | edge_info_near;
+            }
+            c.attr[0] = h.u;
+            c.attr[1] = h.v;
+            c.attr_tol = std::max(ctx.tol.bary_abs, t_pos / h.min_altitude);
+            const bool front = (h.n_dot_d < 0) != flip;
+            c.hit_kind_mask = grazing
+                                  ? (hit_kind_bit(hit_kind_front_facing) | hit_kind_bit(hit_kind_back_facing))
+                                  : hit_kind_bit(front ? hit_kind_front_facing : hit_kind_back_facing);
+            if (!cull_disable) {
+                const bool cull_back = flags & model::ray_flag::cull_back_facing_triangles;
+                const bool cull_front = flags & model::ray_flag::cull_front_facing_triangles;
+                if ((cull_back || cull_front) && grazing) {
+                    c.dropped = DropReason::face_culled;
+                    c.drop_certain = 0;
+                } else if ((cull_back && !front) || (cull_front && front)) {
+                    c.dropped = DropReason::face_culled;
+                }
+            }
+        } else {
+            const double* box = &geo.data[size_t{j} * 6];
+            const double S = std::max({o_abs, max_abs3(box), max_abs3(box + 3)});
+            const double t_pos = k_eps_kappa * S;
+            const Slab enlarged = slab(f, box, box + 3, t_pos);
+            if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0))
+                continue;
+            const Slab exact = slab(f, box, box + 3, 0);
+            const Slab shrunk = slab(f, box, box + 3, -t_pos);
+            const bool exact_touch =
+                exact.hit && std::max(exact.t_enter, tmin) <= std::min(exact.t_exit, tmax0);
+            const bool robust = shrunk.hit && std::max(shrunk.t_enter, tmin) < std::min(shrunk.t_exit, tmax0);
+            c.box_touch = robust ? 1 : 2;
+            c.box_entry = std::max(exact_touch ? exact.t_enter : enlarged.t_enter, tmin);
+            c.t_tol = std::max(t_pos / f.d_len, ctx.tol.t_abs);  // until a shape report refines it
+            c.exists = 0;
+            if (hg == nullptr || !hg->intersection) {
+                c.dropped = DropReason::no_intersection_shader;
+            } else if (geo.shape == model::AabbShape::box) {
+                if (exact_touch || enlarged.hit) {
+                    const Slab& s = exact_touch ? exact : enlarged;
+                    int axis = 0;
+                    for (int a = 1; a < 3; ++a)
+                        if (s.near_t[a] > s.near_t[axis]) axis = a;
+                    const double t_hit = std::max(s.t_enter, tmin);
+                    const double dmin = std::max(std::abs(f.d[axis]), 1e-300);
+                    const double tol = t_pos / dmin + 4 * eps32 * std::abs(t_hit) + ctx.tol.t_abs;
+                    c.t = t_hit;
+                    c.t_tol = tol;
+                    uint32_t kinds = 0;
+                    if (s.t_enter < tmin + tol) kinds |= hit_kind_bit(hit_kind_box_inside);
+                    if (s.t_enter > tmin - tol)
+                        for (int a = 0; a < 3; ++a)
+                            if (f.d[a] != 0 && s.near_t[a] >= s.t_enter - t_pos / std::abs(f.d[a]) - tol)
+                                kinds |= hit_kind_bit(2 * a + (f.d[a] < 0 ? 1 : 0));
+                    c.hit_kind_mask = kinds;
+                    const bool kind_fixed = std::popcount(kinds) == 1;
+                    const int kind_axis = s.t_enter < tmin ? -1 : axis;
+                    double p[3], q[3];
+                    double attr_tol = 0;
+                    for (int a = 0; a < 3; ++a) {
+                        p[a] = f.o[a] + t_hit * f.d[a];
+                        const double ext = box[3 + a] - box[a];
+                        q[a] = ext > 0 ? (p[a] - box[a]) / ext : 0.0;
+                        if (ext > 0) attr_tol = std::max(attr_tol, (t_pos + std::abs(f.d[a]) * tol) / ext);
+                    }
+                    if (kind_axis < 0) {
+                        c.attr[0] = q[0], c.attr[1] = q[1];
+                    } else {
+                        c.attr[0] = q[(kind_axis + 1) % 3], c.attr[1] = q[(kind_axis + 2) % 3];
+                    }
+                    c.attr_tol = kind_fixed ? attr_tol + 1e-6 : 2.0;  // tied faces: attributes unchecked
+                    const bool hit_exact = exact_touch;
+                    c.exists = 1;
+                    c.certain = robust && hit_exact && t_hit < tmax0 - tol &&
+                                (shrunk.t_exit - shrunk.t_enter) > 0 && exact.t_exit > tmin + tol;
+                }
+            } else {
+                double cen[3], oc[3];
+                double r = inf;
+                for (int a = 0; a < 3; ++a) {
+                    cen[a] = 0.5 * (box[a] + box[3 + a]);
+                    r = std::min(r, 0.5 * (box[3 + a] - box[a]));
+                    oc[a] = f.o[a] - cen[a];
+                }
+                const double aa = f.d_len2, bb = dot3(oc, f.d), kk = dot3(oc, oc) - r * r;
+                const double disc = bb * bb - aa * kk;
+                const double oc_len = std::sqrt(dot3(oc, oc));
+                const double db = f.d_len * t_pos, dk = 2 * oc_len * t_pos + t_pos * t_pos;
+                const double ddisc =
+                    2 * std::abs(bb) * db + aa * dk + 8 * eps32 * (bb * bb + aa * (oc_len * oc_len + r * r));
+                if (disc >= -ddisc && r > 0) {
+                    const double sq = std::sqrt(std::max(disc, 0.0));
+                    const double dsq = std::min(ddisc / (2 * std::max(sq, 1e-300)), std::sqrt(ddisc));
+                    const double roots[2] = {(-bb - sq) / aa, (-bb + sq) / aa};
+                    const bool disc_certain = disc > ddisc;
+                    double tol[2];
+                    bool possible[2], certain[2];
+                    for (int root = 0; root < 2; ++root) {
+                        tol[root] = (db + dsq) / aa + 4 * eps32 * std::abs(roots[root]) + ctx.tol.t_abs;
+                        possible[root] = roots[root] >= tmin - tol[root] && roots[root] <= tmax0 + tol[root];
+                        certain[root] =
+                            disc_certain && roots[root] > tmin + tol[root] && roots[root] < tmax0 - tol[root];
+                    }
+                    possible[1] = possible[1] && !certain[0];
+                    certain[1] = certain[1] && !possible[0];
+                    certain[0] = certain[0] && true;
+                    bool first_root = true;
+                    for (int root = 0; root < 2; ++root) {
+                        if (!possible[root]) continue;
+                        Candidate alt = c;
+                        alt.exists = 1;
+                        alt.certain = certain[root];
+                        alt.t = roots[root];
+                        alt.t_tol = tol[root];
+                        alt.hit_kind_mask = hit_kind_bit(static_cast<uint32_t>(root));
+                        for (int ax = 0; ax < 2; ++ax)
+                            alt.attr[ax] = (f.o[ax] + roots[root] * f.d[ax] - cen[ax]) / r;
+                        alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + 1e-6;
+                        if (first_root) {
+                            c = alt;
+                            first_root = false;
+                        } else {
+                            alt.box_touch = 0;  // the intersection obligation stays with the first entry
+                            second_root = alt;
+                        }
+                    }
+                }
+            }
+            if (c.dropped == DropReason::none && (((flags & model::ray_flag::cull_opaque) && opaque) ||
+                                                  ((flags & model::ray_flag::cull_no_opaque) && !opaque))) {
+                c.dropped = DropReason::opacity_culled;
+            }
+        }
+        if (!geo.is_aabb && c.dropped == DropReason::none &&
+            (((flags & model::ray_flag::cull_opaque) && opaque) ||
+             ((flags & model::ray_flag::cull_no_opaque) && !opaque)))
+            c.dropped = DropReason::opacity_culled;
+        if (hg == nullptr) {
+            undefined = true;
+            continue;
+        }
+        c.has_closest_hit = hg->closest_hit;
+        if (!opaque && hg->any_hit) {
+            switch (hg->any_hit_action) {
+                case model::AnyHitAction::accept:
+                    c.any_hit = AnyHitBehaviour::accept;
+                    break;
+                case model::AnyHitAction::ignore:
+                    c.any_hit = AnyHitBehaviour::ignore;
+                    break;
+                case model::AnyHitAction::terminate:
+                    c.any_hit = AnyHitBehaviour::terminate;
+                    break;
+                case model::AnyHitAction::ignore_even_primitives:
+                    c.any_hit = (j % 2 == 0) ? AnyHitBehaviour::ignore : AnyHitBehaviour::accept;
+                    break;
+            }
+        }
+        c.confirmed = c.exists && c.any_hit != AnyHitBehaviour::ignore;
+        if (c.exists && c.dropped == DropReason::none && c.any_hit == AnyHitBehaviour::ignore)
+            c.dropped = DropReason::ignored;
+        if (second_root) {
+            Candidate alt = *second_root;
+            alt.has_closest_hit = c.has_closest_hit;
+            alt.any_hit = c.any_hit;
+            alt.dropped = c.dropped;
+            alt.confirmed = c.confirmed;
+            cands.push_back(alt);
+            edge_info.push_back(0);
+        }
+        if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
+            const double cap = 1e3 * pad / f.d_len + 1e-6 * std::abs(c.t) + ctx.tol.t_abs;
+            t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
+        }
+        cands.push_back(c);
+        edge_info.push_back(near_info);
+    }
+}
+
+void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const RefInstance& inst,
+                                               const scene::Ray& ray, double& t_far, RayBuffers& buf,
+                                               bool& undefined) const {
+    InstanceWalk w;
+    if (!begin_walk(ctx, inst, ray, t_far, buf, w)) return;
+    while (w.have) advance(ctx, w, t_far, buf, undefined);
+}
+
 void ReferenceScene::Impl::watertight(const RefInstance& inst, size_t ray_first, size_t first,
+                                      std::vector<Candidate>& cands, const std::vector<uint8_t>& edge_info,
                                       TraceScratch& scratch, double& watertight_t) const {
-    std::vector<Candidate>& cands = scratch.candidates;
     // Triangles of this instance that are ambiguous only through the edge band.
     std::vector<TraceScratch::Near>& near = scratch.near;
     near.clear();
     for (size_t k = first; k < cands.size(); ++k) {
-        const uint8_t info = scratch.edge_info[k];
+        const uint8_t info = edge_info[k];
         if (!(info & edge_info_near)) continue;
         const Candidate& c = cands[k];
         const double* v = &inst.blas->geometries[c.geometry_index].data[size_t{c.primitive_id} * 9];
@@ -1122,46 +1178,67 @@ void ReferenceScene::Impl::watertight(const RefInstance& inst, size_t ray_first,
     }
 }
 
-void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
-                                     TraceScratch& scratch) const {
-    std::vector<Candidate>& cands = scratch.candidates;
+bool ReferenceScene::Impl::begin_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
+                                     size_t first) const {
     const scene::Ray& ray = ctx.batch->rays[index];
     out = ExpectedRay{};  // the result's storage is reused: every field is written here
     out.ray = index;
     out.miss_shader = ctx.batch->miss_index & 0xFFFF;
-    out.first_candidate = static_cast<uint32_t>(cands.size());
+    out.first_candidate = static_cast<uint32_t>(first);
     out.watertight_t = inf;
     if (!finite_ray(ray) || out.miss_shader >= scene->sbt.miss_shaders) {
         out.undefined = 1;
-        return;
+        return false;
     }
-    const uint32_t cull_mask = ctx.batch->cull_mask & 0xFF;
-    double t_far = ray.tmax;
+    return true;
+}
+
+namespace {
+
+// The TLAS walk's test of an instance box: met within a band that grows with the box's magnitude
+// and the origin's, t_far as it is when the box is reached.
+struct WorldRay {
+    double o[3], inv_d[3];
+    double world_pad;
+};
+WorldRay world_ray(const scene::Ray& ray) {
+    WorldRay w;
+    for (int a = 0; a < 3; ++a) w.o[a] = ray.origin[a], w.inv_d[a] = 1.0 / double{ray.direction[a]};
+    w.world_pad = 1e-5 * (max_abs3(w.o) + 1.0);
+    return w;
+}
+bool instance_box_met(const WorldRay& w, const scene::Ray& ray, const BoxF& b, double t_far) {
+    const double band = 1e-3 * (std::abs(t_far) + 1.0);
+    const double pad = w.world_pad * (1 + max_abs3(b.lo) + max_abs3(b.hi));
+    return box_entry(make_box_ray(w.o, w.inv_d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
+}
+
+}  // namespace
+
+void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
+                                     TraceScratch& scratch) const {
+    std::vector<Candidate>& cands = scratch.candidates;
     const size_t first = cands.size();
+    if (!begin_ray(ctx, index, out, first)) return;
+    const scene::Ray& ray = ctx.batch->rays[index];
+    const uint32_t cull_mask = ctx.batch->cull_mask & 0xFF;
+    RayBuffers buf{&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
+    double t_far = ray.tmax;
     bool undefined = false;
     if (!instances.empty() && cull_mask != 0) {
-        double o[3], d[3];
-        for (int a = 0; a < 3; ++a) o[a] = ray.origin[a], d[a] = ray.direction[a];
-        // Instance boxes are met within a band that grows with their magnitude and the origin's.
-        const double world_pad = 1e-5 * (max_abs3(o) + 1.0);
-        const double inv_d[3] = {1.0 / d[0], 1.0 / d[1], 1.0 / d[2]};
+        const WorldRay world = world_ray(ray);
         // A box is entered while the ray meets it within the band, t_far as it is when the box is
         // reached (so a box that was met when pushed is tested again when popped).
         struct Pending {
             Bvh::Ref ref;
             BoxF box;
         };
-        auto met = [&](const BoxF& b) {
-            const double band = 1e-3 * (std::abs(t_far) + 1.0);
-            const double pad = world_pad * (1 + max_abs3(b.lo) + max_abs3(b.hi));
-            return box_entry(make_box_ray(o, inv_d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
-        };
         Pending stack[Bvh::max_depth + 2];
         int sp = 0;
         stack[sp++] = {tlas.root, tlas.root_box};
         while (sp > 0) {
             const Pending top = stack[--sp];
-            if (!met(top.box)) continue;
+            if (!instance_box_met(world, ray, top.box, t_far)) continue;
             const Bvh::Ref ref = top.ref;
             if (ref.count == 0) {
                 const Bvh::Node& node = tlas.nodes[ref.first];
@@ -1177,12 +1254,86 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                 const RefInstance& inst = instances[i];
                 if ((raw_instances[inst.index].mask & cull_mask) == 0) continue;
                 const size_t inst_first = cands.size();
-                instance_candidates(ctx, inst, ray, t_far, scratch, undefined);
+                instance_candidates(ctx, inst, ray, t_far, buf, undefined);
                 if (cands.size() - inst_first >= 2)
-                    watertight(inst, first, inst_first, scratch, out.watertight_t);
+                    watertight(inst, first, inst_first, cands, scratch.edge_info, scratch, out.watertight_t);
             }
         }
     }
+    finish_ray(ctx, ray, out, cands, first, t_far, undefined);
+}
+
+void ReferenceScene::Impl::trace_ray_pair(const TraceContext& ctx, uint32_t index_a, uint32_t index_b,
+                                          ExpectedRay& out_a, ExpectedRay& out_b,
+                                          TraceScratch& scratch) const {
+    // What trace_ray does for each ray when the TLAS is one instance (its root a leaf of one):
+    // the instance box test, the mask, the walk, the grouping and the acceptable hits.
+    const RefInstance& inst = instances[0];
+    const uint32_t cull_mask = ctx.batch->cull_mask & 0xFF;
+    const bool visible = cull_mask != 0 && (raw_instances[inst.index].mask & cull_mask) != 0;
+    scratch.pair_candidates.clear();
+    scratch.pair_edge_info.clear();
+    struct Side {
+        uint32_t index;
+        ExpectedRay* out;
+        const scene::Ray* ray;
+        RayBuffers buf;
+        size_t first;
+        double t_far;
+        bool undefined, walking;
+        InstanceWalk walk;
+    };
+    Side side[2];  // (the walks' stacks are not cleared: begin_walk sets what a walk reads)
+    side[0].index = index_a, side[0].out = &out_a;
+    side[0].buf = {&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
+    side[0].first = scratch.candidates.size();
+    side[1].index = index_b, side[1].out = &out_b;
+    side[1].buf = {&scratch.pair_candidates, &scratch.pair_edge_info, &scratch.pair_frame,
+                   &scratch.pair_frame_valid};
+    side[1].first = 0;
+    for (Side& s : side)
+        s.ray = &ctx.batch->rays[s.index], s.t_far = 0, s.undefined = false, s.walking = false;
+    bool defined[2];
+    for (int k = 0; k < 2; ++k) {
+        Side& s = side[k];
+        defined[k] = begin_ray(ctx, s.index, *s.out, s.first);
+        if (!defined[k]) continue;
+        s.t_far = s.ray->tmax;
+        s.walking = visible && instance_box_met(world_ray(*s.ray), *s.ray, tlas.root_box, s.t_far) &&
+                    begin_walk(ctx, inst, *s.ray, s.t_far, s.buf, s.walk);
+        s.walking = s.walking && s.walk.have;
+    }
+    // In turn while both walk, then whichever is left.
+    while (side[0].walking && side[1].walking) {
+        for (Side& s : side) {
+            advance(ctx, s.walk, s.t_far, s.buf, s.undefined);
+            s.walking = s.walk.have;
+        }
+    }
+    for (Side& s : side)
+        while (s.walking) {
+            advance(ctx, s.walk, s.t_far, s.buf, s.undefined);
+            s.walking = s.walk.have;
+        }
+    for (int k = 0; k < 2; ++k) {
+        if (!defined[k]) continue;
+        Side& s = side[k];
+        std::vector<Candidate>& cands = *s.buf.cands;
+        if (cands.size() - s.first >= 2)
+            watertight(inst, s.first, s.first, cands, *s.buf.edge_info, scratch, s.out->watertight_t);
+        finish_ray(ctx, *s.ray, *s.out, cands, s.first, s.t_far, s.undefined);
+    }
+    // The second ray's candidates after the first's.
+    out_b.first_candidate = static_cast<uint32_t>(scratch.candidates.size());
+    scratch.candidates.insert(scratch.candidates.end(), scratch.pair_candidates.begin(),
+                              scratch.pair_candidates.end());
+    scratch.edge_info.insert(scratch.edge_info.end(), scratch.pair_edge_info.begin(),
+                             scratch.pair_edge_info.end());
+}
+
+void ReferenceScene::Impl::finish_ray(const TraceContext& ctx, const scene::Ray& ray, ExpectedRay& out,
+                                      std::vector<Candidate>& cands, size_t first, double t_far,
+                                      bool undefined) const {
     out.candidates_complete_to = ctx.no_shrink ? ray.tmax : t_far;
     out.candidate_count = static_cast<uint32_t>(cands.size() - first);
     if (undefined) {
@@ -1326,14 +1477,22 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
         }
     };
     std::atomic<size_t> next{0};
+    // With one instance, rays are traced two at a time (trace_ray_pair), each walk's steps filling
+    // the other's waits; the results are trace_ray's.
+    const bool pairs = impl_->instances.size() == 1;
     auto worker = [&]() {
         TraceScratch scratch;
         for (size_t c = next++; c < chunks; c = next++) {
             scratch.candidates.clear();
             scratch.edge_info.clear();
             const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
-            for (size_t i = begin; i < end; ++i)
-                impl_->trace_ray(ctx, sampled ? sample[i] : static_cast<uint32_t>(i), out.rays[i], scratch);
+            auto ray_index = [&](size_t i) { return sampled ? sample[i] : static_cast<uint32_t>(i); };
+            size_t i = begin;
+            if (pairs)
+                for (; i + 1 < end; i += 2)
+                    impl_->trace_ray_pair(ctx, ray_index(i), ray_index(i + 1), out.rays[i], out.rays[i + 1],
+                                          scratch);
+            for (; i < end; ++i) impl_->trace_ray(ctx, ray_index(i), out.rays[i], scratch);
             std::unique_lock lock(append_mutex);
             if (c == next_to_append) {
                 append(c, scratch.candidates);
