@@ -341,12 +341,16 @@ struct TraceScratch {
     // The object-space frame of the last instance traced, reused while the direction repeats.
     RayFrame frame;
     bool frame_valid = false;
-    // The same for the second ray of a pair (trace_ray_pair), whose candidates wait here until
-    // the first ray's are complete.
-    std::vector<Candidate> pair_candidates;
-    std::vector<uint8_t> pair_edge_info;
-    RayFrame pair_frame;
-    bool pair_frame_valid = false;
+    // The same for the other rays of a group (trace_ray_group), whose candidates wait here until
+    // those of the rays before them are complete.
+    struct GroupRay {
+        std::vector<Candidate> candidates;
+        std::vector<uint8_t> edge_info;
+        RayFrame frame;
+        bool frame_valid = false;
+    };
+    static constexpr int group_size = 4;
+    GroupRay group[group_size - 1];
 };
 constexpr uint8_t edge_info_facing_negative = 8, edge_info_near = 16;
 
@@ -586,10 +590,10 @@ struct ReferenceScene::Impl {
     // group numbers are unique among the ray's candidates, which begin at ray_first.
     void watertight(const RefInstance& inst, size_t ray_first, size_t first, std::vector<Candidate>& cands,
                     const std::vector<uint8_t>& edge_info, TraceScratch& scratch, double& watertight_t) const;
-    // Two rays of a scene whose TLAS holds one instance, their walks in turn; the same results as
-    // trace_ray for each, the second ray's candidates after the first's.
-    void trace_ray_pair(const TraceContext& ctx, uint32_t index_a, uint32_t index_b, ExpectedRay& out_a,
-                        ExpectedRay& out_b, TraceScratch& scratch) const;
+    // Up to TraceScratch::group_size rays of a scene whose TLAS holds one instance, their walks in
+    // turn; the same results as trace_ray for each, each ray's candidates after those before it.
+    void trace_ray_group(const TraceContext& ctx, const uint32_t* indices, ExpectedRay* outs, int count,
+                         TraceScratch& scratch) const;
     // trace_ray's parts: the ray's record and whether it is defined; its acceptable hits.
     bool begin_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, size_t first) const;
     void finish_ray(const TraceContext& ctx, const scene::Ray& ray, ExpectedRay& out,
@@ -1263,72 +1267,67 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
     finish_ray(ctx, ray, out, cands, first, t_far, undefined);
 }
 
-void ReferenceScene::Impl::trace_ray_pair(const TraceContext& ctx, uint32_t index_a, uint32_t index_b,
-                                          ExpectedRay& out_a, ExpectedRay& out_b,
-                                          TraceScratch& scratch) const {
+void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32_t* indices,
+                                           ExpectedRay* outs, int count, TraceScratch& scratch) const {
     // What trace_ray does for each ray when the TLAS is one instance (its root a leaf of one):
     // the instance box test, the mask, the walk, the grouping and the acceptable hits.
     const RefInstance& inst = instances[0];
     const uint32_t cull_mask = ctx.batch->cull_mask & 0xFF;
     const bool visible = cull_mask != 0 && (raw_instances[inst.index].mask & cull_mask) != 0;
-    scratch.pair_candidates.clear();
-    scratch.pair_edge_info.clear();
     struct Side {
-        uint32_t index;
-        ExpectedRay* out;
         const scene::Ray* ray;
         RayBuffers buf;
         size_t first;
         double t_far;
-        bool undefined, walking;
+        bool defined, undefined, walking;
         InstanceWalk walk;
     };
-    Side side[2];  // (the walks' stacks are not cleared: begin_walk sets what a walk reads)
-    side[0].index = index_a, side[0].out = &out_a;
-    side[0].buf = {&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
-    side[0].first = scratch.candidates.size();
-    side[1].index = index_b, side[1].out = &out_b;
-    side[1].buf = {&scratch.pair_candidates, &scratch.pair_edge_info, &scratch.pair_frame,
-                   &scratch.pair_frame_valid};
-    side[1].first = 0;
-    for (Side& s : side)
-        s.ray = &ctx.batch->rays[s.index], s.t_far = 0, s.undefined = false, s.walking = false;
-    bool defined[2];
-    for (int k = 0; k < 2; ++k) {
+    Side side[TraceScratch::group_size];  // (the walks are not cleared: begin_walk sets what they read)
+    for (int k = 0; k < count; ++k) {
         Side& s = side[k];
-        defined[k] = begin_ray(ctx, s.index, *s.out, s.first);
-        if (!defined[k]) continue;
+        if (k == 0) {
+            s.buf = {&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
+        } else {
+            TraceScratch::GroupRay& g = scratch.group[k - 1];
+            g.candidates.clear();
+            g.edge_info.clear();
+            s.buf = {&g.candidates, &g.edge_info, &g.frame, &g.frame_valid};
+        }
+        s.ray = &ctx.batch->rays[indices[k]];
+        s.first = s.buf.cands->size();
         s.t_far = s.ray->tmax;
-        s.walking = visible && instance_box_met(world_ray(*s.ray), *s.ray, tlas.root_box, s.t_far) &&
-                    begin_walk(ctx, inst, *s.ray, s.t_far, s.buf, s.walk);
-        s.walking = s.walking && s.walk.have;
+        s.undefined = false;
+        s.defined = begin_ray(ctx, indices[k], outs[k], s.first);
+        s.walking = s.defined && visible &&
+                    instance_box_met(world_ray(*s.ray), *s.ray, tlas.root_box, s.t_far) &&
+                    begin_walk(ctx, inst, *s.ray, s.t_far, s.buf, s.walk) && s.walk.have;
     }
-    // In turn while both walk, then whichever is left.
-    while (side[0].walking && side[1].walking) {
-        for (Side& s : side) {
+    // In turn, a step each, until every walk has ended.
+    for (bool any = true; any;) {
+        any = false;
+        for (int k = 0; k < count; ++k) {
+            Side& s = side[k];
+            if (!s.walking) continue;
             advance(ctx, s.walk, s.t_far, s.buf, s.undefined);
             s.walking = s.walk.have;
+            any = true;
         }
     }
-    for (Side& s : side)
-        while (s.walking) {
-            advance(ctx, s.walk, s.t_far, s.buf, s.undefined);
-            s.walking = s.walk.have;
-        }
-    for (int k = 0; k < 2; ++k) {
-        if (!defined[k]) continue;
+    for (int k = 0; k < count; ++k) {
         Side& s = side[k];
+        if (!s.defined) continue;
         std::vector<Candidate>& cands = *s.buf.cands;
         if (cands.size() - s.first >= 2)
-            watertight(inst, s.first, s.first, cands, *s.buf.edge_info, scratch, s.out->watertight_t);
-        finish_ray(ctx, *s.ray, *s.out, cands, s.first, s.t_far, s.undefined);
+            watertight(inst, s.first, s.first, cands, *s.buf.edge_info, scratch, outs[k].watertight_t);
+        finish_ray(ctx, *s.ray, outs[k], cands, s.first, s.t_far, s.undefined);
     }
-    // The second ray's candidates after the first's.
-    out_b.first_candidate = static_cast<uint32_t>(scratch.candidates.size());
-    scratch.candidates.insert(scratch.candidates.end(), scratch.pair_candidates.begin(),
-                              scratch.pair_candidates.end());
-    scratch.edge_info.insert(scratch.edge_info.end(), scratch.pair_edge_info.begin(),
-                             scratch.pair_edge_info.end());
+    // Each ray's candidates after those of the rays before it.
+    for (int k = 1; k < count; ++k) {
+        const TraceScratch::GroupRay& g = scratch.group[k - 1];
+        outs[k].first_candidate = static_cast<uint32_t>(scratch.candidates.size());
+        scratch.candidates.insert(scratch.candidates.end(), g.candidates.begin(), g.candidates.end());
+        scratch.edge_info.insert(scratch.edge_info.end(), g.edge_info.begin(), g.edge_info.end());
+    }
 }
 
 void ReferenceScene::Impl::finish_ray(const TraceContext& ctx, const scene::Ray& ray, ExpectedRay& out,
@@ -1477,9 +1476,9 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
         }
     };
     std::atomic<size_t> next{0};
-    // With one instance, rays are traced two at a time (trace_ray_pair), each walk's steps filling
-    // the other's waits; the results are trace_ray's.
-    const bool pairs = impl_->instances.size() == 1;
+    // With one instance, rays are traced in groups (trace_ray_group), each walk's steps filling the
+    // others' waits; the results are trace_ray's.
+    const bool groups = impl_->instances.size() == 1;
     auto worker = [&]() {
         TraceScratch scratch;
         for (size_t c = next++; c < chunks; c = next++) {
@@ -1488,10 +1487,13 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
             const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
             auto ray_index = [&](size_t i) { return sampled ? sample[i] : static_cast<uint32_t>(i); };
             size_t i = begin;
-            if (pairs)
-                for (; i + 1 < end; i += 2)
-                    impl_->trace_ray_pair(ctx, ray_index(i), ray_index(i + 1), out.rays[i], out.rays[i + 1],
-                                          scratch);
+            if (groups)
+                for (; i + 1 < end; i += TraceScratch::group_size) {
+                    const int count = static_cast<int>(std::min<size_t>(TraceScratch::group_size, end - i));
+                    uint32_t indices[TraceScratch::group_size];
+                    for (int k = 0; k < count; ++k) indices[k] = ray_index(i + k);
+                    impl_->trace_ray_group(ctx, indices, &out.rays[i], count, scratch);
+                }
             for (; i < end; ++i) impl_->trace_ray(ctx, ray_index(i), out.rays[i], scratch);
             std::unique_lock lock(append_mutex);
             if (c == next_to_append) {

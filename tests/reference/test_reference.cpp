@@ -853,11 +853,12 @@ TEST(ReferenceBvh, WideNodesHoldTheSubtreesTwoLevelsDown) {
     }
 }
 
-// With one instance the reference traces rays two at a time (their walks in turn); the result
-// must be what one ray at a time gives. A second, far instance that no ray meets makes the
-// reference trace one ray at a time; every ray's record and candidates must be the same: through
-// grid vertices (closed fans) and edges (shared edges), at random, undefined, and an odd count.
-TEST(ReferenceScene, RaysTracedInPairsMatchRaysTracedAlone) {
+// With one instance the reference traces rays in groups (their walks in turn); the result must
+// be what one ray at a time gives. A second, far instance that no ray meets makes the reference
+// trace one ray at a time; every ray's record and candidates must be the same: through grid
+// vertices (closed fans) and edges (shared edges), at random, undefined, in a sample, and with
+// batch sizes that leave a group of three and a single ray at the end.
+TEST(ReferenceScene, RaysTracedInGroupsMatchRaysTracedAlone) {
     const model::Matrix3x4 far = {1, 0, 0, 1e6f, 0, 1, 0, 0, 0, 0, 1, 0};
     auto geometries = std::vector<scene::Geometry>{grid(20, 20, 10.0f, 0.0f), aabbs({{2, 2, -1, 3, 3, 1}})};
     const auto one = make_scene({geometries}, {instance(0)});
@@ -872,23 +873,26 @@ TEST(ReferenceScene, RaysTracedInPairsMatchRaysTracedAlone) {
         }
     for (int i = 0; i < 1000; ++i)
         rays.push_back(ray({10 * unit(rng), 10 * unit(rng), 4}, {unit(rng) - 0.5f, unit(rng) - 0.5f, -1}));
-    rays.insert(rays.begin() + 7, ray({NAN, 1, 4}, {0, 0, -1}));  // undefined, in the middle of a pair
-    auto b = batch(rays);
-    b.launch_width = static_cast<uint32_t>(rays.size());
-    ASSERT_EQ(rays.size() % 2, 1u);
-    for (int sampled = 0; sampled < 2; ++sampled) {
-        reference::TraceOptions opt;
-        if (sampled) opt.sample = 333;
-        auto paired = trace(one, b, opt);
-        auto alone = trace(two, b, opt);
-        ASSERT_EQ(paired.rays.size(), alone.rays.size());
-        size_t with_groups = 0;
-        for (const auto& c : paired.candidates) with_groups += c.watertight_group != 0;
-        if (!sampled) {
-            EXPECT_GT(with_groups, 100u);  // the vertex and edge rays form watertight groups
+    rays.insert(rays.begin() + 6, ray({NAN, 1, 4}, {0, 0, -1}));  // undefined, inside a group
+    ASSERT_EQ(rays.size() % 4, 3u);
+    for (size_t size : {rays.size(), rays.size() - 2}) {
+        auto b = batch(std::vector<scene::Ray>(rays.begin(), rays.begin() + static_cast<long>(size)));
+        b.launch_width = static_cast<uint32_t>(size);
+        for (int sampled = 0; sampled < 2; ++sampled) {
+            reference::TraceOptions opt;
+            if (sampled) opt.sample = 333;
+            auto grouped = trace(one, b, opt);
+            auto alone = trace(two, b, opt);
+            ASSERT_EQ(grouped.rays.size(), alone.rays.size());
+            size_t with_groups = 0;
+            for (const auto& c : grouped.candidates) with_groups += c.watertight_group != 0;
+            if (!sampled) {
+                EXPECT_GT(with_groups, 100u);  // the vertex and edge rays form watertight groups
+            }
+            grouped.instances.clear(), alone.instances.clear();  // the one difference: the instance table
+            EXPECT_EQ(reference::to_bytes(grouped), reference::to_bytes(alone))
+                << size << " rays, sampled " << sampled;
         }
-        paired.instances.clear(), alone.instances.clear();  // the one difference: the instance table
-        EXPECT_EQ(reference::to_bytes(paired), reference::to_bytes(alone)) << "sampled " << sampled;
     }
 }
 
