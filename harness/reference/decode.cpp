@@ -118,8 +118,8 @@ void decode_triangles(const scene::Geometry& geo, DecodedGeometry& out) {
     out.primitive_count = geo.primitive_count;
     reserve_huge(out.data, size_t{geo.primitive_count} * 9);
     out.data.resize(size_t{geo.primitive_count} * 9);
-    out.active.assign(geo.primitive_count, 1);
-    out.degenerate.assign(geo.primitive_count, 0);
+    out.active.resize(geo.primitive_count);  // both written for every primitive below
+    out.degenerate.resize(geo.primitive_count);
     reserve_huge(out.boxes, geo.primitive_count);
     out.boxes.resize(geo.primitive_count);
     std::vector<Bounds> range_bounds(default_thread_count());
@@ -159,10 +159,9 @@ void decode_triangles(const scene::Geometry& geo, DecodedGeometry& out) {
                 if (std::isnan(p[0])) nan_x = true;
                 for (int c = 0; c < 3; ++c) v[3 * k + c] = p[c];
             }
-            if (nan_x) {
-                out.active[j] = 0;
-                continue;
-            }
+            out.active[j] = nan_x ? 0 : 1;
+            out.degenerate[j] = 0;
+            if (nan_x) continue;
             if (has_transform) {
                 for (int k = 0; k < 3; ++k) {
                     const double x = v[3 * k], y = v[3 * k + 1], z = v[3 * k + 2];

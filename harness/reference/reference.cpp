@@ -255,13 +255,12 @@ struct Lanes4 {
 };
 #endif
 
-// Where the ray enters each of four boxes within [t_lo, t_hi] (+inf: missed, or a lane not in
-// `used`); returns the lanes met, as bits. load(a, side) gives the four boxes' lo (side 0) or hi
-// (side 1) coordinates on axis a.
+// Which of four boxes the ray meets within [t_lo, t_hi] (lanes not in `used` never), as bits, and
+// where it enters them (te_lanes, of the lanes met). load(a, side) gives the four boxes' lo (side
+// 0) or hi (side 1) coordinates on axis a.
 template <typename Load>
 unsigned box_entries4(const BoxRay4& r, const Load& load, float t_lo, float t_hi, unsigned used,
-                      double entry[4]) {
-    float te_lanes[4];
+                      float te_lanes[4]) {
     unsigned met = 0;
 #if defined(__SSE2__)
     __m128 te = _mm_set1_ps(t_lo), tx = _mm_set1_ps(t_hi);
@@ -289,19 +288,14 @@ unsigned box_entries4(const BoxRay4& r, const Load& load, float t_lo, float t_hi
         if (te_lanes[lane] <= tx_lanes[lane]) met |= 1u << lane;
     met &= used;
 #endif
-    for (int lane = 0; lane < 4; ++lane) entry[lane] = (met >> lane & 1) ? double{te_lanes[lane]} : inf;
     return met;
 }
 
-// The subtrees of a wide node as four lanes: writes each lane's subtree and where the ray enters
-// its box within [t_lo, t_hi] (+inf: missed or unused); returns the lanes met, as bits.
-unsigned wide_entries(const BoxRay4& r, const Bvh::WideNode& node, float t_lo, float t_hi, Bvh::Ref ref[4],
-                      double entry[4]) {
+// The subtrees of a wide node as four lanes: which the ray meets within [t_lo, t_hi], as bits, and
+// where it enters their boxes (entry, of the lanes met).
+unsigned wide_entries(const BoxRay4& r, const Bvh::WideNode& node, float t_lo, float t_hi, float entry[4]) {
     unsigned used = 0;
-    for (int lane = 0; lane < 4; ++lane) {
-        ref[lane] = node.child[lane];
-        used |= node.child[lane].count != Bvh::unused_lane ? 1u << lane : 0u;
-    }
+    for (int lane = 0; lane < 4; ++lane) used |= node.child[lane].count != Bvh::unused_lane ? 1u << lane : 0u;
 #if defined(__SSE2__)
     return box_entries4(
         r, [&](int a, int side) { return _mm_load_ps(node.box[a][side]); }, t_lo, t_hi, used, entry);
@@ -569,7 +563,7 @@ struct ReferenceScene::Impl {
         const std::vector<Bvh::WideNode>* wide;
         double k_eps_kappa, o_abs, pad, t_band, tmin, tmax0;
         BoxRay4 box_ray4;
-        float t_lo4;
+        float t_lo4, t_hi4;  // [tmin - t_band, t_far + t_band] rounded outward (t_hi4 follows t_far)
         WalkEntry stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
         int sp;
         WalkEntry top;
@@ -757,6 +751,7 @@ bool ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance
     const double t_lo = w.tmin - w.t_band;
     w.box_ray4 = make_box_ray4(f.o, f.inv_d, w.pad, w.o_abs + rb.max_abs, t_far + w.t_band);
     w.t_lo4 = float_down(t_lo);
+    w.t_hi4 = float_up(t_far + w.t_band);
     w.sp = 0;
     const BoxRay box_ray = make_box_ray(f.o, f.inv_d, w.pad);
     w.top = {rb.bvh.root, box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + w.t_band)};
@@ -774,18 +769,17 @@ void ReferenceScene::Impl::advance(const TraceContext& ctx, InstanceWalk& w, dou
         // round trip through the stack; the others it meets are pushed, farthest first, written
         // unconditionally and kept by advancing sp (which subtree a ray enters is a coin toss for
         // the branch predictor).
-        Bvh::Ref ref[4];
-        double entry[4];
-        const unsigned met = wide_entries(w.box_ray4, (*w.wide)[w.top.ref.first], w.t_lo4,
-                                          float_up(t_far + w.t_band), ref, entry);
+        const Bvh::WideNode& node = (*w.wide)[w.top.ref.first];
+        float entry[4];
+        const unsigned met = wide_entries(w.box_ray4, node, w.t_lo4, w.t_hi4, entry);
         if (met != 0 && (met & (met - 1)) == 0) {  // one subtree met: where the sort would put it
             const int k = std::countr_zero(met);
-            w.top = {ref[k], entry[k]};
+            w.top = {node.child[k], double{entry[k]}};
             return;
         }
         if (met != 0) {
             WalkEntry next[4];
-            for (int k = 0; k < 4; ++k) next[k] = {ref[k], entry[k]};
+            for (int k = 0; k < 4; ++k) next[k] = {node.child[k], (met >> k & 1) ? double{entry[k]} : inf};
             // Sorted by entry (a network of five compare-exchanges), nearest first.
             auto order = [&](int a, int b) {
                 if (next[b].entry < next[a].entry) std::swap(next[a], next[b]);
@@ -800,6 +794,7 @@ void ReferenceScene::Impl::advance(const TraceContext& ctx, InstanceWalk& w, dou
         }
     } else {
         leaf_candidates(ctx, w, w.top.ref, t_far, buf, undefined);
+        w.t_hi4 = float_up(t_far + w.t_band);  // t_far changes in leaves only
     }
     // The next pending subtree the ray still meets within the range, t_far as it is now.
     w.have = false;
