@@ -824,13 +824,28 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
         const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
         const DecodedGeometry& geo = rb.geometries[g];
         if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
-        ProjectedTriangle projected;
-        double normal[3];
+        // A triangle's intersection and the tests that drop it, before any candidate is made.
+        TriangleHit h;
+        double t_pos = 0, t_tol = 0, md = 0;
+        bool grazing = false;
         if (!geo.is_aabb) {
             const double* v = &geo.data[size_t{j} * 9];
-            projected = project_triangle(f, v);
+            const ProjectedTriangle projected = project_triangle(f, v);
+            double normal[3];
             triangle_normal(v, normal);
             if (triangle_rejected(f, projected, normal, pad, ctx.tol.face)) continue;
+            h = finish_intersection(f, projected, normal);
+            if (!h.plane_hit) continue;
+            const double S =
+                std::max({o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
+            t_pos = k_eps_kappa * S;
+            grazing = std::abs(h.cos_theta) <= ctx.tol.face;
+            t_tol = t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
+            t_tol = std::max(t_tol, ctx.tol.t_abs);
+            md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
+            if (md < -t_pos && !grazing) continue;
+            if (grazing && md < -t_pos * 1e3) continue;
+            if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
         }
         Candidate c;
         c.instance_id = inst.index;
@@ -849,19 +864,6 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
         std::optional<Candidate> second_root;  // a sphere whose root choice is ambiguous gives two entries
         uint8_t near_info = 0;                 // TraceScratch::edge_info of the candidate
         if (!geo.is_aabb) {
-            const double* v = &geo.data[size_t{j} * 9];
-            const TriangleHit h = finish_intersection(f, projected, normal);
-            if (!h.plane_hit) continue;
-            const double S =
-                std::max({o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
-            const double t_pos = k_eps_kappa * S;
-            const bool grazing = std::abs(h.cos_theta) <= ctx.tol.face;
-            double t_tol = t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
-            t_tol = std::max(t_tol, ctx.tol.t_abs);
-            const double md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
-            if (md < -t_pos && !grazing) continue;
-            if (grazing && md < -t_pos * 1e3) continue;
-            if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
             c.t = h.t;
             c.t_tol = t_tol;
             c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
