@@ -895,7 +895,7 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
         } else {
             const double* box = &geo.data[size_t{j} * 6];
             const double S = std::max({o_abs, max_abs3(box), max_abs3(box + 3)});
-            const double t_pos = k_eps_kappa * S;
+            t_pos = k_eps_kappa * S;
             const Slab enlarged = slab(f, box, box + 3, t_pos);
             if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0))
                 continue;
