@@ -79,6 +79,7 @@ void Bvh::build(std::span<const BoxF> boxes) {
     const size_t n = boxes.size();
     nodes.clear();
     items.clear();
+    wide.clear();
     root = {};
     root_box = empty_box;
     if (n == 0) return;
@@ -200,11 +201,10 @@ void Bvh::build(std::span<const BoxF> boxes) {
         }
     }
     root_box = node_box[0];
+    widen();
 }
 
 void Bvh::widen() {
-    wide.clear();
-    if (nodes.empty()) return;
     reserve_huge(wide, nodes.size());  // never more wide nodes than nodes: no reallocation below
     wide.emplace_back();
     widen_todo_.assign(1, {0u, 0u});

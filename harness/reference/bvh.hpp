@@ -47,8 +47,9 @@ struct Bvh {
     Ref root{};                   // a leaf when there are at most leaf_size items
     std::vector<Node> nodes;      // children always come after their parent
     std::vector<uint32_t> items;  // item (box) indices, in leaf order
-    // The same tree two levels a node (filled by widen()): wide[0] is the root's when root is a
-    // node, and children come after their parent.
+    // The same tree two levels a node: wide[0] is the root's when root is a node, and children
+    // come after their parent. A traversal of `wide` meets the same subtrees with the same boxes
+    // as one of `nodes` that tests a node's grandchildren together.
     std::vector<WideNode> wide;
 
     bool empty() const { return items.empty(); }
@@ -57,11 +58,9 @@ struct Bvh {
     // storage of the last build (the nodes, the items and the build's own buffers below), as a
     // device builds into an acceleration structure and scratch buffer it owns.
     void build(std::span<const BoxF> boxes);
-    // Fills `wide` from `nodes` (after build). A traversal of `wide` meets the same subtrees
-    // with the same boxes as one of `nodes` that tests a node's grandchildren together.
-    void widen();
 
   private:
+    void widen();                               // fills `wide` from `nodes` (the last step of build)
     std::vector<uint64_t> keys_, sort_buffer_;  // (Morton code << 32 | item)
     std::vector<BoxF> node_box_;
     std::vector<std::pair<uint32_t, uint32_t>> widen_todo_;  // (node, wide node)

@@ -554,9 +554,9 @@ struct ReferenceScene::Impl {
         Bvh::Ref ref;
         double entry;  // where the ray enters the subtree's box (+inf: not met)
     };
-    // One ray's traversal of one instance's BLAS, resumable step by step (advance), so that two
-    // rays can be walked in turn: each step is a chain of dependent loads and compares, and the
-    // other ray's step fills the wait.
+    // One ray's traversal of one instance's BLAS, resumable step by step (advance), so that
+    // several rays can be walked in turn: each step is a chain of dependent loads and compares,
+    // and the other rays' steps fill the wait.
     struct InstanceWalk {
         const RefInstance* inst;
         const RayFrame* f;
@@ -569,8 +569,9 @@ struct ReferenceScene::Impl {
         WalkEntry top;
         bool have;  // top is still to be visited
     };
-    // Sets up the walk of `inst` (false: the object-space direction is zero, nothing to walk).
-    bool begin_walk(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray, double t_far,
+    // Sets up the walk of `inst` (w.have false: nothing to walk, as when the object-space
+    // direction is zero or the ray misses the BLAS's box).
+    void begin_walk(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray, double t_far,
                     RayBuffers& buf, InstanceWalk& w) const;
     // One step: a wide node's four subtrees, or a leaf's candidates; then the next pending subtree.
     void advance(const TraceContext& ctx, InstanceWalk& w, double& t_far, RayBuffers& buf,
@@ -613,7 +614,6 @@ void ReferenceScene::rebuild(const SceneState& state) {
             rb.geometries.clear();
             rb.items.clear();
             rb.bvh.build({});
-            rb.bvh.widen();
             continue;
         }
         decode_blas(*state.blas_states[b], rb.geometries);
@@ -649,7 +649,6 @@ void ReferenceScene::rebuild(const SceneState& state) {
             boxes = gathered;
         }
         rb.bvh.build(boxes);
-        rb.bvh.widen();
         reserve_huge(rb.items, items.size());
         rb.items.resize(items.size());
         parallel_ranges(items.size(), 65536, [&](unsigned, size_t first, size_t last) {
@@ -716,7 +715,7 @@ uint64_t ReferenceScene::active_primitive_count() const {
     return n;
 }
 
-bool ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
+void ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
                                       double t_far, RayBuffers& buf, InstanceWalk& w) const {
     const RefBlas& rb = *inst.blas;
     double o[3], d[3];
@@ -726,7 +725,10 @@ bool ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance
         for (int c = 0; c < 3; ++c)
             o[r] += inst.inv[3 * r + c] * ray.origin[c], d[r] += inst.inv[3 * r + c] * ray.direction[c];
     }
-    if (d[0] == 0 && d[1] == 0 && d[2] == 0) return false;
+    if (d[0] == 0 && d[1] == 0 && d[2] == 0) {
+        w.have = false;
+        return;
+    }
     RayFrame& frame = *buf.frame;
     if (*buf.frame_valid && std::memcmp(frame.d, d, sizeof d) == 0) {  // bitwise: -0 and +0 differ in 1/d
         for (int a = 0; a < 3; ++a) frame.o[a] = o[a];
@@ -756,7 +758,6 @@ bool ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance
     const BoxRay box_ray = make_box_ray(f.o, f.inv_d, w.pad);
     w.top = {rb.bvh.root, box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + w.t_band)};
     w.have = w.top.entry < inf;
-    return true;
 }
 
 void ReferenceScene::Impl::advance(const TraceContext& ctx, InstanceWalk& w, double& t_far, RayBuffers& buf,
@@ -1056,7 +1057,7 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
                                                const scene::Ray& ray, double& t_far, RayBuffers& buf,
                                                bool& undefined) const {
     InstanceWalk w;
-    if (!begin_walk(ctx, inst, ray, t_far, buf, w)) return;
+    begin_walk(ctx, inst, ray, t_far, buf, w);
     while (w.have) advance(ctx, w, t_far, buf, undefined);
 }
 
@@ -1276,8 +1277,8 @@ void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32
         RayBuffers buf;
         size_t first;
         double t_far;
-        bool defined, undefined, walking;
-        InstanceWalk walk;
+        bool defined, undefined;
+        InstanceWalk walk;  // walk.have: still walking
     };
     Side side[TraceScratch::group_size];  // (the walks are not cleared: begin_walk sets what they read)
     for (int k = 0; k < count; ++k) {
@@ -1295,18 +1296,17 @@ void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32
         s.t_far = s.ray->tmax;
         s.undefined = false;
         s.defined = begin_ray(ctx, indices[k], outs[k], s.first);
-        s.walking = s.defined && visible &&
-                    instance_box_met(world_ray(*s.ray), *s.ray, tlas.root_box, s.t_far) &&
-                    begin_walk(ctx, inst, *s.ray, s.t_far, s.buf, s.walk) && s.walk.have;
+        s.walk.have = false;
+        if (s.defined && visible && instance_box_met(world_ray(*s.ray), *s.ray, tlas.root_box, s.t_far))
+            begin_walk(ctx, inst, *s.ray, s.t_far, s.buf, s.walk);
     }
     // In turn, a step each, until every walk has ended.
     for (bool any = true; any;) {
         any = false;
         for (int k = 0; k < count; ++k) {
             Side& s = side[k];
-            if (!s.walking) continue;
+            if (!s.walk.have) continue;
             advance(ctx, s.walk, s.t_far, s.buf, s.undefined);
-            s.walking = s.walk.have;
             any = true;
         }
     }
@@ -1483,15 +1483,16 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
             scratch.edge_info.clear();
             const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
             auto ray_index = [&](size_t i) { return sampled ? sample[i] : static_cast<uint32_t>(i); };
-            size_t i = begin;
             if (groups)
-                for (; i + 1 < end; i += TraceScratch::group_size) {
+                for (size_t i = begin; i < end; i += TraceScratch::group_size) {
                     const int count = static_cast<int>(std::min<size_t>(TraceScratch::group_size, end - i));
                     uint32_t indices[TraceScratch::group_size];
                     for (int k = 0; k < count; ++k) indices[k] = ray_index(i + k);
                     impl_->trace_ray_group(ctx, indices, &out.rays[i], count, scratch);
                 }
-            for (; i < end; ++i) impl_->trace_ray(ctx, ray_index(i), out.rays[i], scratch);
+            else
+                for (size_t i = begin; i < end; ++i)
+                    impl_->trace_ray(ctx, ray_index(i), out.rays[i], scratch);
             std::unique_lock lock(append_mutex);
             if (c == next_to_append) {
                 append(c, scratch.candidates);

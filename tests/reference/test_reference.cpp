@@ -777,10 +777,7 @@ TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
         EXPECT_EQ(again.items, bvh.items);
         reference::Bvh reused;
         reused.build(std::vector<reference::BoxF>(boxes.begin(), boxes.begin() + (n + 1) / 2));
-        reused.widen();
         reused.build(boxes);
-        reused.widen();
-        bvh.widen();
         EXPECT_EQ(reused.items, bvh.items);
         ASSERT_EQ(reused.nodes.size(), bvh.nodes.size());
         ASSERT_EQ(reused.wide.size(), bvh.wide.size());
@@ -792,7 +789,7 @@ TEST(ReferenceBvh, LeavesCoverEveryItemAndBoxesAreConservative) {
     }
 }
 
-// widen(): every wide node holds, lane for lane, the subtrees two levels below its binary node
+// The wide nodes: every one holds, lane for lane, the subtrees two levels below its binary node
 // (one level for a leaf child) with their boxes bit for bit, and nothing else.
 TEST(ReferenceBvh, WideNodesHoldTheSubtreesTwoLevelsDown) {
     std::mt19937_64 rng(5);
@@ -806,7 +803,6 @@ TEST(ReferenceBvh, WideNodesHoldTheSubtreesTwoLevelsDown) {
         }
         reference::Bvh bvh;
         bvh.build(boxes);
-        bvh.widen();
         if (bvh.root.count != 0) {
             EXPECT_TRUE(bvh.wide.empty());
             continue;
