@@ -2,4 +2,4 @@
 # of a run with them. The JSON library stays private to the .cpp files.
 add_library(asb_baseline STATIC baseline.cpp baseline_json.cpp)
 target_include_directories(asb_baseline PUBLIC ${CMAKE_SOURCE_DIR}/harness)
-target_link_libraries(asb_baseline PUBLIC asb_measure asb_run_result PRIVATE asb_io nlohmann_json::nlohmann_json)
+target_link_libraries(asb_baseline PUBLIC asb_measure asb_result PRIVATE asb_io nlohmann_json::nlohmann_json)

@@ -18,7 +18,7 @@ bool same_doubles(const std::vector<double>& a, const std::vector<double>& b) {
     return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), same_double);
 }
 
-bool same_device(const runner::DeviceIdentity& a, const runner::DeviceIdentity& b) {
+bool same_device(const result::DeviceIdentity& a, const result::DeviceIdentity& b) {
     return a.name == b.name && a.driver_name == b.driver_name && a.driver_info == b.driver_info &&
            a.driver_version == b.driver_version && a.vendor_id == b.vendor_id && a.device_id == b.device_id &&
            a.api_version == b.api_version && a.driver_uuid == b.driver_uuid &&
@@ -40,21 +40,21 @@ std::string summary_text(const measure::TimingStats& stats) {
     return "median " + seconds_text(stats.median) + " (" + std::to_string(stats.samples.size()) + " samples)";
 }
 
-bool case_ran(runner::Verdict verdict) {
-    return verdict == runner::Verdict::passed || verdict == runner::Verdict::failed ||
-           verdict == runner::Verdict::expected_failure || verdict == runner::Verdict::unexpected_pass;
+bool case_ran(result::Verdict verdict) {
+    return verdict == result::Verdict::passed || verdict == result::Verdict::failed ||
+           verdict == result::Verdict::expected_failure || verdict == result::Verdict::unexpected_pass;
 }
 
 // The run's cases with their verdicts mapped; throws on duplicate names.
-std::map<std::string, const runner::CaseResult*> cases_by_name(const runner::RunResult& run) {
-    std::map<std::string, const runner::CaseResult*> cases;
-    for (const runner::CaseResult& result : run.cases)
+std::map<std::string, const result::CaseResult*> cases_by_name(const result::RunResult& run) {
+    std::map<std::string, const result::CaseResult*> cases;
+    for (const result::CaseResult& result : run.cases)
         if (!cases.emplace(result.name, &result).second)
             throw BaselineError("run " + run.run_id + ": two cases are named \"" + result.name + "\"");
     return cases;
 }
 
-BaselineCase baseline_case_of(const runner::CaseResult& result, runner::Verdict verdict) {
+BaselineCase baseline_case_of(const result::CaseResult& result, result::Verdict verdict) {
     BaselineCase entry;
     entry.verdict = verdict;
     entry.reason = result.reason;
@@ -65,7 +65,7 @@ BaselineCase baseline_case_of(const runner::CaseResult& result, runner::Verdict 
     return entry;
 }
 
-Baseline build_baseline(const Baseline* existing, const runner::RunResult& run,
+Baseline build_baseline(const Baseline* existing, const result::RunResult& run,
                         bool allow_unexpected_failures, bool keep_cases_not_in_run) {
     if (run.device.baseline_key.empty())
         throw BaselineError("run " + run.run_id + ": the device has no baseline key");
@@ -82,13 +82,13 @@ Baseline build_baseline(const Baseline* existing, const runner::RunResult& run,
 
     std::string unexpected;
     for (const auto& [name, result] : cases_by_name(run)) {
-        runner::Verdict verdict =
+        result::Verdict verdict =
             apply_expectation(result->verdict, baseline.expected_failures.count(name) > 0);
-        if (verdict == runner::Verdict::expected_failure && !baseline.expected_failures.count(name))
+        if (verdict == result::Verdict::expected_failure && !baseline.expected_failures.count(name))
             baseline.expected_failures.emplace(name,
                                                result->reason.empty() ? "expected failure" : result->reason);
         if (is_failing(verdict)) {
-            unexpected += "\n  " + name + ": " + std::string(runner::to_string(verdict));
+            unexpected += "\n  " + name + ": " + std::string(result::to_string(verdict));
             if (!result->reason.empty()) unexpected += " (" + result->reason + ")";
         }
         baseline.cases.emplace(name, baseline_case_of(*result, verdict));
@@ -133,7 +133,7 @@ void compare_exact_metrics(Comparison& comparison, const std::string& case_name,
 }
 
 void compare_facts(Comparison& comparison, const std::string& case_name, const BaselineCase& before,
-                   const runner::CaseResult& now) {
+                   const result::CaseResult& now) {
     std::set<std::string> names;
     for (const auto& [name, value] : before.facts) names.insert(name);
     for (const auto& [name, value] : now.facts) names.insert(name);
@@ -148,7 +148,7 @@ void compare_facts(Comparison& comparison, const std::string& case_name, const B
 }
 
 void compare_case_timings(Comparison& comparison, const std::string& case_name, const BaselineCase& before,
-                          const runner::CaseResult& now, const CompareOptions& options) {
+                          const result::CaseResult& now, const CompareOptions& options) {
     for (const auto& [name, summary] : before.timings) {
         auto found = now.timings.find(name);
         if (found == now.timings.end()) {
@@ -264,7 +264,7 @@ measure::TimingStats to_timing_stats(const TimingSummary& summary) {
 }
 
 std::filesystem::path baseline_path(const std::filesystem::path& baselines_folder,
-                                    const runner::DeviceIdentity& device) {
+                                    const result::DeviceIdentity& device) {
     const std::string& key = device.baseline_key;
     bool valid = !key.empty() && key != "." && key != ".." && std::all_of(key.begin(), key.end(), [](char c) {
         return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
@@ -275,34 +275,34 @@ std::filesystem::path baseline_path(const std::filesystem::path& baselines_folde
     return baselines_folder / (key + ".json");
 }
 
-runner::Verdict apply_expectation(runner::Verdict observed, bool expected_to_fail) {
+result::Verdict apply_expectation(result::Verdict observed, bool expected_to_fail) {
     if (!expected_to_fail) return observed;
-    if (observed == runner::Verdict::failed) return runner::Verdict::expected_failure;
-    if (observed == runner::Verdict::passed) return runner::Verdict::unexpected_pass;
+    if (observed == result::Verdict::failed) return result::Verdict::expected_failure;
+    if (observed == result::Verdict::passed) return result::Verdict::unexpected_pass;
     return observed;
 }
 
-runner::Verdict expected_verdict(const Baseline& baseline, const runner::CaseResult& result) {
+result::Verdict expected_verdict(const Baseline& baseline, const result::CaseResult& result) {
     return apply_expectation(result.verdict, baseline.expected_failures.count(result.name) > 0);
 }
 
-void apply_expected_failures(const Baseline& baseline, runner::RunResult& run) {
-    for (runner::CaseResult& result : run.cases) {
+void apply_expected_failures(const Baseline& baseline, result::RunResult& run) {
+    for (result::CaseResult& result : run.cases) {
         auto expectation = baseline.expected_failures.find(result.name);
         if (expectation == baseline.expected_failures.end()) continue;
-        runner::Verdict mapped = apply_expectation(result.verdict, true);
-        if (mapped == runner::Verdict::expected_failure)
+        result::Verdict mapped = apply_expectation(result.verdict, true);
+        if (mapped == result::Verdict::expected_failure)
             result.reason = "expected failure: " + expectation->second +
                             (result.reason.empty() ? "" : " (observed: " + result.reason + ")");
-        else if (mapped == runner::Verdict::unexpected_pass)
+        else if (mapped == result::Verdict::unexpected_pass)
             result.reason = "passed, but expected to fail: " + expectation->second;
         result.verdict = mapped;
     }
 }
 
-bool is_failing(runner::Verdict verdict) {
-    return verdict == runner::Verdict::failed || verdict == runner::Verdict::error ||
-           verdict == runner::Verdict::crashed || verdict == runner::Verdict::timed_out;
+bool is_failing(result::Verdict verdict) {
+    return verdict == result::Verdict::failed || verdict == result::Verdict::error ||
+           verdict == result::Verdict::crashed || verdict == result::Verdict::timed_out;
 }
 
 bool is_timing_derived_metric(std::string_view metric_name) {
@@ -313,10 +313,10 @@ bool is_timing_derived_metric(std::string_view metric_name) {
                        [&](std::string_view marker) { return kind.find(marker) != std::string_view::npos; });
 }
 
-std::map<std::string, ExactValue> exact_metrics_of(const runner::CaseResult& result) {
+std::map<std::string, ExactValue> exact_metrics_of(const result::CaseResult& result) {
     std::map<std::string, ExactValue> metrics;
     std::map<std::string, int> occurrences;  // "<operation>:<structure>"
-    for (const runner::BuildRecord& build : result.builds) {
+    for (const result::BuildRecord& build : result.builds) {
         // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on chained operator+ here.
         std::string prefix = build.operation;
         prefix.append(":").append(build.structure);
@@ -337,11 +337,11 @@ std::map<std::string, ExactValue> exact_metrics_of(const runner::CaseResult& res
     return metrics;
 }
 
-Baseline from_run(const runner::RunResult& run, bool allow_unexpected_failures) {
+Baseline from_run(const result::RunResult& run, bool allow_unexpected_failures) {
     return build_baseline(nullptr, run, allow_unexpected_failures, false);
 }
 
-Baseline update_baseline(const Baseline& existing, const runner::RunResult& run,
+Baseline update_baseline(const Baseline& existing, const result::RunResult& run,
                          bool allow_unexpected_failures, bool keep_cases_not_in_run) {
     return build_baseline(&existing, run, allow_unexpected_failures, keep_cases_not_in_run);
 }
@@ -396,17 +396,17 @@ std::string describe(const Change& change) {
     return text;
 }
 
-Comparison compare_with_baseline(const Baseline& baseline, const runner::RunResult& run,
+Comparison compare_with_baseline(const Baseline& baseline, const result::RunResult& run,
                                  const CompareOptions& options) {
     Comparison comparison;
     if (baseline.baseline_key != run.device.baseline_key)
         add(comparison,
             {ChangeKind::device_changed, "", "", baseline.baseline_key, run.device.baseline_key, false, {}});
 
-    const std::map<std::string, const runner::CaseResult*> current = cases_by_name(run);
-    auto regresses = [&](runner::Verdict verdict) {
+    const std::map<std::string, const result::CaseResult*> current = cases_by_name(run);
+    auto regresses = [&](result::Verdict verdict) {
         return is_failing(verdict) ||
-               (verdict == runner::Verdict::unexpected_pass && options.unexpected_pass_regresses);
+               (verdict == result::Verdict::unexpected_pass && options.unexpected_pass_regresses);
     };
     std::set<std::string> names;
     for (const auto& [name, entry] : baseline.cases) names.insert(name);
@@ -419,14 +419,14 @@ Comparison compare_with_baseline(const Baseline& baseline, const runner::RunResu
             add(comparison, {ChangeKind::case_missing,
                              name,
                              "",
-                             std::string(runner::to_string(before->second.verdict)),
+                             std::string(result::to_string(before->second.verdict)),
                              "",
                              options.missing_cases_regress,
                              {}});
             continue;
         }
-        const runner::Verdict verdict = expected_verdict(baseline, *now->second);
-        const std::string verdict_name(runner::to_string(verdict));
+        const result::Verdict verdict = expected_verdict(baseline, *now->second);
+        const std::string verdict_name(result::to_string(verdict));
         if (before == baseline.cases.end()) {
             add(comparison, {ChangeKind::case_added, name, "", "", verdict_name, regresses(verdict), {}});
             continue;
@@ -435,7 +435,7 @@ Comparison compare_with_baseline(const Baseline& baseline, const runner::RunResu
             add(comparison, {ChangeKind::verdict_changed,
                              name,
                              "",
-                             std::string(runner::to_string(before->second.verdict)),
+                             std::string(result::to_string(before->second.verdict)),
                              verdict_name,
                              regresses(verdict),
                              {}});

@@ -1,6 +1,6 @@
 // Baselines: what a device and driver did last time, as plain data in JSON, and the comparison of
 // a new run against it. One file per device and driver: baselines/<baseline_key>.json, where the
-// key is runner::DeviceIdentity::baseline_key ("<device>-<driver-version>"). No Vulkan; the JSON
+// key is result::DeviceIdentity::baseline_key ("<device>-<driver-version>"). No Vulkan; the JSON
 // library stays in the .cpp files.
 //
 // File format (schema_version 1). Fields in a fixed order, maps sorted by key; doubles
@@ -63,7 +63,7 @@
 
 #include "measure/statistics.hpp"
 #include "measure/timing.hpp"
-#include "runner/run_result.hpp"
+#include "result/run_result.hpp"
 
 namespace asb::baseline {
 
@@ -92,7 +92,7 @@ TimingSummary summarize_for_baseline(const measure::TimingStats&, size_t cap = m
 measure::TimingStats to_timing_stats(const TimingSummary&);
 
 struct BaselineCase {
-    runner::Verdict verdict = runner::Verdict::passed;  // after applying expected failures
+    result::Verdict verdict = result::Verdict::passed;  // after applying expected failures
     std::string reason;
     std::map<std::string, ExactValue> exact_metrics;
     std::map<std::string, std::string> facts;
@@ -103,7 +103,7 @@ struct BaselineCase {
 struct Baseline {
     int schema_version = baseline_schema_version;
     std::string baseline_key;
-    runner::DeviceIdentity device;
+    result::DeviceIdentity device;
     std::string source_run_id, source_started_utc, asbench_version;
     std::map<std::string, std::string> expected_failures;  // case name -> reason
     std::map<std::string, BaselineCase> cases;             // by case name
@@ -113,20 +113,20 @@ struct Baseline {
 // baselines_folder / "<baseline_key>.json". Throws BaselineError when the key is empty or has
 // characters outside [a-z0-9._-].
 std::filesystem::path baseline_path(const std::filesystem::path& baselines_folder,
-                                    const runner::DeviceIdentity& device);
+                                    const result::DeviceIdentity& device);
 
 // ---- expected failures ----
 
 // failed + expected -> expected_failure; passed + expected -> unexpected_pass; otherwise the
 // verdict stands (an expected failure that errors, crashes or times out is still reported as such).
-runner::Verdict apply_expectation(runner::Verdict observed, bool expected_to_fail);
+result::Verdict apply_expectation(result::Verdict observed, bool expected_to_fail);
 // The case's verdict given the baseline's expected failures (by case name).
-runner::Verdict expected_verdict(const Baseline&, const runner::CaseResult&);
+result::Verdict expected_verdict(const Baseline&, const result::CaseResult&);
 // Rewrites every case's verdict (and its reason, for the two mapped verdicts) in place.
-void apply_expected_failures(const Baseline&, runner::RunResult&);
+void apply_expected_failures(const Baseline&, result::RunResult&);
 
 // failed, error, crashed, timed_out: the verdicts a baseline refuses unless told.
-bool is_failing(runner::Verdict);
+bool is_failing(result::Verdict);
 
 // ---- making and updating ----
 
@@ -134,19 +134,19 @@ bool is_failing(runner::Verdict);
 // "per_second", "seconds", "over_rebuild", "speedup", "overhead". Those are neither stored nor
 // compared exactly (the timings they come from are compared with the U test).
 bool is_timing_derived_metric(std::string_view metric_name);
-std::map<std::string, ExactValue> exact_metrics_of(const runner::CaseResult&);
+std::map<std::string, ExactValue> exact_metrics_of(const result::CaseResult&);
 
 // A baseline of this run. Cases whose verdict is expected_failure (already mapped by the runner)
 // enter the expected-failure list with their reason. Throws BaselineError listing the cases
 // when some failed (is_failing) and allow_unexpected_failures is false, when the run has no
 // baseline key, or when two cases share a name.
-Baseline from_run(const runner::RunResult&, bool allow_unexpected_failures);
+Baseline from_run(const result::RunResult&, bool allow_unexpected_failures);
 
 // from_run, keeping `existing`'s expected-failure list and reasons (its verdicts are mapped with
 // them before the failure check) and, when keep_cases_not_in_run, the cases this run did not
 // have (a partial run updates only what it ran). Throws BaselineError also when the run's
 // baseline key is not the existing one's.
-Baseline update_baseline(const Baseline& existing, const runner::RunResult&, bool allow_unexpected_failures,
+Baseline update_baseline(const Baseline& existing, const result::RunResult&, bool allow_unexpected_failures,
                          bool keep_cases_not_in_run = true);
 
 // ---- files ----
@@ -206,6 +206,6 @@ struct Comparison {
 // when the new verdict is failing (or unexpected_pass, if the option says so); a new case when
 // it is failing. Metrics and timings are compared for cases that ran (not skipped, error,
 // crashed or timed_out) and exist on both sides.
-Comparison compare_with_baseline(const Baseline&, const runner::RunResult&, const CompareOptions& = {});
+Comparison compare_with_baseline(const Baseline&, const result::RunResult&, const CompareOptions& = {});
 
 }  // namespace asb::baseline

@@ -43,7 +43,7 @@ Json case_to_json(const BaselineCase& entry) {
     for (const auto& [name, value] : entry.exact_metrics) metrics[name] = exact_to_json(value);
     for (const auto& [name, value] : entry.facts) facts[name] = value;
     for (const auto& [name, summary] : entry.timings) timings[name] = timing_to_json(summary);
-    return Json{{"verdict", std::string(runner::to_string(entry.verdict))},
+    return Json{{"verdict", std::string(result::to_string(entry.verdict))},
                 {"reason", entry.reason},
                 {"exact_metrics", std::move(metrics)},
                 {"facts", std::move(facts)},
@@ -155,7 +155,7 @@ BaselineCase read_case(const Reader& reader) {
     BaselineCase entry;
     Reader verdict = reader.member("verdict");
     std::string verdict_name = verdict.string();
-    std::optional<runner::Verdict> parsed = runner::verdict_from_string(verdict_name);
+    std::optional<result::Verdict> parsed = result::verdict_from_string(verdict_name);
     if (!parsed) verdict.fail("unknown verdict \"" + verdict_name + "\"");
     entry.verdict = *parsed;
     entry.reason = reader.member("reason").string();
@@ -180,7 +180,7 @@ uint32_t read_uint32(const Reader& reader) {
 }  // namespace
 
 std::string to_json_text(const Baseline& baseline) {
-    const runner::DeviceIdentity& device = baseline.device;
+    const result::DeviceIdentity& device = baseline.device;
     Json expected = Json::object(), cases = Json::object();
     for (const auto& [name, reason] : baseline.expected_failures) expected[name] = reason;
     for (const auto& [name, entry] : baseline.cases) cases[name] = case_to_json(entry);

@@ -50,7 +50,7 @@ double median_of(std::vector<double> values);
 double quantile_of_sorted(const std::vector<double>& sorted, double q);
 
 // Fills samples, median, MAD, ci_low/high, ci_coverage, relative_error, outliers (indices of
-// samples outside [Q1 - 1.5 IQR, Q3 + 1.5 IQR], kept in samples). Leaves warmups, time_spent,
+// samples outside [Q1 - 1.5 IQR, Q3 + 1.5 IQR], kept in samples). Leaves method, time_spent,
 // target_reached, cpu_wall_median and error_curve at their defaults.
 TimingStats summarize(std::vector<double> samples);
 

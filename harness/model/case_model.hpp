@@ -299,6 +299,10 @@ struct Check {
     std::vector<Metric> timed;                 // empty: nothing is timed beyond one measurement of each step
     std::optional<uint32_t> reference_sample;  // check a seeded sample of this many rays
     Tolerances tolerances;
+    // Beside each steady-state timing, the isolated figure: one operation after the device idled.
+    bool isolated_timings = false;
+    // Overrides the device class's regression threshold (relative shift) for this case's timings.
+    std::optional<double> regression_threshold;
 
     bool operator==(const Check&) const = default;
 };

@@ -1,6 +1,5 @@
 #include "probes/tracer.hpp"
 
-#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -96,8 +95,7 @@ BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::R
       pipeline_(&pipeline),
       batch_(batch),
       needs_(needs),
-      aabb_table_(aabb_table),
-      timestamps_(device, 1) {
+      aabb_table_(aabb_table) {
     if (needs.intersection && !aabb_table)
         throw std::logic_error("an intersection probe needs the AABB table");
     bind_records(needs.intersection ? aabb_table : nullptr);
@@ -112,8 +110,7 @@ BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::C
       hit_group_count_(hit_group_count),
       batch_(batch),
       needs_(needs),
-      aabb_table_(&aabb_table),
-      timestamps_(device, 1) {
+      aabb_table_(&aabb_table) {
     needs_.builtins = false;  // the built-ins are those of pipeline stages
     bind_records(&aabb_table);
     bindings_.push_back({6, &hit_groups});
@@ -137,65 +134,84 @@ void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
     if (aabb_table) bindings_.push_back({5, aabb_table});
 }
 
-BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas, uint32_t ray_limit) {
-    const auto& fn = device_.fn();
+vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32_t ray_limit, bool clear_records) {
     // Descriptors are written per trace: the pipeline may be shared with other batches.
     const auto& descriptors = pipeline_ ? pipeline_->descriptors() : query_pipeline_->descriptors();
     descriptors.write(tlas, bindings_);
     const VkPipelineStageFlags stage =
         pipeline_ ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-    auto start = std::chrono::steady_clock::now();
-    VkCommandBuffer cmd = commands_.begin();
-    timestamps_.reset(cmd);
-    for (const vk::Buffer* b : {&hits_, &builtins_, &logs_})
-        if (*b) fn.vkCmdFillBuffer(cmd, b->handle(), 0, VK_WHOLE_SIZE, 0);
-    vk::barrier(device_, cmd,
-                VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
-                VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR, stage,
-                VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
-                    VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+    vk::RepeatedCommand command;
+    // Before each trace: the records cleared (the hit records, read back, only when asked; the
+    // invocation logs always, so that every repetition does the same work), then a barrier that
+    // orders the trace after the clears and after the structure builds.
+    command.prepare = [this, stage, clear_records](VkCommandBuffer cmd) {
+        for (const vk::Buffer* b : {&hits_, &builtins_, &logs_})
+            if (*b && (clear_records || b == &logs_)) device_.fn().vkCmdFillBuffer(cmd, b->handle(), 0, VK_WHOLE_SIZE, 0);
+        vk::barrier(device_, cmd,
+                    VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
+                    VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR, stage,
+                    VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                        VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR);
+    };
     const auto batch_rays = static_cast<uint32_t>(batch_.rays.size());
     const bool limited = ray_limit < batch_rays;
     const uint32_t rays = limited ? ray_limit : batch_rays;
     const uint32_t launch_width = limited ? rays : batch_.launch_width;
     const uint32_t launch_height = limited ? 1 : batch_.launch_height;
-    uint32_t push[7] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
-                        batch_.sbt_stride, batch_.miss_index, rays,
-                        hit_group_count_};
     VkDescriptorSet set = descriptors.handle();
-    uint32_t t = 0;
-    if (pipeline_) {
-        fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->handle());
-        fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->layout(), 0, 1,
-                                   &set, 0, nullptr);
-        fn.vkCmdPushConstants(cmd, pipeline_->layout(),
-                              VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_MISS_BIT_KHR |
-                                  VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR |
-                                  VK_SHADER_STAGE_INTERSECTION_BIT_KHR,
-                              0, 6 * sizeof(uint32_t), push);
-        t = timestamps_.begin(cmd, stage);
-        if (rays > 0)
-            fn.vkCmdTraceRaysKHR(cmd, &pipeline_->raygen_region(), &pipeline_->miss_region(),
-                                 &pipeline_->hit_region(), &pipeline_->callable_region(), launch_width,
-                                 launch_height, 1);
-    } else {
-        fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->handle());
-        fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->layout(), 0, 1, &set,
-                                   0, nullptr);
-        fn.vkCmdPushConstants(cmd, query_pipeline_->layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push,
-                              push);
-        t = timestamps_.begin(cmd, stage);
-        if (rays > 0) fn.vkCmdDispatch(cmd, (rays + 63) / 64, 1, 1);
-    }
-    timestamps_.end(cmd, t, stage);
-    vk::barrier(device_, cmd, stage, VK_ACCESS_SHADER_WRITE_BIT,
-                VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
-                VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_HOST_READ_BIT);
-    commands_.submit_and_wait("vkQueueSubmit (trace rays)");
-    Timing timing;
-    timing.cpu_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    timing.device_seconds = timestamps_.seconds().at(0);
-    return timing;
+    command.record = [this, rays, launch_width, launch_height, set](VkCommandBuffer cmd) {
+        const auto& fn = device_.fn();
+        uint32_t push[7] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
+                            batch_.sbt_stride, batch_.miss_index, rays,
+                            hit_group_count_};
+        if (pipeline_) {
+            fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->handle());
+            fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->layout(), 0, 1,
+                                       &set, 0, nullptr);
+            fn.vkCmdPushConstants(cmd, pipeline_->layout(),
+                                  VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_MISS_BIT_KHR |
+                                      VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR |
+                                      VK_SHADER_STAGE_INTERSECTION_BIT_KHR,
+                                  0, 6 * sizeof(uint32_t), push);
+            if (rays > 0)
+                fn.vkCmdTraceRaysKHR(cmd, &pipeline_->raygen_region(), &pipeline_->miss_region(),
+                                     &pipeline_->hit_region(), &pipeline_->callable_region(), launch_width,
+                                     launch_height, 1);
+        } else {
+            fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->handle());
+            fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->layout(), 0, 1,
+                                       &set, 0, nullptr);
+            fn.vkCmdPushConstants(cmd, query_pipeline_->layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push,
+                                  push);
+            if (rays > 0) fn.vkCmdDispatch(cmd, (rays + ray_query_group_size - 1) / ray_query_group_size, 1, 1);
+        }
+    };
+    // After each trace: its record writes finished before the next clear and the read-back.
+    command.finish = [this, stage](VkCommandBuffer cmd) {
+        vk::barrier(device_, cmd, stage, VK_ACCESS_SHADER_WRITE_BIT,
+                    VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
+                    VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_HOST_READ_BIT);
+    };
+    command.stage = stage;
+    command.what = "vkQueueSubmit (trace rays)";
+    return command;
+}
+
+BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas, uint32_t ray_limit) {
+    auto times = vk::run_repetitions(device_, commands_, command(tlas, ray_limit, true), 1);
+    timestamps_issued_ += 2;
+    return {times.device_seconds.at(0), times.cpu_seconds};
+}
+
+vk::RepetitionTimes BatchTracer::repeat(VkAccelerationStructureKHR tlas, uint32_t repetitions) {
+    auto times = vk::run_repetitions(device_, commands_, command(tlas, UINT32_MAX, false), repetitions);
+    timestamps_issued_ += 2 * repetitions;
+    return times;
+}
+
+double BatchTracer::plain_loop(VkAccelerationStructureKHR tlas, uint32_t repetitions) {
+    timestamps_issued_ += 2;
+    return vk::run_plain_loop(device_, commands_, command(tlas, UINT32_MAX, false), repetitions);
 }
 
 BatchRecords BatchTracer::read_back() {

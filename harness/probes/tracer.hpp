@@ -12,6 +12,7 @@
 #include "probes/shader_variants.hpp"
 #include "scene/scene.hpp"
 #include "vulkan/pipeline.hpp"
+#include "vulkan/repeated.hpp"
 
 namespace asb::probes {
 
@@ -42,6 +43,8 @@ uint32_t any_hit_action_code(model::AnyHitAction action);
 // The descriptor bindings of the ray-query probe.
 std::vector<VkDescriptorSetLayoutBinding> ray_query_bindings(const ProbeNeeds& needs);
 inline constexpr uint32_t ray_query_push_constant_bytes = 28;
+// The ray-query probe's workgroup width (local_size_x in shaders/probe.comp).
+inline constexpr uint32_t ray_query_group_size = 64;
 
 // Everything bound for one batch: rays in, records out.
 class BatchTracer {
@@ -62,11 +65,17 @@ class BatchTracer {
         double cpu_seconds = 0;
     };
     Timing trace(VkAccelerationStructureKHR tlas, uint32_t ray_limit = UINT32_MAX);
+    // For timing: `repetitions` traces of the whole batch in one submission (the hit records are
+    // not cleared between them; the invocation logs are), and the plain loop of the same traces.
+    vk::RepetitionTimes repeat(VkAccelerationStructureKHR tlas, uint32_t repetitions);
+    double plain_loop(VkAccelerationStructureKHR tlas, uint32_t repetitions);
     BatchRecords read_back();
-    uint64_t timestamps_issued() const { return timestamps_.issued(); }
+    uint64_t timestamps_issued() const { return timestamps_issued_; }
 
   private:
     void bind_records(const vk::Buffer* aabb_table);
+    // One trace as a repeatable command (vulkan/repeated.hpp).
+    vk::RepeatedCommand command(VkAccelerationStructureKHR tlas, uint32_t ray_limit, bool clear_records);
 
     vk::Device& device_;
     vk::Commands& commands_;
@@ -77,7 +86,7 @@ class BatchTracer {
     ProbeNeeds needs_;
     vk::Buffer rays_, hits_, builtins_, logs_;
     const vk::Buffer* aabb_table_;
-    vk::Timestamps timestamps_;
+    uint64_t timestamps_issued_ = 0;
     std::vector<std::pair<uint32_t, const vk::Buffer*>> bindings_;
 };
 

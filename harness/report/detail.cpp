@@ -6,7 +6,7 @@
 
 namespace asb::report::detail {
 
-using runner::Verdict;
+using result::Verdict;
 
 std::string_view severity_name(compare::Severity severity) {
     switch (severity) {
@@ -55,7 +55,7 @@ void widen(std::optional<ValueRange>& range, double value) {
     ++range->count;
 }
 
-std::optional<ValueRange> metric_range(const runner::CaseResult& case_result, std::string_view prefix) {
+std::optional<ValueRange> metric_range(const result::CaseResult& case_result, std::string_view prefix) {
     std::optional<ValueRange> range;
     for (const auto& [key, value] : case_result.metrics) {
         if (key.size() > prefix.size() && key.compare(0, prefix.size(), prefix) == 0) widen(range, value);
@@ -69,7 +69,7 @@ bool is_structure_build(const std::string& operation) {
 
 }  // namespace
 
-KeyMetrics key_metrics(const runner::CaseResult& case_result) {
+KeyMetrics key_metrics(const result::CaseResult& case_result) {
     KeyMetrics metrics;
     metrics.build_rate = metric_range(case_result, "blas_build_triangles_per_second:");
     metrics.trace_rate = metric_range(case_result, "trace_rays_per_second:");
@@ -208,7 +208,7 @@ std::string describe_mismatch(std::string_view batch, const compare::Mismatch& m
     return line;
 }
 
-std::vector<std::string> first_mismatch_lines(const runner::CaseResult& case_result, std::size_t limit,
+std::vector<std::string> first_mismatch_lines(const result::CaseResult& case_result, std::size_t limit,
                                               bool with_reproduce) {
     std::vector<std::string> lines;
     for (const auto& batch : case_result.batches) {

@@ -8,21 +8,21 @@
 #include <string_view>
 #include <vector>
 
-#include "runner/run_result.hpp"
+#include "result/run_result.hpp"
 
 namespace asb::report::detail {
 
-inline constexpr runner::Verdict all_verdicts[] = {
-    runner::Verdict::passed,           runner::Verdict::failed,
-    runner::Verdict::skipped,          runner::Verdict::error,
-    runner::Verdict::crashed,          runner::Verdict::timed_out,
-    runner::Verdict::expected_failure, runner::Verdict::unexpected_pass};
+inline constexpr result::Verdict all_verdicts[] = {
+    result::Verdict::passed,           result::Verdict::failed,
+    result::Verdict::skipped,          result::Verdict::error,
+    result::Verdict::crashed,          result::Verdict::timed_out,
+    result::Verdict::expected_failure, result::Verdict::unexpected_pass};
 
 std::string_view severity_name(compare::Severity severity);
 std::optional<compare::Severity> severity_from_name(std::string_view name);
 
 // Verdicts that make a run red (JUnit <failure> or <error>).
-bool verdict_is_bad(runner::Verdict verdict);
+bool verdict_is_bad(result::Verdict verdict);
 
 // Smallest and largest of several values of one kind of metric.
 struct ValueRange {
@@ -44,7 +44,7 @@ struct KeyMetrics {
     uint64_t watertight_violations = 0;
 };
 
-KeyMetrics key_metrics(const runner::CaseResult& case_result);
+KeyMetrics key_metrics(const result::CaseResult& case_result);
 
 // "1.23 M", "456 k", "12.3"; "nan", "inf" for non-finite values.
 std::string format_si(double value);
@@ -65,7 +65,7 @@ std::string sanitize_utf8(std::string_view text);
 std::string describe_mismatch(std::string_view batch, const compare::Mismatch& mismatch, bool with_reproduce);
 
 // Up to `limit` first mismatches over all batches of a case.
-std::vector<std::string> first_mismatch_lines(const runner::CaseResult& case_result, std::size_t limit,
+std::vector<std::string> first_mismatch_lines(const result::CaseResult& case_result, std::size_t limit,
                                               bool with_reproduce);
 
 }  // namespace asb::report::detail

@@ -43,7 +43,7 @@ void point_latest_at(const std::filesystem::path& reports_dir, const std::string
 }  // namespace
 
 std::filesystem::path write_report_folder(const std::filesystem::path& reports_dir,
-                                          const runner::RunResult& run,
+                                          const result::RunResult& run,
                                           const std::vector<BaselineChangeLine>* changes,
                                           const ReportFolderOptions& options) {
     check_run_id(run.run_id);

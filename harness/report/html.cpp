@@ -18,8 +18,8 @@ namespace asb::report {
 namespace {
 
 using Json = nlohmann::ordered_json;
-using runner::CaseResult;
-using runner::RunResult;
+using result::CaseResult;
+using result::RunResult;
 
 std::string html_escape(std::string_view text) {
     std::string out;
@@ -244,7 +244,7 @@ struct Plot {
     std::string extra_attributes;
 };
 
-std::optional<double> build_seconds(const CaseResult& case_result, const runner::BuildRecord& build) {
+std::optional<double> build_seconds(const CaseResult& case_result, const result::BuildRecord& build) {
     const std::string key =
         build.structure == "tlas" ? std::string("tlas_build") : "blas_build:" + build.structure;
     auto timing = case_result.timings.find(key);
@@ -397,7 +397,7 @@ std::vector<Plot> make_plots(const std::vector<RunResult>& runs, const std::vect
 
 std::string verdict_cell(const CaseResult* case_result) {
     if (!case_result) return "<td class=\"absent\">-</td>";
-    const std::string verdict(runner::to_string(case_result->verdict));
+    const std::string verdict(result::to_string(case_result->verdict));
     return "<td class=\"verdict v-" + verdict + "\" title=\"" + html_escape(case_result->reason) + "\">" +
            verdict + "</td>";
 }
@@ -481,7 +481,7 @@ std::string sizes_section(const std::vector<RunResult>& runs, const std::vector<
                html_escape(operation) + "</td>";
         for (const auto& run : runs) {
             const CaseResult* case_result = find_case(run, case_name);
-            const runner::BuildRecord* found = nullptr;
+            const result::BuildRecord* found = nullptr;
             if (case_result) {
                 for (const auto& build : case_result->builds) {
                     if (build.structure == structure && build.operation == operation) {
@@ -596,10 +596,10 @@ std::string problems_section(const std::vector<RunResult>& runs, const std::vect
     bool any = false;
     for (std::size_t r = 0; r < runs.size(); ++r) {
         for (const auto& case_result : runs[r].cases) {
-            if (case_result.verdict == runner::Verdict::passed) continue;
+            if (case_result.verdict == result::Verdict::passed) continue;
             any = true;
             out += "<details><summary>" + html_escape(case_result.name) + " on " + html_escape(names[r]) +
-                   ": " + std::string(runner::to_string(case_result.verdict)) + "</summary>\n<ul>";
+                   ": " + std::string(result::to_string(case_result.verdict)) + "</summary>\n<ul>";
             if (!case_result.reason.empty())
                 out += "<li>Reason: " + html_escape(case_result.reason) + "</li>";
             for (const auto& line : detail::first_mismatch_lines(case_result, 20, true)) {
@@ -731,7 +731,7 @@ std::string report_html(const std::vector<RunResult>& runs, const std::vector<Ba
     for (std::size_t r = 0; r < runs.size(); ++r) {
         std::map<std::string, std::string> verdicts;
         for (const auto& case_result : runs[r].cases) {
-            verdicts[case_result.name] = std::string(runner::to_string(case_result.verdict));
+            verdicts[case_result.name] = std::string(result::to_string(case_result.verdict));
         }
         data_runs.push_back(Json{{"label", names[r]},
                                  {"run_id", runs[r].run_id},

@@ -10,9 +10,9 @@ namespace asb::report {
 
 namespace {
 
-using runner::CaseResult;
-using runner::RunResult;
-using runner::Verdict;
+using result::CaseResult;
+using result::RunResult;
+using result::Verdict;
 
 constexpr std::size_t mismatches_in_failure = 10;
 
@@ -94,7 +94,7 @@ std::string counts_attrs(const SuiteCounts& counts) {
 }
 
 std::string problem_body(const CaseResult& case_result) {
-    std::string body = std::string(runner::to_string(case_result.verdict));
+    std::string body = std::string(result::to_string(case_result.verdict));
     if (!case_result.reason.empty()) body += ": " + case_result.reason;
     body += "\n";
     const auto lines = detail::first_mismatch_lines(case_result, mismatches_in_failure, true);
@@ -109,8 +109,8 @@ std::string testcase_xml(const CaseResult& case_result) {
                       attr("classname", "asbench." + tier) + attr("file", case_result.file) +
                       seconds_attr(case_result.wall_seconds);
     const std::string message =
-        case_result.reason.empty() ? std::string(runner::to_string(case_result.verdict)) : case_result.reason;
-    const std::string type(runner::to_string(case_result.verdict));
+        case_result.reason.empty() ? std::string(result::to_string(case_result.verdict)) : case_result.reason;
+    const std::string type(result::to_string(case_result.verdict));
     if (is_failure(case_result.verdict)) {
         out += ">\n      <failure" + attr("message", message) + attr("type", type) + ">" +
                xml_escape(problem_body(case_result), false) + "</failure>\n    </testcase>\n";

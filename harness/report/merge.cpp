@@ -12,8 +12,8 @@ namespace asb::report {
 
 namespace {
 
-using runner::DeviceIdentity;
-using runner::RunResult;
+using result::DeviceIdentity;
+using result::RunResult;
 
 bool same_device(const DeviceIdentity& a, const DeviceIdentity& b) {
     return a.name == b.name && a.driver_name == b.driver_name && a.driver_info == b.driver_info &&
@@ -83,7 +83,7 @@ RunResult merge_runs(const std::vector<RunResult>& shards) {
 
     const RunResult& first = shards[earliest];
     RunResult merged;
-    merged.schema_version = runner::results_schema_version;
+    merged.schema_version = result::results_schema_version;
     merged.run_id = first.run_id;
     merged.started_utc = first.started_utc;
     merged.asbench_version = first.asbench_version;
@@ -124,7 +124,7 @@ RunResult merge_runs(const std::vector<RunResult>& shards) {
     }
     merged.duration_seconds = all_times ? end - *starts[earliest] : duration_sum;
     std::sort(merged.cases.begin(), merged.cases.end(),
-              [](const runner::CaseResult& a, const runner::CaseResult& b) { return a.name < b.name; });
+              [](const result::CaseResult& a, const result::CaseResult& b) { return a.name < b.name; });
     return merged;
 }
 

@@ -92,7 +92,7 @@ void ProgressReporter::case_started(const std::string& name, std::size_t index, 
     }
 }
 
-void ProgressReporter::case_finished(const runner::CaseResult& case_result) {
+void ProgressReporter::case_finished(const result::CaseResult& case_result) {
     ++finished_;
     last_finish_ = elapsed();
     total_ = std::max(total_, finished_);
@@ -102,10 +102,10 @@ void ProgressReporter::case_finished(const runner::CaseResult& case_result) {
         verbosity_ == Verbosity::verbose || bad || (!is_terminal_ && verbosity_ == Verbosity::normal);
     if (show) {
         std::string line = std::string("[") + std::to_string(finished_) + "/" + std::to_string(total_) +
-                           "] " + std::string(runner::to_string(case_result.verdict)) + " " +
+                           "] " + std::string(result::to_string(case_result.verdict)) + " " +
                            one_line(case_result.name) + " (" +
                            detail::format_double("%.2f", case_result.wall_seconds) + " s)";
-        if (!case_result.reason.empty() && case_result.verdict != runner::Verdict::passed) {
+        if (!case_result.reason.empty() && case_result.verdict != result::Verdict::passed) {
             line += ": " + one_line(case_result.reason);
         }
         line += "\n";
@@ -120,7 +120,7 @@ void ProgressReporter::case_finished(const runner::CaseResult& case_result) {
     draw_line();
 }
 
-void ProgressReporter::finish(const runner::RunResult& run, const std::filesystem::path& report_location) {
+void ProgressReporter::finish(const result::RunResult& run, const std::filesystem::path& report_location) {
     clear_line();
     std::string out;
     if (verbosity_ != Verbosity::quiet && !run.cases.empty()) {
@@ -134,7 +134,7 @@ void ProgressReporter::finish(const runner::RunResult& run, const std::filesyste
             };
             std::string timing = metrics.timing_error ? detail::format_percent(*metrics.timing_error) : "-";
             if (metrics.timing_error && !metrics.timing_targets_reached) timing += " (missed)";
-            rows.push_back({one_line(case_result.name), std::string(runner::to_string(case_result.verdict)),
+            rows.push_back({one_line(case_result.name), std::string(result::to_string(case_result.verdict)),
                             range(metrics.build_rate, detail::format_si),
                             range(metrics.trace_rate, detail::format_si),
                             metrics.structure_bytes ? detail::format_bytes(*metrics.structure_bytes) : "-",
@@ -156,13 +156,13 @@ void ProgressReporter::finish(const runner::RunResult& run, const std::filesyste
         out += format_row(header);
         for (const auto& row : rows) out += format_row(row);
     }
-    std::map<runner::Verdict, std::size_t> counts;
+    std::map<result::Verdict, std::size_t> counts;
     for (const auto& case_result : run.cases) ++counts[case_result.verdict];
     out += std::to_string(run.cases.size()) + " case(s)";
     std::string separator = ": ";
-    for (runner::Verdict verdict : detail::all_verdicts) {
+    for (result::Verdict verdict : detail::all_verdicts) {
         if (counts[verdict] == 0) continue;
-        out += separator + std::to_string(counts[verdict]) + " " + std::string(runner::to_string(verdict));
+        out += separator + std::to_string(counts[verdict]) + " " + std::string(result::to_string(verdict));
         separator = ", ";
     }
     out += " in " + format_clock(elapsed()) + "\n";

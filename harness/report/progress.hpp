@@ -8,7 +8,7 @@
 #include <functional>
 #include <string>
 
-#include "runner/run_result.hpp"
+#include "result/run_result.hpp"
 
 namespace asb::report {
 
@@ -24,14 +24,14 @@ class ProgressReporter {
 
     // `index` counts from 0; `total` is the number of cases in the run.
     void case_started(const std::string& name, std::size_t index, std::size_t total);
-    void case_finished(const runner::CaseResult& case_result);
+    void case_finished(const result::CaseResult& case_result);
 
     // Redraws the progress line (elapsed time moves on) on a terminal; does nothing otherwise.
     void refresh();
 
     // Clears the progress line and prints the summary table (case, verdict, key metrics; quiet: only
     // the cases that did not pass), the verdict counts, and where the report is (when not empty).
-    void finish(const runner::RunResult& run, const std::filesystem::path& report_location);
+    void finish(const result::RunResult& run, const std::filesystem::path& report_location);
 
   private:
     void write(const std::string& text);

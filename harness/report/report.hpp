@@ -1,4 +1,4 @@
-// The report stage: everything a person or CI reads after a run. Turns runner::RunResult into
+// The report stage: everything a person or CI reads after a run. Turns result::RunResult into
 // results.json (the versioned schema documented in reports/README.md), summary.md, junit.xml and
 // one self-contained report.html, and reads results.json back. No JSON library in this header.
 #pragma once
@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "runner/run_result.hpp"
+#include "result/run_result.hpp"
 
 namespace asb::report {
 
@@ -24,14 +24,14 @@ struct BaselineChangeLine {
 
 // ---- results.json ----
 
-// The whole RunResult as JSON (schema runner::results_schema_version). Doubles are written so that
+// The whole RunResult as JSON (schema result::results_schema_version). Doubles are written so that
 // they read back bit-exact; NaN and infinities are written as the strings "nan", "inf", "-inf".
-std::string results_to_json(const runner::RunResult& run);
+std::string results_to_json(const result::RunResult& run);
 
 // Reads what results_to_json wrote. Throws std::runtime_error naming file_label and the JSON pointer
 // of the offending value when the text is not JSON, a required field is missing or has the wrong
-// type, a verdict name is unknown, or schema_version is not runner::results_schema_version.
-runner::RunResult results_from_json(std::string_view text, const std::string& file_label);
+// type, a verdict name is unknown, or schema_version is not result::results_schema_version.
+result::RunResult results_from_json(std::string_view text, const std::string& file_label);
 
 // ---- summary.md ----
 
@@ -39,7 +39,7 @@ runner::RunResult results_from_json(std::string_view text, const std::string& fi
 // rate, trace rate, structure size, compaction ratio, timing error reached) and, when `changes` is
 // not null, the change against the baseline; then the reasons and first mismatches of every case
 // that did not pass, and the list of changes.
-std::string summary_markdown(const runner::RunResult& run, const std::vector<BaselineChangeLine>* changes);
+std::string summary_markdown(const result::RunResult& run, const std::vector<BaselineChangeLine>* changes);
 
 // ---- junit.xml ----
 
@@ -48,7 +48,7 @@ std::string summary_markdown(const runner::RunResult& run, const std::vector<Bas
 // error => <error>; skipped => <skipped>; passed and expected_failure pass. An incomplete run adds
 // a testsuite "asbench.run" holding one <error> testcase "run_complete", so CI cannot read an
 // interrupted run as green.
-std::string junit_xml(const runner::RunResult& run);
+std::string junit_xml(const result::RunResult& run);
 
 // ---- report.html ----
 
@@ -66,7 +66,7 @@ std::vector<std::filesystem::path> default_chartjs_candidates();
 // All data lives in <script type="application/json" id="asbench-data">; every plot is a
 // <canvas id="plot-..." data-plot="..."> drawn by the page's own script, which sets
 // window.asbenchRendered (charts drawn) and window.asbenchErrors (errors caught) when done.
-std::string report_html(const std::vector<runner::RunResult>& runs,
+std::string report_html(const std::vector<result::RunResult>& runs,
                         const std::vector<BaselineChangeLine>* changes, const HtmlOptions& options = {});
 
 // ---- the report folder ----
@@ -81,7 +81,7 @@ struct ReportFolderOptions {
 // cannot name a folder ("", ".", "..", "latest", "latest.tmp", or containing '/' or NUL) or a write
 // fails.
 std::filesystem::path write_report_folder(const std::filesystem::path& reports_dir,
-                                          const runner::RunResult& run,
+                                          const result::RunResult& run,
                                           const std::vector<BaselineChangeLine>* changes,
                                           const ReportFolderOptions& options = {});
 
@@ -93,6 +93,6 @@ std::filesystem::path write_report_folder(const std::filesystem::path& reports_d
 // of the shards' durations; distinct command lines are joined by newlines. Throws
 // std::invalid_argument when there are no shards, two shards hold a case of the same name, the
 // device identities differ, or the asbench versions differ.
-runner::RunResult merge_runs(const std::vector<runner::RunResult>& shards);
+result::RunResult merge_runs(const std::vector<result::RunResult>& shards);
 
 }  // namespace asb::report

@@ -14,11 +14,11 @@ namespace asb::report {
 namespace {
 
 using Json = nlohmann::ordered_json;
-using runner::BuildRecord;
-using runner::CaseResult;
-using runner::DeviceIdentity;
-using runner::RunResult;
-using runner::WorkLedger;
+using result::BuildRecord;
+using result::CaseResult;
+using result::DeviceIdentity;
+using result::RunResult;
+using result::WorkLedger;
 
 // ---- writing ----
 
@@ -120,10 +120,21 @@ Json error_curve_to_json(const std::vector<measure::ErrorCurvePoint>& curve) {
     return out;
 }
 
+Json method_to_json(const measure::TimingMethod& method) {
+    return Json{{"kind", method.kind},
+                {"repetitions_per_submission", method.repetitions_per_submission},
+                {"submissions", method.submissions},
+                {"warmup_submissions", method.warmup_submissions},
+                {"warmup_repetitions", method.warmup_repetitions},
+                {"warmup_seconds", double_to_json(method.warmup_seconds)},
+                {"settled", method.settled},
+                {"idle_seconds", double_to_json(method.idle_seconds)}};
+}
+
 Json timing_to_json(const measure::TimingStats& stats) {
     return Json{{"samples", doubles_to_json(stats.samples)},
                 {"outliers", stats.outliers},
-                {"warmups", stats.warmups},
+                {"method", method_to_json(stats.method)},
                 {"median", double_to_json(stats.median)},
                 {"mad", double_to_json(stats.mad)},
                 {"ci_low", double_to_json(stats.ci_low)},
@@ -170,7 +181,7 @@ Json case_to_json(const CaseResult& case_result) {
                 {"file", case_result.file},
                 {"tier", case_result.tier},
                 {"tags", case_result.tags},
-                {"verdict", runner::to_string(case_result.verdict)},
+                {"verdict", result::to_string(case_result.verdict)},
                 {"reason", case_result.reason},
                 {"batches", std::move(batches)},
                 {"builds", std::move(builds)},
@@ -421,7 +432,22 @@ measure::TimingStats timing_from_json(const Reader& reader, const Json& object, 
     reader.for_each_element(object, pointer, "outliers", [&](const Json& value, const std::string& here) {
         stats.outliers.push_back(reader.as_u32(value, here));
     });
-    stats.warmups = reader.u32_at(object, pointer, "warmups");
+    // Absent from schema 1, whose timings were one repetition per submission after warm-ups.
+    if (object.contains("method")) {
+        const Json& method = reader.member(object, pointer, "method");
+        const std::string here = Reader::child(pointer, "method");
+        stats.method.kind = reader.string_at(method, here, "kind");
+        stats.method.repetitions_per_submission = reader.u32_at(method, here, "repetitions_per_submission");
+        stats.method.submissions = reader.u32_at(method, here, "submissions");
+        stats.method.warmup_submissions = reader.u32_at(method, here, "warmup_submissions");
+        stats.method.warmup_repetitions = reader.u32_at(method, here, "warmup_repetitions");
+        stats.method.warmup_seconds = reader.double_at(method, here, "warmup_seconds");
+        stats.method.settled = reader.bool_at(method, here, "settled");
+        stats.method.idle_seconds = reader.double_at(method, here, "idle_seconds");
+    } else {
+        stats.method.kind = "schema 1: one repetition per submission";
+        stats.method.warmup_repetitions = reader.u32_at(object, pointer, "warmups");
+    }
     stats.median = reader.double_at(object, pointer, "median");
     stats.mad = reader.double_at(object, pointer, "mad");
     stats.ci_low = reader.double_at(object, pointer, "ci_low");
@@ -477,7 +503,7 @@ CaseResult case_from_json(const Reader& reader, const Json& object, const std::s
     case_result.tier = reader.string_at(object, pointer, "tier");
     case_result.tags = reader.strings_at(object, pointer, "tags");
     const std::string verdict = reader.string_at(object, pointer, "verdict");
-    const auto parsed = runner::verdict_from_string(verdict);
+    const auto parsed = result::verdict_from_string(verdict);
     if (!parsed) reader.fail(Reader::child(pointer, "verdict"), "unknown verdict \"" + verdict + "\"");
     case_result.verdict = *parsed;
     case_result.reason = reader.string_at(object, pointer, "reason");
@@ -540,13 +566,15 @@ RunResult results_from_json(std::string_view text, const std::string& file_label
     if (!version.is_number_integer()) {
         reader.fail("/schema_version", "expected an integer, got " + type_name(version));
     }
-    if (version.get<int64_t>() != runner::results_schema_version) {
-        reader.fail("/schema_version", "schema version " + std::to_string(version.get<int64_t>()) +
-                                           " is not supported (this asbench reads version " +
-                                           std::to_string(runner::results_schema_version) + ")");
+    const int64_t schema = version.get<int64_t>();
+    if (schema < result::oldest_readable_results_schema_version || schema > result::results_schema_version) {
+        reader.fail("/schema_version", "schema version " + std::to_string(schema) +
+                                           " is not supported (this asbench reads versions " +
+                                           std::to_string(result::oldest_readable_results_schema_version) + " to " +
+                                           std::to_string(result::results_schema_version) + ")");
     }
     RunResult run;
-    run.schema_version = runner::results_schema_version;
+    run.schema_version = result::results_schema_version;
     run.run_id = reader.string_at(document, root, "run_id");
     run.started_utc = reader.string_at(document, root, "started_utc");
     run.duration_seconds = reader.double_at(document, root, "duration_seconds");

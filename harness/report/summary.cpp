@@ -9,8 +9,8 @@ namespace asb::report {
 
 namespace {
 
-using runner::CaseResult;
-using runner::RunResult;
+using result::CaseResult;
+using result::RunResult;
 
 // A table cell: no line breaks, pipes escaped.
 std::string cell(std::string_view text) {
@@ -62,12 +62,12 @@ std::string summary_markdown(const RunResult& run, const std::vector<BaselineCha
            detail::format_seconds(run.duration_seconds) + "\n";
     out += "- asbench " + inline_text(run.asbench_version) + ": `" + inline_text(run.command_line) + "`\n";
 
-    std::map<runner::Verdict, std::size_t> counts;
+    std::map<result::Verdict, std::size_t> counts;
     for (const auto& case_result : run.cases) ++counts[case_result.verdict];
     out += "- Cases: " + std::to_string(run.cases.size());
-    for (runner::Verdict verdict : detail::all_verdicts) {
+    for (result::Verdict verdict : detail::all_verdicts) {
         if (counts[verdict] > 0) {
-            out += ", " + std::to_string(counts[verdict]) + " " + std::string(runner::to_string(verdict));
+            out += ", " + std::to_string(counts[verdict]) + " " + std::string(result::to_string(verdict));
         }
     }
     out += "\n\n";
@@ -94,7 +94,7 @@ std::string summary_markdown(const RunResult& run, const std::vector<BaselineCha
                 timing = detail::format_percent(*metrics.timing_error);
                 if (!metrics.timing_targets_reached) timing += " (target missed)";
             }
-            std::string verdict(runner::to_string(case_result.verdict));
+            std::string verdict(result::to_string(case_result.verdict));
             if (detail::verdict_is_bad(case_result.verdict)) verdict = "**" + verdict + "**";
             out += "| " + cell(case_result.name) + " | " + cell(case_result.tier) + " | " + verdict + " | " +
                    range(metrics.build_rate, detail::format_si) + " | " +
@@ -111,11 +111,11 @@ std::string summary_markdown(const RunResult& run, const std::vector<BaselineCha
 
     bool any_not_passed = false;
     for (const auto& case_result : run.cases) {
-        if (case_result.verdict == runner::Verdict::passed) continue;
+        if (case_result.verdict == result::Verdict::passed) continue;
         if (!any_not_passed) out += "## Cases that did not pass\n\n";
         any_not_passed = true;
         out += "### " + inline_text(case_result.name) + ": " +
-               std::string(runner::to_string(case_result.verdict)) + "\n\n";
+               std::string(result::to_string(case_result.verdict)) + "\n\n";
         out += "- File: `" + inline_text(case_result.file) + "`\n";
         if (!case_result.reason.empty()) out += "- Reason: " + inline_text(case_result.reason) + "\n";
         for (const auto& line : detail::first_mismatch_lines(case_result, 5, true)) {

@@ -1,13 +1,18 @@
 # The runner: orchestrates one case through every stage, and the asbench command line.
 
-# The run data model's names (verdicts), shared by the report and the baseline stages; no Vulkan.
-add_library(asb_run_result STATIC run_result.cpp)
-target_include_directories(asb_run_result PUBLIC ${CMAKE_SOURCE_DIR}/harness)
-
-add_library(asb_runner STATIC device_pool.cpp case_runner.cpp coverage.cpp)
+add_library(asb_runner STATIC
+  device_pool.cpp
+  case_runner.cpp
+  metric_timing.cpp
+  reference_cache.cpp
+  step_structures.cpp
+  step_trace.cpp
+  step_updates.cpp
+  step_conclude.cpp
+  coverage.cpp)
 target_include_directories(asb_runner PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_link_libraries(asb_runner PUBLIC asb_probes asb_vulkan asb_reference asb_compare asb_measure asb_scene asb_model
-                                        asb_io Threads::Threads)
+                                        asb_io asb_result Threads::Threads)
 
 # Worker processes per case (fork, pipe, timeouts); results cross the pipe as results.json.
 add_library(asb_isolation STATIC isolation.cpp)

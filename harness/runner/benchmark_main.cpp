@@ -1,8 +1,11 @@
 // asbench_benchmark: every timed metric of the perf cases as a Google Benchmark, with manual
 // time from the GPU timestamps, so Google Benchmark's flags and tools (compare.py) apply:
-//   asbench_benchmark [--cases DIR|FILE]... [--tier perf] [--device SEL] [--benchmark_* ...]
+//   asbench_benchmark [--cases DIR|FILE]... [--tier perf] [--device SEL] [--plain-loop N]
+//                     [--benchmark_* ...]
 // A benchmark "<case>/<metric>" runs the whole case (builds, probes, comparison) and loops only
-// over the named metric; its other metrics are measured once.
+// over the named metric (in the steady state, as asbench run measures it, or with --plain-loop N
+// as plain loops of N repetitions with two timestamps each); its other metrics are measured once.
+// Exit 2 when nothing matches.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -38,21 +41,63 @@ std::vector<fs::path> case_files(const std::vector<std::string>& inputs) {
     return out;
 }
 
-// The number of items a metric processes: primitives of a BLAS, instances, or rays of a batch
-// (traced by the device, or by the CPU reference).
-double items_of(const runner::CaseResult& r, const std::string& metric) {
+// The number of items a metric processes: primitives of a BLAS (of every BLAS, for the batched
+// builds), instances, or rays of a batch (traced by the device, or by the CPU reference).
+double items_of(const result::CaseResult& r, const std::string& metric) {
     auto colon = metric.find(':');
     std::string kind = metric.substr(0, colon),
                 what = colon == std::string::npos ? "" : metric.substr(colon + 1);
-    for (const auto& b : r.builds)
-        if ((kind == "blas_build" && b.structure == what && b.operation == "build") ||
-            (kind == "tlas_build" && b.structure == "tlas" && b.operation == "build"))
+    double all_blases = 0;
+    for (const auto& b : r.builds) {
+        if (b.operation == "build" && b.structure != "tlas") all_blases += static_cast<double>(b.primitive_count);
+        const bool blas = b.structure == what && (b.operation == "build" || b.operation == "reused");
+        if (blas && (kind == "blas_build" || kind == "compact" || kind == "serialize" || kind == "deserialize"))
             return static_cast<double>(b.primitive_count);
+        if (kind == "tlas_build" && b.structure == "tlas" && b.operation == "build")
+            return static_cast<double>(b.primitive_count);
+    }
+    if (kind == "blas_build_batched" || kind == "blas_build_one_call_each") return all_blases;
     for (const auto& b : r.batches) {
         if (kind == "trace" && b.batch == what) return static_cast<double>(b.rays);
         if (kind == "reference" && b.batch == what) return static_cast<double>(b.rays_checked);
     }
     return 0;
+}
+
+// The Google Benchmark loop over one metric: the steady state's warm-up (measure::warm_up), then
+// one sample per iteration, taken from submissions of the warm-up's size, so that the figures are
+// those of the same method as asbench run's. With plain_loop_repetitions, each iteration is one
+// plain loop of that many repetitions (two timestamps around all of them) instead.
+measure::TimingStats benchmark_loop(benchmark::State& state, const measure::Submit& submit,
+                                    const measure::PlainLoop& plain_loop, uint32_t plain_loop_repetitions) {
+    std::vector<double> samples;
+    if (plain_loop_repetitions > 0) {
+        if (!plain_loop) {
+            state.SkipWithError("this metric is not the device's: it has no plain loop");
+            return {};
+        }
+        plain_loop(plain_loop_repetitions);  // warm-up
+        for (auto _ : state) {
+            const double t = plain_loop(plain_loop_repetitions);
+            state.SetIterationTime(t);
+            samples.push_back(t);
+        }
+        return measure::summarize(std::move(samples));
+    }
+    const measure::TimingMethod method = measure::warm_up(submit);
+    std::vector<double> queue;
+    size_t next = 0;
+    for (auto _ : state) {
+        if (next == queue.size()) {
+            queue = submit(method.repetitions_per_submission).device_seconds;
+            next = 0;
+        }
+        state.SetIterationTime(queue[next]);
+        samples.push_back(queue[next++]);
+    }
+    measure::TimingStats stats = measure::summarize(std::move(samples));
+    stats.method = method;
+    return stats;
 }
 
 }  // namespace
@@ -61,6 +106,7 @@ int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
     std::vector<std::string> inputs;
     std::string tier = "perf", device;
+    uint32_t plain_loop_repetitions = 0;
     for (int i = 1; i < argc; ++i) {
         auto value = [&](const char* flag) -> const char* {
             if (i + 1 >= argc) {
@@ -75,6 +121,16 @@ int main(int argc, char** argv) {
             tier = value("--tier");
         else if (!std::strcmp(argv[i], "--device"))
             device = value("--device");
+        else if (!std::strcmp(argv[i], "--plain-loop")) {
+            const char* text = value("--plain-loop");
+            char* end = nullptr;
+            const unsigned long n = std::strtoul(text, &end, 10);
+            if (end == text || *end != '\0' || n == 0 || n > 100000) {
+                std::fprintf(stderr, "asbench_benchmark: --plain-loop %s: expected a count from 1 to 100000\n", text);
+                return 2;
+            }
+            plain_loop_repetitions = static_cast<uint32_t>(n);
+        }
         else {
             std::fprintf(stderr, "asbench_benchmark: unknown argument %s (see --help)\n", argv[i]);
             return 2;
@@ -107,41 +163,51 @@ int main(int argc, char** argv) {
         return 3;
     }
 
+    size_t registered = 0;
     for (const auto& [path, c] : cases) {
         for (const auto& metric : runner::timed_metric_names(c)) {
+            ++registered;
             const fs::path case_path = path;
             const model::Case* case_model = &c;
             benchmark::RegisterBenchmark(
                 (c.name + "/" + metric).c_str(),
-                [&pool, case_path, case_model, metric](benchmark::State& state) {
+                [&pool, case_path, case_model, metric, plain_loop_repetitions](benchmark::State& state) {
                     runner::RunOptions options;
                     options.cache_dir = ".cache/asbench";
-                    options.measure = [&](const std::string& name,
-                                          const std::function<measure::Sample()>& once) {
-                        if (name != metric) return measure::summarize({once().device_seconds});
-                        std::vector<double> samples;
-                        once();  // warm-up
-                        for (auto _ : state) {
-                            double t = once().device_seconds;
-                            state.SetIterationTime(t);
-                            samples.push_back(t);
+                    options.measure = [&](const std::string& name, const measure::Submit& submit,
+                                          const measure::PlainLoop& plain_loop) {
+                        if (name != metric) {
+                            const auto once = submit(1);
+                            return measure::single_measurement(once.device_seconds.at(0), once.cpu_wall_seconds);
                         }
-                        return measure::summarize(std::move(samples));
+                        return benchmark_loop(state, submit, plain_loop, plain_loop_repetitions);
                     };
-                    auto result = runner::run_case(*case_model, case_path, *pool, options);
-                    if (result.verdict != runner::Verdict::passed) {
+                    auto outcome = runner::run_case(*case_model, case_path, *pool, options);
+                    if (outcome.verdict != result::Verdict::passed) {
                         state.SkipWithError(
-                            (std::string(runner::to_string(result.verdict)) + ": " + result.reason).c_str());
+                            (std::string(result::to_string(outcome.verdict)) + ": " + outcome.reason).c_str());
                         return;
                     }
-                    state.SetItemsProcessed(static_cast<int64_t>(items_of(result, metric) *
+                    state.SetItemsProcessed(static_cast<int64_t>(items_of(outcome, metric) *
                                                                  static_cast<double>(state.iterations())));
                 })
                 ->UseManualTime()
                 ->Unit(benchmark::kMillisecond);
         }
     }
-    benchmark::RunSpecifiedBenchmarks();
+    if (registered == 0) {
+        std::fprintf(stderr,
+                     "asbench_benchmark: nothing to benchmark: %zu case(s) of tier %s found, and none times a "
+                     "metric (check.timed)\n",
+                     cases.size(), tier.c_str());
+        return 2;
+    }
+    const size_t ran = benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
+    if (ran == 0) {
+        std::fprintf(stderr, "asbench_benchmark: --benchmark_filter matched none of the %zu benchmark(s)\n",
+                     registered);
+        return 2;
+    }
     return 0;
 }

@@ -10,7 +10,7 @@
 #include "measure/repeat.hpp"
 #include "model/case_model.hpp"
 #include "runner/device_pool.hpp"
-#include "runner/run_result.hpp"
+#include "result/run_result.hpp"
 
 namespace asb::scene {
 struct Scene;
@@ -18,25 +18,33 @@ struct Scene;
 
 namespace asb::runner {
 
-// Measures one timed metric ("blas_build:<blas>", "tlas_build", "trace:<batch>") given one
-// repetition of it; the default repeats adaptively (measure::measure_adaptively).
-using MetricMeasurer = std::function<measure::TimingStats(const std::string& metric,
-                                                          const std::function<measure::Sample()>& run_once)>;
+using result::CaseResult;
+using result::DeviceIdentity;
+using result::RunResult;
+using result::Verdict;
+
+// Measures one timed metric ("blas_build:<blas>", "tlas_build", "trace:<batch>", ...) given
+// submissions of its repetitions and the plain loop of the same command (empty for the CPU
+// reference); the default is the steady state (measure::measure_steady).
+using MetricMeasurer = std::function<measure::TimingStats(const std::string& metric, const measure::Submit& submit,
+                                                          const measure::PlainLoop& plain_loop)>;
 
 struct RunOptions {
     double target_relative_error = 0.02;
     double time_budget_seconds = 2.0;  // per timed metric
-    uint32_t warmups = 1;
+    // check.isolated_timings: the device idles this long before each isolated repetition.
+    double isolation_idle_seconds = 0.2;
     bool strict = false;
     uint32_t max_mismatches = 20;
     std::filesystem::path cache_dir;  // reference results and pipeline cache; empty: no disk cache
     // Test hook: corrupt what the device is given (instance 0's transform gets +1 in x) so the
     // comparison must fail. Never set by shipped cases.
     bool corrupt_device_instance_transform = false;
-    MetricMeasurer measure;  // empty: adaptive repetition with the options above
+    MetricMeasurer measure;  // empty: the steady state with the options above
 };
 
-// The names of the metrics a case times, as run_case will pass them to the measurer.
+// The names of the metrics a case times, as run_case will pass them to the measurer (the
+// ray-query traces only where the device has ray query).
 std::vector<std::string> timed_metric_names(const model::Case& c);
 
 // `scene_built`, where given, is called once with the case's scene as soon as it is built, before

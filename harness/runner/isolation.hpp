@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "runner/case_runner.hpp"
-#include "runner/run_result.hpp"
+#include "result/run_result.hpp"
 
 namespace asb::scene {
 struct Scene;

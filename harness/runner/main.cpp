@@ -291,7 +291,7 @@ int cmd_run(const RunArgs& a) {
     auto start = std::chrono::steady_clock::now();
     std::unique_ptr<runner::DevicePool> pool;
     std::unique_ptr<runner::CaseWorker> case_worker;
-    runner::DeviceIdentity device;
+    result::DeviceIdentity device;
     bool device_is_cpu = false;
     try {
         if (a.no_isolation) {
@@ -309,7 +309,7 @@ int cmd_run(const RunArgs& a) {
         return exit_device;
     }
 
-    runner::RunResult run;
+    result::RunResult run;
     run.device = device;
     run.started_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
     run.run_id = utc_now("%Y%m%d-%H%M%S") + "-" + run.device.baseline_key +
@@ -397,13 +397,13 @@ int cmd_run(const RunArgs& a) {
 
     bool failed = !run.complete || regressed;
     for (const auto& c : run.cases)
-        failed = failed || c.verdict == runner::Verdict::failed || c.verdict == runner::Verdict::error ||
-                 c.verdict == runner::Verdict::crashed || c.verdict == runner::Verdict::timed_out;
+        failed = failed || c.verdict == result::Verdict::failed || c.verdict == result::Verdict::error ||
+                 c.verdict == result::Verdict::crashed || c.verdict == result::Verdict::timed_out;
     return failed ? exit_failed : exit_ok;
 }
 
-std::vector<runner::RunResult> read_results(const std::vector<std::string>& files) {
-    std::vector<runner::RunResult> runs;
+std::vector<result::RunResult> read_results(const std::vector<std::string>& files) {
+    std::vector<result::RunResult> runs;
     for (const auto& f : files) {
         fs::path p = f;
         if (fs::is_directory(p)) p /= "results.json";

@@ -6,6 +6,8 @@ add_library(asb_vulkan STATIC
   resources.cpp
   acceleration.cpp
   pipeline.cpp
+  repeated.cpp
+  as_builder.cpp
   /usr/include/volk.c)
 target_include_directories(asb_vulkan PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_compile_definitions(asb_vulkan PUBLIC VK_NO_PROTOTYPES)

@@ -1,5 +1,6 @@
-// Acceleration structures: creation, device inputs from the scene, size queries, builds,
-// compaction, updates and serialization. Knows the scene's bytes, nothing of JSON.
+// Acceleration structures: creation, device inputs from the scene, size queries, the scratch
+// pool and the barriers between structure operations (the operations themselves: as_builder.hpp).
+// Knows the scene's bytes, nothing of JSON.
 #pragma once
 
 #include <cstdint>
@@ -79,40 +80,9 @@ class Scratch {
     VkDeviceSize peak_ = 0;
 };
 
-// Records one build (mode BUILD or UPDATE) of `inputs` into dst (src for updates).
-void cmd_build(Device& device, VkCommandBuffer cmd, const BuildInputs& inputs,
-               VkBuildAccelerationStructureModeKHR mode, const AccelerationStructure* src,
-               AccelerationStructure& dst, VkDeviceAddress scratch);
-// Records several BLAS builds in one vkCmdBuildAccelerationStructuresKHR call.
-void cmd_build_batch(Device& device, VkCommandBuffer cmd, const std::vector<const BuildInputs*>& inputs,
-                     const std::vector<AccelerationStructure*>& dsts,
-                     const std::vector<VkDeviceAddress>& scratch);
-
 // Barrier: AS writes finished before AS reads/writes by later builds, copies and queries.
 void cmd_build_barrier(Device& device, VkCommandBuffer cmd);
 // Barrier: AS writes finished before ray-tracing shaders read the structure.
 void cmd_trace_barrier(Device& device, VkCommandBuffer cmd);
-
-// Property query (compacted or serialization size) of one structure, read back after submit.
-VkDeviceSize query_property(Device& device, Commands& commands, const AccelerationStructure& as,
-                            VkQueryType type);
-
-// Compacts `src` into a new structure of exactly the queried size.
-AccelerationStructure compact(Device& device, Commands& commands, const AccelerationStructure& src,
-                              VkDeviceSize compacted_size, double* device_seconds);
-
-// Serialization round trip; the header checks are reported, not thrown.
-struct SerializationResult {
-    AccelerationStructure deserialized;
-    VkDeviceSize serialized_size = 0;
-    bool header_driver_uuid_matches = false;
-    uint8_t header_driver_uuid[VK_UUID_SIZE]{};  // as found in the serialized header
-    bool header_size_matches = false;
-    bool compatible = false;
-    double serialize_seconds = 0;
-    double deserialize_seconds = 0;
-};
-SerializationResult serialize_round_trip(Device& device, Commands& commands,
-                                         const AccelerationStructure& src);
 
 }  // namespace asb::vk

@@ -18,7 +18,7 @@ namespace asb::baseline {
 namespace {
 
 namespace fs = std::filesystem;
-using runner::Verdict;
+using result::Verdict;
 
 std::vector<double> lognormal_samples(uint64_t seed, size_t count, double median, double sigma) {
     std::mt19937_64 generator(seed);
@@ -28,12 +28,12 @@ std::vector<double> lognormal_samples(uint64_t seed, size_t count, double median
     return samples;
 }
 
-runner::CaseResult passing_case() {
-    runner::CaseResult result;
+result::CaseResult passing_case() {
+    result::CaseResult result;
     result.name = "tri/basic";
     result.file = "cases/tri/basic.json";
     result.verdict = Verdict::passed;
-    runner::BuildRecord build;
+    result::BuildRecord build;
     build.structure = "blas0";
     build.operation = "build";
     build.build_flags = 0x2;
@@ -44,7 +44,7 @@ runner::CaseResult passing_case() {
     build.update_scratch_size = 0;
     build.compacted_size = 40960;
     result.builds.push_back(build);
-    runner::BuildRecord tlas = build;
+    result::BuildRecord tlas = build;
     tlas.structure = "tlas";
     tlas.compacted_size.reset();
     tlas.acceleration_structure_size = 4096;
@@ -61,8 +61,8 @@ runner::CaseResult passing_case() {
     return result;
 }
 
-runner::RunResult sample_run() {
-    runner::RunResult run;
+result::RunResult sample_run() {
+    result::RunResult run;
     run.run_id = "20240611-101500-test-gpu";
     run.started_utc = "2024-06-11T10:15:00Z";
     run.asbench_version = "0.1.0";
@@ -76,12 +76,12 @@ runner::RunResult sample_run() {
     run.device.driver_uuid = "00112233445566778899aabbccddeeff";
     run.device.baseline_key = "test-gpu-1.2.3";
     run.cases.push_back(passing_case());
-    runner::CaseResult skipped;
+    result::CaseResult skipped;
     skipped.name = "tri/skipped";
     skipped.verdict = Verdict::skipped;
     skipped.reason = "rayQuery not supported";
     run.cases.push_back(skipped);
-    runner::CaseResult known_bug;
+    result::CaseResult known_bug;
     known_bug.name = "rt/known-bug";
     known_bug.verdict = Verdict::expected_failure;  // mapped by the runner
     known_bug.reason = "driver bug 42: closest hit misses on shared edges";
@@ -89,7 +89,7 @@ runner::RunResult sample_run() {
     return run;
 }
 
-runner::CaseResult& case_named(runner::RunResult& run, const std::string& name) {
+result::CaseResult& case_named(result::RunResult& run, const std::string& name) {
     return *std::find_if(run.cases.begin(), run.cases.end(), [&](const auto& c) { return c.name == name; });
 }
 
@@ -150,12 +150,12 @@ TEST(VerdictNames, RoundTripEveryVerdict) {
     for (Verdict verdict :
          {Verdict::passed, Verdict::failed, Verdict::skipped, Verdict::error, Verdict::crashed,
           Verdict::timed_out, Verdict::expected_failure, Verdict::unexpected_pass}) {
-        std::optional<Verdict> back = runner::verdict_from_string(runner::to_string(verdict));
-        ASSERT_TRUE(back.has_value()) << runner::to_string(verdict);
+        std::optional<Verdict> back = result::verdict_from_string(result::to_string(verdict));
+        ASSERT_TRUE(back.has_value()) << result::to_string(verdict);
         EXPECT_EQ(*back, verdict);
     }
-    EXPECT_EQ(runner::to_string(Verdict::timed_out), "timed_out");
-    EXPECT_FALSE(runner::verdict_from_string("pased").has_value());
+    EXPECT_EQ(result::to_string(Verdict::timed_out), "timed_out");
+    EXPECT_FALSE(result::verdict_from_string("pased").has_value());
 }
 
 TEST(ExactMetrics, SizesAndSizeDerivedMetricsButNoTimingDerivedOnes) {
@@ -191,7 +191,7 @@ TEST(TimingSummary, CapsStoredSamplesButKeepsFullStatistics) {
 }
 
 TEST(BaselinePath, KeyNamesTheFile) {
-    runner::DeviceIdentity device;
+    result::DeviceIdentity device;
     device.baseline_key = "nvidia-rtx-4090-550.54.14";
     EXPECT_EQ(baseline_path("baselines", device), fs::path("baselines/nvidia-rtx-4090-550.54.14.json"));
     device.baseline_key = "../etc/passwd";
@@ -216,9 +216,9 @@ TEST(FromRun, KeepsVerdictsMetricsTimingsAndExpectedFailures) {
 }
 
 TEST(FromRun, RefusesUnexpectedFailuresUnlessTold) {
-    runner::RunResult run = sample_run();
+    result::RunResult run = sample_run();
     case_named(run, "tri/skipped").verdict = Verdict::crashed;
-    runner::CaseResult failing = passing_case();
+    result::CaseResult failing = passing_case();
     failing.name = "tri/broken";
     failing.verdict = Verdict::failed;
     failing.reason = "R2.1 watertightness: 12 rays";
@@ -236,7 +236,7 @@ TEST(FromRun, RefusesUnexpectedFailuresUnlessTold) {
     Baseline allowed = from_run(run, true);
     EXPECT_EQ(allowed.cases.at("tri/broken").verdict, Verdict::failed);
 
-    runner::RunResult duplicate = sample_run();
+    result::RunResult duplicate = sample_run();
     duplicate.cases.push_back(passing_case());
     EXPECT_THROW(from_run(duplicate, true), BaselineError);
 }
@@ -246,7 +246,7 @@ TEST(UpdateBaseline, PreservesExpectedFailuresAndReasons) {
     existing.expected_failures["rt/known-bug"] = "hand-written: driver bug 42, fixed in 1.3";
     existing.expected_failures["rt/not-run-here"] = "hand-written: only on big scenes";
 
-    runner::RunResult rerun = sample_run();
+    result::RunResult rerun = sample_run();
     rerun.cases.erase(rerun.cases.begin() + 1);                   // tri/skipped not in this (filtered) run
     case_named(rerun, "rt/known-bug").verdict = Verdict::failed;  // raw verdict, not mapped
     Baseline updated = update_baseline(existing, rerun, false);
@@ -264,7 +264,7 @@ TEST(UpdateBaseline, PreservesExpectedFailuresAndReasons) {
     case_named(rerun, "rt/known-bug").verdict = Verdict::failed;
     EXPECT_THROW(from_run(rerun, false), BaselineError);
 
-    runner::RunResult other_device = sample_run();
+    result::RunResult other_device = sample_run();
     other_device.device.baseline_key = "other-gpu-2.0";
     EXPECT_THROW(update_baseline(existing, other_device, false), BaselineError);
 }
@@ -281,7 +281,7 @@ TEST(ExpectedFailures, MapVerdicts) {
 
     Baseline baseline = from_run(sample_run(), false);
     baseline.expected_failures["tri/basic"] = "bug 7";
-    runner::RunResult run = sample_run();
+    result::RunResult run = sample_run();
     EXPECT_EQ(expected_verdict(baseline, case_named(run, "tri/basic")), Verdict::unexpected_pass);
     case_named(run, "tri/basic").verdict = Verdict::failed;
     case_named(run, "tri/basic").reason = "R5.5 closest hit: 3 rays";
@@ -320,7 +320,7 @@ TEST_F(BaselineFiles, FailingWriteLeavesTheOldFileIntact) {
     write_baseline(old_baseline, path);
     const std::string old_text = file_text(path);
 
-    runner::RunResult bigger = sample_run();
+    result::RunResult bigger = sample_run();
     bigger.cases.front().timings["blas_build:blas0"] =
         measure::summarize(lognormal_samples(9, 200, 1e-3, 0.1));
     Baseline new_baseline = from_run(bigger, false);
@@ -421,8 +421,8 @@ TEST(CompareWithBaseline, UnchangedRunHasNoChanges) {
 
 TEST(CompareWithBaseline, ExactMetricChangesAreReported) {
     Baseline baseline = from_run(sample_run(), false);
-    runner::RunResult run = sample_run();
-    runner::CaseResult& basic = case_named(run, "tri/basic");
+    result::RunResult run = sample_run();
+    result::CaseResult& basic = case_named(run, "tri/basic");
     basic.builds[0].acceleration_structure_size += 64;
     basic.metrics["compaction_ratio:blas0"] = std::nextafter(0.625, 1.0);
     basic.metrics["blas_build_triangles_per_second:blas0"] *= 0.5;  // timing-derived: not exact
@@ -449,11 +449,11 @@ TEST(CompareWithBaseline, ExactMetricChangesAreReported) {
 
 TEST(CompareWithBaseline, CorrectnessChanges) {
     Baseline baseline = from_run(sample_run(), false);
-    runner::RunResult run = sample_run();
+    result::RunResult run = sample_run();
     case_named(run, "tri/basic").verdict = Verdict::failed;
     case_named(run, "rt/known-bug").verdict = Verdict::passed;  // raw: expected to fail
     run.cases.erase(run.cases.begin() + 1);                     // tri/skipped missing
-    runner::CaseResult added = passing_case();
+    result::CaseResult added = passing_case();
     added.name = "tri/new";
     added.verdict = Verdict::error;
     run.cases.push_back(added);
@@ -474,7 +474,7 @@ TEST(CompareWithBaseline, CorrectnessChanges) {
     EXPECT_TRUE(comparison.regressed);
 
     // Only the expected-failure flip, with options that make it count.
-    runner::RunResult flip = sample_run();
+    result::RunResult flip = sample_run();
     case_named(flip, "rt/known-bug").verdict = Verdict::passed;
     EXPECT_FALSE(compare_with_baseline(baseline, flip).regressed);
     CompareOptions strict;
@@ -485,7 +485,7 @@ TEST(CompareWithBaseline, CorrectnessChanges) {
 
 TEST(CompareWithBaseline, InjectedSlowdownIsATimingRegression) {
     Baseline baseline = from_run(sample_run(), false);
-    runner::RunResult run = sample_run();
+    result::RunResult run = sample_run();
     std::vector<double> slower = lognormal_samples(2, 30, 1e-3, 0.05);
     for (double& sample : slower) sample *= 1.1;
     case_named(run, "tri/basic").timings["blas_build:blas0"] = measure::summarize(slower);
@@ -519,7 +519,7 @@ TEST(CompareWithBaseline, InjectedSlowdownIsATimingRegression) {
 
 TEST(CompareWithBaseline, OtherDeviceIsReported) {
     Baseline baseline = from_run(sample_run(), false);
-    runner::RunResult run = sample_run();
+    result::RunResult run = sample_run();
     run.device.baseline_key = "test-gpu-1.2.4";
     Comparison comparison = compare_with_baseline(baseline, run);
     ASSERT_FALSE(comparison.changes.empty());

@@ -40,11 +40,14 @@ void adaptive_controller(benchmark::State& state) {
     options.time_budget_seconds = 1e9;
     options.target_relative_error = 0;
     options.max_repetitions = static_cast<uint32_t>(state.range(0));
+    options.max_repetitions_per_submission = 1;
     for (auto _ : state) {
-        auto stats = asb::measure::measure_adaptively(
-            [&] {
-                double device = distribution(generator);
-                return asb::measure::Sample{device, device};
+        auto stats = asb::measure::measure_steady(
+            [&](uint32_t count) {
+                asb::measure::Submission s;
+                for (uint32_t i = 0; i < count; ++i) s.device_seconds.push_back(distribution(generator));
+                s.cpu_wall_seconds = s.device_seconds.front();
+                return s;
             },
             options);
         benchmark::DoNotOptimize(stats);

@@ -249,96 +249,188 @@ TEST(CompareTimings, FalsePositiveRateOfUnchangedRunsIsBoundedByAlpha) {
     }
 }
 
-// ---- adaptive repetition with synthetic samples ----
+// ---- repetition with a synthetic device ----
 
-struct SyntheticSource {
+// A device whose repetitions take `median` seconds (lognormal scatter), slower by `ramp` while it
+// warms up: the k-th repetition overall takes (1 + ramp * decay^k) times as long. Each submission
+// costs its device time plus a fixed CPU overhead.
+struct SyntheticDevice {
     std::mt19937_64 generator;
     std::lognormal_distribution<double> distribution;
-    double overhead_seconds;  // wall time beyond the device time
-    double total_wall = 0;
-    uint32_t calls = 0;
-    Sample operator()() {
-        ++calls;
-        double device = distribution(generator);
-        Sample sample{device, device + overhead_seconds};
-        total_wall += sample.cpu_wall_seconds;
-        return sample;
+    double ramp = 0;
+    double decay = 0.5;
+    double overhead_seconds = 1e-5;
+    double total_cost = 0;
+    uint32_t repetitions = 0, submissions = 0;
+    std::vector<uint32_t> sizes;  // repetitions of each submission
+    double first = 0;             // the first repetition's seconds
+    Submission operator()(uint32_t count) {
+        Submission s;
+        for (uint32_t i = 0; i < count; ++i) {
+            const double warming = 1 + ramp * std::pow(decay, static_cast<double>(repetitions++));
+            s.device_seconds.push_back(distribution(generator) * warming);
+        }
+        if (repetitions == count) first = s.device_seconds.front();
+        double device = 0;
+        for (double t : s.device_seconds) device += t;
+        s.cpu_wall_seconds = device + overhead_seconds;
+        total_cost += s.cpu_wall_seconds;
+        ++submissions;
+        sizes.push_back(count);
+        return s;
     }
 };
 
-TEST(MeasureAdaptively, LowNoiseStopsAtTheTarget) {
-    SyntheticSource source{std::mt19937_64(1), std::lognormal_distribution<double>(std::log(1e-3), 0.04),
-                           1e-5};
+SyntheticDevice device_of(uint64_t seed, double median, double sigma) {
+    SyntheticDevice device;
+    device.generator = std::mt19937_64(seed);
+    device.distribution = std::lognormal_distribution<double>(std::log(median), sigma);
+    return device;
+}
+
+TEST(MeasureSteady, LowNoiseStopsAtTheTarget) {
+    SyntheticDevice device = device_of(1, 1e-3, 0.04);
     RepeatOptions options;
-    TimingStats stats = measure_adaptively(std::ref(source), options);
+    TimingStats stats = measure_steady(std::ref(device), options);
+    EXPECT_EQ(stats.method.kind, "steady");
     EXPECT_TRUE(stats.target_reached);
     EXPECT_LE(stats.relative_error, options.target_relative_error);
     EXPECT_GE(stats.samples.size(), options.min_repetitions);
-    EXPECT_LT(stats.samples.size(), 200u);
     EXPECT_LT(stats.time_spent, options.time_budget_seconds);
-    EXPECT_DOUBLE_EQ(stats.time_spent, source.total_wall);
-    EXPECT_EQ(source.calls, stats.samples.size() + options.warmups);
-    EXPECT_EQ(stats.warmups, options.warmups);
-    EXPECT_NEAR(stats.cpu_wall_median, stats.median + 1e-5, 1e-12);
-    // One curve point per repetition from the minimum on; only the last reaches the target.
-    ASSERT_EQ(stats.error_curve.size(), stats.samples.size() - options.min_repetitions + 1);
-    for (size_t i = 0; i < stats.error_curve.size(); ++i) {
-        EXPECT_EQ(stats.error_curve[i].repetitions, options.min_repetitions + i);
-        if (i + 1 < stats.error_curve.size()) {
-            EXPECT_GT(stats.error_curve[i].relative_error, 0.02);
-        }
-        if (i > 0) {
-            EXPECT_GT(stats.error_curve[i].time_spent, stats.error_curve[i - 1].time_spent);
-        }
-    }
+    EXPECT_DOUBLE_EQ(stats.time_spent, device.total_cost);
+    // 1 ms repetitions in submissions of about 25 ms, sized from the probe (one repetition).
+    const auto expected_size = static_cast<uint32_t>(std::ceil(0.025 / device.first));
+    EXPECT_GE(expected_size, 24u);
+    EXPECT_LE(expected_size, 27u);
+    EXPECT_EQ(stats.method.repetitions_per_submission, expected_size);
+    ASSERT_GE(device.sizes.size(), 2u);
+    EXPECT_EQ(device.sizes.front(), 1u);
+    for (size_t i = 1; i < device.sizes.size(); ++i) EXPECT_EQ(device.sizes[i], expected_size);
+    EXPECT_EQ(device.repetitions, stats.samples.size() + stats.method.warmup_repetitions);
+    EXPECT_EQ(device.submissions, stats.method.submissions + stats.method.warmup_submissions);
+    // The CPU time per repetition: the submission's, shared by its repetitions.
+    EXPECT_NEAR(stats.cpu_wall_median, stats.median + 1e-5 / expected_size, 2e-5);
+    // One curve point per measured submission; only the last reaches the target.
+    ASSERT_EQ(stats.error_curve.size(), stats.method.submissions);
+    for (size_t i = 0; i + 1 < stats.error_curve.size(); ++i) EXPECT_GT(stats.error_curve[i].relative_error, 0.02);
     EXPECT_DOUBLE_EQ(stats.error_curve.back().relative_error, stats.relative_error);
     EXPECT_DOUBLE_EQ(stats.error_curve.back().time_spent, stats.time_spent);
 }
 
-TEST(MeasureAdaptively, HighNoiseStopsAtTheBudget) {
-    SyntheticSource source{std::mt19937_64(2), std::lognormal_distribution<double>(std::log(1e-3), 1.5), 0};
+TEST(MeasureSteady, HighNoiseStopsAtTheBudget) {
+    SyntheticDevice device = device_of(2, 1e-3, 1.5);
     RepeatOptions options;
-    options.time_budget_seconds = 0.05;
+    options.time_budget_seconds = 0.2;
     options.max_repetitions = 100000;
-    std::vector<double> costs;
-    auto recording = [&] {
-        Sample sample = source();
-        costs.push_back(sample.cpu_wall_seconds);
-        return sample;
-    };
-    TimingStats stats = measure_adaptively(recording, options);
+    TimingStats stats = measure_steady(std::ref(device), options);
     EXPECT_FALSE(stats.target_reached);
     EXPECT_GT(stats.relative_error, options.target_relative_error);
     EXPECT_GE(stats.time_spent, options.time_budget_seconds);
-    EXPECT_LT(stats.time_spent - costs.back(), options.time_budget_seconds);  // stopped at the first excess
-    EXPECT_DOUBLE_EQ(stats.time_spent, source.total_wall);
+    EXPECT_DOUBLE_EQ(stats.time_spent, device.total_cost);
     EXPECT_GT(stats.samples.size(), options.min_repetitions);
     for (const ErrorCurvePoint& point : stats.error_curve) EXPECT_GT(point.relative_error, 0.02);
 }
 
-TEST(MeasureAdaptively, WarmupsExcludedAndLimitsRespected) {
-    uint32_t calls = 0;
-    auto first_slow = [&] {
-        ++calls;
-        // The warm-up is slow; the rest spread over +-50%, far too wide for 2% after 50 repetitions.
-        double device = calls == 1 ? 1.0 : 1e-3 * (1 + 0.5 * std::sin(static_cast<double>(calls)));
-        return Sample{device, device};
-    };
-    RepeatOptions options;
-    options.max_repetitions = 50;
-    options.time_budget_seconds = 1e9;
-    TimingStats capped = measure_adaptively(first_slow, options);
-    EXPECT_EQ(capped.samples.size(), 50u);
-    EXPECT_FALSE(capped.target_reached);
-    for (double sample : capped.samples) EXPECT_LT(sample, 0.5);
-    EXPECT_GT(capped.time_spent, 1.0);  // the warm-up counts against the budget
+TEST(MeasureSteady, WarmUpRunsUntilTheDeviceStopsGettingFaster) {
+    // Twice as slow at first, the excess halving every 4 repetitions: the first submissions of 25
+    // repetitions still get faster, then the medians settle; what is measured is the warm device.
+    SyntheticDevice device = device_of(3, 1e-3, 0.01);
+    device.ramp = 1.0;
+    device.decay = std::pow(0.5, 0.25);
+    TimingStats stats = measure_steady(std::ref(device), {});
+    EXPECT_TRUE(stats.method.settled);
+    EXPECT_GE(stats.method.warmup_submissions, 3u);
+    EXPECT_NEAR(stats.median, 1e-3, 0.01e-3);
+    for (double sample : stats.samples) EXPECT_LT(sample, 1.06e-3);
 
-    calls = 0;
+    // Without the warm-up the same device is measured slow: the warm-up is what makes the difference.
+    SyntheticDevice cold = device_of(3, 1e-3, 0.01);
+    cold.ramp = 1.0;
+    cold.decay = device.decay;
+    RepeatOptions no_warmup;
+    no_warmup.max_warmup_submissions = 1;
+    no_warmup.max_repetitions_per_submission = 1;
+    no_warmup.max_repetitions = 6;
+    EXPECT_GT(measure_steady(std::ref(cold), no_warmup).median, 1.2e-3);
+}
+
+TEST(MeasureSteady, WarmUpStopsAtItsLimits) {
+    // A device that keeps getting faster never settles: the warm-up ends at its submission limit,
+    // and says so.
+    SyntheticDevice device = device_of(4, 1e-3, 0.0);
+    device.ramp = 100.0;
+    device.decay = 0.95;  // 101 ms, one repetition a submission, each about 5% faster
+    RepeatOptions options;
+    options.max_warmup_submissions = 5;
+    TimingStats stats = measure_steady(std::ref(device), options);
+    EXPECT_FALSE(stats.method.settled);
+    EXPECT_EQ(stats.method.warmup_submissions, 5u);
+    // And at its share of the budget.
+    // 20 ms at first, 2 a submission, the excess 10% smaller each repetition: still getting faster
+    // by more than 2% a submission when a quarter of a 1 s budget is spent.
+    SyntheticDevice slow = device_of(5, 0.01, 0.0);
+    slow.ramp = 1.0;
+    slow.decay = 0.9;
+    RepeatOptions budget;
+    budget.time_budget_seconds = 1.0;
+    budget.max_warmup_fraction = 0.25;
+    TimingStats limited = measure_steady(std::ref(slow), budget);
+    EXPECT_EQ(limited.method.repetitions_per_submission, 2u);
+    EXPECT_FALSE(limited.method.settled);
+    EXPECT_GE(limited.method.warmup_seconds, 0.25);
+    EXPECT_LT(limited.method.warmup_seconds, 0.25 + 0.04);
+}
+
+TEST(MeasureSteady, RepetitionsPerSubmissionFollowTheFirstRepetition) {
+    for (auto [seconds, expected] : {std::pair{0.1, 1u}, {0.01, 3u}, {1e-6, 64u}}) {
+        SyntheticDevice device = device_of(6, seconds, 0.0);
+        RepeatOptions options;
+        options.max_repetitions = 12;
+        TimingStats stats = measure_steady(std::ref(device), options);
+        EXPECT_EQ(stats.method.repetitions_per_submission, expected) << seconds;
+        // The last submission holds only what is left of max_repetitions.
+        EXPECT_LE(stats.samples.size(), 12u);
+    }
+}
+
+TEST(MeasureSteady, MinimumIsAlwaysTakenAndSubmissionsMustMatch) {
+    SyntheticDevice device = device_of(7, 0.1, 0.5);
     RepeatOptions no_budget;
     no_budget.time_budget_seconds = 0;
-    TimingStats minimum = measure_adaptively(first_slow, no_budget);
-    EXPECT_EQ(minimum.samples.size(), no_budget.min_repetitions);  // the minimum is always taken
+    TimingStats minimum = measure_steady(std::ref(device), no_budget);
+    EXPECT_EQ(minimum.samples.size(), no_budget.min_repetitions);
     EXPECT_EQ(minimum.error_curve.size(), 1u);
+    auto short_submission = [](uint32_t count) {
+        Submission s;
+        s.device_seconds.assign(count > 1 ? count - 1 : 1, 1e-3);
+        return s;
+    };
+    EXPECT_THROW(measure_steady(short_submission, {}), std::logic_error);
+}
+
+TEST(MeasureIsolated, IdlesBeforeEveryRepetitionAlone) {
+    SyntheticDevice device = device_of(8, 1e-3, 0.05);
+    std::vector<double> idles;
+    RepeatOptions options;
+    TimingStats stats = measure_isolated(std::ref(device), 0.2, [&](double s) { idles.push_back(s); }, options);
+    EXPECT_EQ(stats.method.kind, "isolated");
+    EXPECT_EQ(stats.method.warmup_submissions, 0u);
+    EXPECT_DOUBLE_EQ(stats.method.idle_seconds, 0.2);
+    EXPECT_EQ(idles.size(), stats.samples.size());
+    for (uint32_t size : device.sizes) EXPECT_EQ(size, 1u);
+    // The idle time counts against the budget: 2 s at 0.2 s each stops after about 10.
+    EXPECT_GE(stats.samples.size(), options.min_repetitions);
+    EXPECT_LE(stats.samples.size(), 10u);
+    EXPECT_NEAR(stats.time_spent, device.total_cost + 0.2 * static_cast<double>(idles.size()), 1e-12);
+}
+
+TEST(SingleMeasurement, IsOneSampleWithItsKind) {
+    TimingStats stats = single_measurement(2e-3, 3e-3);
+    EXPECT_EQ(stats.method.kind, "single");
+    ASSERT_EQ(stats.samples.size(), 1u);
+    EXPECT_DOUBLE_EQ(stats.median, 2e-3);
+    EXPECT_DOUBLE_EQ(stats.cpu_wall_median, 3e-3);
+    EXPECT_TRUE(std::isinf(stats.relative_error));
 }
 
 }  // namespace

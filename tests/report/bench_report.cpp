@@ -6,9 +6,9 @@
 
 namespace {
 
-asb::runner::RunResult large_run(std::size_t cases) {
+asb::result::RunResult large_run(std::size_t cases) {
     const auto template_run = asb::report::testing::make_full_run();
-    asb::runner::RunResult run = template_run;
+    asb::result::RunResult run = template_run;
     run.cases.clear();
     for (std::size_t i = 0; i < cases; ++i) {
         auto case_result = template_run.cases[1];

@@ -12,7 +12,7 @@
 namespace asb::report {
 namespace {
 
-using runner::Verdict;
+using result::Verdict;
 using testing::make_case;
 using testing::make_full_run;
 
@@ -39,7 +39,7 @@ class HtmlReport : public ::testing::Test {
     }
     void TearDown() override { std::filesystem::remove_all(folder_); }
 
-    static std::vector<runner::RunResult> two_runs() {
+    static std::vector<result::RunResult> two_runs() {
         auto lavapipe = make_full_run();
         auto gpu = make_full_run();
         gpu.run_id = "20240501-130000-nvidia";
@@ -209,7 +209,7 @@ TEST_F(HtmlReport, HostileTextIsEscapedEverywhere) {
 }
 
 TEST_F(HtmlReport, PlotsWithoutDataShowTextInsteadOfACanvas) {
-    runner::RunResult run;
+    result::RunResult run;
     run.run_id = "empty";
     run.cases.push_back(make_case("only", "smoke", Verdict::passed));
     const auto html = report_html({run}, nullptr, options_);

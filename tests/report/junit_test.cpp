@@ -10,7 +10,7 @@
 namespace asb::report {
 namespace {
 
-using runner::Verdict;
+using result::Verdict;
 using testing::make_case;
 using testing::make_full_run;
 
@@ -198,7 +198,7 @@ TEST(JunitXml, FailureCarriesReasonAndFirstMismatchesEscaped) {
 }
 
 TEST(JunitXml, ControlCharactersAndMarkupInNamesStayWellFormed) {
-    runner::RunResult run;
+    result::RunResult run;
     run.run_id = "r<1>";
     run.device.name = "gpu \"quoted\" & 'single'";
     run.cases.push_back(
@@ -234,7 +234,7 @@ TEST(JunitXml, IncompleteRunAddsAnError) {
 }
 
 TEST(JunitXml, EmptyRunIsWellFormed) {
-    runner::RunResult run;
+    result::RunResult run;
     const Element root = XmlReader(junit_xml(run)).document();
     EXPECT_EQ(root.attributes.at("tests"), "0");
     EXPECT_TRUE(root.children.empty());

@@ -8,12 +8,12 @@
 namespace asb::report {
 namespace {
 
-using runner::Verdict;
+using result::Verdict;
 using testing::make_case;
 
-runner::RunResult shard(const std::string& run_id, const std::string& started, double duration,
+result::RunResult shard(const std::string& run_id, const std::string& started, double duration,
                         std::vector<std::string> case_names) {
-    runner::RunResult run;
+    result::RunResult run;
     run.run_id = run_id;
     run.started_utc = started;
     run.duration_seconds = duration;
@@ -26,7 +26,7 @@ runner::RunResult shard(const std::string& run_id, const std::string& started, d
     return run;
 }
 
-std::string error_of(const std::vector<runner::RunResult>& shards) {
+std::string error_of(const std::vector<result::RunResult>& shards) {
     try {
         merge_runs(shards);
     } catch (const std::invalid_argument& error) {

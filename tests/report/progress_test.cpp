@@ -10,7 +10,7 @@
 namespace asb::report {
 namespace {
 
-using runner::Verdict;
+using result::Verdict;
 using testing::make_case;
 
 // Captures what the reporter writes, with a clock the test moves by hand.
@@ -33,13 +33,13 @@ class Progress : public ::testing::Test {
     }
 
     // alpha passes with metrics, beta fails with a reason and one mismatch.
-    static runner::CaseResult alpha() {
+    static result::CaseResult alpha() {
         auto result = make_case("alpha", "smoke", Verdict::passed);
         result.wall_seconds = 2.5;
         result.metrics = {{"blas_build_triangles_per_second:a", 2.5e6},
                           {"trace_rays_per_second:b", 1e6},
                           {"compaction_ratio:a", 0.5}};
-        runner::BuildRecord build;
+        result::BuildRecord build;
         build.structure = "a";
         build.operation = "build";
         build.acceleration_structure_size = 2048;
@@ -50,7 +50,7 @@ class Progress : public ::testing::Test {
         result.timings["trace:b"] = stats;
         return result;
     }
-    static runner::CaseResult beta() {
+    static result::CaseResult beta() {
         auto result = make_case("beta", "smoke", Verdict::failed, "t off");
         compare::BatchVerdict batch;
         batch.batch = "b";
@@ -71,8 +71,8 @@ class Progress : public ::testing::Test {
         result.timings["trace:b"] = single;
         return result;
     }
-    static runner::RunResult run_of_both() {
-        runner::RunResult run;
+    static result::RunResult run_of_both() {
+        result::RunResult run;
         run.cases = {alpha(), beta()};
         return run;
     }
@@ -160,7 +160,7 @@ TEST_F(Progress, QuietShowsOnlyProblemsAndCounts) {
 TEST_F(Progress, IncompleteRunIsSaid) {
     now_ = 0;
     auto progress = reporter(false, Verbosity::quiet);
-    runner::RunResult run;
+    result::RunResult run;
     run.complete = false;
     run.cases = {alpha()};
     now_ = 3725;

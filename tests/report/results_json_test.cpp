@@ -42,7 +42,7 @@ TEST(ResultsJson, NonFiniteNumbersAreStringsAndOptionalsAreNull) {
     EXPECT_EQ(metrics["minus_infinite"], "-inf");
     EXPECT_TRUE(document["cases"][1]["builds"][1]["compacted_size"].is_null());
     EXPECT_EQ(document["cases"][1]["builds"][0]["primitive_count"].get<uint64_t>(), 5'000'000'000ull);
-    EXPECT_EQ(document["schema_version"], runner::results_schema_version);
+    EXPECT_EQ(document["schema_version"], result::results_schema_version);
 }
 
 TEST(ResultsJson, AbsentOptionalReadsAsNone) {
@@ -62,11 +62,11 @@ TEST(ResultsJson, ResultsWithoutPipelinesReusedReadAsZero) {
 
 TEST(ResultsJson, WrongSchemaVersionNamesFileAndVersion) {
     auto document = full_document();
-    document["schema_version"] = runner::results_schema_version + 1;
+    document["schema_version"] = result::results_schema_version + 1;
     const auto message = read_error(document.dump());
     EXPECT_NE(message.find("reports/x/results.json"), std::string::npos) << message;
     EXPECT_NE(message.find("/schema_version"), std::string::npos) << message;
-    EXPECT_NE(message.find("schema version " + std::to_string(runner::results_schema_version + 1)),
+    EXPECT_NE(message.find("schema version " + std::to_string(result::results_schema_version + 1)),
               std::string::npos)
         << message;
     document["schema_version"] = "1";

@@ -8,9 +8,9 @@
 
 namespace asb::report::testing {
 
-using runner::CaseResult;
-using runner::RunResult;
-using runner::Verdict;
+using result::CaseResult;
+using result::RunResult;
+using result::Verdict;
 
 namespace {
 
@@ -33,7 +33,13 @@ measure::TimingStats make_timing(double median, double relative_error, double ti
     measure::TimingStats stats;
     stats.samples = {median * 0.99, median, median * 1.01, 0.1, 1.0 / 3.0};
     stats.outliers = {3, 4};
-    stats.warmups = 2;
+    stats.method.kind = "steady";
+    stats.method.repetitions_per_submission = 5;
+    stats.method.submissions = 1;
+    stats.method.warmup_submissions = 2;
+    stats.method.warmup_repetitions = 6;
+    stats.method.warmup_seconds = median * 6;
+    stats.method.settled = true;
     stats.median = median;
     stats.mad = median * 0.01;
     stats.ci_low = median * 0.995;
@@ -61,7 +67,7 @@ CaseResult make_case(const std::string& name, const std::string& tier, Verdict v
 
 RunResult make_full_run() {
     RunResult run;
-    run.schema_version = runner::results_schema_version;
+    run.schema_version = result::results_schema_version;
     run.run_id = "20240501-120000-llvmpipe";
     run.started_utc = "2024-05-01T12:00:00Z";
     run.duration_seconds = 42.125;
@@ -106,7 +112,7 @@ RunResult make_full_run() {
                               make_mismatch(40, "t", compare::Severity::warning)};
     triangles.batches = {batch};
 
-    runner::BuildRecord blas;
+    result::BuildRecord blas;
     blas.structure = "mesh";
     blas.operation = "build";
     blas.build_flags = 0x2 | 0x4;
@@ -118,7 +124,7 @@ RunResult make_full_run() {
     blas.compacted_size = 2 * 1024 * 1024;
     blas.serialized_size = 3 * 1024 * 1024 + 128;
     blas.device_seconds = 0.004;
-    runner::BuildRecord tlas;
+    result::BuildRecord tlas;
     tlas.structure = "tlas";
     tlas.operation = "build";
     tlas.build_flags = 1;
@@ -199,7 +205,7 @@ void expect_same_timing(const measure::TimingStats& expected, const measure::Tim
                         const std::string& where) {
     expect_same_doubles(expected.samples, actual.samples, where + ".samples");
     EXPECT_EQ(expected.outliers, actual.outliers) << where;
-    EXPECT_EQ(expected.warmups, actual.warmups) << where;
+    EXPECT_EQ(expected.method, actual.method) << where;
     expect_same_double(expected.median, actual.median, where + ".median");
     expect_same_double(expected.mad, actual.mad, where + ".mad");
     expect_same_double(expected.ci_low, actual.ci_low, where + ".ci_low");
@@ -251,7 +257,7 @@ void expect_same_batch(const compare::BatchVerdict& expected, const compare::Bat
     }
 }
 
-void expect_same_build(const runner::BuildRecord& expected, const runner::BuildRecord& actual,
+void expect_same_build(const result::BuildRecord& expected, const result::BuildRecord& actual,
                        const std::string& where) {
     EXPECT_EQ(expected.structure, actual.structure) << where;
     EXPECT_EQ(expected.operation, actual.operation) << where;

@@ -12,9 +12,11 @@
 #include "compare/verdict.hpp"
 #include "measure/timing.hpp"
 
-namespace asb::runner {
+namespace asb::result {
 
-inline constexpr int results_schema_version = 1;
+// 2: timings carry their method (measure::TimingMethod). Version 1 files are still read.
+inline constexpr int results_schema_version = 2;
+inline constexpr int oldest_readable_results_schema_version = 1;
 
 struct DeviceIdentity {
     std::string name;         // VkPhysicalDeviceProperties::deviceName
@@ -105,4 +107,4 @@ struct RunResult {
 std::string_view to_string(Verdict);
 std::optional<Verdict> verdict_from_string(std::string_view);
 
-}  // namespace asb::runner
+}  // namespace asb::result

@@ -1,11 +1,11 @@
-// The names of runner::Verdict (declared in runner/run_result.hpp), as the result and baseline
+// The names of result::Verdict (declared in result/run_result.hpp), as the result and baseline
 // files spell them.
 #include <array>
 #include <utility>
 
-#include "runner/run_result.hpp"
+#include "result/run_result.hpp"
 
-namespace asb::runner {
+namespace asb::result {
 namespace {
 
 constexpr std::array<std::pair<Verdict, std::string_view>, 8> verdict_names{{
@@ -33,4 +33,4 @@ std::optional<Verdict> verdict_from_string(std::string_view name) {
     return std::nullopt;
 }
 
-}  // namespace asb::runner
+}  // namespace asb::result

@@ -1,0 +1,98 @@
+// The steps of a case, in the order run_case takes them. Each is a function of the case context
+// and what earlier steps made:
+//   build_blases        BLASes, with compaction and serialization (timed where asked)
+//   time_batched_builds every BLAS in one call against one call each (cases of several BLASes)
+//   build_tlas          the TLAS over the (final) BLASes
+//   CaseTracer          pipelines and reference per batch; trace_and_compare of one scene state
+//   run_blas_updates    MODE_UPDATE steps against rebuilds, each traced
+//   run_tlas_frames     new instance transforms, each traced
+//   conclude            the verdict from the batches, stress metrics, the ledger's totals
+// Adding a build mode means editing one step.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "compare/compare.hpp"
+#include "probes/shader_variants.hpp"
+#include "probes/tracer.hpp"
+#include "reference/reference.hpp"
+#include "runner/case_context.hpp"
+#include "runner/reference_cache.hpp"
+
+namespace asb::runner {
+
+// One BLAS on the device: its inputs for the current state and the structure traced.
+struct DeviceBlas {
+    vk::BuildInputs inputs;
+    vk::BuildSizes sizes;
+    std::shared_ptr<vk::AccelerationStructure> structure;
+};
+
+struct DeviceTlas {
+    std::vector<VkDeviceAddress> blas_addresses;  // of scene BLAS i
+    vk::BuildInputs inputs;
+    vk::BuildSizes sizes;
+    vk::AccelerationStructure structure;
+};
+
+// The record of one structure operation: its inputs' counts and flags, and the queried sizes.
+result::BuildRecord build_record(const std::string& structure, const char* operation, const vk::BuildInputs& inputs,
+                                 const vk::BuildSizes& sizes);
+
+std::vector<DeviceBlas> build_blases(CaseContext& ctx);
+void time_batched_builds(CaseContext& ctx, const std::vector<DeviceBlas>& blases);
+DeviceTlas build_tlas(CaseContext& ctx, const std::vector<DeviceBlas>& blases);
+
+// Rays whose reference has any candidate (certain or ambiguous), and how many of those missed.
+struct MissCount {
+    uint64_t rays_with_candidates = 0;
+    uint64_t missed = 0;
+};
+
+// Traces every batch through every API the case checks, and compares with the reference.
+class CaseTracer {
+  public:
+    CaseTracer(CaseContext& ctx, const DeviceTlas& tlas);
+    // Traces every batch against the current TLAS and compares with the reference of `state`;
+    // `suffix` names the state in batch names ("" first, "@blas#update1", "@frame2"); `timed`:
+    // the trace and reference metrics the case times are measured here.
+    void trace_and_compare(const reference::SceneState& state, const std::string& suffix, bool timed);
+    const MissCount& misses() const { return misses_; }
+
+  private:
+    struct Pipelines;
+    const vk::RayTracingPipeline& pipeline_for(uint32_t flags);
+    const vk::ComputePipeline& query_pipeline();
+    void trace_batch(const reference::SceneState& state, const scene::RayBatch& batch, model::Api api,
+                     const std::string& suffix, bool timed, std::optional<reference::ExpectedBatch>& expected);
+    void time_reference(const reference::SceneState& state, const scene::RayBatch& batch,
+                        const std::string& suffix, const std::string& name, double checked,
+                        double device_seconds_per_ray, std::optional<double>& reference_seconds);
+
+    CaseContext& ctx_;
+    const DeviceTlas& tlas_;
+    probes::ProbeNeeds needs_;
+    probes::ShaderSet shaders_;
+    std::vector<vk::HitGroupShaders> groups_;
+    std::vector<model::Api> apis_;
+    std::map<uint32_t, const vk::RayTracingPipeline*> pipelines_;  // this case's, by pipeline flags
+    const vk::ComputePipeline* query_pipeline_ = nullptr;
+    std::unique_ptr<vk::Buffer> aabb_table_, query_table_, query_groups_;
+    ReferenceCache reference_cache_;
+    reference::TraceOptions trace_options_;
+    compare::CompareOptions compare_options_;
+    MissCount misses_;
+};
+
+void run_blas_updates(CaseContext& ctx, std::vector<DeviceBlas>& blases, DeviceTlas& tlas, CaseTracer& tracer,
+                      reference::SceneState& state);
+void run_tlas_frames(CaseContext& ctx, DeviceTlas& tlas, CaseTracer& tracer, reference::SceneState& state);
+
+// The verdict and totals, once every step has run.
+void conclude(CaseContext& ctx, const MissCount& misses);
+
+}  // namespace asb::runner

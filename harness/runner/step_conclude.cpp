@@ -1,0 +1,69 @@
+// The last step of a case (runner/case_steps.hpp): stress metrics over its batches and the verdict.
+#include <cstdio>
+
+#include "runner/case_steps.hpp"
+
+namespace asb::runner {
+namespace {
+
+// A stress case's error statistics and violation counts over all its batches, as metrics
+// "stress:<series>/<what>:<x>" that the report plots against x.
+void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, result::CaseResult& r) {
+    char x[32];
+    std::snprintf(x, sizeof x, "%.9g", point.x);
+    auto key = [&](const char* what) { return "stress:" + point.series + "/" + what + ":" + x; };
+    uint64_t failures = 0, watertight = 0;
+    double t_max_ulps = 0, t_p99_ulps = 0, bary_max_abs = 0;
+    for (const auto& b : r.batches) {
+        failures += b.failures;
+        watertight += b.watertight_violations;
+        if (auto it = b.errors.find("t"); it != b.errors.end()) {
+            t_max_ulps = std::max(t_max_ulps, it->second.max_ulps);
+            t_p99_ulps = std::max(t_p99_ulps, it->second.p99_ulps);
+        }
+        if (auto it = b.errors.find("barycentrics"); it != b.errors.end())
+            bary_max_abs = std::max(bary_max_abs, it->second.max_abs);
+    }
+    r.metrics[key("t_error_max_ulps")] = t_max_ulps;
+    r.metrics[key("t_error_p99_ulps")] = t_p99_ulps;
+    r.metrics[key("barycentric_error_max")] = bary_max_abs;
+    r.metrics[key("failures")] = static_cast<double>(failures);
+    r.metrics[key("watertight_violations")] = static_cast<double>(watertight);
+    if (misses.rays_with_candidates > 0)
+        r.metrics[key("miss_rate")] =
+            static_cast<double>(misses.missed) / static_cast<double>(misses.rays_with_candidates);
+}
+
+}  // namespace
+
+void conclude(CaseContext& ctx, const MissCount& misses) {
+    auto& r = ctx.result;
+    using result::Verdict;
+    if (ctx.c.stress) emit_stress_metrics(*ctx.c.stress, misses, r);
+
+    uint64_t failures = 0, warnings = 0;
+    std::string first;
+    for (const auto& b : r.batches) {
+        failures += b.failures;
+        warnings += b.warnings;
+        if (first.empty() && !b.first_mismatches.empty()) {
+            const auto& m = b.first_mismatches.front();
+            if (m.severity == compare::Severity::failure)
+                first = b.batch + " ray " + std::to_string(m.ray) + " " + m.stage + "." + m.field + " (" +
+                        m.rule + "): expected " + m.expected + ", observed " + m.observed;
+        }
+    }
+    if (!r.validation_messages.empty()) {
+        r.verdict = Verdict::failed;
+        r.reason += std::to_string(r.validation_messages.size()) +
+                    " validation message(s): " + r.validation_messages[0];
+    } else if (failures > 0 || !r.reason.empty()) {
+        r.verdict = Verdict::failed;
+        r.reason += std::to_string(failures) + " mismatch(es); first: " + first;
+    } else {
+        r.verdict = Verdict::passed;
+        if (warnings > 0) r.reason = std::to_string(warnings) + " quality warning(s)";
+    }
+}
+
+}  // namespace asb::runner
