@@ -1,6 +1,6 @@
 // The comparator: judges what the device probes wrote (probes/record.hpp) against the set of
 // acceptable outcomes the reference computed (reference/reference.hpp), field by field, naming the
-// rule of /work/shared/docs/oracles.md that each field answers to. No Vulkan, no JSON.
+// rule of docs/oracle.md that each field answers to. No Vulkan, no JSON.
 #pragma once
 
 #include <cstdint>

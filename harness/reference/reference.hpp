@@ -1,5 +1,5 @@
 // The CPU reference tracer: decodes the exact bytes the device sees (scene.hpp) and computes, in
-// double precision, the SET of acceptable outcomes of every ray per /work/shared/docs/oracles.md
+// double precision, the SET of acceptable outcomes of every ray per docs/oracle.md
 // (rules R1..R7, tolerance model T). No Vulkan, no JSON.
 //
 // Procedural shapes (model::AabbShape) that the intersection probe computes in fp32 and the
