@@ -25,24 +25,22 @@ Json exact_to_json(const ExactValue& value) {
     return double_to_json(std::get<double>(value));
 }
 
-Json timing_to_json(const TimingSummary& summary) {
-    Json samples = Json::array();
-    for (double sample : summary.samples) samples.push_back(double_to_json(sample));
-    return Json{{"sample_count", summary.sample_count},
-                {"median", double_to_json(summary.median)},
-                {"mad", double_to_json(summary.mad)},
-                {"ci_low", double_to_json(summary.ci_low)},
-                {"ci_high", double_to_json(summary.ci_high)},
-                {"ci_coverage", double_to_json(summary.ci_coverage)},
-                {"relative_error", double_to_json(summary.relative_error)},
-                {"samples", std::move(samples)}};
+Json timing_to_json(const std::vector<TimingRun>& runs) {
+    Json list = Json::array();
+    for (const TimingRun& run : runs)
+        list.push_back(Json{{"run_id", run.run_id},
+                            {"median", double_to_json(run.median)},
+                            {"ci_low", double_to_json(run.ci_low)},
+                            {"ci_high", double_to_json(run.ci_high)},
+                            {"sample_count", run.sample_count}});
+    return Json{{"runs", std::move(list)}};
 }
 
 Json case_to_json(const BaselineCase& entry) {
     Json metrics = Json::object(), facts = Json::object(), timings = Json::object();
     for (const auto& [name, value] : entry.exact_metrics) metrics[name] = exact_to_json(value);
     for (const auto& [name, value] : entry.facts) facts[name] = value;
-    for (const auto& [name, summary] : entry.timings) timings[name] = timing_to_json(summary);
+    for (const auto& [name, runs] : entry.timings) timings[name] = timing_to_json(runs);
     return Json{{"verdict", std::string(result::to_string(entry.verdict))},
                 {"reason", entry.reason},
                 {"exact_metrics", std::move(metrics)},
@@ -134,24 +132,27 @@ class Reader {
     std::string path_;
 };
 
-TimingSummary read_timing(const Reader& reader) {
-    TimingSummary summary;
-    summary.sample_count = reader.member("sample_count").unsigned_integer();
-    summary.median = reader.member("median").real();
-    summary.mad = reader.member("mad").real();
-    summary.ci_low = reader.member("ci_low").real();
-    summary.ci_high = reader.member("ci_high").real();
-    summary.ci_coverage = reader.member("ci_coverage").real();
-    summary.relative_error = reader.member("relative_error").real();
-    Reader samples = reader.member("samples");
-    samples.for_each_element([&](const Reader& sample) { summary.samples.push_back(sample.real()); });
-    if (summary.samples.size() > summary.sample_count)
-        samples.fail("holds " + std::to_string(summary.samples.size()) + " samples, more than sample_count " +
-                     std::to_string(summary.sample_count));
-    return summary;
+TimingRun read_timing_run(const Reader& reader, const std::string& run_id) {
+    TimingRun run;
+    run.run_id = run_id;
+    run.median = reader.member("median").real();
+    run.ci_low = reader.member("ci_low").real();
+    run.ci_high = reader.member("ci_high").real();
+    run.sample_count = reader.member("sample_count").unsigned_integer();
+    return run;
 }
 
-BaselineCase read_case(const Reader& reader) {
+// Schema 1 kept one run's summary (with its samples, which schema 2 does not need); schema 2 keeps
+// each run's figure.
+std::vector<TimingRun> read_timing(const Reader& reader, int schema_version, const std::string& source_run_id) {
+    if (schema_version == 1) return {read_timing_run(reader, source_run_id)};
+    std::vector<TimingRun> runs;
+    reader.member("runs").for_each_element(
+        [&](const Reader& run) { runs.push_back(read_timing_run(run, run.member("run_id").string())); });
+    return runs;
+}
+
+BaselineCase read_case(const Reader& reader, int schema_version, const std::string& source_run_id) {
     BaselineCase entry;
     Reader verdict = reader.member("verdict");
     std::string verdict_name = verdict.string();
@@ -165,7 +166,7 @@ BaselineCase read_case(const Reader& reader) {
     reader.member("facts").for_each_member(
         [&](const std::string& name, const Reader& value) { entry.facts.emplace(name, value.string()); });
     reader.member("timings").for_each_member([&](const std::string& name, const Reader& value) {
-        entry.timings.emplace(name, read_timing(value));
+        entry.timings.emplace(name, read_timing(value, schema_version, source_run_id));
     });
     return entry;
 }
@@ -184,7 +185,13 @@ std::string to_json_text(const Baseline& baseline) {
     Json expected = Json::object(), cases = Json::object();
     for (const auto& [name, reason] : baseline.expected_failures) expected[name] = reason;
     for (const auto& [name, entry] : baseline.cases) cases[name] = case_to_json(entry);
-    Json document{{"schema_version", baseline.schema_version},
+    Json runs = Json::array();
+    for (const SourceRun& run : baseline.runs)
+        runs.push_back(Json{{"run_id", run.run_id},
+                            {"started_utc", run.started_utc},
+                            {"asbench_version", run.asbench_version},
+                            {"complete", run.complete}});
+    Json document{{"schema_version", baseline_schema_version},
                   {"format", format_name},
                   {"baseline_key", baseline.baseline_key},
                   {"device",
@@ -196,10 +203,7 @@ std::string to_json_text(const Baseline& baseline) {
                     {"device_id", device.device_id},
                     {"api_version", device.api_version},
                     {"driver_uuid", device.driver_uuid}}},
-                  {"source_run",
-                   {{"run_id", baseline.source_run_id},
-                    {"started_utc", baseline.source_started_utc},
-                    {"asbench_version", baseline.asbench_version}}},
+                  {"runs", std::move(runs)},
                   {"expected_failures", std::move(expected)},
                   {"cases", std::move(cases)}};
     return document.dump(2) + "\n";
@@ -219,6 +223,7 @@ Baseline parse_baseline(std::string_view json_text, std::string_view source) {
     if (!root.has("schema_version")) root.fail("missing \"schema_version\": not an asbench baseline");
     Reader version = root.member("schema_version");
     baseline.schema_version = version.integer();
+    const int file_schema_version = baseline.schema_version;
     if (baseline.schema_version > baseline_schema_version)
         version.fail("version " + std::to_string(baseline.schema_version) +
                      " is newer than this asbench reads (" + std::to_string(baseline_schema_version) + ")");
@@ -239,16 +244,35 @@ Baseline parse_baseline(std::string_view json_text, std::string_view source) {
     baseline.device.api_version = device.member("api_version").string();
     baseline.device.driver_uuid = device.member("driver_uuid").string();
     baseline.device.baseline_key = baseline.baseline_key;
-    Reader source_run = root.member("source_run");
-    baseline.source_run_id = source_run.member("run_id").string();
-    baseline.source_started_utc = source_run.member("started_utc").string();
-    baseline.asbench_version = source_run.member("asbench_version").string();
+    if (file_schema_version == 1) {
+        Reader source_run = root.member("source_run");
+        SourceRun run;
+        run.run_id = source_run.member("run_id").string();
+        run.started_utc = source_run.member("started_utc").string();
+        run.asbench_version = source_run.member("asbench_version").string();
+        baseline.runs.push_back(run);
+    } else {
+        root.member("runs").for_each_element([&](const Reader& entry) {
+            SourceRun run;
+            run.run_id = entry.member("run_id").string();
+            run.started_utc = entry.member("started_utc").string();
+            run.asbench_version = entry.member("asbench_version").string();
+            Reader complete = entry.member("complete");
+            if (!complete.value().is_boolean()) complete.fail("expected true or false");
+            run.complete = complete.value().get<bool>();
+            if (!run.complete) complete.fail("the baseline holds an incomplete run");
+            baseline.runs.push_back(run);
+        });
+        if (baseline.runs.empty()) root.member("runs").fail("a baseline needs at least one run");
+    }
+    const std::string newest_run = baseline.runs.back().run_id;
     root.member("expected_failures").for_each_member([&](const std::string& name, const Reader& reason) {
         baseline.expected_failures.emplace(name, reason.string());
     });
     root.member("cases").for_each_member([&](const std::string& name, const Reader& entry) {
-        baseline.cases.emplace(name, read_case(entry));
+        baseline.cases.emplace(name, read_case(entry, file_schema_version, newest_run));
     });
+    baseline.schema_version = baseline_schema_version;  // as it is held now, and would be written
     return baseline;
 }
 

@@ -84,6 +84,7 @@ struct Judge {
             ray_failed = true;
         } else {
             ++v.warnings;
+            ++v.warnings_by_rule[rule];
         }
         ray_mismatches.push_back(std::move(m));
     }

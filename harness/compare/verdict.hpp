@@ -42,6 +42,7 @@ struct BatchVerdict {
     uint64_t hits_expected = 0, hits_observed = 0;
     uint64_t log_overflows = 0;  // rays whose invocation log overflowed: only the logged entries were checked
     std::map<std::string, uint64_t> failures_by_rule;
+    std::map<std::string, uint64_t> warnings_by_rule;
     std::map<std::string, ErrorStats> errors;  // by field name
     std::vector<Mismatch> first_mismatches;    // the first N, in ray order
 };

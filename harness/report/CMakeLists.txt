@@ -6,6 +6,7 @@ add_library(asb_report STATIC
   junit.cpp
   html.cpp
   folder.cpp
+  run_folder.cpp
   merge.cpp
   progress.cpp)
 target_include_directories(asb_report PUBLIC ${CMAKE_SOURCE_DIR}/harness)

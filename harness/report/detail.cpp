@@ -28,19 +28,66 @@ std::optional<compare::Severity> severity_from_name(std::string_view name) {
 }
 
 bool verdict_is_bad(Verdict verdict) {
-    switch (verdict) {
-        case Verdict::failed:
-        case Verdict::error:
-        case Verdict::crashed:
-        case Verdict::timed_out:
-        case Verdict::unexpected_pass:
-            return true;
-        case Verdict::passed:
-        case Verdict::skipped:
-        case Verdict::expected_failure:
-            return false;
+    const auto junit = result::verdict_info(verdict).junit;
+    return junit == result::JunitKind::failure || junit == result::JunitKind::error;
+}
+
+std::string warnings_text(const result::CaseResult& case_result) {
+    const auto by_rule = result::warnings_by_rule(case_result);
+    uint64_t total = 0;
+    std::string rules;
+    for (const auto& [rule, count] : by_rule) {
+        total += count;
+        rules += (rules.empty() ? "" : ", ") + rule + " " + std::to_string(count);
     }
-    return true;
+    if (total == 0) return {};
+    if (by_rule.size() == 1) rules = by_rule.begin()->first;  // the count is the total
+    return std::to_string(total) + " warning" + (total == 1 ? "" : "s") + ": " + rules;
+}
+
+std::vector<std::string> change_lines(const result::CaseResult& case_result, bool regressions) {
+    std::vector<std::string> lines;
+    for (const auto& change : case_result.changes) {
+        if (change.regression != regressions) continue;
+        std::string line = change.metric + " " + format_double("%+.1f%%", change.relative_change * 100);
+        if (change.model == "exact") {
+            line += " (" + format_double("%.17g", change.baseline) + " -> " + format_double("%.17g", change.current) +
+                    ", exact)";
+        } else {
+            line += " (" + format_double("%.3g%%", 100 * change.confidence) + " interval " +
+                    format_double("%+.1f%%", change.ci_low * 100) + " to " + format_double("%+.1f%%", change.ci_high * 100);
+            if (change.p_value < 1) line += ", p = " + format_double("%.2g", change.p_value);
+            line += ", threshold " + format_double("%.3g%%", change.threshold * 100) + ", " + change.model + ")";
+        }
+        if (!change.against.empty()) line += " against " + change.against;
+        lines.push_back(line);
+    }
+    return lines;
+}
+
+std::string verdict_with_detail(const result::CaseResult& case_result) {
+    std::string text(result::to_string(case_result.verdict));
+    if (case_result.verdict == Verdict::regressed) {
+        std::string metrics;
+        for (const auto& change : case_result.changes)
+            if (change.regression)
+                metrics += (metrics.empty() ? "" : ", ") + change.metric + " " +
+                           format_double("%+.1f%%", change.relative_change * 100);
+        return text + " (" + metrics + ")";
+    }
+    const std::string warnings = warnings_text(case_result);
+    if (!warnings.empty() && (case_result.verdict == Verdict::warned || case_result.verdict == Verdict::passed))
+        return text + " (" + warnings + ")";
+    return text;
+}
+
+std::string verdict_counts(const std::vector<result::CaseResult>& cases) {
+    std::string out;
+    for (Verdict verdict : result::verdicts_worst_first()) {
+        const auto n = std::count_if(cases.begin(), cases.end(), [&](const auto& c) { return c.verdict == verdict; });
+        if (n > 0) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + std::string(result::to_string(verdict));
+    }
+    return out;
 }
 
 namespace {
@@ -68,6 +115,10 @@ bool is_structure_build(const std::string& operation) {
 }
 
 }  // namespace
+
+std::optional<ValueRange> bytes_per_primitive(const result::CaseResult& case_result) {
+    return metric_range(case_result, "bytes_per_primitive:");
+}
 
 KeyMetrics key_metrics(const result::CaseResult& case_result) {
     KeyMetrics metrics;

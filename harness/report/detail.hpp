@@ -12,17 +12,23 @@
 
 namespace asb::report::detail {
 
-inline constexpr result::Verdict all_verdicts[] = {
-    result::Verdict::passed,           result::Verdict::failed,
-    result::Verdict::skipped,          result::Verdict::error,
-    result::Verdict::crashed,          result::Verdict::timed_out,
-    result::Verdict::expected_failure, result::Verdict::unexpected_pass};
-
 std::string_view severity_name(compare::Severity severity);
 std::optional<compare::Severity> severity_from_name(std::string_view name);
 
 // Verdicts that make a run red (JUnit <failure> or <error>).
 bool verdict_is_bad(result::Verdict verdict);
+
+// "1126 warnings: R2.1 watertightness"; with several rules "12 warnings: R2.1 ... 10, R2.4 ... 2";
+// empty without warnings.
+std::string warnings_text(const result::CaseResult& case_result);
+// One line per regression or improvement: "trace:ortho_1m +35.2% (99% interval +20.1% to
+// +51.0%, p = 0.0012, threshold 5%) against baseline lavapipe-25.0.7 (3 runs)".
+std::vector<std::string> change_lines(const result::CaseResult& case_result, bool regressions);
+// The verdict with what a reader needs beside it: "warned (1126 warnings: R2.1 ...)",
+// "regressed (trace:ortho_1m +35.2%)", or the bare name.
+std::string verdict_with_detail(const result::CaseResult& case_result);
+// Verdict counts over the cases, worst first: "2 failed, 1 regressed, 44 passed".
+std::string verdict_counts(const std::vector<result::CaseResult>& cases);
 
 // Smallest and largest of several values of one kind of metric.
 struct ValueRange {
@@ -45,6 +51,8 @@ struct KeyMetrics {
 };
 
 KeyMetrics key_metrics(const result::CaseResult& case_result);
+// Bytes of acceleration structure per primitive (metrics "bytes_per_primitive:*").
+std::optional<ValueRange> bytes_per_primitive(const result::CaseResult& case_result);
 
 // "1.23 M", "456 k", "12.3"; "nan", "inf" for non-finite values.
 std::string format_si(double value);

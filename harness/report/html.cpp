@@ -253,7 +253,7 @@ std::optional<double> build_seconds(const CaseResult& case_result, const result:
 }
 
 std::vector<Plot> make_plots(const std::vector<RunResult>& runs, const std::vector<std::string>& names,
-                             const std::vector<BaselineChangeLine>* changes) {
+                             const std::vector<result::BaselineChange>* changes) {
     std::vector<Plot> plots;
     const auto case_names = all_case_names(runs);
 
@@ -578,7 +578,7 @@ std::string coverage_section(const std::vector<RunResult>& runs, const std::vect
     return out + "</table></section>\n";
 }
 
-std::string changes_section(const std::vector<BaselineChangeLine>* changes) {
+std::string changes_section(const std::vector<result::BaselineChange>* changes) {
     std::string out = "<section id=\"changes\"><h2>Changes against the baseline</h2>\n";
     if (!changes) return out + "<p>No baseline comparison was made.</p></section>\n";
     if (changes->empty()) return out + "<p>No change against the baseline.</p></section>\n";
@@ -720,8 +720,10 @@ std::vector<std::filesystem::path> default_chartjs_candidates() {
             folder / "Chart.min.js", folder / "chart.js"};
 }
 
-std::string report_html(const std::vector<RunResult>& runs, const std::vector<BaselineChangeLine>* changes,
-                        const HtmlOptions& options) {
+std::string report_html(const std::vector<RunResult>& runs, const HtmlOptions& options) {
+    // One run compared with a baseline shows its changes; side by side, each run's verdicts do.
+    const std::vector<result::BaselineChange>* changes =
+        runs.size() == 1 && runs.front().baseline ? &runs.front().baseline->changes : nullptr;
     const auto names = run_labels(runs);
     const auto case_names = all_case_names(runs);
     const auto plots = make_plots(runs, names, changes);

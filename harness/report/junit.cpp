@@ -62,7 +62,10 @@ std::string xml_escape(std::string_view text, bool attribute) {
 }
 
 std::string attr(std::string_view name, std::string_view value) {
-    return std::string(" ") + std::string(name) + "=\"" + xml_escape(value, true) + "\"";
+    // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on the chained operator+.
+    std::string out(" ");
+    out.append(name).append("=\"").append(xml_escape(value, true)).append("\"");
+    return out;
 }
 
 std::string seconds_attr(double seconds) {
@@ -74,22 +77,25 @@ struct SuiteCounts {
     double seconds = 0;
 };
 
-bool is_failure(Verdict verdict) {
-    return verdict == Verdict::failed || verdict == Verdict::crashed || verdict == Verdict::timed_out ||
-           verdict == Verdict::unexpected_pass;
+result::JunitKind kind_of(Verdict verdict) {
+    return result::verdict_info(verdict).junit;
 }
 
 void count(SuiteCounts& counts, const CaseResult& case_result) {
     ++counts.tests;
     counts.seconds += case_result.wall_seconds;
-    if (is_failure(case_result.verdict)) ++counts.failures;
-    if (case_result.verdict == Verdict::error) ++counts.errors;
-    if (case_result.verdict == Verdict::skipped) ++counts.skipped;
+    const auto kind = kind_of(case_result.verdict);
+    if (kind == result::JunitKind::failure) ++counts.failures;
+    if (kind == result::JunitKind::error) ++counts.errors;
+    if (kind == result::JunitKind::skipped) ++counts.skipped;
 }
 
-std::string counts_attrs(const SuiteCounts& counts) {
+// <testsuites> carries no skipped count in the common schemas (Jenkins xunit's junit-10.xsd);
+// <testsuite> does.
+std::string counts_attrs(const SuiteCounts& counts, bool with_skipped) {
     return attr("tests", std::to_string(counts.tests)) + attr("failures", std::to_string(counts.failures)) +
-           attr("errors", std::to_string(counts.errors)) + attr("skipped", std::to_string(counts.skipped)) +
+           attr("errors", std::to_string(counts.errors)) +
+           (with_skipped ? attr("skipped", std::to_string(counts.skipped)) : std::string()) +
            seconds_attr(counts.seconds);
 }
 
@@ -97,35 +103,51 @@ std::string problem_body(const CaseResult& case_result) {
     std::string body = std::string(result::to_string(case_result.verdict));
     if (!case_result.reason.empty()) body += ": " + case_result.reason;
     body += "\n";
+    for (const auto& line : detail::change_lines(case_result, true)) body += "regression: " + line + "\n";
     const auto lines = detail::first_mismatch_lines(case_result, mismatches_in_failure, true);
     for (const auto& line : lines) body += line + "\n";
     for (const auto& message : case_result.validation_messages) body += "validation: " + message + "\n";
     return body;
 }
 
+// What CI shows without failing the case: warnings, improvements, an expected failure's reason, and
+// the case file (junit-10.xsd allows no file attribute on <testcase>).
+std::string system_out(const CaseResult& case_result) {
+    std::string text = "file: " + case_result.file + "\n";
+    if (case_result.verdict == Verdict::expected_failure) text += "expected failure: " + case_result.reason + "\n";
+    const std::string warnings = detail::warnings_text(case_result);
+    if (!warnings.empty()) text += "warned: " + warnings + "\n";
+    for (const auto& line : detail::change_lines(case_result, false)) text += "improvement: " + line + "\n";
+    return text;
+}
+
 std::string testcase_xml(const CaseResult& case_result) {
     const std::string tier = case_result.tier.empty() ? std::string("untiered") : case_result.tier;
-    std::string out = "    <testcase" + attr("name", case_result.name) +
-                      attr("classname", "asbench." + tier) + attr("file", case_result.file) +
-                      seconds_attr(case_result.wall_seconds);
-    const std::string message =
-        case_result.reason.empty() ? std::string(result::to_string(case_result.verdict)) : case_result.reason;
-    const std::string type(result::to_string(case_result.verdict));
-    if (is_failure(case_result.verdict)) {
-        out += ">\n      <failure" + attr("message", message) + attr("type", type) + ">" +
-               xml_escape(problem_body(case_result), false) + "</failure>\n    </testcase>\n";
-    } else if (case_result.verdict == Verdict::error) {
-        out += ">\n      <error" + attr("message", message) + attr("type", type) + ">" +
-               xml_escape(problem_body(case_result), false) + "</error>\n    </testcase>\n";
-    } else if (case_result.verdict == Verdict::skipped) {
-        out += ">\n      <skipped" + attr("message", message) + "/>\n    </testcase>\n";
-    } else if (case_result.verdict == Verdict::expected_failure) {
-        out += ">\n      <system-out>" + xml_escape("expected failure: " + case_result.reason, false) +
-               "</system-out>\n    </testcase>\n";
-    } else {
-        out += "/>\n";
+    std::string out = "    <testcase" + attr("name", case_result.name) + attr("classname", "asbench." + tier) +
+                      seconds_attr(case_result.wall_seconds) + ">\n";
+    std::string message = case_result.reason.empty() ? std::string(result::to_string(case_result.verdict)) : case_result.reason;
+    std::string type(result::to_string(case_result.verdict));
+    if (case_result.verdict == Verdict::regressed) {
+        type = "regression";
+        message = detail::verdict_with_detail(case_result);
     }
-    return out;
+    switch (kind_of(case_result.verdict)) {
+        case result::JunitKind::failure:
+            out += "      <failure" + attr("message", message) + attr("type", type) + ">" +
+                   xml_escape(problem_body(case_result), false) + "</failure>\n";
+            break;
+        case result::JunitKind::error:
+            out += "      <error" + attr("message", message) + attr("type", type) + ">" +
+                   xml_escape(problem_body(case_result), false) + "</error>\n";
+            break;
+        case result::JunitKind::skipped:
+            out += "      <skipped" + attr("message", message) + "/>\n";
+            break;
+        case result::JunitKind::pass:
+            break;
+    }
+    out += "      <system-out>" + xml_escape(system_out(case_result), false) + "</system-out>\n";
+    return out + "    </testcase>\n";
 }
 
 }  // namespace
@@ -146,7 +168,7 @@ std::string junit_xml(const RunResult& run) {
     }
 
     std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    out += "<testsuites" + attr("name", "asbench " + run.run_id) + counts_attrs(total) + ">\n";
+    out += "<testsuites" + attr("name", "asbench " + run.run_id) + counts_attrs(total, false) + ">\n";
     auto properties = [&run]() {
         std::string text = "    <properties>\n";
         auto property = [&text](std::string_view name, std::string_view value) {
@@ -163,7 +185,7 @@ std::string junit_xml(const RunResult& run) {
         return text;
     };
     for (const auto& tier : tiers) {
-        out += "  <testsuite" + attr("name", tier) + counts_attrs(suite_counts[tier]) +
+        out += "  <testsuite" + attr("name", tier) + counts_attrs(suite_counts[tier], true) +
                attr("timestamp", run.started_utc) + ">\n";
         out += properties();
         for (const auto& case_result : run.cases) {
@@ -177,7 +199,7 @@ std::string junit_xml(const RunResult& run) {
         SuiteCounts run_counts;
         run_counts.tests = 1;
         run_counts.errors = 1;
-        out += "  <testsuite" + attr("name", "asbench.run") + counts_attrs(run_counts) +
+        out += "  <testsuite" + attr("name", "asbench.run") + counts_attrs(run_counts, true) +
                attr("timestamp", run.started_utc) + ">\n";
         out += properties();
         const std::string message =

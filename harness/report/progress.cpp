@@ -98,14 +98,18 @@ void ProgressReporter::case_finished(const result::CaseResult& case_result) {
     total_ = std::max(total_, finished_);
     if (current_ == case_result.name) current_.clear();
     const bool bad = detail::verdict_is_bad(case_result.verdict);
-    const bool show =
-        verbosity_ == Verbosity::verbose || bad || (!is_terminal_ && verbosity_ == Verbosity::normal);
+    const bool warned = !detail::warnings_text(case_result).empty();
+    const bool show = verbosity_ == Verbosity::verbose || bad || warned ||
+                      (!is_terminal_ && verbosity_ == Verbosity::normal);
     if (show) {
-        std::string line = std::string("[") + std::to_string(finished_) + "/" + std::to_string(total_) +
-                           "] " + std::string(result::to_string(case_result.verdict)) + " " +
-                           one_line(case_result.name) + " (" +
+        std::string line = std::string("[") + std::to_string(finished_) + "/" + std::to_string(total_) + "] " +
+                           std::string(result::to_string(case_result.verdict)) + " " + one_line(case_result.name) + " (" +
                            detail::format_double("%.2f", case_result.wall_seconds) + " s)";
-        if (!case_result.reason.empty() && case_result.verdict != result::Verdict::passed) {
+        const std::string detail_text = detail::verdict_with_detail(case_result);
+        const std::string plain(result::to_string(case_result.verdict));
+        if (detail_text != plain) line.append(" ").append(one_line(detail_text.substr(plain.size() + 1)));  // "(...)"
+        if (!case_result.reason.empty() && case_result.verdict != result::Verdict::passed &&
+            case_result.verdict != result::Verdict::warned) {
             line += ": " + one_line(case_result.reason);
         }
         line += "\n";
@@ -124,8 +128,8 @@ void ProgressReporter::finish(const result::RunResult& run, const std::filesyste
     clear_line();
     std::string out;
     if (verbosity_ != Verbosity::quiet && !run.cases.empty()) {
-        const std::vector<std::string> header = {"Case",    "Verdict",    "Build tri/s", "Trace rays/s",
-                                                 "AS size", "Compaction", "Timing err",  "Mismatches"};
+        const std::vector<std::string> header = {"Case",    "Verdict",   "Build tri/s", "Trace rays/s", "B/prim",
+                                                 "AS size", "Compaction", "Timing err", "Mismatches", "Warnings"};
         std::vector<std::vector<std::string>> rows;
         for (const auto& case_result : run.cases) {
             const auto metrics = detail::key_metrics(case_result);
@@ -134,12 +138,13 @@ void ProgressReporter::finish(const result::RunResult& run, const std::filesyste
             };
             std::string timing = metrics.timing_error ? detail::format_percent(*metrics.timing_error) : "-";
             if (metrics.timing_error && !metrics.timing_targets_reached) timing += " (missed)";
+            const std::string warnings = detail::warnings_text(case_result);
             rows.push_back({one_line(case_result.name), std::string(result::to_string(case_result.verdict)),
-                            range(metrics.build_rate, detail::format_si),
-                            range(metrics.trace_rate, detail::format_si),
+                            range(metrics.build_rate, detail::format_si), range(metrics.trace_rate, detail::format_si),
+                            range(detail::bytes_per_primitive(case_result), detail::format_si),
                             metrics.structure_bytes ? detail::format_bytes(*metrics.structure_bytes) : "-",
                             range(metrics.compaction_ratio, detail::format_ratio), timing,
-                            std::to_string(metrics.mismatches)});
+                            std::to_string(metrics.mismatches), warnings.empty() ? "-" : one_line(warnings)});
         }
         std::vector<std::size_t> widths(header.size());
         for (std::size_t c = 0; c < header.size(); ++c) {
@@ -156,16 +161,12 @@ void ProgressReporter::finish(const result::RunResult& run, const std::filesyste
         out += format_row(header);
         for (const auto& row : rows) out += format_row(row);
     }
-    std::map<result::Verdict, std::size_t> counts;
-    for (const auto& case_result : run.cases) ++counts[case_result.verdict];
-    out += std::to_string(run.cases.size()) + " case(s)";
-    std::string separator = ": ";
-    for (result::Verdict verdict : detail::all_verdicts) {
-        if (counts[verdict] == 0) continue;
-        out += separator + std::to_string(counts[verdict]) + " " + std::string(result::to_string(verdict));
-        separator = ", ";
-    }
-    out += " in " + format_clock(elapsed()) + "\n";
+    const std::string counts = detail::verdict_counts(run.cases);
+    out += std::to_string(run.cases.size()) + " case(s)" + (counts.empty() ? "" : ": " + counts) + " in " +
+           format_clock(elapsed()) + "\n";
+    for (const auto& case_result : run.cases)
+        for (const auto& line : detail::change_lines(case_result, true))
+            out += "REGRESSION " + one_line(case_result.name) + ": " + one_line(line) + "\n";
     if (!run.complete)
         out += "INCOMPLETE run: interrupted after " + std::to_string(run.cases.size()) + " case(s)\n";
     if (!report_location.empty()) out += "Report: " + report_location.string() + "\n";

@@ -13,15 +13,6 @@
 
 namespace asb::report {
 
-// One line of the comparison against a baseline, as the report shows it. The lead maps the
-// baseline comparison onto this; the report only displays it.
-struct BaselineChangeLine {
-    std::string case_name;  // may name a case absent from the run (e.g. "case removed")
-    std::string kind;       // "verdict", "timing", "size", "coverage", ...
-    std::string text;       // what changed, for a person
-    bool regression = false;
-};
-
 // ---- results.json ----
 
 // The whole RunResult as JSON (schema result::results_schema_version). Doubles are written so that
@@ -36,10 +27,10 @@ result::RunResult results_from_json(std::string_view text, const std::string& fi
 // ---- summary.md ----
 
 // A Markdown summary: run identity, verdict counts, a table of case, verdict, key metrics (build
-// rate, trace rate, structure size, compaction ratio, timing error reached) and, when `changes` is
-// not null, the change against the baseline; then the reasons and first mismatches of every case
-// that did not pass, and the list of changes.
-std::string summary_markdown(const result::RunResult& run, const std::vector<BaselineChangeLine>* changes);
+// rate, trace rate, structure size, compaction ratio, timing error reached) and, when the run was
+// compared with a baseline (run.baseline), the change against it; then the reasons and first
+// mismatches of every case that did not pass, and the informative changes (the others counted).
+std::string summary_markdown(const result::RunResult& run);
 
 // ---- junit.xml ----
 
@@ -66,8 +57,7 @@ std::vector<std::filesystem::path> default_chartjs_candidates();
 // All data lives in <script type="application/json" id="asbench-data">; every plot is a
 // <canvas id="plot-..." data-plot="..."> drawn by the page's own script, which sets
 // window.asbenchRendered (charts drawn) and window.asbenchErrors (errors caught) when done.
-std::string report_html(const std::vector<result::RunResult>& runs,
-                        const std::vector<BaselineChangeLine>* changes, const HtmlOptions& options = {});
+std::string report_html(const std::vector<result::RunResult>& runs, const HtmlOptions& options = {});
 
 // ---- the report folder ----
 
@@ -81,9 +71,13 @@ struct ReportFolderOptions {
 // cannot name a folder ("", ".", "..", "latest", "latest.tmp", or containing '/' or NUL) or a write
 // fails.
 std::filesystem::path write_report_folder(const std::filesystem::path& reports_dir,
-                                          const result::RunResult& run,
-                                          const std::vector<BaselineChangeLine>* changes,
-                                          const ReportFolderOptions& options = {});
+                                          const result::RunResult& run, const ReportFolderOptions& options = {});
+
+// Points reports_dir/latest at `target` (relative): a fresh symlink renamed over latest.
+void point_latest_at(const std::filesystem::path& reports_dir, const std::string& target);
+// Writes summary.md, junit.xml, report.html and (last) results.json of `run` into `folder`.
+void write_report_files(const std::filesystem::path& folder, const result::RunResult& run,
+                        const ReportFolderOptions& options = {});
 
 // ---- merge ----
 

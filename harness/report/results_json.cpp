@@ -82,6 +82,8 @@ Json batch_to_json(const compare::BatchVerdict& batch) {
     for (const auto& mismatch : batch.first_mismatches) mismatches.push_back(mismatch_to_json(mismatch));
     Json failures_by_rule = Json::object();
     for (const auto& [rule, count] : batch.failures_by_rule) failures_by_rule[rule] = count;
+    Json warnings_by_rule = Json::object();
+    for (const auto& [rule, count] : batch.warnings_by_rule) warnings_by_rule[rule] = count;
     return Json{{"batch", batch.batch},
                 {"rays", batch.rays},
                 {"rays_checked", batch.rays_checked},
@@ -93,6 +95,7 @@ Json batch_to_json(const compare::BatchVerdict& batch) {
                 {"hits_expected", batch.hits_expected},
                 {"hits_observed", batch.hits_observed},
                 {"failures_by_rule", std::move(failures_by_rule)},
+                {"warnings_by_rule", std::move(warnings_by_rule)},
                 {"errors", std::move(errors)},
                 {"first_mismatches", std::move(mismatches)}};
 }
@@ -166,6 +169,36 @@ Json ledger_to_json(const WorkLedger& ledger) {
                 {"skipped", ledger.skipped}};
 }
 
+Json change_to_json(const result::MetricChange& change) {
+    return Json{{"metric", change.metric},
+                {"regression", change.regression},
+                {"against", change.against},
+                {"model", change.model},
+                {"baseline", double_to_json(change.baseline)},
+                {"current", double_to_json(change.current)},
+                {"relative_change", double_to_json(change.relative_change)},
+                {"ci_low", double_to_json(change.ci_low)},
+                {"ci_high", double_to_json(change.ci_high)},
+                {"confidence", double_to_json(change.confidence)},
+                {"p_value", double_to_json(change.p_value)},
+                {"threshold", double_to_json(change.threshold)}};
+}
+
+Json baseline_to_json(const std::optional<result::BaselineComparison>& baseline) {
+    if (!baseline) return nullptr;
+    Json changes = Json::array();
+    for (const auto& change : baseline->changes)
+        changes.push_back(Json{{"case", change.case_name},
+                               {"kind", change.kind},
+                               {"text", change.text},
+                               {"regression", change.regression},
+                               {"informative", change.informative}});
+    return Json{{"baseline_key", baseline->baseline_key},
+                {"path", baseline->path},
+                {"runs", baseline->runs},
+                {"changes", std::move(changes)}};
+}
+
 Json case_to_json(const CaseResult& case_result) {
     Json batches = Json::array();
     for (const auto& batch : case_result.batches) batches.push_back(batch_to_json(batch));
@@ -177,6 +210,8 @@ Json case_to_json(const CaseResult& case_result) {
     for (const auto& [key, value] : case_result.metrics) metrics[key] = double_to_json(value);
     Json facts = Json::object();
     for (const auto& [key, value] : case_result.facts) facts[key] = value;
+    Json changes = Json::array();
+    for (const auto& change : case_result.changes) changes.push_back(change_to_json(change));
     return Json{{"name", case_result.name},
                 {"file", case_result.file},
                 {"tier", case_result.tier},
@@ -192,7 +227,8 @@ Json case_to_json(const CaseResult& case_result) {
                 {"wall_seconds", double_to_json(case_result.wall_seconds)},
                 {"device_seconds", double_to_json(case_result.device_seconds)},
                 {"harness_overhead_seconds", double_to_json(case_result.harness_overhead_seconds)},
-                {"validation_messages", case_result.validation_messages}};
+                {"validation_messages", case_result.validation_messages},
+                {"changes", std::move(changes)}};
 }
 
 // ---- reading ----
@@ -395,6 +431,11 @@ compare::BatchVerdict batch_from_json(const Reader& reader, const Json& object, 
                            [&](const std::string& rule, const Json& value, const std::string& here) {
                                batch.failures_by_rule[rule] = reader.as_u64(value, here);
                            });
+    if (object.contains("warnings_by_rule"))  // absent from schema 1
+        reader.for_each_member(object, pointer, "warnings_by_rule",
+                               [&](const std::string& rule, const Json& value, const std::string& here) {
+                                   batch.warnings_by_rule[rule] = reader.as_u64(value, here);
+                               });
     reader.for_each_member(object, pointer, "errors",
                            [&](const std::string& field, const Json& value, const std::string& here) {
                                batch.errors[field] = error_stats_from_json(reader, value, here);
@@ -531,7 +572,44 @@ CaseResult case_from_json(const Reader& reader, const Json& object, const std::s
     case_result.device_seconds = reader.double_at(object, pointer, "device_seconds");
     case_result.harness_overhead_seconds = reader.double_at(object, pointer, "harness_overhead_seconds");
     case_result.validation_messages = reader.strings_at(object, pointer, "validation_messages");
+    if (object.contains("changes"))  // absent from schema 1
+        reader.for_each_element(object, pointer, "changes", [&](const Json& value, const std::string& here) {
+            result::MetricChange change;
+            change.metric = reader.string_at(value, here, "metric");
+            change.regression = reader.bool_at(value, here, "regression");
+            change.against = reader.string_at(value, here, "against");
+            change.model = reader.string_at(value, here, "model");
+            change.baseline = reader.double_at(value, here, "baseline");
+            change.current = reader.double_at(value, here, "current");
+            change.relative_change = reader.double_at(value, here, "relative_change");
+            change.ci_low = reader.double_at(value, here, "ci_low");
+            change.ci_high = reader.double_at(value, here, "ci_high");
+            change.confidence = reader.double_at(value, here, "confidence");
+            change.p_value = reader.double_at(value, here, "p_value");
+            change.threshold = reader.double_at(value, here, "threshold");
+            case_result.changes.push_back(change);
+        });
     return case_result;
+}
+
+std::optional<result::BaselineComparison> baseline_from_json(const Reader& reader, const Json& document) {
+    if (!document.contains("baseline") || document["baseline"].is_null()) return std::nullopt;
+    const Json& object = document["baseline"];
+    const std::string pointer = "/baseline";
+    result::BaselineComparison baseline;
+    baseline.baseline_key = reader.string_at(object, pointer, "baseline_key");
+    baseline.path = reader.string_at(object, pointer, "path");
+    baseline.runs = reader.u32_at(object, pointer, "runs");
+    reader.for_each_element(object, pointer, "changes", [&](const Json& value, const std::string& here) {
+        result::BaselineChange change;
+        change.case_name = reader.string_at(value, here, "case");
+        change.kind = reader.string_at(value, here, "kind");
+        change.text = reader.string_at(value, here, "text");
+        change.regression = reader.bool_at(value, here, "regression");
+        change.informative = reader.bool_at(value, here, "informative");
+        baseline.changes.push_back(change);
+    });
+    return baseline;
 }
 
 }  // namespace
@@ -547,7 +625,8 @@ std::string results_to_json(const RunResult& run) {
                   {"command_line", run.command_line},
                   {"asbench_version", run.asbench_version},
                   {"device", device_to_json(run.device)},
-                  {"cases", std::move(cases)}};
+                  {"cases", std::move(cases)},
+                  {"baseline", baseline_to_json(run.baseline)}};
     // Invalid UTF-8 (a driver string, say) is replaced by U+FFFD rather than failing the report.
     return document.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
@@ -585,6 +664,7 @@ RunResult results_from_json(std::string_view text, const std::string& file_label
     reader.for_each_element(document, root, "cases", [&](const Json& value, const std::string& here) {
         run.cases.push_back(case_from_json(reader, value, here));
     });
+    run.baseline = baseline_from_json(reader, document);
     return run;
 }
 

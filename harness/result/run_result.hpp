@@ -14,7 +14,8 @@
 
 namespace asb::result {
 
-// 2: timings carry their method (measure::TimingMethod). Version 1 files are still read.
+// 2: timings carry their method (measure::TimingMethod); verdicts warned and regressed; cases
+// carry their changes. Version 1 files are still read.
 inline constexpr int results_schema_version = 2;
 inline constexpr int oldest_readable_results_schema_version = 1;
 
@@ -30,7 +31,62 @@ struct DeviceIdentity {
     std::string baseline_key;
 };
 
-enum class Verdict { passed, failed, skipped, error, crashed, timed_out, expected_failure, unexpected_pass };
+// A case's verdict. The one set every output uses (console, summary.md, junit.xml, results.json,
+// report.html, baselines); verdict_info() says what each means for a run.
+//   passed            every check held
+//   warned            every MUST held; a SHOULD did not (watertightness, precision): counts by rule
+//   regressed         correct, but a timing or size is worse than the baseline's, or B than A
+//   failed            a MUST did not hold (or a validation message, a header violation)
+//   expected_failure  failed, as the baseline's expected-failure list says it does
+//   unexpected_pass   passed or warned, but the baseline expects a failure
+//   skipped           not run: the device lacks a feature, an optional input is absent
+//   error             the case could not run (bad input found late, an exception)
+//   crashed           its worker died (a signal)
+//   timed_out         its worker outlived the case's timeout
+enum class Verdict {
+    passed,
+    warned,
+    regressed,
+    failed,
+    skipped,
+    error,
+    crashed,
+    timed_out,
+    expected_failure,
+    unexpected_pass
+};
+
+// How JUnit carries a verdict.
+enum class JunitKind { pass, failure, error, skipped };
+
+struct VerdictInfo {
+    Verdict verdict;
+    std::string_view name;  // as files spell it
+    bool fails_run;         // the run exits 1
+    JunitKind junit;
+    bool ran;               // the case ran to its comparison (its metrics and timings mean something)
+    std::string_view meaning;
+};
+
+const VerdictInfo& verdict_info(Verdict verdict);
+// Every verdict, worst first: the order reports list and count them in.
+const std::vector<Verdict>& verdicts_worst_first();
+
+// Where a case's metric is worse (or better) than what it is compared with: a baseline's runs, or
+// side A of an A/B run.
+struct MetricChange {
+    std::string metric;     // a timing name ("trace:ortho_1m") or an exact metric ("build:grid:..._size")
+    bool regression = true; // false: an improvement (reported, never failed)
+    std::string against;    // "baseline <key> (3 runs)", "A: <device>"
+    std::string model;      // how it was judged: "run-to-run noise", "exact", "interleaved A/B"
+    double baseline = 0, current = 0;  // medians (seconds) or exact values
+    double relative_change = 0;        // current / baseline - 1
+    double ci_low = 0, ci_high = 0;    // interval of relative_change (timings)
+    double confidence = 0.99;          // of that interval
+    double p_value = 1;                // of the change being noise (timings)
+    double threshold = 0;              // the relative change that matters
+    bool operator==(const MetricChange&) const = default;
+};
 
 // One acceleration-structure build (or compaction / update / serialization step).
 struct BuildRecord {
@@ -82,7 +138,7 @@ struct CaseResult {
         timings;  // "blas_build:<name>", "tlas_build", "trace:<batch>", ...
     std::map<std::string, double>
         metrics;  // derived: "blas_build_triangles_per_second:<name>", "trace_rays_per_second:<batch>",
-                  // "bytes_per_triangle:<name>", "compaction_ratio:<name>", "update_over_rebuild:<name>", ...
+                  // "bytes_per_primitive:<name>", "compaction_ratio:<name>", "update_over_rebuild:<name>", ...
     std::map<std::string, std::string>
         facts;  // measured driver facts: "compaction": "compacted size equals original size"
     WorkLedger ledger;
@@ -90,6 +146,34 @@ struct CaseResult {
     double device_seconds = 0;            // sum of timed device work
     double harness_overhead_seconds = 0;  // wall minus device work
     std::vector<std::string> validation_messages;
+    // Against a baseline or side A: what got worse (regressions) or better. Filled after the run.
+    std::vector<MetricChange> changes;
+};
+
+// The number of warnings of each rule over a case's batches ("R2.1 watertightness": 1126).
+std::map<std::string, uint64_t> warnings_by_rule(const CaseResult& case_result);
+
+// The case's verdict once its regressions are known: passed, warned and unexpected_pass become
+// regressed when a change is a regression; any other verdict stands (a failure stays a failure,
+// its regressions listed beside it).
+Verdict with_regressions(Verdict verdict, const std::vector<MetricChange>& changes);
+
+// One line of a run's comparison with a baseline, as reports show it.
+struct BaselineChange {
+    std::string case_name;  // empty for the run as a whole
+    std::string kind;       // "verdict_changed", "timing_regression", ... (baseline::ChangeKind's names)
+    std::string text;       // for people
+    bool regression = false;
+    bool informative = true;  // false: counted in one line, listed only in results.json and -v
+    bool operator==(const BaselineChange&) const = default;
+};
+
+struct BaselineComparison {
+    std::string baseline_key;  // of the baseline the run was compared with
+    std::string path;
+    uint32_t runs = 0;  // runs the baseline is made of
+    std::vector<BaselineChange> changes;
+    bool operator==(const BaselineComparison&) const = default;
 };
 
 struct RunResult {
@@ -102,9 +186,11 @@ struct RunResult {
     std::string asbench_version;
     DeviceIdentity device;
     std::vector<CaseResult> cases;
+    std::optional<BaselineComparison> baseline;  // when the run was compared with one
 };
 
 std::string_view to_string(Verdict);
 std::optional<Verdict> verdict_from_string(std::string_view);
+bool fails_run(Verdict verdict);
 
 }  // namespace asb::result

@@ -60,9 +60,12 @@ void conclude(CaseContext& ctx, const MissCount& misses) {
     } else if (failures > 0 || !r.reason.empty()) {
         r.verdict = Verdict::failed;
         r.reason += std::to_string(failures) + " mismatch(es); first: " + first;
+    } else if (warnings > 0) {
+        // Every MUST held; a SHOULD did not (--strict makes these failures).
+        r.verdict = Verdict::warned;
+        r.reason = std::to_string(warnings) + " quality warning(s)";
     } else {
         r.verdict = Verdict::passed;
-        if (warnings > 0) r.reason = std::to_string(warnings) + " quality warning(s)";
     }
 }
 

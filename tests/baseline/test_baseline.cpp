@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "baseline/baseline.hpp"
+#include "measure/repeat.hpp"
 #include "measure/statistics.hpp"
 
 namespace asb::baseline {
@@ -26,6 +27,13 @@ std::vector<double> lognormal_samples(uint64_t seed, size_t count, double median
     std::vector<double> samples(count);
     for (double& sample : samples) sample = distribution(generator);
     return samples;
+}
+
+// A repeated timing, as the runner records one (a single measurement is not a baseline figure).
+measure::TimingStats steady(std::vector<double> samples) {
+    measure::TimingStats stats = measure::summarize(std::move(samples));
+    stats.method.kind = "steady";
+    return stats;
 }
 
 result::CaseResult passing_case() {
@@ -56,8 +64,9 @@ result::CaseResult passing_case() {
     result.metrics["bytes_per_triangle:empty"] = std::numeric_limits<double>::quiet_NaN();
     result.metrics["blas_build_triangles_per_second:blas0"] = 1.25e9;
     result.facts["compaction"] = "compacted size smaller than original size";
-    result.timings["blas_build:blas0"] = measure::summarize(lognormal_samples(1, 30, 1e-3, 0.05));
-    result.timings["tlas_build"] = measure::summarize({2e-4, 2.1e-4, 1.9e-4});  // too few: infinite error
+    result.timings["blas_build:blas0"] = steady(lognormal_samples(1, 30, 1e-3, 0.05));
+    result.timings["tlas_build"] = steady({2e-4, 2.1e-4, 1.9e-4});  // too few for a 95% interval
+    result.timings["trace:once"] = measure::single_measurement(3e-4, 4e-4);  // not a baseline figure
     return result;
 }
 
@@ -147,9 +156,8 @@ class BaselineFiles : public ::testing::Test {
 // ---- model ----
 
 TEST(VerdictNames, RoundTripEveryVerdict) {
-    for (Verdict verdict :
-         {Verdict::passed, Verdict::failed, Verdict::skipped, Verdict::error, Verdict::crashed,
-          Verdict::timed_out, Verdict::expected_failure, Verdict::unexpected_pass}) {
+    EXPECT_EQ(result::verdicts_worst_first().size(), 10u);
+    for (Verdict verdict : result::verdicts_worst_first()) {
         std::optional<Verdict> back = result::verdict_from_string(result::to_string(verdict));
         ASSERT_TRUE(back.has_value()) << result::to_string(verdict);
         EXPECT_EQ(*back, verdict);
@@ -177,17 +185,17 @@ TEST(ExactMetrics, SizesAndSizeDerivedMetricsButNoTimingDerivedOnes) {
         exactly_equal(std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()));
 }
 
-TEST(TimingSummary, CapsStoredSamplesButKeepsFullStatistics) {
-    measure::TimingStats stats = measure::summarize(lognormal_samples(3, 1000, 1e-3, 0.2));
-    TimingSummary summary = summarize_for_baseline(stats);
-    EXPECT_EQ(summary.sample_count, 1000u);
-    ASSERT_EQ(summary.samples.size(), max_stored_samples);
-    EXPECT_EQ(summary.median, stats.median);
-    EXPECT_EQ(summary.ci_low, stats.ci_low);
-    for (size_t i = 0; i < summary.samples.size(); ++i) EXPECT_EQ(summary.samples[i], stats.samples[i * 5]);
-    // The thinned samples still say the same as the full set.
-    measure::TimingChange change = measure::compare_timings(to_timing_stats(summary), stats);
-    EXPECT_EQ(change.verdict, measure::ChangeVerdict::unchanged);
+TEST(TimingRun, KeepsTheRunsMedianAndInterval) {
+    measure::TimingStats stats = steady(lognormal_samples(3, 1000, 1e-3, 0.2));
+    TimingRun run = timing_run_of("r1", stats);
+    EXPECT_EQ(run.run_id, "r1");
+    EXPECT_EQ(run.sample_count, 1000u);
+    EXPECT_EQ(run.median, stats.median);
+    EXPECT_EQ(run.ci_low, stats.ci_low);
+    EXPECT_EQ(run.ci_high, stats.ci_high);
+    const measure::RunFigure figure = figure_of(run);
+    EXPECT_EQ(figure.median, stats.median);
+    EXPECT_EQ(figure.samples, 1000u);
 }
 
 TEST(BaselinePath, KeyNamesTheFile) {
@@ -211,8 +219,77 @@ TEST(FromRun, KeepsVerdictsMetricsTimingsAndExpectedFailures) {
     EXPECT_EQ(baseline.expected_failures.at("rt/known-bug"),
               "driver bug 42: closest hit misses on shared edges");
     const BaselineCase& basic = baseline.cases.at("tri/basic");
-    EXPECT_EQ(basic.timings.at("blas_build:blas0").samples.size(), 30u);
+    ASSERT_EQ(basic.timings.at("blas_build:blas0").size(), 1u);
+    EXPECT_EQ(basic.timings.at("blas_build:blas0").front().run_id, "20240611-101500-test-gpu");
+    EXPECT_EQ(basic.timings.at("blas_build:blas0").front().sample_count, 30u);
+    EXPECT_FALSE(basic.timings.count("trace:once"));  // one measurement: no figure of the run
     EXPECT_EQ(basic.facts.at("compaction"), "compacted size smaller than original size");
+    ASSERT_EQ(baseline.runs.size(), 1u);
+    EXPECT_TRUE(baseline.runs.front().complete);
+}
+
+result::RunResult rerun_of(const result::RunResult& run, const std::string& id, uint64_t seed, double factor = 1) {
+    result::RunResult again = run;
+    again.run_id = id;
+    std::vector<double> samples = lognormal_samples(seed, 30, 1e-3 * factor, 0.05);
+    case_named(again, "tri/basic").timings["blas_build:blas0"] = steady(samples);
+    return again;
+}
+
+TEST(FromRuns, EveryRunGivesEachTimingAFigure) {
+    const result::RunResult first = sample_run();
+    const std::vector<result::RunResult> runs{first, rerun_of(first, "r2", 11, 1.1), rerun_of(first, "r3", 12, 0.9)};
+    Baseline baseline = from_runs(runs, false);
+    ASSERT_EQ(baseline.runs.size(), 3u);
+    EXPECT_EQ(baseline.runs.back().run_id, "r3");
+    const auto& figures = baseline.cases.at("tri/basic").timings.at("blas_build:blas0");
+    ASSERT_EQ(figures.size(), 3u);
+    EXPECT_EQ(figures[1].run_id, "r2");
+    EXPECT_NEAR(figures[1].median, 1.1e-3, 0.05e-3);
+    EXPECT_NEAR(figures[2].median, 0.9e-3, 0.05e-3);
+}
+
+TEST(FromRuns, RefusesIncompleteRunsOtherDevicesAndSizesThatDisagree) {
+    result::RunResult interrupted = sample_run();
+    interrupted.complete = false;
+    try {
+        from_run(interrupted, false);
+        ADD_FAILURE() << "an interrupted run became a baseline";
+    } catch (const BaselineError& error) {
+        EXPECT_NE(std::string(error.what()).find("incomplete"), std::string::npos) << error.what();
+    }
+    result::RunResult other = rerun_of(sample_run(), "r2", 5);
+    other.device.baseline_key = "other-gpu-2.0";
+    EXPECT_THROW(from_runs({sample_run(), other}, false), BaselineError);
+    result::RunResult bigger = rerun_of(sample_run(), "r2", 5);
+    case_named(bigger, "tri/basic").builds[0].acceleration_structure_size += 256;
+    try {
+        from_runs({sample_run(), bigger}, false);
+        ADD_FAILURE() << "runs that disagree on a size became one baseline";
+    } catch (const BaselineError& error) {
+        EXPECT_NE(std::string(error.what()).find("build:blas0:acceleration_structure_size"), std::string::npos)
+            << error.what();
+    }
+}
+
+TEST(UpdateBaseline, AppendAddsRunsOnceAndKeepsTheNewest) {
+    Baseline baseline = from_run(sample_run(), false);
+    UpdateOptions append;
+    append.append = true;
+    baseline = update_baseline(baseline, {rerun_of(sample_run(), "r2", 2)}, append);
+    baseline = update_baseline(baseline, {rerun_of(sample_run(), "r2", 2)}, append);  // the same run again
+    ASSERT_EQ(baseline.runs.size(), 2u);
+    EXPECT_EQ(baseline.cases.at("tri/basic").timings.at("blas_build:blas0").size(), 2u);
+    for (size_t i = 3; i < max_timing_runs + 5; ++i) {
+        const std::string id = std::string("r").append(std::to_string(i));
+        baseline = update_baseline(baseline, {rerun_of(sample_run(), id, i)}, append);
+    }
+    const auto& figures = baseline.cases.at("tri/basic").timings.at("blas_build:blas0");
+    ASSERT_EQ(figures.size(), max_timing_runs);
+    EXPECT_EQ(figures.back().run_id, "r" + std::to_string(max_timing_runs + 4));
+    // Without append, the runs given replace the figures.
+    Baseline replaced = update_baseline(baseline, {rerun_of(sample_run(), "fresh", 3)}, {});
+    EXPECT_EQ(replaced.cases.at("tri/basic").timings.at("blas_build:blas0").size(), 1u);
 }
 
 TEST(FromRun, RefusesUnexpectedFailuresUnlessTold) {
@@ -249,14 +326,16 @@ TEST(UpdateBaseline, PreservesExpectedFailuresAndReasons) {
     result::RunResult rerun = sample_run();
     rerun.cases.erase(rerun.cases.begin() + 1);                   // tri/skipped not in this (filtered) run
     case_named(rerun, "rt/known-bug").verdict = Verdict::failed;  // raw verdict, not mapped
-    Baseline updated = update_baseline(existing, rerun, false);
+    Baseline updated = update_baseline(existing, {rerun}, {});
     EXPECT_EQ(updated.expected_failures, existing.expected_failures);
     EXPECT_EQ(updated.cases.at("rt/known-bug").verdict, Verdict::expected_failure);
     EXPECT_TRUE(updated.cases.count("tri/skipped"));  // kept from the existing baseline
-    EXPECT_FALSE(update_baseline(existing, rerun, false, false).cases.count("tri/skipped"));
+    UpdateOptions only_this_run;
+    only_this_run.keep_cases_not_in_run = false;
+    EXPECT_FALSE(update_baseline(existing, {rerun}, only_this_run).cases.count("tri/skipped"));
 
     case_named(rerun, "rt/known-bug").verdict = Verdict::passed;
-    Baseline fixed = update_baseline(existing, rerun, false);
+    Baseline fixed = update_baseline(existing, {rerun}, {});
     EXPECT_EQ(fixed.cases.at("rt/known-bug").verdict, Verdict::unexpected_pass);
     EXPECT_EQ(fixed.expected_failures.at("rt/known-bug"), "hand-written: driver bug 42, fixed in 1.3");
 
@@ -266,7 +345,7 @@ TEST(UpdateBaseline, PreservesExpectedFailuresAndReasons) {
 
     result::RunResult other_device = sample_run();
     other_device.device.baseline_key = "other-gpu-2.0";
-    EXPECT_THROW(update_baseline(existing, other_device, false), BaselineError);
+    EXPECT_THROW(update_baseline(existing, {other_device}, {}), BaselineError);
 }
 
 // ---- expected failures ----
@@ -307,10 +386,35 @@ TEST_F(BaselineFiles, RoundTripWriteReadEqual) {
     EXPECT_TRUE(std::holds_alternative<double>(basic.exact_metrics.at("integral_ratio:blas0")));
     EXPECT_TRUE(std::holds_alternative<uint64_t>(basic.exact_metrics.at("build:blas0:primitive_count")));
     EXPECT_TRUE(std::isnan(std::get<double>(basic.exact_metrics.at("bytes_per_triangle:empty"))));
-    EXPECT_TRUE(std::isinf(basic.timings.at("tlas_build").relative_error));
-    EXPECT_EQ(basic.timings.at("blas_build:blas0").samples,
-              passing_case().timings.at("blas_build:blas0").samples);  // bit for bit
-    EXPECT_EQ(file_text(path).rfind("{\n  \"schema_version\": 1,", 0), 0u);
+    EXPECT_EQ(basic.timings.at("blas_build:blas0").front().median,
+              passing_case().timings.at("blas_build:blas0").median);  // bit for bit
+    EXPECT_EQ(file_text(path).rfind("{\n  \"schema_version\": 2,", 0), 0u);
+}
+
+// A schema 1 file (one run's summary and samples) reads as a baseline of that one run.
+TEST_F(BaselineFiles, SchemaOneFilesStillRead) {
+    const std::string old_text = R"({
+  "schema_version": 1, "format": "asbench-baseline", "baseline_key": "test-gpu-1.2.3",
+  "device": {"name": "Test GPU", "driver_name": "testdriver", "driver_info": "", "driver_version": "1.2.3",
+             "vendor_id": 4318, "device_id": 9860, "api_version": "1.3.277", "driver_uuid": "00"},
+  "source_run": {"run_id": "old-run", "started_utc": "2024-06-11T10:15:00Z", "asbench_version": "0.1.0"},
+  "expected_failures": {},
+  "cases": {"tri/basic": {"verdict": "passed", "reason": "", "exact_metrics": {}, "facts": {},
+    "timings": {"blas_build:blas0": {"sample_count": 12, "median": 0.001, "mad": 1e-05, "ci_low": 0.00098,
+      "ci_high": 0.00102, "ci_coverage": 0.96, "relative_error": 0.02, "samples": [0.001, 0.00099]}}}}
+})";
+    const fs::path path = folder_ / "old.json";
+    write_text(path, old_text);
+    const Baseline baseline = read_baseline(path);
+    EXPECT_EQ(baseline.schema_version, baseline_schema_version);
+    ASSERT_EQ(baseline.runs.size(), 1u);
+    EXPECT_EQ(baseline.runs.front().run_id, "old-run");
+    const auto& figures = baseline.cases.at("tri/basic").timings.at("blas_build:blas0");
+    ASSERT_EQ(figures.size(), 1u);
+    EXPECT_EQ(figures.front().run_id, "old-run");
+    EXPECT_EQ(figures.front().median, 0.001);
+    EXPECT_EQ(figures.front().ci_high, 0.00102);
+    EXPECT_EQ(figures.front().sample_count, 12u);
 }
 
 // RLIMIT_FSIZE makes write() fail part way (EFBIG) even for root: the old file must survive whole.
@@ -321,8 +425,8 @@ TEST_F(BaselineFiles, FailingWriteLeavesTheOldFileIntact) {
     const std::string old_text = file_text(path);
 
     result::RunResult bigger = sample_run();
-    bigger.cases.front().timings["blas_build:blas0"] =
-        measure::summarize(lognormal_samples(9, 200, 1e-3, 0.1));
+    for (int i = 0; i < 40; ++i)
+        bigger.cases.front().timings["trace:batch" + std::to_string(i)] = steady(lognormal_samples(9, 20, 1e-3, 0.1));
     Baseline new_baseline = from_run(bigger, false);
     ASSERT_GT(to_json_text(new_baseline).size(), 4096u);
 
@@ -375,7 +479,9 @@ TEST_F(BaselineFiles, MalformedFilesGiveClearErrors) {
     EXPECT_NE(
         error_for(replaced(good, "\"schema_version\"", "\"version\"")).find("missing \"schema_version\""),
         std::string::npos);
-    EXPECT_NE(error_for(replaced(good, "\"schema_version\": 1", "\"schema_version\": 7")).find("newer"),
+    EXPECT_NE(error_for(replaced(good, "\"schema_version\": 2", "\"schema_version\": 7")).find("newer"),
+              std::string::npos);
+    EXPECT_NE(error_for(replaced(good, "\"complete\": true", "\"complete\": false")).find("incomplete run"),
               std::string::npos);
     EXPECT_NE(error_for(replaced(good, "\"asbench-baseline\"", "\"asbench-results\"")).find("format"),
               std::string::npos);
@@ -385,11 +491,10 @@ TEST_F(BaselineFiles, MalformedFilesGiveClearErrors) {
         << verdict_error;
     std::string missing = error_for(replaced(good, "\"reason\": \"\",", ""));
     EXPECT_NE(missing.find("cases.\"tri/basic\": missing \"reason\""), std::string::npos) << missing;
-    std::string sample_error = error_for(replaced(good, "\"samples\": [\n", "\"samples\": [\n\"fast\","));
-    EXPECT_NE(
-        sample_error.find("cases.\"tri/basic\".timings.\"blas_build:blas0\".samples[0]: expected a number"),
-        std::string::npos)
-        << sample_error;
+    std::string median_error = error_for(replaced(good, "\"median\": ", "\"median\": \"fast\", \"x\": "));
+    EXPECT_NE(median_error.find("cases.\"tri/basic\".timings.\"blas_build:blas0\".runs[0].median: expected a number"),
+              std::string::npos)
+        << median_error;
     std::string size_error = error_for(replaced(good, "\"build:blas0:acceleration_structure_size\": 65536",
                                                 "\"build:blas0:acceleration_structure_size\": -65536"));
     EXPECT_NE(size_error.find("negative"), std::string::npos) << size_error;
@@ -398,25 +503,11 @@ TEST_F(BaselineFiles, MalformedFilesGiveClearErrors) {
 
 // ---- comparing ----
 
-// The changes other than tlas_build's, which has too few samples to judge in every run here.
-std::vector<Change> judged(const Comparison& comparison) {
-    std::vector<Change> changes;
-    for (const Change& change : comparison.changes)
-        if (!(change.kind == ChangeKind::timing_insufficient_data && change.item == "tlas_build"))
-            changes.push_back(change);
-    return changes;
-}
-
 TEST(CompareWithBaseline, UnchangedRunHasNoChanges) {
     Baseline baseline = from_run(sample_run(), false);
     Comparison comparison = compare_with_baseline(baseline, sample_run());
-    for (const Change& change : judged(comparison)) ADD_FAILURE() << describe(change);
+    for (const Change& change : comparison.changes) ADD_FAILURE() << describe(change);
     EXPECT_FALSE(comparison.regressed);
-    // The one timing with 3 samples is reported as not judged, without regressing.
-    ASSERT_EQ(comparison.changes.size(), 1u);
-    EXPECT_EQ(comparison.changes.front().kind, ChangeKind::timing_insufficient_data);
-    EXPECT_FALSE(comparison.changes.front().regressed);
-    EXPECT_NE(describe(comparison.changes.front()).find("too few samples"), std::string::npos);
 }
 
 TEST(CompareWithBaseline, ExactMetricChangesAreReported) {
@@ -428,9 +519,9 @@ TEST(CompareWithBaseline, ExactMetricChangesAreReported) {
     basic.metrics["blas_build_triangles_per_second:blas0"] *= 0.5;  // timing-derived: not exact
     basic.builds[0].serialized_size = 70000;                        // new
     Comparison comparison = compare_with_baseline(baseline, run);
-    ASSERT_EQ(judged(comparison).size(), 3u);
+    ASSERT_EQ(comparison.changes.size(), 3u);
     std::map<std::string, Change> by_item;
-    for (const Change& change : judged(comparison)) by_item[change.item] = change;
+    for (const Change& change : comparison.changes) by_item[change.item] = change;
     const Change& size = by_item.at("build:blas0:acceleration_structure_size");
     EXPECT_EQ(size.kind, ChangeKind::exact_metric_changed);
     EXPECT_EQ(size.case_name, "tri/basic");
@@ -469,6 +560,7 @@ TEST(CompareWithBaseline, CorrectnessChanges) {
     EXPECT_FALSE(by_case.at("rt/known-bug").regressed);
     EXPECT_EQ(by_case.at("tri/skipped").kind, ChangeKind::case_missing);
     EXPECT_FALSE(by_case.at("tri/skipped").regressed);
+    EXPECT_FALSE(is_informative(ChangeKind::case_missing));
     EXPECT_EQ(by_case.at("tri/new").kind, ChangeKind::case_added);
     EXPECT_TRUE(by_case.at("tri/new").regressed);
     EXPECT_TRUE(comparison.regressed);
@@ -481,40 +573,80 @@ TEST(CompareWithBaseline, CorrectnessChanges) {
     strict.unexpected_pass_regresses = true;
     strict.missing_cases_regress = true;
     EXPECT_TRUE(compare_with_baseline(baseline, flip, strict).regressed);
+
+    // A case that warned where it passed is a change, not a regression.
+    result::RunResult warned = sample_run();
+    case_named(warned, "tri/basic").verdict = Verdict::warned;
+    Comparison warned_comparison = compare_with_baseline(baseline, warned);
+    ASSERT_EQ(warned_comparison.changes.size(), 1u);
+    EXPECT_EQ(warned_comparison.changes.front().current_value, "warned");
+    EXPECT_FALSE(warned_comparison.regressed);
 }
 
-TEST(CompareWithBaseline, InjectedSlowdownIsATimingRegression) {
-    Baseline baseline = from_run(sample_run(), false);
-    result::RunResult run = sample_run();
-    std::vector<double> slower = lognormal_samples(2, 30, 1e-3, 0.05);
-    for (double& sample : slower) sample *= 1.1;
-    case_named(run, "tri/basic").timings["blas_build:blas0"] = measure::summarize(slower);
+// A baseline of three runs whose medians scatter by a few percent: a rerun within that scatter is
+// unchanged, 40% slower is a regression, and half the time an improvement.
+Baseline three_run_baseline() {
+    const result::RunResult first = rerun_of(sample_run(), "r1", 21, 1.00);
+    return from_runs({first, rerun_of(first, "r2", 22, 1.03), rerun_of(first, "r3", 23, 0.98)}, false);
+}
+
+TEST(CompareWithBaseline, SlowdownBeyondTheRunToRunNoiseIsARegression) {
+    const Baseline baseline = three_run_baseline();
+    result::RunResult run = rerun_of(sample_run(), "now", 24, 1.40);
     Comparison comparison = compare_with_baseline(baseline, run);
-    ASSERT_EQ(judged(comparison).size(), 1u);
-    const Change change = judged(comparison).front();
+    ASSERT_EQ(comparison.changes.size(), 1u);
+    const Change change = comparison.changes.front();
     EXPECT_EQ(change.kind, ChangeKind::timing_regression);
     EXPECT_EQ(change.item, "blas_build:blas0");
     ASSERT_TRUE(change.timing.has_value());
-    EXPECT_NEAR(change.timing->relative_change, 0.1, 0.04);
+    EXPECT_NEAR(change.timing->relative_change, 0.40, 0.06);
+    EXPECT_GT(change.timing->ci_low, 0.0);
+    EXPECT_LT(change.timing->p_value, 0.01);
+    EXPECT_EQ(change.timing->baseline_runs, 3u);
     EXPECT_TRUE(comparison.regressed);
     EXPECT_EQ(comparison.regressions, 1u);
-    EXPECT_NE(describe(change).find("REGRESSION timing_regression tri/basic [blas_build:blas0]"),
-              std::string::npos)
+    EXPECT_EQ(describe(change).rfind("timing_regression tri/basic [blas_build:blas0]: median", 0), 0u)
         << describe(change);
+    EXPECT_NE(describe(change).find("(3 runs)"), std::string::npos) << describe(change);
 
-    // The same distribution measured again (another seed) is not a change.
-    case_named(run, "tri/basic").timings["blas_build:blas0"] =
-        measure::summarize(lognormal_samples(2, 30, 1e-3, 0.05));
-    EXPECT_TRUE(judged(compare_with_baseline(baseline, run)).empty());
+    // Within the scatter of the baseline's runs: no change.
+    EXPECT_TRUE(compare_with_baseline(baseline, rerun_of(sample_run(), "now", 25, 1.02)).changes.empty());
 
     // Faster is an improvement, not a regression.
-    for (double& sample : slower) sample /= 2.2;
-    case_named(run, "tri/basic").timings["blas_build:blas0"] = measure::summarize(slower);
-    Comparison faster = compare_with_baseline(baseline, run);
-    ASSERT_EQ(judged(faster).size(), 1u);
-    EXPECT_EQ(judged(faster).front().kind, ChangeKind::timing_improvement);
+    Comparison faster = compare_with_baseline(baseline, rerun_of(sample_run(), "now", 26, 0.5));
+    ASSERT_EQ(faster.changes.size(), 1u);
+    EXPECT_EQ(faster.changes.front().kind, ChangeKind::timing_improvement);
     EXPECT_FALSE(faster.regressed);
     EXPECT_EQ(faster.improvements, 1u);
+
+    // A case's own threshold replaces the device class's.
+    CompareOptions lenient;
+    lenient.case_thresholds["tri/basic"] = 0.5;
+    EXPECT_FALSE(compare_with_baseline(baseline, run, lenient).regressed);
+}
+
+TEST(RecordChanges, RegressionsBecomeTheCasesVerdictAndItsChanges) {
+    const Baseline baseline = three_run_baseline();
+    result::RunResult run = rerun_of(sample_run(), "now", 24, 1.40);
+    const Comparison comparison = compare_with_baseline(baseline, run);
+    record_changes(comparison, baseline, run);
+    const result::CaseResult& basic = case_named(run, "tri/basic");
+    EXPECT_EQ(basic.verdict, Verdict::regressed);
+    ASSERT_EQ(basic.changes.size(), 1u);
+    const result::MetricChange& change = basic.changes.front();
+    EXPECT_EQ(change.metric, "blas_build:blas0");
+    EXPECT_TRUE(change.regression);
+    EXPECT_EQ(change.model, "run-to-run noise");
+    EXPECT_NE(change.against.find("(3 runs)"), std::string::npos) << change.against;
+    EXPECT_NEAR(change.relative_change, 0.40, 0.06);
+    EXPECT_LT(change.ci_low, change.relative_change);
+    EXPECT_GT(change.ci_high, change.relative_change);
+    EXPECT_DOUBLE_EQ(change.confidence, 0.99);
+    EXPECT_DOUBLE_EQ(change.threshold, measure::gpu_threshold);
+    EXPECT_TRUE(result::fails_run(basic.verdict));
+    EXPECT_EQ(case_named(run, "tri/skipped").verdict, Verdict::skipped);
+    // A baseline made of the regressed run stores what the case was before the comparison.
+    EXPECT_EQ(stored_verdict(basic), Verdict::passed);
 }
 
 TEST(CompareWithBaseline, OtherDeviceIsReported) {

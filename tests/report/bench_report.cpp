@@ -39,7 +39,7 @@ BENCHMARK(results_json_read)->Arg(1000);
 
 void report_page(benchmark::State& state) {
     const auto run = large_run(static_cast<std::size_t>(state.range(0)));
-    for (auto _ : state) benchmark::DoNotOptimize(asb::report::report_html({run, run}, nullptr).size());
+    for (auto _ : state) benchmark::DoNotOptimize(asb::report::report_html({run, run}).size());
 }
 BENCHMARK(report_page)->Arg(1000);
 

@@ -67,11 +67,14 @@ class HtmlReport : public ::testing::Test {
 };
 
 TEST_F(HtmlReport, DataBlockDescribesEveryCanvas) {
-    const std::vector<BaselineChangeLine> changes = {
-        {"basic_triangles", "verdict", "passed -> failed", true}};
-    const auto html = report_html(two_runs(), &changes, options_);
+    auto runs = two_runs();
+    runs.resize(1);
+    result::BaselineComparison baseline;
+    baseline.changes = {{"basic_triangles", "verdict", "passed -> failed", true, true}};
+    runs.front().baseline = baseline;
+    const auto html = report_html(runs, options_);
     const auto data = data_block(html);
-    EXPECT_EQ(data["runs"].size(), 2u);
+    EXPECT_EQ(data["runs"].size(), 1u);
     std::set<std::string> plot_ids;
     for (const auto& plot : data["plots"]) plot_ids.insert(plot["id"].get<std::string>());
     const std::set<std::string> expected = {"plot-build-time",     "plot-trace-rate",   "plot-compaction",
@@ -90,7 +93,7 @@ TEST_F(HtmlReport, DataBlockDescribesEveryCanvas) {
 }
 
 TEST_F(HtmlReport, PlotDataComesFromTheRuns) {
-    const auto data = data_block(report_html(two_runs(), nullptr, options_));
+    const auto data = data_block(report_html(two_runs(), options_));
     std::map<std::string, nlohmann::json> plots;
     for (const auto& plot : data["plots"]) plots[plot["id"]] = plot;
     ASSERT_TRUE(plots.count("plot-stress-0"));
@@ -124,7 +127,7 @@ TEST_F(HtmlReport, PlotDataComesFromTheRuns) {
 }
 
 TEST_F(HtmlReport, InlinesChartJsAndLoadsNothingFromOutside) {
-    const auto html = report_html(two_runs(), nullptr, options_);
+    const auto html = report_html(two_runs(), options_);
     EXPECT_TRUE(contains(html, "/* fake chart.js for asbench tests */ window.Chart = function () {};"));
     EXPECT_FALSE(contains(html, "var s = '</script>'")) << "an inlined </script> would end the element";
     EXPECT_FALSE(contains(html, "chartjs-missing"));
@@ -143,7 +146,7 @@ TEST_F(HtmlReport, InlinesDebiansChartJsWhenInstalled) {
         }
     }
     if (found.empty()) GTEST_SKIP() << "libjs-chart.js is not installed";
-    const auto html = report_html(two_runs(), nullptr, {});
+    const auto html = report_html(two_runs(), {});
     EXPECT_TRUE(contains(html, "Chart.js v")) << "the library's banner comment should be inlined";
     EXPECT_GT(html.size(), std::filesystem::file_size(found));
     const std::regex external(R"re((src|href)\s*=\s*["']?\s*(https?:)?//)re", std::regex::icase);
@@ -154,7 +157,7 @@ TEST_F(HtmlReport, InlinesDebiansChartJsWhenInstalled) {
 TEST_F(HtmlReport, WithoutChartJsTheTablesStillRender) {
     HtmlOptions missing;
     missing.chartjs_path = folder_ / "absent.js";
-    const auto html = report_html(two_runs(), nullptr, missing);
+    const auto html = report_html(two_runs(), missing);
     EXPECT_TRUE(contains(html, "id=\"chartjs-missing\""));
     EXPECT_TRUE(contains(html, "libjs-chart.js"));
     EXPECT_TRUE(contains(html, "<table class=\"verdicts\">"));
@@ -163,7 +166,7 @@ TEST_F(HtmlReport, WithoutChartJsTheTablesStillRender) {
 }
 
 TEST_F(HtmlReport, VerdictTableHasAColumnPerRun) {
-    const auto html = report_html(two_runs(), nullptr, options_);
+    const auto html = report_html(two_runs(), options_);
     const auto start = html.find("<table class=\"verdicts\">");
     const auto table = html.substr(start, html.find("</table>", start) - start);
     EXPECT_TRUE(contains(table,
@@ -179,7 +182,7 @@ TEST_F(HtmlReport, VerdictTableHasAColumnPerRun) {
 }
 
 TEST_F(HtmlReport, SizesCompactionAndCoverageTables) {
-    const auto html = report_html(two_runs(), nullptr, options_);
+    const auto html = report_html(two_runs(), options_);
     EXPECT_TRUE(contains(html,
                          "<td>basic_triangles</td><td>mesh</td><td>build</td><td>5000000000</td><td>3 "
                          "MiB</td><td>512 KiB</td><td>2 MiB</td>"));
@@ -199,7 +202,7 @@ TEST_F(HtmlReport, HostileTextIsEscapedEverywhere) {
     auto run = make_full_run();
     run.cases[1].name = "</script><script>alert(1)</script>";
     run.cases[1].reason = "<img src=x onerror=alert(2)>";
-    const auto html = report_html({run}, nullptr, options_);
+    const auto html = report_html({run}, options_);
     EXPECT_FALSE(contains(html, "<script>alert(1)"));
     EXPECT_FALSE(contains(html, "<img src=x"));
     EXPECT_TRUE(contains(html, "&lt;/script&gt;&lt;script&gt;alert(1)&lt;/script&gt;"));
@@ -212,7 +215,7 @@ TEST_F(HtmlReport, PlotsWithoutDataShowTextInsteadOfACanvas) {
     result::RunResult run;
     run.run_id = "empty";
     run.cases.push_back(make_case("only", "smoke", Verdict::passed));
-    const auto html = report_html({run}, nullptr, options_);
+    const auto html = report_html({run}, options_);
     EXPECT_EQ(occurrences(html, "<canvas"), 0u);
     EXPECT_TRUE(data_block(html)["plots"].empty());
     EXPECT_TRUE(contains(html, "data-plot-empty=\"build-time\""));

@@ -154,7 +154,7 @@ TEST(JunitXml, WellFormedWithSuitesPerTierAndRightCounts) {
     EXPECT_EQ(root.attributes.at("tests"), "8");
     EXPECT_EQ(root.attributes.at("failures"), "4");  // failed, crashed, timed_out, unexpected_pass
     EXPECT_EQ(root.attributes.at("errors"), "1");
-    EXPECT_EQ(root.attributes.at("skipped"), "1");
+    EXPECT_FALSE(root.attributes.count("skipped"));  // not an attribute of <testsuites> in junit-10.xsd
     ASSERT_EQ(root.children.size(), 2u);
     const Element& smoke = root.children[0];
     const Element& full = root.children[1];
@@ -182,7 +182,10 @@ TEST(JunitXml, FailureCarriesReasonAndFirstMismatchesEscaped) {
     ASSERT_NE(failed, nullptr);
     EXPECT_EQ(failed->attributes.at("classname"), "asbench.smoke");
     EXPECT_EQ(failed->attributes.at("time"), "3.500000");
-    ASSERT_EQ(failed->children.size(), 1u);
+    EXPECT_FALSE(failed->attributes.count("file"));  // junit-10.xsd has none: the file is in system-out
+    ASSERT_EQ(failed->children.size(), 2u);
+    EXPECT_EQ(failed->children[1].name, "system-out");
+    EXPECT_NE(failed->children[1].text.find("file: cases/smoke/basic_triangles.json"), std::string::npos);
     const Element& failure = failed->children[0];
     EXPECT_EQ(failure.name, "failure");
     EXPECT_EQ(failure.attributes.at("message"), "2 rays <hit> the wrong & \"primitive\"");
@@ -195,6 +198,66 @@ TEST(JunitXml, FailureCarriesReasonAndFirstMismatchesEscaped) {
         << failure.text;
     EXPECT_NE(failure.text.find("validation: VUID-vkCmdTraceRaysKHR-None-02699: <descriptor>"),
               std::string::npos);
+}
+
+const Element* testcase_named(const Element& root, const std::string& name) {
+    for (const auto* testcase : root.all("testcase"))
+        if (testcase->attributes.at("name") == name) return testcase;
+    return nullptr;
+}
+
+TEST(JunitXml, RegressionIsAFailureAndWarningsAreShownWithoutFailing) {
+    auto run = make_full_run();
+    run.complete = true;
+    auto slower = make_case("slower_trace", "perf", Verdict::regressed, "");
+    result::MetricChange change;
+    change.metric = "trace:ortho_1m";
+    change.against = "baseline lavapipe-25.0.7 (3 runs)";
+    change.model = "run-to-run noise";
+    change.relative_change = 0.352;
+    change.ci_low = 0.2;
+    change.ci_high = 0.51;
+    change.p_value = 0.0012;
+    change.threshold = 0.05;
+    slower.changes.push_back(change);
+    auto faster = change;
+    faster.metric = "blas_build:grid";
+    faster.regression = false;
+    faster.relative_change = -0.2;
+    slower.changes.push_back(faster);
+    run.cases.push_back(slower);
+    auto fan = make_case("closed_fan", "stress", Verdict::warned, "");
+    compare::BatchVerdict batch;
+    batch.warnings = 1126;
+    batch.warnings_by_rule["R2.1 watertightness"] = 1126;
+    fan.batches.push_back(batch);
+    run.cases.push_back(fan);
+    const Element root = XmlReader(junit_xml(run)).document();
+
+    const Element* regressed = testcase_named(root, "slower_trace");
+    ASSERT_NE(regressed, nullptr);
+    ASSERT_EQ(regressed->children.size(), 2u);
+    const Element& failure = regressed->children[0];
+    EXPECT_EQ(failure.name, "failure");
+    EXPECT_EQ(failure.attributes.at("type"), "regression");
+    EXPECT_EQ(failure.attributes.at("message"), "regressed (trace:ortho_1m +35.2%)");
+    EXPECT_NE(failure.text.find("regression: trace:ortho_1m +35.2% (99% interval +20.0% to +51.0%, p = 0.0012, "
+                                "threshold 5%, run-to-run noise) against baseline lavapipe-25.0.7 (3 runs)"),
+              std::string::npos)
+        << failure.text;
+    EXPECT_NE(regressed->children[1].text.find("improvement: blas_build:grid -20.0%"), std::string::npos);
+
+    const Element* warned = testcase_named(root, "closed_fan");
+    ASSERT_NE(warned, nullptr);
+    ASSERT_EQ(warned->children.size(), 1u);  // no failure
+    EXPECT_EQ(warned->children[0].name, "system-out");
+    EXPECT_NE(warned->children[0].text.find("warned: 1126 warnings: R2.1 watertightness"), std::string::npos)
+        << warned->children[0].text;
+    const Element* perf = nullptr;
+    for (const auto& suite : root.children)
+        if (suite.attributes.at("name") == "perf") perf = &suite;
+    ASSERT_NE(perf, nullptr);
+    EXPECT_EQ(perf->attributes.at("failures"), "1");
 }
 
 TEST(JunitXml, ControlCharactersAndMarkupInNamesStayWellFormed) {

@@ -91,9 +91,9 @@ class Progress : public ::testing::Test {
     }
 
     static constexpr const char* table =
-        "Case   Verdict  Build tri/s  Trace rays/s  AS size  Compaction  Timing err  Mismatches\n"
-        "alpha  passed   2.5 M        1 M           2 KiB    0.500       1%          0\n"
-        "beta   failed   -            -             -        -           -           1\n";
+        "Case   Verdict  Build tri/s  Trace rays/s  B/prim  AS size  Compaction  Timing err  Mismatches  Warnings\n"
+        "alpha  passed   2.5 M        1 M           -       2 KiB    0.500       1%          0           -\n"
+        "beta   failed   -            -             -       -        -           -           1           -\n";
 
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_{nullptr, std::fclose};
     double now_ = 100;
@@ -107,7 +107,7 @@ TEST_F(Progress, TerminalShowsOneUpdatingLine) {
         std::string("\r\033[K[0/2] 0:00 elapsed, time left unknown | alpha") +
         "\r\033[K[1/2] 0:10 elapsed, ~0:10 left" + "\r\033[K[1/2] 0:11 elapsed, ~0:10 left | beta" +
         "\r\033[K[2/2] failed beta (1.00 s): t off\n" + "\r\033[K[2/2] 0:25 elapsed, ~0:00 left" +
-        "\r\033[K" + table + "2 case(s): 1 passed, 1 failed in 0:25\nReport: reports/latest\n";
+        "\r\033[K" + table + "2 case(s): 1 failed, 1 passed in 0:25\nReport: reports/latest\n";
     EXPECT_EQ(written(), expected);
 }
 
@@ -133,7 +133,7 @@ TEST_F(Progress, PlainLinesWhenNotATerminal) {
     drive(progress);
     const std::string expected = std::string("[1/2] passed alpha (2.50 s)\n") +
                                  "[2/2] failed beta (1.00 s): t off\n" + table +
-                                 "2 case(s): 1 passed, 1 failed in 0:25\nReport: reports/latest\n";
+                                 "2 case(s): 1 failed, 1 passed in 0:25\nReport: reports/latest\n";
     EXPECT_EQ(written(), expected);
 }
 
@@ -144,7 +144,7 @@ TEST_F(Progress, VerboseAddsStartsAndMismatches) {
     const std::string expected = std::string("[1/2] start alpha\n") + "[1/2] passed alpha (2.50 s)\n" +
                                  "[2/2] start beta\n" + "[2/2] failed beta (1.00 s): t off\n" +
                                  "    batch b ray 3 closest_hit.t [R5.5]: expected 1, observed 2\n" + table +
-                                 "2 case(s): 1 passed, 1 failed in 0:25\nReport: reports/latest\n";
+                                 "2 case(s): 1 failed, 1 passed in 0:25\nReport: reports/latest\n";
     EXPECT_EQ(written(), expected);
 }
 
@@ -153,8 +153,39 @@ TEST_F(Progress, QuietShowsOnlyProblemsAndCounts) {
     auto progress = reporter(true, Verbosity::quiet);
     drive(progress);
     EXPECT_EQ(written(),
-              "[2/2] failed beta (1.00 s): t off\n2 case(s): 1 passed, 1 failed in 0:25\n"
+              "[2/2] failed beta (1.00 s): t off\n2 case(s): 1 failed, 1 passed in 0:25\n"
               "Report: reports/latest\n");
+}
+
+TEST_F(Progress, WarnedAndRegressedCasesShowWhyEvenWhenQuiet) {
+    now_ = 100;
+    auto progress = reporter(true, Verbosity::quiet);
+    auto fan = make_case("fan", "stress", Verdict::warned);
+    compare::BatchVerdict batch;
+    batch.warnings = 1126;
+    batch.warnings_by_rule["R2.1 watertightness"] = 1126;
+    fan.batches.push_back(batch);
+    auto slower = make_case("grid", "perf", Verdict::regressed);
+    result::MetricChange change;
+    change.metric = "trace:ortho_1m";
+    change.relative_change = 0.35;
+    change.threshold = 0.05;
+    change.against = "baseline b (3 runs)";
+    change.model = "run-to-run noise";
+    slower.changes.push_back(change);
+    progress.case_started("fan", 0, 2);
+    progress.case_finished(fan);
+    progress.case_started("grid", 1, 2);
+    progress.case_finished(slower);
+    result::RunResult run;
+    run.cases = {fan, slower};
+    progress.finish(run, "");
+    const std::string text = written();
+    EXPECT_NE(text.find("[1/2] warned fan (1.00 s) (1126 warnings: R2.1 watertightness)\n"), std::string::npos)
+        << text;
+    EXPECT_NE(text.find("[2/2] regressed grid (1.00 s) (trace:ortho_1m +35.0%)\n"), std::string::npos) << text;
+    EXPECT_NE(text.find("2 case(s): 1 regressed, 1 warned in"), std::string::npos) << text;
+    EXPECT_NE(text.find("REGRESSION grid: trace:ortho_1m +35.0% (99% interval"), std::string::npos) << text;
 }
 
 TEST_F(Progress, IncompleteRunIsSaid) {

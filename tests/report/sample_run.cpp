@@ -99,6 +99,7 @@ RunResult make_full_run() {
     batch.hits_expected = 900;
     batch.hits_observed = 898;
     batch.failures_by_rule = {{"R5.5 closest hit", 2}, {"R2.1 watertightness", 4}};
+    batch.warnings_by_rule = {{"R5.5 closest hit", 1}};
     compare::ErrorStats t_error;
     t_error.count = 898;
     t_error.max_abs = 1e-7;
@@ -142,7 +143,7 @@ RunResult make_full_run() {
                          {"trace_rays_per_second:b0", 512000.0},
                          {"compaction_ratio:mesh", 2.0 / 3.0},
                          {"update_over_rebuild:mesh", 0.35},
-                         {"bytes_per_triangle:mesh", 62.9145728},
+                         {"bytes_per_primitive:mesh", 62.9145728},
                          {"stress:offset:0.001", 1.0},
                          {"stress:offset:0.1", 4.0},
                          {"stress:offset:0.01", 2.0},

@@ -9,7 +9,7 @@
 #include <set>
 
 #include "model/case_loader.hpp"
-#include "runner/isolation.hpp"
+#include "isolation/isolation.hpp"
 #include "scene/scene.hpp"
 
 namespace {

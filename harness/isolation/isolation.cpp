@@ -1,4 +1,4 @@
-#include "runner/isolation.hpp"
+#include "isolation/isolation.hpp"
 
 #include <fcntl.h>
 #include <poll.h>

@@ -14,18 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "cli/cli.hpp"
 #include "measure/statistics.hpp"
 #include "model/case_files.hpp"
 #include "model/case_loader.hpp"
 #include "runner/case_runner.hpp"
 #include "runner/device_pool.hpp"
-
-#ifndef ASBENCH_DEFAULT_SPIRV_DIR
-#define ASBENCH_DEFAULT_SPIRV_DIR ""
-#endif
-#ifndef ASBENCH_DEFAULT_SOURCE_DIR
-#define ASBENCH_DEFAULT_SOURCE_DIR ""
-#endif
 
 namespace fs = std::filesystem;
 using namespace asb;
@@ -136,7 +130,7 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    if (inputs.empty()) inputs.push_back((fs::path(ASBENCH_DEFAULT_SOURCE_DIR) / "cases").string());
+    if (inputs.empty()) inputs.push_back(cli::default_cases_dir().string());
 
     std::vector<std::pair<fs::path, model::Case>> cases;
     int bad = 0;
@@ -155,9 +149,7 @@ int main(int argc, char** argv) {
 
     std::unique_ptr<runner::DevicePool> pool;
     try {
-        const char* spirv = std::getenv("ASBENCH_SPIRV_DIR");
-        pool = std::make_unique<runner::DevicePool>(
-            false, device, ".cache/asbench", spirv ? fs::path(spirv) : fs::path(ASBENCH_DEFAULT_SPIRV_DIR));
+        pool = std::make_unique<runner::DevicePool>(false, device, cli::cache_dir(""), cli::spirv_dir(""));
     } catch (const std::exception& e) {
         std::fprintf(stderr, "asbench_benchmark: %s\n", e.what());
         return 3;
@@ -173,7 +165,7 @@ int main(int argc, char** argv) {
                 (c.name + "/" + metric).c_str(),
                 [&pool, case_path, case_model, metric, plain_loop_repetitions](benchmark::State& state) {
                     runner::RunOptions options;
-                    options.cache_dir = ".cache/asbench";
+                    options.cache_dir = cli::cache_dir("");
                     options.measure = [&](const std::string& name, const measure::Submit& submit,
                                           const measure::PlainLoop& plain_loop) {
                         if (name != metric) {

@@ -1,0 +1,25 @@
+# The command line: one file per subcommand, over every stage. The executables asbench and
+# asbench_benchmark (every timed metric of the perf cases as a Google Benchmark).
+add_library(asb_cli STATIC
+  locations.cpp
+  case_selection.cpp
+  cmd_run.cpp
+  cmd_baseline.cpp
+  cmd_results.cpp)
+target_include_directories(asb_cli PUBLIC ${CMAKE_SOURCE_DIR}/harness)
+target_link_libraries(asb_cli PUBLIC asb_isolation asb_runner asb_report asb_baseline asb_model CLI11::CLI11)
+target_compile_definitions(asb_cli PRIVATE
+  ASBENCH_DEFAULT_SPIRV_DIR="${ASBENCH_SPIRV_DIR}"
+  ASBENCH_DEFAULT_SOURCE_DIR="${ASBENCH_SOURCE_DIR}"
+  ASBENCH_VERSION="${PROJECT_VERSION}")
+
+add_executable(asbench main.cpp)
+target_link_libraries(asbench PRIVATE asb_cli)
+target_compile_definitions(asbench PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}")
+add_dependencies(asbench asb_spirv)
+set_target_properties(asbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_executable(asbench_benchmark benchmark_main.cpp)
+target_link_libraries(asbench_benchmark PRIVATE asb_cli benchmark::benchmark)
+add_dependencies(asbench_benchmark asb_spirv)
+set_target_properties(asbench_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,117 @@
+// The subcommands that read what runs wrote, or describe the machine: devices, validate, report,
+// merge and curve.
+#include <cstdio>
+
+#include "cli/cmd_run.hpp"
+#include "io/atomic_file.hpp"
+#include "model/case_loader.hpp"
+#include "report/report.hpp"
+#include "report/run_folder.hpp"
+#include "runner/device_pool.hpp"
+
+namespace asb::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* yes(bool b) {
+    return b ? "yes" : "no";
+}
+
+}  // namespace
+
+std::vector<result::RunResult> read_runs(const std::vector<std::string>& inputs) {
+    std::vector<result::RunResult> runs;
+    for (const auto& input : inputs) {
+        size_t dropped = 0;
+        runs.push_back(report::read_run(input, &dropped));
+        if (dropped > 0)
+            std::fprintf(stderr, "asbench: %s: %zu torn journal line(s) dropped (the run was killed while writing)\n",
+                         input.c_str(), dropped);
+    }
+    return runs;
+}
+
+int cmd_devices() {
+    vk::Instance instance(false);
+    const auto& devices = instance.physical_devices();
+    if (devices.empty()) {
+        std::fprintf(stderr, "asbench: no Vulkan 1.2 device is visible\n");
+        return exit_device;
+    }
+    for (size_t i = 0; i < devices.size(); ++i) {
+        const auto& c = devices[i].caps;
+        std::printf("[%zu] %s\n", i, c.device_name.c_str());
+        std::printf("    driver: %s %s (%s), Vulkan %s, vendor 0x%04x device 0x%04x\n", c.driver_name.c_str(),
+                    c.driver_version.c_str(), c.driver_info.c_str(), c.api_version.c_str(), c.vendor_id, c.device_id);
+        std::printf("    baseline key: %s\n", runner::baseline_key(c).c_str());
+        std::printf("    acceleration structure: %s, ray tracing pipeline: %s, ray query: %s\n",
+                    yes(c.acceleration_structure), yes(c.ray_tracing_pipeline), yes(c.ray_query));
+        std::printf("    position fetch: %s, ray tracing maintenance1: %s, primitive culling: %s, host commands: %s\n",
+                    yes(c.position_fetch), yes(c.maintenance1), yes(c.primitive_culling), yes(c.host_commands));
+        std::printf("    shader group handle size %u, handle alignment %u, base alignment %u, max recursion depth %u\n",
+                    c.shader_group_handle_size, c.shader_group_handle_alignment, c.shader_group_base_alignment,
+                    c.max_ray_recursion_depth);
+        std::printf("    scratch offset alignment %u, max primitives %llu, max instances %llu, max geometries %llu\n",
+                    c.min_scratch_offset_alignment, static_cast<unsigned long long>(c.max_primitive_count),
+                    static_cast<unsigned long long>(c.max_instance_count),
+                    static_cast<unsigned long long>(c.max_geometry_count));
+        std::printf("    timestamp period %g ns, valid bits %u\n", static_cast<double>(c.timestamp_period),
+                    c.timestamp_valid_bits);
+    }
+    return exit_ok;
+}
+
+int cmd_validate(const std::vector<std::string>& args) {
+    std::vector<std::string> errors;
+    auto files = collect_cases(args, errors);
+    for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
+    size_t bad = 0;
+    for (const auto& f : files) {
+        auto result = model::load_case_file(f);
+        if (result.errors.empty()) {
+            std::printf("%s: ok (%s)\n", f.string().c_str(), result.value->name.c_str());
+        } else {
+            ++bad;
+            for (const auto& d : result.errors) std::fprintf(stderr, "%s\n", model::format_diagnostic(d).c_str());
+        }
+    }
+    return (bad > 0 || !errors.empty()) ? exit_input : exit_ok;
+}
+
+int cmd_report(const std::vector<std::string>& inputs, const std::string& output) {
+    const auto runs = read_runs(inputs);
+    io::write_file_atomically(output, report::report_html(runs));
+    std::printf("wrote %s (%zu run(s))\n", output.c_str(), runs.size());
+    return exit_ok;
+}
+
+int cmd_merge(const std::vector<std::string>& inputs, const std::string& reports_dir) {
+    auto merged = report::merge_runs(read_runs(inputs));
+    auto folder = report::write_report_folder(reports_dir, merged);
+    std::printf("merged %zu shard(s) into %s\n", inputs.size(), folder.string().c_str());
+    return merged.complete ? exit_ok : exit_failed;
+}
+
+int cmd_curve(const std::string& input, const std::string& case_name) {
+    const auto runs = read_runs({input});
+    for (const auto& c : runs.front().cases) {
+        if (c.name != case_name) continue;
+        if (c.timings.empty()) std::printf("%s times nothing (check.timed is empty)\n", c.name.c_str());
+        for (const auto& [metric, t] : c.timings) {
+            std::printf("%s: median %.6g s, 95%% interval [%.6g, %.6g], %zu samples, %.3g s spent (%s, %u a "
+                        "submission, warm-up %u submissions%s)\n",
+                        metric.c_str(), t.median, t.ci_low, t.ci_high, t.samples.size(), t.time_spent,
+                        t.method.kind.c_str(), t.method.repetitions_per_submission, t.method.warmup_submissions,
+                        t.method.settled ? ", settled" : "");
+            std::printf("  %11s %12s %15s\n", "repetitions", "time spent", "relative error");
+            for (const auto& p : t.error_curve)
+                std::printf("  %11u %11.3fs %14.2f%%\n", p.repetitions, p.time_spent, 100.0 * p.relative_error);
+        }
+        return exit_ok;
+    }
+    std::fprintf(stderr, "asbench: %s has no case %s\n", input.c_str(), case_name.c_str());
+    return exit_input;
+}
+
+}  // namespace asb::cli

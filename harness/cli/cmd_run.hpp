@@ -1,0 +1,53 @@
+// The subcommands, each in its own file; main.cpp parses the command line into these.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cli/cli.hpp"
+
+namespace asb::cli {
+
+struct RunArgs {
+    std::vector<std::string> cases;
+    std::string tier = "quick";
+    std::vector<std::string> filters;
+    std::string device;
+    bool validate = false;
+    std::string baseline;
+    bool no_baseline = false;
+    bool force_baseline = false;
+    std::string reports_dir;
+    std::string baselines_dir;
+    std::string cache_dir;
+    std::string spirv_dir;
+    double target_error = 0.02;
+    double time_budget = 2.0;
+    bool strict = false;
+    bool quiet = false, verbose = false;
+    std::string shard;
+    bool no_isolation = false;
+    double case_timeout = 0;  // seconds; 0: scaled to each case
+    bool test_corrupt_instance = false;
+};
+int cmd_run(const RunArgs& args);
+
+struct BaselineUpdateArgs {
+    std::vector<std::string> runs;  // results.json files or run folders, oldest first
+    std::string baselines_dir, output;
+    bool allow_failures = false;
+    bool append = false;
+    std::vector<std::string> expect_failures;  // CASE=REASON
+};
+int cmd_baseline_update(const BaselineUpdateArgs& args);
+
+int cmd_devices();
+int cmd_validate(const std::vector<std::string>& files);
+int cmd_report(const std::vector<std::string>& inputs, const std::string& output);
+int cmd_merge(const std::vector<std::string>& inputs, const std::string& reports_dir);
+int cmd_curve(const std::string& input, const std::string& case_name);
+
+// The runs named (results.json files or run folders, a killed run's journal included).
+std::vector<result::RunResult> read_runs(const std::vector<std::string>& inputs);
+
+}  // namespace asb::cli

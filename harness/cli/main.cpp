@@ -1,0 +1,141 @@
+// asbench: the command line. Subcommands devices, validate, run, report, baseline, merge, curve;
+// each is a function of its own file (cmd_*.cpp), this file only wires them to CLI11.
+// Exit codes: 0 all passed; 1 a case failed or regressed, or the run is incomplete; 2 usage or
+// input error; 3 device or environment error.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "cli/cmd_run.hpp"
+#include "vulkan/vk.hpp"
+
+#ifndef ASBENCH_VERSION
+#define ASBENCH_VERSION "0"
+#endif
+
+using namespace asb;
+using namespace asb::cli;
+
+namespace {
+
+// A number in [low, high], and finite: CLI11's Range lets NaN through (every comparison is false).
+CLI::Validator finite_range(double low, double high) {
+    return CLI::Validator(
+        [low, high](std::string& text) -> std::string {
+            auto value = parse_number(text);
+            if (!value || *value < low || *value > high)
+                return "expected a finite number from " + std::to_string(low) + " to " + std::to_string(high) +
+                       ", got \"" + text + "\"";
+            return {};
+        },
+        "NUMBER in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
+}
+
+void add_run_options(CLI::App& run, RunArgs& ra) {
+    run.add_option("cases", ra.cases, "case files or folders (default: the cases folder); a file named runs whatever its tier");
+    run.add_option("--tier", ra.tier, "quick, full, stress, perf or all")
+        ->check(CLI::IsMember({"quick", "full", "stress", "perf", "all"}))
+        ->capture_default_str();
+    run.add_option("--filter", ra.filters, "run only cases whose name matches this glob (repeatable)");
+    run.add_option("--device", ra.device, "device index or name substring (default: lavapipe when present)");
+    run.add_flag("--validate", ra.validate, "run under VK_LAYER_KHRONOS_validation; every message fails its case");
+    run.add_option("--baseline", ra.baseline, "baseline file (default: baselines/<device>-<driver>.json if present)");
+    run.add_flag("--no-baseline", ra.no_baseline, "do not compare with a baseline");
+    run.add_flag("--force-baseline", ra.force_baseline, "compare with a baseline of another device or driver");
+    run.add_option("--reports", ra.reports_dir, "reports folder (default: reports)");
+    run.add_option("--baselines", ra.baselines_dir, "baselines folder");
+    run.add_option("--cache-dir", ra.cache_dir, "reference-result and pipeline cache (default: .cache/asbench)");
+    run.add_option("--spirv-dir", ra.spirv_dir, "compiled probes");
+    run.add_option("--target-error", ra.target_error, "relative error of the median to reach per timing")
+        ->check(finite_range(1e-5, 1.0))
+        ->capture_default_str();
+    run.add_option("--time-budget", ra.time_budget, "seconds per timed metric")
+        ->check(finite_range(0.0, 3600.0))
+        ->capture_default_str();
+    run.add_flag("--strict", ra.strict, "SHOULD rules (watertightness) fail instead of warn");
+    run.add_flag("-q,--quiet", ra.quiet, "only what did not pass, or warned");
+    run.add_flag("-v,--verbose", ra.verbose, "every change against the baseline");
+    run.add_option("--shard", ra.shard, "run shard K of N (K/N, 0-based) of the selected cases");
+    run.add_flag("--no-isolation", ra.no_isolation,
+                 "run every case in this process (for debugging: gdb; a crash or hang stops the run)");
+    run.add_option("--case-timeout", ra.case_timeout,
+                   "seconds a case's worker may run before it is killed (default: scaled to the case)")
+        ->check(finite_range(0.1, 1e6));
+    run.add_flag("--test-corrupt-instance-transform", ra.test_corrupt_instance,
+                 "test hook: shift instance 0 on the device side only, so the comparison must fail")
+        ->group("");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"asbench: tests and benchmarks of Vulkan ray-tracing acceleration structures"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", ASBENCH_VERSION);
+
+    auto* devices = app.add_subcommand("devices", "List Vulkan devices with their ray-tracing features and properties");
+
+    std::vector<std::string> validate_files;
+    auto* validate = app.add_subcommand("validate", "Check case files without touching a device");
+    validate->add_option("cases", validate_files, "case files or folders (default: the cases folder)");
+
+    RunArgs ra;
+    auto* run = app.add_subcommand("run", "Run cases on a device and write a report");
+    add_run_options(*run, ra);
+
+    std::vector<std::string> report_inputs;
+    std::string report_out = "report.html";
+    auto* rep = app.add_subcommand("report", "Regenerate the HTML page from one or more results.json files");
+    rep->add_option("results", report_inputs, "results.json files or run folders")->required();
+    rep->add_option("-o,--output", report_out, "output page")->capture_default_str();
+
+    std::vector<std::string> merge_inputs;
+    std::string merge_reports = "reports";
+    auto* merge = app.add_subcommand("merge", "Combine shard results into one report");
+    merge->add_option("results", merge_inputs, "results.json files or run folders of the shards")->required();
+    merge->add_option("--reports", merge_reports, "reports folder")->capture_default_str();
+
+    BaselineUpdateArgs ba;
+    auto* base = app.add_subcommand("baseline", "Manage baselines");
+    base->require_subcommand(1);
+    auto* update = base->add_subcommand(
+        "update", "Write the baseline of one or more runs (oldest first), atomically; each timing keeps every run's figure");
+    update->add_option("results", ba.runs, "results.json files or run folders (default: reports/latest)");
+    update->add_option("--baselines", ba.baselines_dir, "baselines folder (default: baselines)");
+    update->add_option("--output", ba.output, "baseline file (default: <baselines>/<device>-<driver>.json)");
+    update->add_flag("--allow-failures", ba.allow_failures, "accept a run with unexpected failures");
+    update->add_flag("--append", ba.append, "add the runs to the existing baseline's runs instead of replacing them");
+    update->add_option("--expect-failure", ba.expect_failures,
+                       "CASE=REASON: record CASE as an expected failure with its reason (repeatable)");
+
+    std::string curve_input, curve_case;
+    auto* curve = app.add_subcommand(
+        "curve",
+        "Print a case's error-against-effort curves: the relative error of each timing's median "
+        "after every submission, with the time spent, to pick the cheapest --target-error/--time-budget");
+    curve->add_option("results", curve_input, "results.json or run folder")->required();
+    curve->add_option("--case", curve_case, "the case")->required();
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int rc = app.exit(e);
+        return rc == 0 ? exit_ok : exit_input;
+    }
+
+    try {
+        if (*devices) return cmd_devices();
+        if (*validate) return cmd_validate(validate_files);
+        if (*run) return cmd_run(ra);
+        if (*rep) return cmd_report(report_inputs, report_out);
+        if (*merge) return cmd_merge(merge_inputs, merge_reports);
+        if (*update) return cmd_baseline_update(ba);
+        if (*curve) return cmd_curve(curve_input, curve_case);
+    } catch (const vk::VulkanError& e) {
+        std::fprintf(stderr, "asbench: %s\n", e.what());
+        return exit_device;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "asbench: %s\n", e.what());
+        return exit_input;
+    }
+    return exit_input;
+}
