@@ -1,0 +1,202 @@
+// The regression rules against a baseline of several runs (run_noise) and of A against B
+// (interleaved), driven with simulated machines whose run-to-run noise is known.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "measure/interleaved.hpp"
+#include "measure/run_noise.hpp"
+
+namespace asb::measure {
+namespace {
+
+// A run's figure on a machine whose run effect has log standard deviation `between`, measured
+// with a within-run standard error `within` (its 95% interval is median * exp(+-1.96 within)).
+RunFigure simulated_run(std::mt19937_64& generator, double median, double between, double within) {
+    std::normal_distribution<double> run_effect(0, between), sampling(0, within);
+    const double log_median = std::log(median) + run_effect(generator) + sampling(generator);
+    RunFigure figure;
+    figure.median = std::exp(log_median);
+    figure.ci_low = std::exp(log_median - 1.96 * within);
+    figure.ci_high = std::exp(log_median + 1.96 * within);
+    figure.samples = 30;
+    return figure;
+}
+
+std::vector<RunFigure> simulated_baseline(std::mt19937_64& generator, size_t runs, double between) {
+    std::vector<RunFigure> baseline;
+    for (size_t i = 0; i < runs; ++i) baseline.push_back(simulated_run(generator, 1e-3, between, 0.01));
+    return baseline;
+}
+
+TEST(RunNoise, UnchangedRerunsAreFlaggedAtMostAtHalfAlpha) {
+    // The machine's runs scatter by 8%, less than the prior assumes (10%); the baseline holds 3 runs.
+    std::mt19937_64 generator(1);
+    RunNoiseOptions options = run_noise_options_for(true);
+    const int trials = 20000;
+    int regressions = 0, improvements = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+        const auto baseline = simulated_baseline(generator, 3, 0.08);
+        const RunChange change = compare_with_runs(baseline, simulated_run(generator, 1e-3, 0.08, 0.01), options);
+        regressions += change.verdict == ChangeVerdict::regression;
+        improvements += change.verdict == ChangeVerdict::improvement;
+    }
+    // alpha / 2 = 0.5% of the trials, with room for the simulation's own scatter (3 sd).
+    const double bound = trials * options.alpha / 2 + 3 * std::sqrt(trials * options.alpha / 2);
+    EXPECT_LE(regressions, bound);
+    EXPECT_LE(improvements, bound);
+}
+
+TEST(RunNoise, ATwofoldSlowdownIsFlaggedOnANoisyMachine) {
+    // The same machine, 2x slower: flagged in every one of 1000 trials.
+    std::mt19937_64 generator(2);
+    const RunNoiseOptions options = run_noise_options_for(true);
+    int flagged = 0;
+    for (int trial = 0; trial < 1000; ++trial) {
+        const auto baseline = simulated_baseline(generator, 3, 0.08);
+        const RunChange change = compare_with_runs(baseline, simulated_run(generator, 2e-3, 0.08, 0.01), options);
+        flagged += change.verdict == ChangeVerdict::regression;
+    }
+    EXPECT_EQ(flagged, 1000);
+}
+
+TEST(RunNoise, TheModelByHand) {
+    // Three runs at 1.0, 1.1 and 0.9 ms with no within-run error; prior 10% over 8 degrees of freedom.
+    std::vector<RunFigure> baseline;
+    for (double median : {1.0e-3, 1.1e-3, 0.9e-3}) baseline.push_back({median, median, median, 30});
+    RunNoiseOptions options;
+    options.prior = {0.10, 8};
+    options.alpha = 0.01;
+    options.relative_threshold = 0.05;
+    const RunChange change = compare_with_runs(baseline, {1.5e-3, 1.5e-3, 1.5e-3, 30}, options);
+    double mean = 0, squares = 0;
+    for (double m : {1.0e-3, 1.1e-3, 0.9e-3}) mean += std::log(m) / 3;
+    for (double m : {1.0e-3, 1.1e-3, 0.9e-3}) squares += std::pow(std::log(m) - mean, 2);
+    const double tau_squared = (8 * 0.01 + squares) / 10;
+    EXPECT_NEAR(change.sigma, std::sqrt(tau_squared * (1 + 1.0 / 3)), 1e-12);
+    EXPECT_DOUBLE_EQ(change.degrees_of_freedom, 10);
+    EXPECT_NEAR(change.baseline_median, std::exp(mean), 1e-15);
+    EXPECT_NEAR(change.relative_change, 1.5e-3 / std::exp(mean) - 1, 1e-12);
+    // t = d / sigma = 3.54 on 10 degrees of freedom, between the table's 3.169 (two-sided p 0.01) and
+    // 3.581 (p 0.005).
+    EXPECT_NEAR(std::log(1 + change.relative_change) / change.sigma, 3.54, 0.01);
+    EXPECT_GT(change.p_value, 0.005);
+    EXPECT_LT(change.p_value, 0.01);
+    EXPECT_EQ(change.verdict, ChangeVerdict::regression);
+    EXPECT_LT(change.ci_low, change.relative_change);
+    EXPECT_GT(change.ci_high, change.relative_change);
+}
+
+TEST(RunNoise, MoreRunsAndPreciseRunsNarrowThePrediction) {
+    // Runs at 0.95, 1.05 and 1.00 ms (about 5% apart), three of them or those repeated to ten, with a
+    // prior of the same spread: ten runs leave less to guess.
+    std::vector<RunFigure> three, ten;
+    for (int i = 0; i < 10; ++i) {
+        const double median = 1e-3 * (i % 3 == 0 ? 0.95 : i % 3 == 1 ? 1.05 : 1.0);
+        if (i < 3) three.push_back({median, median * 0.99, median * 1.01, 30});
+        ten.push_back({median, median * 0.99, median * 1.01, 30});
+    }
+    RunNoiseOptions options;
+    options.prior = {0.05, 8};
+    const RunFigure now{1e-3, 0.99e-3, 1.01e-3, 30};
+    const RunChange with_three = compare_with_runs(three, now, options), with_ten = compare_with_runs(ten, now, options);
+    EXPECT_LT(with_ten.ci_high - with_ten.ci_low, with_three.ci_high - with_three.ci_low);
+    EXPECT_GT(with_ten.degrees_of_freedom, with_three.degrees_of_freedom);
+    // A current run measured less precisely than the baseline's runs widens it.
+    const RunFigure imprecise{1e-3, 0.8e-3, 1.25e-3, 6};
+    EXPECT_GT(compare_with_runs(three, imprecise, options).sigma, compare_with_runs(three, now, options).sigma);
+}
+
+TEST(RunNoise, SmallOrUnjudgeableChanges) {
+    std::vector<RunFigure> baseline;
+    for (double median : {1.0e-3, 1.001e-3, 0.999e-3}) baseline.push_back({median, median, median, 30});
+    RunNoiseOptions options;
+    options.prior = {0.001, 8};  // a very quiet machine: 1.5% is significant, but below the 2% threshold
+    options.relative_threshold = 0.02;
+    EXPECT_EQ(compare_with_runs(baseline, {1.015e-3, 1.015e-3, 1.015e-3, 30}, options).verdict,
+              ChangeVerdict::unchanged);
+    EXPECT_EQ(compare_with_runs(baseline, {1.03e-3, 1.03e-3, 1.03e-3, 30}, options).verdict,
+              ChangeVerdict::regression);
+    EXPECT_EQ(compare_with_runs({}, {1e-3, 1e-3, 1e-3, 30}, options).verdict, ChangeVerdict::insufficient_data);
+    EXPECT_EQ(compare_with_runs(baseline, {0, 0, 0, 0}, options).verdict, ChangeVerdict::insufficient_data);
+    // One run: the prior alone says how far runs scatter.
+    const RunChange single = compare_with_runs({baseline.front()}, {1e-3, 1e-3, 1e-3, 30}, options);
+    EXPECT_DOUBLE_EQ(single.degrees_of_freedom, 8);
+    EXPECT_NEAR(single.sigma, 0.001 * std::sqrt(2.0), 1e-12);
+}
+
+// ---- interleaved A/B ----
+
+TEST(SignedRank, DistributionByHand) {
+    const auto one = signed_rank_cdf(1);
+    ASSERT_EQ(one.size(), 2u);
+    EXPECT_DOUBLE_EQ(one[0], 0.5);
+    EXPECT_DOUBLE_EQ(one[1], 1.0);
+    // n = 3: subsets of {1, 2, 3} by sum: 0:1 1:1 2:1 3:2 4:1 5:1 6:1 of 8.
+    const auto three = signed_rank_cdf(3);
+    const double expected[] = {1, 2, 3, 5, 6, 7, 8};
+    ASSERT_EQ(three.size(), 7u);
+    for (size_t w = 0; w < 7; ++w) EXPECT_DOUBLE_EQ(three[w], expected[w] / 8) << w;
+    EXPECT_NEAR(signed_rank_cdf(20).back(), 1.0, 1e-12);
+}
+
+TEST(Interleaved, EightRoundsAllSlowerAreSlower) {
+    const std::vector<double> rounds = {0.05, 0.06, 0.04, 0.055, 0.045, 0.05, 0.052, 0.048};
+    const RatioEstimate estimate = estimate_ratio(rounds);
+    EXPECT_EQ(estimate.verdict, RatioVerdict::slower);
+    EXPECT_NEAR(estimate.ratio, std::exp(0.05), 0.005);
+    EXPECT_NEAR(estimate.ci_low, std::exp(0.04), 1e-12);  // with 8 rounds the 99% interval is [min, max]
+    EXPECT_NEAR(estimate.ci_high, std::exp(0.06), 1e-12);
+    EXPECT_NEAR(estimate.coverage, 1 - 2.0 / 256, 1e-12);
+    EXPECT_EQ(estimate_ratio({0.05, 0.05, 0.05}).verdict, RatioVerdict::insufficient_data);
+    EXPECT_TRUE(wants_more_rounds(estimate_ratio({0.05, 0.05, 0.05})));
+}
+
+TEST(Interleaved, IdenticalSidesContainOneAtTheStatedRate) {
+    // A and B the same device: each round's log ratio is noise, symmetric about 0.
+    std::mt19937_64 generator(3);
+    std::normal_distribution<double> noise(0, 0.03);
+    const int trials = 4000;
+    int excluded = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+        std::vector<double> rounds(20);
+        for (double& r : rounds) r = noise(generator);
+        const RatioEstimate estimate = estimate_ratio(rounds);
+        excluded += estimate.ci_low > 1 || estimate.ci_high < 1;
+    }
+    EXPECT_LE(excluded, trials * 0.01 + 3 * std::sqrt(trials * 0.01));
+}
+
+TEST(Interleaved, ThreePercentSlowerIsFoundWhereTheRoundsAreQuiet) {
+    std::mt19937_64 generator(4);
+    std::normal_distribution<double> noise(std::log(1.03), 0.01);
+    int slower = 0;
+    for (int trial = 0; trial < 100; ++trial) {
+        std::vector<double> rounds(20);
+        for (double& r : rounds) r = noise(generator);
+        slower += estimate_ratio(rounds).verdict == RatioVerdict::slower;
+    }
+    EXPECT_GE(slower, 99);
+}
+
+TEST(Interleaved, MoreRoundsUntilTheTargetOrTheLimit) {
+    InterleavedOptions options;
+    options.target_half_width = 0.01;
+    options.max_rounds = 30;
+    std::vector<double> wide = {0.1, -0.1, 0.12, -0.08, 0.09, -0.11, 0.1, -0.1};
+    EXPECT_TRUE(wants_more_rounds(estimate_ratio(wide, options), options));
+    std::vector<double> narrow(10, 0.001);
+    narrow[3] = 0.002;
+    EXPECT_FALSE(wants_more_rounds(estimate_ratio(narrow, options), options));
+    std::vector<double> many(30);
+    for (size_t i = 0; i < many.size(); ++i) many[i] = (i % 2 ? 0.1 : -0.1);
+    EXPECT_FALSE(wants_more_rounds(estimate_ratio(many, options), options));
+    EXPECT_EQ(estimate_ratio(many, options).verdict, RatioVerdict::unresolved);
+    std::vector<double> same(12, 0.0);
+    same[0] = 0.001;
+    EXPECT_EQ(estimate_ratio(same, options).verdict, RatioVerdict::same);
+}
+
+}  // namespace
+}  // namespace asb::measure
