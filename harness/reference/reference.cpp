@@ -17,6 +17,7 @@
 #endif
 
 #include "reference/bvh.hpp"
+#include "reference/constants.hpp"
 #include "reference/decode.hpp"
 #include "reference/memory.hpp"
 #include "reference/parallel.hpp"
@@ -24,9 +25,6 @@
 namespace asb::reference {
 
 namespace {
-
-constexpr double eps32 = 1.0 / 8388608.0;  // 2^-23
-constexpr double inf = std::numeric_limits<double>::infinity();
 
 double dot3(const double* a, const double* b) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -94,13 +92,14 @@ ProjectedTriangle project_triangle(const RayFrame& f, const double* v) {
     return q;
 }
 
-// Cheap conservative rejection: the ray passes farther than `pad` (x1e3 when grazing) outside an edge.
+// Cheap conservative rejection: the ray passes farther than `pad` (times grazing_edge_band_scale
+// when grazing) outside an edge.
 bool triangle_rejected(const RayFrame& f, const ProjectedTriangle& q, const double n[3], double pad,
                        double face) {
     if (q.sum == 0) return false;
     const double nd = dot3(n, f.d);
     const bool grazing = nd * nd <= face * face * dot3(n, n) * f.d_len2;
-    const double band = grazing ? pad * 1e3 : pad;
+    const double band = grazing ? pad * grazing_edge_band_scale : pad;
     for (int i = 0; i < 3; ++i) {
         const double s = q.sum > 0 ? q.w[i] : -q.w[i];
         if (s >= 0) continue;
@@ -426,6 +425,12 @@ std::vector<uint32_t> sample_rays(uint32_t n, uint32_t count, uint64_t seed) {
     return out;
 }
 
+// R5.3: the ray's CullOpaque / CullNoOpaque flags drop a candidate of this (final) opacity.
+bool opacity_culled(uint32_t ray_flags, bool opaque) {
+    return ((ray_flags & model::ray_flag::cull_opaque) && opaque) ||
+           ((ray_flags & model::ray_flag::cull_no_opaque) && !opaque);
+}
+
 bool finite_ray(const scene::Ray& r) {
     for (int a = 0; a < 3; ++a)
         if (!std::isfinite(r.origin[a]) || !std::isfinite(r.direction[a])) return false;
@@ -468,11 +473,13 @@ const char* rule_of(DropReason r) {
 ResolvedTolerances resolve(const model::Tolerances& t) {
     ResolvedTolerances r;
     r.strict = t.strict;
-    r.k_pos = t.k_pos.value_or(t.strict ? 64.0 : 256.0);
+    r.k_pos = t.k_pos.value_or(t.strict ? k_pos_strict : k_pos_lenient);
     r.t_abs = t.t_abs.value_or(0.0);
-    r.bary_abs = t.bary_abs.value_or(1e-3);
+    r.bary_abs = t.bary_abs.value_or(bary_floor);
     return r;
 }
+// The defaults of ResolvedTolerances are those of section T, as named here.
+static_assert(ResolvedTolerances{}.k_pos == k_pos_lenient && ResolvedTolerances{}.bary_abs == bary_floor);
 
 SceneState initial_state(const scene::Scene& s) {
     SceneState st;
@@ -503,10 +510,9 @@ ObjectRay object_ray(const ExpectedInstance& inst, const scene::Ray& r) {
         dmag = std::max(dmag, std::abs(double{r.direction[i]}));
         tmag = std::max(tmag, std::abs(inst.o2w[4 * i + 3]));
     }
-    const double scale = 16 * eps32 * inst.kappa * inst.inv_norm;
-    constexpr double floor_tol = 4.0 / 1048576.0;
-    out.origin_tol = std::max(scale * (omag + tmag), floor_tol);
-    out.direction_tol = std::max(scale * dmag, floor_tol);
+    const double scale = t_mat_scale * inst.kappa * inst.inv_norm;
+    out.origin_tol = std::max(scale * (omag + tmag), t_mat_floor);
+    out.direction_tol = std::max(scale * dmag, t_mat_floor);
     return out;
 }
 
@@ -743,8 +749,8 @@ void ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance
     w.k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
     w.o_abs = max_abs3(o);
     // Bound on T_pos for anything inside the BLAS: S <= |o| + 2 max|V| (|t d| <= |o| + max|V| inside).
-    w.pad = w.k_eps_kappa * 2 * (w.o_abs + rb.max_abs) + 1e-300;
-    w.t_band = 1e3 * w.pad / f.d_len;
+    w.pad = w.k_eps_kappa * 2 * (w.o_abs + rb.max_abs) + tiny;
+    w.t_band = t_cos_floor_inverse * w.pad / f.d_len;
     w.tmin = ray.tmin;
     w.tmax0 = ray.tmax;
     // Nearest child first, so that t_far shrinks early. A node is entered while the ray meets its
@@ -816,7 +822,7 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
     const RayFrame& f = *w.f;
     const double* d = f.d;
     const double k_eps_kappa = w.k_eps_kappa, o_abs = w.o_abs, pad = w.pad, tmin = w.tmin, tmax0 = w.tmax0;
-    const uint32_t inst_flags = si.flags & 0xFF;
+    const uint32_t inst_flags = si.flags & instance_flags_mask;
     const bool cull_disable = inst_flags & model::instance_flag::triangle_facing_cull_disable;
     const bool flip = inst_flags & model::instance_flag::triangle_flip_facing;
     std::vector<Candidate>& cands = *buf.cands;
@@ -841,11 +847,12 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
                 std::max({o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
             t_pos = k_eps_kappa * S;
             grazing = std::abs(h.cos_theta) <= ctx.tol.face;
-            t_tol = t_pos / (f.d_len * std::max(std::abs(h.cos_theta), 1e-3)) + 1e-6 * std::abs(h.t);
+            t_tol =
+                t_pos / (f.d_len * std::max(std::abs(h.cos_theta), t_cos_floor)) + t_relative * std::abs(h.t);
             t_tol = std::max(t_tol, ctx.tol.t_abs);
             md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
             if (md < -t_pos && !grazing) continue;
-            if (grazing && md < -t_pos * 1e3) continue;
+            if (grazing && md < -t_pos * grazing_edge_band_scale) continue;
             if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
         }
         Candidate c;
@@ -853,7 +860,9 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
         c.geometry_index = g;
         c.primitive_id = j;
         c.is_aabb = geo.is_aabb;
-        c.hit_group = (si.sbt_offset & 0xFFFFFF) + g * (batch.sbt_stride & 0xF) + (batch.sbt_offset & 0xF);
+        c.hit_group = (si.sbt_offset & instance_sbt_offset_mask) +
+                      g * (batch.sbt_stride & sbt_record_stride_mask) +
+                      (batch.sbt_offset & sbt_record_offset_mask);
         c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
         bool opaque = geo.flags & model::geometry_flag::opaque;
         if (inst_flags & model::instance_flag::force_opaque) opaque = true;
@@ -918,7 +927,7 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
                     for (int a = 1; a < 3; ++a)
                         if (s.near_t[a] > s.near_t[axis]) axis = a;
                     const double t_hit = std::max(s.t_enter, tmin);
-                    const double dmin = std::max(std::abs(f.d[axis]), 1e-300);
+                    const double dmin = std::max(std::abs(f.d[axis]), tiny);
                     const double tol = t_pos / dmin + 4 * eps32 * std::abs(t_hit) + ctx.tol.t_abs;
                     c.t = t_hit;
                     c.t_tol = tol;
@@ -944,7 +953,7 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
                     } else {
                         c.attr[0] = q[(kind_axis + 1) % 3], c.attr[1] = q[(kind_axis + 2) % 3];
                     }
-                    c.attr_tol = kind_fixed ? attr_tol + 1e-6 : 2.0;  // tied faces: attributes unchecked
+                    c.attr_tol = kind_fixed ? attr_tol + procedural_attr_slack : attr_unchecked;
                     const bool hit_exact = exact_touch;
                     c.exists = 1;
                     c.certain = robust && hit_exact && t_hit < tmax0 - tol &&
@@ -966,7 +975,7 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
                     2 * std::abs(bb) * db + aa * dk + 8 * eps32 * (bb * bb + aa * (oc_len * oc_len + r * r));
                 if (disc >= -ddisc && r > 0) {
                     const double sq = std::sqrt(std::max(disc, 0.0));
-                    const double dsq = std::min(ddisc / (2 * std::max(sq, 1e-300)), std::sqrt(ddisc));
+                    const double dsq = std::min(ddisc / (2 * std::max(sq, tiny)), std::sqrt(ddisc));
                     const double roots[2] = {(-bb - sq) / aa, (-bb + sq) / aa};
                     const bool disc_certain = disc > ddisc;
                     double tol[2];
@@ -979,7 +988,6 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
                     }
                     possible[1] = possible[1] && !certain[0];
                     certain[1] = certain[1] && !possible[0];
-                    certain[0] = certain[0] && true;
                     bool first_root = true;
                     for (int root = 0; root < 2; ++root) {
                         if (!possible[root]) continue;
@@ -991,7 +999,7 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
                         alt.hit_kind_mask = hit_kind_bit(static_cast<uint32_t>(root));
                         for (int ax = 0; ax < 2; ++ax)
                             alt.attr[ax] = (f.o[ax] + roots[root] * f.d[ax] - cen[ax]) / r;
-                        alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + 1e-6;
+                        alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + procedural_attr_slack;
                         if (first_root) {
                             c = alt;
                             first_root = false;
@@ -1002,14 +1010,10 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
                     }
                 }
             }
-            if (c.dropped == DropReason::none && (((flags & model::ray_flag::cull_opaque) && opaque) ||
-                                                  ((flags & model::ray_flag::cull_no_opaque) && !opaque))) {
-                c.dropped = DropReason::opacity_culled;
-            }
         }
-        if (!geo.is_aabb && c.dropped == DropReason::none &&
-            (((flags & model::ray_flag::cull_opaque) && opaque) ||
-             ((flags & model::ray_flag::cull_no_opaque) && !opaque)))
+        // R5.3 applies CullOpaque and CullNoOpaque to triangles and AABBs alike; a candidate that
+        // is already dropped keeps its first reason.
+        if (c.dropped == DropReason::none && opacity_culled(flags, opaque))
             c.dropped = DropReason::opacity_culled;
         if (hg == nullptr) {
             undefined = true;
@@ -1045,7 +1049,8 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
             edge_info.push_back(0);
         }
         if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
-            const double cap = 1e3 * pad / f.d_len + 1e-6 * std::abs(c.t) + ctx.tol.t_abs;
+            const double cap =
+                t_cos_floor_inverse * pad / f.d_len + t_relative * std::abs(c.t) + ctx.tol.t_abs;
             t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
         }
         cands.push_back(c);
@@ -1185,7 +1190,7 @@ bool ReferenceScene::Impl::begin_ray(const TraceContext& ctx, uint32_t index, Ex
     const scene::Ray& ray = ctx.batch->rays[index];
     out = ExpectedRay{};  // the result's storage is reused: every field is written here
     out.ray = index;
-    out.miss_shader = ctx.batch->miss_index & 0xFFFF;
+    out.miss_shader = ctx.batch->miss_index & miss_index_mask;
     out.first_candidate = static_cast<uint32_t>(first);
     out.watertight_t = inf;
     if (!finite_ray(ray) || out.miss_shader >= scene->sbt.miss_shaders) {
@@ -1206,11 +1211,11 @@ struct WorldRay {
 WorldRay world_ray(const scene::Ray& ray) {
     WorldRay w;
     for (int a = 0; a < 3; ++a) w.o[a] = ray.origin[a], w.inv_d[a] = 1.0 / double{ray.direction[a]};
-    w.world_pad = 1e-5 * (max_abs3(w.o) + 1.0);
+    w.world_pad = world_pad_relative * (max_abs3(w.o) + 1.0);
     return w;
 }
 bool instance_box_met(const WorldRay& w, const scene::Ray& ray, const BoxF& b, double t_far) {
-    const double band = 1e-3 * (std::abs(t_far) + 1.0);
+    const double band = tlas_t_band_relative * (std::abs(t_far) + 1.0);
     const double pad = w.world_pad * (1 + max_abs3(b.lo) + max_abs3(b.hi));
     return box_entry(make_box_ray(w.o, w.inv_d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
 }
@@ -1223,7 +1228,7 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
     const size_t first = cands.size();
     if (!begin_ray(ctx, index, out, first)) return;
     const scene::Ray& ray = ctx.batch->rays[index];
-    const uint32_t cull_mask = ctx.batch->cull_mask & 0xFF;
+    const uint32_t cull_mask = ctx.batch->cull_mask & cull_mask_mask;
     RayBuffers buf{&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
     double t_far = ray.tmax;
     bool undefined = false;
@@ -1270,7 +1275,7 @@ void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32
     // What trace_ray does for each ray when the TLAS is one instance (its root a leaf of one):
     // the instance box test, the mask, the walk, the grouping and the acceptable hits.
     const RefInstance& inst = instances[0];
-    const uint32_t cull_mask = ctx.batch->cull_mask & 0xFF;
+    const uint32_t cull_mask = ctx.batch->cull_mask & cull_mask_mask;
     const bool visible = cull_mask != 0 && (raw_instances[inst.index].mask & cull_mask) != 0;
     struct Side {
         const scene::Ray* ray;
@@ -1398,10 +1403,10 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
         const auto& si = impl_->raw_instances[i];
         ExpectedInstance ei;
         ei.active = si.blas >= 0;
-        ei.visible = ei.active && (si.mask & batch.cull_mask & 0xFF) != 0;
-        ei.custom_index = si.custom_index & 0xFFFFFF;
-        ei.sbt_offset = si.sbt_offset & 0xFFFFFF;
-        ei.flags = si.flags & 0xFF;
+        ei.visible = ei.active && (si.mask & batch.cull_mask & cull_mask_mask) != 0;
+        ei.custom_index = si.custom_index & instance_custom_index_mask;
+        ei.sbt_offset = si.sbt_offset & instance_sbt_offset_mask;
+        ei.flags = si.flags & instance_flags_mask;
         ei.blas = si.blas;
         double max_m = 0;
         for (int k = 0; k < 12; ++k)
@@ -1416,9 +1421,9 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
                 for (int c = 0; c < 3; ++c) ei.w2o[4 * r + c] = ri.inv[3 * r + c];
                 ei.w2o[4 * r + 3] = ri.inv_t[r];
             }
-            const double scale = 16 * eps32 * ri.kappa * ri.inv_norm;
+            const double scale = t_mat_scale * ri.kappa * ri.inv_norm;
             for (int k = 0; k < 12; ++k)
-                ei.w2o_tol[k] = std::max(scale * (k % 4 == 3 ? tmag : 1.0), 4.0 / 1048576.0);
+                ei.w2o_tol[k] = std::max(scale * (k % 4 == 3 ? tmag : 1.0), t_mat_floor);
         }
         out.instances.push_back(ei);
     }

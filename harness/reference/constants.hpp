@@ -1,0 +1,70 @@
+// Named constants of the reference: the bit widths the Vulkan spec gives its fields, and the
+// figures of the tolerance model (section T of /work/shared/docs/oracles.md). Internal to
+// asb_reference.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+namespace asb::reference {
+
+// A mask of the low `bits` bits (bits < 32).
+constexpr uint32_t low_bits(int bits) {
+    return (uint32_t{1} << bits) - 1;
+}
+
+// ---- Bit widths of the spec ----------------------------------------------------------------
+// VkAccelerationStructureInstanceKHR (Vulkan spec, "Acceleration Structures", instance
+// bit-fields): instanceCustomIndex:24 (gl_InstanceCustomIndexEXT: the low 24 bits, the upper 8
+// zero; oracles.md section 6), instanceShaderBindingTableRecordOffset:24 and flags:8.
+inline constexpr uint32_t instance_custom_index_mask = low_bits(24);
+inline constexpr uint32_t instance_sbt_offset_mask = low_bits(24);
+inline constexpr uint32_t instance_flags_mask = low_bits(8);
+// traceRayEXT's arguments (Vulkan spec, "Ray Tracing", "Shader Binding Table" > "Hit Shaders" and
+// "Miss Shaders"; GLSL_EXT_ray_tracing; oracles R5.6): only the 8 least-significant bits of
+// cullMask, the 4 of sbtRecordOffset and sbtRecordStride and the 16 of missIndex are used.
+inline constexpr uint32_t cull_mask_mask = low_bits(8);
+inline constexpr uint32_t sbt_record_offset_mask = low_bits(4);
+inline constexpr uint32_t sbt_record_stride_mask = low_bits(4);
+inline constexpr uint32_t miss_index_mask = low_bits(16);
+
+// ---- Arithmetic ----------------------------------------------------------------------------
+inline constexpr double eps32 = 1.0 / 8388608.0;  // 2^-23, the fp32 epsilon (section T's ε)
+inline constexpr double inf = std::numeric_limits<double>::infinity();
+// Positive, far below any tolerance and far above the subnormals: keeps a divisor or a pad
+// non-zero where the exact value may be zero (a box coordinate of 0, a tangent sphere).
+inline constexpr double tiny = 1e-300;
+
+// ---- Tolerance model (section T) -----------------------------------------------------------
+// K_pos (T_pos = K_pos ε S κ): strict and lenient.
+inline constexpr double k_pos_strict = 64.0;
+inline constexpr double k_pos_lenient = 256.0;
+// T_bary's absolute floor (CTS parity).
+inline constexpr double bary_floor = 1e-3;
+// T_t = T_pos / (|d| max(|cos θ|, t_cos_floor)) + t_relative |t|: no T_t exceeds
+// t_cos_floor_inverse T_pos / |d| + t_relative |t| (+ the floor t_abs), which the bands of the
+// traversal (InstanceWalk::t_band, the shrinking of t_far) use.
+inline constexpr double t_cos_floor = 1e-3;
+inline constexpr double t_cos_floor_inverse = 1e3;  // 1 / t_cos_floor
+inline constexpr double t_relative = 1e-6;
+// A grazing triangle (|cos θ| <= T_face, where hit and miss are MAY) stays a candidate up to this
+// many T_pos outside its edges.
+inline constexpr double grazing_edge_band_scale = 1e3;
+// T_mat = 16 ε κ ||L^-1|| (magnitude), with the CTS floor 4 / 2^20 (its fixed point x2^20).
+inline constexpr double t_mat_scale = 16 * eps32;
+inline constexpr double t_mat_floor = 4.0 / 1048576.0;
+// Procedural shapes: the intersection shader rounds t and the attributes in fp32; the absolute
+// slack on the attributes beyond the propagated T_pos.
+inline constexpr double procedural_attr_slack = 1e-6;
+// The attribute tolerance of a box report whose face is tied: larger than any difference of two
+// attributes in [0, 1], so the attributes are not checked.
+inline constexpr double attr_unchecked = 2.0;
+
+// ---- TLAS culling --------------------------------------------------------------------------
+// Instance boxes are the fp32 bounds of transformed BLAS bounds; the TLAS walk only culls, with
+// margins generous beside any rounding: a pad of world_pad_relative (|o| + 1)(1 + |box|) and a t
+// band of tlas_t_band_relative (|t_far| + 1).
+inline constexpr double world_pad_relative = 1e-5;
+inline constexpr double tlas_t_band_relative = 1e-3;
+
+}  // namespace asb::reference
