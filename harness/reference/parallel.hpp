@@ -1,10 +1,15 @@
-// Data-parallel loops of the reference. Internal to asb_reference.
+// Data-parallel loops of the reference and its pool of ordered chunks. Internal to asb_reference.
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
+#include <mutex>
 #include <thread>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace asb::reference {
@@ -47,6 +52,52 @@ unsigned parallel_ranges(size_t count, size_t grain, Fn&& fn) {
     for (const auto& e : errors)
         if (e) std::rethrow_exception(e);
     return ranges;
+}
+
+// Runs work(state, c) once for every chunk c of [0, chunks) on `threads` threads (the calling
+// one among them; each has its own default-constructed State, reused from chunk to chunk), each
+// thread taking the next chunk in turn; and commit(c, result) for every chunk, in increasing c,
+// one at a time, with result what work returned for c (a reference into the state, valid until
+// that thread's next chunk). So what the commits build does not depend on the thread count or
+// the timing, and a result is copied only when its chunk finishes before those ahead of it have
+// been committed (it then waits in `pending`).
+template <typename State, typename Work, typename Commit>
+void ordered_chunks(size_t chunks, unsigned threads, Work&& work, Commit&& commit) {
+    using Result = std::remove_cvref_t<std::invoke_result_t<Work&, State&, size_t>>;
+    std::vector<Result> pending(chunks);
+    std::vector<uint8_t> finished(chunks, 0);
+    size_t next_to_commit = 0;
+    std::mutex commit_mutex;
+    auto commit_ready = [&]() {  // with commit_mutex held
+        while (next_to_commit < chunks && finished[next_to_commit]) {
+            commit(next_to_commit, std::as_const(pending[next_to_commit]));
+            pending[next_to_commit] = Result{};  // its storage is freed
+            ++next_to_commit;
+        }
+    };
+    std::atomic<size_t> next{0};
+    auto worker = [&]() {
+        State state;
+        for (size_t c = next++; c < chunks; c = next++) {
+            const Result& result = work(state, c);
+            std::unique_lock lock(commit_mutex);
+            if (c == next_to_commit) {
+                commit(c, result);
+                ++next_to_commit;
+                commit_ready();
+                continue;
+            }
+            lock.unlock();
+            pending[c] = result;
+            lock.lock();
+            finished[c] = 1;
+            commit_ready();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
 }
 
 }  // namespace asb::reference

@@ -2,15 +2,12 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <mutex>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -1447,10 +1444,9 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
     const std::vector<uint32_t> sample =
         sampled ? sample_rays(n, *options.sample, options.sample_seed) : std::vector<uint32_t>();
     const size_t checked = sampled ? sample.size() : n;
-    // Workers take chunks of rays in turn and append each chunk's candidates in chunk order (a
-    // chunk that finishes early waits in `pending` for those before it), so the result does not
-    // depend on the thread count or timing, and candidates are copied once, from a worker's
-    // reused buffer into the result.
+    // Workers take chunks of rays in turn; each chunk's candidates are appended in chunk order
+    // (ordered_chunks), so the result does not depend on the thread count or timing, and
+    // candidates are copied once, from a worker's reused buffer into the result.
     constexpr size_t chunk = 2048;
     const size_t chunks = (checked + chunk - 1) / chunk;
     unsigned threads = options.threads ? options.threads : default_thread_count();
@@ -1458,64 +1454,36 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
     reserve_huge(out.rays, checked);
     out.rays.resize(checked);  // kept elements are overwritten by trace_ray
     reserve_huge(out.candidates, checked + checked / 4);
-    std::vector<std::vector<Candidate>> pending(chunks);
-    std::vector<uint8_t> finished(chunks, 0);
-    size_t next_to_append = 0;
-    std::mutex append_mutex;
     bool too_many = false;
-    auto append = [&](size_t c, const std::vector<Candidate>& list) {  // with append_mutex held
+    // A chunk's candidates go after those of the chunks before it (ordered_chunks commits them in
+    // chunk order): its rays' first_candidate move by what is already there.
+    auto append = [&](size_t c, const std::vector<Candidate>& list) {
         if (out.candidates.size() + list.size() > std::numeric_limits<uint32_t>::max()) too_many = true;
         const auto base = static_cast<uint32_t>(out.candidates.size());
         const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
         for (size_t i = begin; i < end; ++i) out.rays[i].first_candidate += base;
         append_huge(out.candidates, list.data(), list.data() + list.size());
     };
-    auto append_ready = [&]() {  // with append_mutex held
-        while (next_to_append < chunks && finished[next_to_append]) {
-            append(next_to_append, pending[next_to_append]);
-            std::vector<Candidate>().swap(pending[next_to_append]);
-            ++next_to_append;
-        }
-    };
-    std::atomic<size_t> next{0};
     // With one instance, rays are traced in groups (trace_ray_group), each walk's steps filling the
     // others' waits; the results are trace_ray's.
     const bool groups = impl_->instances.size() == 1;
-    auto worker = [&]() {
-        TraceScratch scratch;
-        for (size_t c = next++; c < chunks; c = next++) {
-            scratch.candidates.clear();
-            scratch.edge_info.clear();
-            const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
-            auto ray_index = [&](size_t i) { return sampled ? sample[i] : static_cast<uint32_t>(i); };
-            if (groups)
-                for (size_t i = begin; i < end; i += TraceScratch::group_size) {
-                    const int count = static_cast<int>(std::min<size_t>(TraceScratch::group_size, end - i));
-                    uint32_t indices[TraceScratch::group_size];
-                    for (int k = 0; k < count; ++k) indices[k] = ray_index(i + k);
-                    impl_->trace_ray_group(ctx, indices, &out.rays[i], count, scratch);
-                }
-            else
-                for (size_t i = begin; i < end; ++i)
-                    impl_->trace_ray(ctx, ray_index(i), out.rays[i], scratch);
-            std::unique_lock lock(append_mutex);
-            if (c == next_to_append) {
-                append(c, scratch.candidates);
-                ++next_to_append;
-                append_ready();
-                continue;
+    auto trace_chunk = [&](TraceScratch& scratch, size_t c) -> const std::vector<Candidate>& {
+        scratch.candidates.clear();
+        scratch.edge_info.clear();
+        const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
+        auto ray_index = [&](size_t i) { return sampled ? sample[i] : static_cast<uint32_t>(i); };
+        if (groups)
+            for (size_t i = begin; i < end; i += TraceScratch::group_size) {
+                const int count = static_cast<int>(std::min<size_t>(TraceScratch::group_size, end - i));
+                uint32_t indices[TraceScratch::group_size];
+                for (int k = 0; k < count; ++k) indices[k] = ray_index(i + k);
+                impl_->trace_ray_group(ctx, indices, &out.rays[i], count, scratch);
             }
-            lock.unlock();
-            pending[c] = scratch.candidates;
-            lock.lock();
-            finished[c] = 1;
-            append_ready();
-        }
+        else
+            for (size_t i = begin; i < end; ++i) impl_->trace_ray(ctx, ray_index(i), out.rays[i], scratch);
+        return scratch.candidates;
     };
-    std::vector<std::thread> pool;
-    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
+    ordered_chunks<TraceScratch>(chunks, threads, trace_chunk, append);
     if (too_many) throw std::length_error("reference: more than 2^32 candidates in one batch");
 }
 
