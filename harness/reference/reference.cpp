@@ -9,60 +9,19 @@
 #include <optional>
 #include <stdexcept>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
+#include "reference/box_tests.hpp"
 #include "reference/bvh.hpp"
 #include "reference/constants.hpp"
 #include "reference/decode.hpp"
+#include "reference/geometry.hpp"
 #include "reference/memory.hpp"
 #include "reference/parallel.hpp"
+#include "reference/scene_impl.hpp"
+#include "reference/watertight.hpp"
 
 namespace asb::reference {
 
 namespace {
-
-double dot3(const double* a, const double* b) {
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-void cross3(const double* a, const double* b, double* out) {
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-double max_abs3(const double* a) {
-    return std::max({std::abs(a[0]), std::abs(a[1]), std::abs(a[2])});
-}
-double max_abs3(const float* a) {
-    return std::max({std::abs(double{a[0]}), std::abs(double{a[1]}), std::abs(double{a[2]})});
-}
-
-// A ray with its ray-space basis (e1, e2 orthonormal, perpendicular to d).
-struct RayFrame {
-    double o[3], d[3];
-    double inv_d[3];
-    double d_len2 = 0, d_len = 0;
-    double e1[3], e2[3];
-};
-
-RayFrame make_frame(const double o[3], const double d[3]) {
-    RayFrame f;
-    for (int a = 0; a < 3; ++a) f.o[a] = o[a], f.d[a] = d[a], f.inv_d[a] = 1.0 / d[a];
-    f.d_len2 = dot3(d, d);
-    f.d_len = std::sqrt(f.d_len2);
-    const double dn[3] = {d[0] / f.d_len, d[1] / f.d_len, d[2] / f.d_len};
-    int smallest = 0;
-    for (int a = 1; a < 3; ++a)
-        if (std::abs(dn[a]) < std::abs(dn[smallest])) smallest = a;
-    double axis[3] = {0, 0, 0};
-    axis[smallest] = 1;
-    cross3(dn, axis, f.e1);
-    const double l = std::sqrt(dot3(f.e1, f.e1));
-    for (double& c : f.e1) c /= l;
-    cross3(dn, f.e1, f.e2);
-    return f;
-}
 
 // The triangle's vertices relative to the ray origin, projected onto the ray-space basis (p), and
 // the 2D edge functions w (w[i] belongs to the edge opposite V_i).
@@ -167,206 +126,6 @@ Slab slab(const RayFrame& f, const double* lo, const double* hi, double pad) {
     s.hit = s.t_enter <= s.t_exit;
     return s;
 }
-
-// A ray set up for conservative box tests against boxes grown by a fixed pad: per axis, the
-// reciprocal direction (+-inf for a zero component), which side of a box it meets first, and the
-// origin shifted by the pad so that no test needs it. Branch free: a zero direction component
-// gives +-inf (outside the slab: a miss) or NaN (on its boundary: inside, which the min/max below
-// ignore, as they return their first argument when the second is NaN).
-struct BoxRay {
-    double inv_d[3];
-    double o_near[3], o_far[3];  // origin + pad toward the near and the far side
-    int near_hi[3];              // the near side is the box's hi (the direction is negative)
-};
-
-// `inv_d`: 1 / the direction, per axis (RayFrame::inv_d).
-BoxRay make_box_ray(const double o[3], const double inv_d[3], double pad) {
-    BoxRay r;
-    for (int a = 0; a < 3; ++a) {
-        r.inv_d[a] = inv_d[a];
-        r.near_hi[a] = std::signbit(r.inv_d[a]) ? 1 : 0;
-        // near side lo: lo - pad - o = lo - (o + pad); near side hi: hi + pad - o = hi - (o - pad).
-        r.o_near[a] = r.near_hi[a] ? o[a] - pad : o[a] + pad;
-        r.o_far[a] = r.near_hi[a] ? o[a] + pad : o[a] - pad;
-    }
-    return r;
-}
-
-// Where the ray enters the box [lo, hi] grown by the pad of `r`, clipped to [t_lo, t_hi]; +inf when
-// it misses it.
-double box_entry(const BoxRay& r, const float lo[3], const float hi[3], double t_lo, double t_hi) {
-    double te = t_lo, tx = t_hi;
-    for (int a = 0; a < 3; ++a) {
-        const float* near = r.near_hi[a] ? hi : lo;
-        const float* far = r.near_hi[a] ? lo : hi;
-        te = std::max(te, (double{near[a]} - r.o_near[a]) * r.inv_d[a]);
-        tx = std::min(tx, (double{far[a]} - r.o_far[a]) * r.inv_d[a]);
-    }
-    return te <= tx ? te : inf;
-}
-
-// The ray of a BLAS traversal in fp32, for testing four boxes at once in the lanes of one SSE
-// register (every x86-64 processor has SSE). Conservative like BoxRay: its pad is the box pad
-// plus a margin that covers every fp32 rounding of the test (see make_box_ray4), so a box the
-// exact test meets within the pad is met here too.
-struct BoxRay4 {
-    float inv_d[3];
-    float o_near[3], o_far[3];
-    int near_hi[3];
-};
-
-float float_down(double x) {  // a float <= x (x not NaN)
-    const auto f = static_cast<float>(x);
-    return f - std::abs(f) * 0x1p-22f - 0x1p-126f;
-}
-float float_up(double x) {  // a float >= x
-    const auto f = static_cast<float>(x);
-    return f + std::abs(f) * 0x1p-22f + 0x1p-126f;
-}
-
-// `magnitude` bounds |o| and every box coordinate; `t_max` the largest t_hi of the traversal.
-// fp32 rounds the shifted origin, the difference to a box side, the reciprocal and their product,
-// each by at most 2^-24 relative: in distance along an axis, within 8 eps32 (magnitude + pad) in
-// all, which the margin covers four times over. A direction component whose reciprocal overflows
-// fp32 is tested as zero (the slab, grown by how far the ray moves along it up to t_max).
-BoxRay4 make_box_ray4(const double o[3], const double inv_d[3], double pad, double magnitude, double t_max) {
-    BoxRay4 r;
-    const double margin = 32 * eps32 * (magnitude + pad);
-    for (int a = 0; a < 3; ++a) {
-        double axis_pad = pad + margin;
-        r.inv_d[a] = static_cast<float>(inv_d[a]);
-        if (std::isinf(r.inv_d[a]) && !std::isinf(inv_d[a])) axis_pad += t_max / std::abs(inv_d[a]);
-        r.near_hi[a] = std::signbit(r.inv_d[a]) ? 1 : 0;
-        r.o_near[a] = static_cast<float>(r.near_hi[a] ? o[a] - axis_pad : o[a] + axis_pad);
-        r.o_far[a] = static_cast<float>(r.near_hi[a] ? o[a] + axis_pad : o[a] - axis_pad);
-    }
-    return r;
-}
-
-#if defined(__SSE2__)
-using Lanes4 = __m128;
-#else
-struct Lanes4 {
-    float v[4];
-};
-#endif
-
-// Which of four boxes the ray meets within [t_lo, t_hi] (lanes not in `used` never), as bits, and
-// where it enters them (te_lanes, of the lanes met). load(a, side) gives the four boxes' lo (side
-// 0) or hi (side 1) coordinates on axis a.
-template <typename Load>
-unsigned box_entries4(const BoxRay4& r, const Load& load, float t_lo, float t_hi, unsigned used,
-                      float te_lanes[4]) {
-    unsigned met = 0;
-#if defined(__SSE2__)
-    __m128 te = _mm_set1_ps(t_lo), tx = _mm_set1_ps(t_hi);
-    for (int a = 0; a < 3; ++a) {
-        const __m128 inv = _mm_set1_ps(r.inv_d[a]);
-        // max/min return their second operand when either is NaN: te and tx stay as they were.
-        te = _mm_max_ps(_mm_mul_ps(_mm_sub_ps(load(a, r.near_hi[a]), _mm_set1_ps(r.o_near[a])), inv), te);
-        tx = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(load(a, 1 - r.near_hi[a]), _mm_set1_ps(r.o_far[a])), inv), tx);
-    }
-    met = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(te, tx))) & used;
-    _mm_storeu_ps(te_lanes, te);
-#else
-    float tx_lanes[4];
-    for (int lane = 0; lane < 4; ++lane) te_lanes[lane] = t_lo, tx_lanes[lane] = t_hi;
-    for (int a = 0; a < 3; ++a) {
-        const Lanes4 near = load(a, r.near_hi[a]), far = load(a, 1 - r.near_hi[a]);
-        for (int lane = 0; lane < 4; ++lane) {
-            const float tn = (near.v[lane] - r.o_near[a]) * r.inv_d[a];
-            const float tf = (far.v[lane] - r.o_far[a]) * r.inv_d[a];
-            te_lanes[lane] = tn > te_lanes[lane] ? tn : te_lanes[lane];  // a NaN leaves them as they were
-            tx_lanes[lane] = tf < tx_lanes[lane] ? tf : tx_lanes[lane];
-        }
-    }
-    for (int lane = 0; lane < 4; ++lane)
-        if (te_lanes[lane] <= tx_lanes[lane]) met |= 1u << lane;
-    met &= used;
-#endif
-    return met;
-}
-
-// The subtrees of a wide node as four lanes: which the ray meets within [t_lo, t_hi], as bits, and
-// where it enters their boxes (entry, of the lanes met).
-unsigned wide_entries(const BoxRay4& r, const Bvh::WideNode& node, float t_lo, float t_hi, float entry[4]) {
-    unsigned used = 0;
-    for (int lane = 0; lane < 4; ++lane) used |= node.child[lane].count != Bvh::unused_lane ? 1u << lane : 0u;
-#if defined(__SSE2__)
-    return box_entries4(
-        r, [&](int a, int side) { return _mm_load_ps(node.box[a][side]); }, t_lo, t_hi, used, entry);
-#else
-    return box_entries4(
-        r,
-        [&](int a, int side) {
-            Lanes4 l;
-            for (int lane = 0; lane < 4; ++lane) l.v[lane] = node.box[a][side][lane];
-            return l;
-        },
-        t_lo, t_hi, used, entry);
-#endif
-}
-
-// Per-worker buffers, reused from ray to ray (no heap allocation per ray once they have grown).
-struct TraceScratch {
-    std::vector<Candidate> candidates;  // of the chunk being traced
-    // Watertightness (shared edges and closed fans) of one ray and instance.
-    struct Near {
-        size_t cand;
-        const double* v;
-        int near_edges;  // bit e: within T_pos of edge e (edge e is opposite vertex e)
-        double sign;
-    };
-    struct FanEdge {
-        const double* other;
-        int dir;
-    };
-    std::vector<Near> near;
-    std::vector<size_t> partners, fan;
-    std::vector<FanEdge> edges;
-    // Per candidate of `candidates`: for a non-grazing triangle that is ambiguous only through
-    // the edge band (t clear of tmin and tmax), edge_info_near, the edges within T_pos (bit e: the
-    // edge opposite V_e) and whether n . d < 0; else 0. Computed with the candidate.
-    std::vector<uint8_t> edge_info;
-    // The object-space frame of the last instance traced, reused while the direction repeats.
-    RayFrame frame;
-    bool frame_valid = false;
-    // The same for the other rays of a group (trace_ray_group), whose candidates wait here until
-    // those of the rays before them are complete.
-    struct GroupRay {
-        std::vector<Candidate> candidates;
-        std::vector<uint8_t> edge_info;
-        RayFrame frame;
-        bool frame_valid = false;
-    };
-    static constexpr int group_size = 4;
-    GroupRay group[group_size - 1];
-};
-constexpr uint8_t edge_info_facing_negative = 8, edge_info_near = 16;
-
-struct RefBlas {
-    std::vector<DecodedGeometry> geometries;
-    struct Item {
-        uint32_t geometry, primitive;
-    };
-    std::vector<Item> items;  // the active, non-degenerate primitives in BVH leaf order
-    Bvh bvh;                  // its leaves index `items`
-    double max_abs = 0;       // over all active vertex / box coordinates
-    double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-    bool empty() const { return items.empty(); }
-    // Kept for a rebuild: the active primitives in input order and their boxes.
-    std::vector<Item> input_items;
-    std::vector<BoxF> item_boxes;
-};
-
-struct RefInstance {
-    uint32_t index = 0;
-    const RefBlas* blas = nullptr;
-    double m[12];     // row-major
-    double inv[9];    // L^-1 row-major
-    double inv_t[3];  // -L^-1 T
-    double kappa = 1, inv_norm = 1;
-};
 
 uint64_t splitmix(uint64_t& state) {
     uint64_t z = (state += 0x9E3779B97F4A7C15ull);
@@ -529,74 +288,6 @@ bool intersection_required(const ExpectedRay& ray, const Candidate& c, double co
         return false;
     return c.box_entry < committed_t - c.t_tol;
 }
-
-struct ReferenceScene::Impl {
-    const scene::Scene* scene = nullptr;
-    std::vector<RefBlas> blases;         // by scene blas index
-    std::vector<RefInstance> instances;  // active, non-empty, in TLAS leaf order
-    std::vector<int32_t> instance_slot;  // by scene instance index: its entry in `instances`, or -1
-    std::vector<scene::Instance> raw_instances;
-    Bvh tlas;  // its leaves index `instances`
-
-    struct TraceContext {
-        const scene::RayBatch* batch;
-        ResolvedTolerances tol;
-        bool skip_triangles, skip_aabbs, no_shrink;
-    };
-
-    void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
-    // Where one ray's trace writes: its candidates with their edge_info (TraceScratch), and its
-    // object-space frame, reused while the direction repeats (frame_valid).
-    struct RayBuffers {
-        std::vector<Candidate>* cands;
-        std::vector<uint8_t>* edge_info;
-        RayFrame* frame;
-        bool* frame_valid;
-    };
-    struct WalkEntry {
-        Bvh::Ref ref;
-        double entry;  // where the ray enters the subtree's box (+inf: not met)
-    };
-    // One ray's traversal of one instance's BLAS, resumable step by step (advance), so that
-    // several rays can be walked in turn: each step is a chain of dependent loads and compares,
-    // and the other rays' steps fill the wait.
-    struct InstanceWalk {
-        const RefInstance* inst;
-        const RayFrame* f;
-        const std::vector<Bvh::WideNode>* wide;
-        double k_eps_kappa, o_abs, pad, t_band, tmin, tmax0;
-        BoxRay4 box_ray4;
-        float t_lo4, t_hi4;  // [tmin - t_band, t_far + t_band] rounded outward (t_hi4 follows t_far)
-        WalkEntry stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
-        int sp;
-        WalkEntry top;
-        bool have;  // top is still to be visited
-    };
-    // Sets up the walk of `inst` (w.have false: nothing to walk, as when the object-space
-    // direction is zero or the ray misses the BLAS's box).
-    void begin_walk(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray, double t_far,
-                    RayBuffers& buf, InstanceWalk& w) const;
-    // One step: a wide node's four subtrees, or a leaf's candidates; then the next pending subtree.
-    void advance(const TraceContext& ctx, InstanceWalk& w, double& t_far, RayBuffers& buf,
-                 bool& undefined) const;
-    void leaf_candidates(const TraceContext& ctx, const InstanceWalk& w, Bvh::Ref leaf, double& t_far,
-                         RayBuffers& buf, bool& undefined) const;
-    // Appends the candidates of one instance (a whole walk) to the ray's buffers.
-    void instance_candidates(const TraceContext& ctx, const RefInstance& inst, const scene::Ray& ray,
-                             double& t_far, RayBuffers& buf, bool& undefined) const;
-    // Groups the candidates [first, end) of one instance into shared edges and closed fans;
-    // group numbers are unique among the ray's candidates, which begin at ray_first.
-    void watertight(const RefInstance& inst, size_t ray_first, size_t first, std::vector<Candidate>& cands,
-                    const std::vector<uint8_t>& edge_info, TraceScratch& scratch, double& watertight_t) const;
-    // Up to TraceScratch::group_size rays of a scene whose TLAS holds one instance, their walks in
-    // turn; the same results as trace_ray for each, each ray's candidates after those before it.
-    void trace_ray_group(const TraceContext& ctx, const uint32_t* indices, ExpectedRay* outs, int count,
-                         TraceScratch& scratch) const;
-    // trace_ray's parts: the ray's record and whether it is defined; its acceptable hits.
-    bool begin_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, size_t first) const;
-    void finish_ray(const TraceContext& ctx, const scene::Ray& ray, ExpectedRay& out,
-                    std::vector<Candidate>& cands, size_t first, double t_far, bool undefined) const;
-};
 
 ReferenceScene::ReferenceScene(const SceneState& state) : impl_(std::make_unique<Impl>()) {
     rebuild(state);
@@ -1063,125 +754,6 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     while (w.have) advance(ctx, w, t_far, buf, undefined);
 }
 
-void ReferenceScene::Impl::watertight(const RefInstance& inst, size_t ray_first, size_t first,
-                                      std::vector<Candidate>& cands, const std::vector<uint8_t>& edge_info,
-                                      TraceScratch& scratch, double& watertight_t) const {
-    // Triangles of this instance that are ambiguous only through the edge band.
-    std::vector<TraceScratch::Near>& near = scratch.near;
-    near.clear();
-    for (size_t k = first; k < cands.size(); ++k) {
-        const uint8_t info = edge_info[k];
-        if (!(info & edge_info_near)) continue;
-        const Candidate& c = cands[k];
-        const double* v = &inst.blas->geometries[c.geometry_index].data[size_t{c.primitive_id} * 9];
-        near.push_back({k, v, info & 7, info & edge_info_facing_negative ? -1.0 : 1.0});
-    }
-    if (near.size() < 2) return;
-    auto same = [](const double* a, const double* b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; };
-    uint32_t next_group = 1;
-    for (size_t k = ray_first; k < first; ++k)
-        next_group = std::max(next_group, cands[k].watertight_group + 1);
-    auto assign = [&](std::span<const size_t> members) {
-        const uint32_t group = next_group++;
-        bool all_confirmed = true;
-        double t_group = 0;
-        for (size_t m : members) {
-            Candidate& c = cands[near[m].cand];
-            c.watertight_group = group;
-            all_confirmed = all_confirmed && c.confirmed && c.dropped == DropReason::none;
-            t_group = std::max(t_group, c.t + c.t_tol);
-        }
-        if (all_confirmed) watertight_t = std::min(watertight_t, t_group);
-    };
-    // Shared edges: exactly one near edge in both triangles, the same two positions.
-    for (size_t a = 0; a < near.size(); ++a) {
-        if (std::popcount(static_cast<unsigned>(near[a].near_edges)) != 1 ||
-            cands[near[a].cand].watertight_group)
-            continue;
-        const int ea = std::countr_zero(static_cast<unsigned>(near[a].near_edges));
-        const double* a0 = near[a].v + 3 * ((ea + 1) % 3);
-        const double* a1 = near[a].v + 3 * ((ea + 2) % 3);
-        std::vector<size_t>& partners = scratch.partners;
-        partners.clear();
-        for (size_t b = 0; b < near.size(); ++b) {
-            if (b == a || std::popcount(static_cast<unsigned>(near[b].near_edges)) != 1) continue;
-            const int eb = std::countr_zero(static_cast<unsigned>(near[b].near_edges));
-            const double* b0 = near[b].v + 3 * ((eb + 1) % 3);
-            const double* b1 = near[b].v + 3 * ((eb + 2) % 3);
-            if ((same(a0, b0) && same(a1, b1)) || (same(a0, b1) && same(a1, b0))) partners.push_back(b);
-        }
-        if (partners.size() != 1) continue;
-        const size_t b = partners[0];
-        // Consistent orientation: same winding seen from the ray, third vertices on opposite sides
-        // (which, for a common edge and the same winding, means the edge is traversed in opposite order).
-        if (near[a].sign != near[b].sign) continue;
-        const int eb = std::countr_zero(static_cast<unsigned>(near[b].near_edges));
-        const double* b0 = near[b].v + 3 * ((eb + 1) % 3);
-        if (!same(a0, near[b].v + 3 * ((eb + 2) % 3)) || !same(a1, b0)) continue;
-        assign(std::array<size_t, 2>{a, b});
-    }
-    // Closed fans: triangles near two edges (so near the vertex between them) sharing that vertex.
-    for (size_t a = 0; a < near.size(); ++a) {
-        if (std::popcount(static_cast<unsigned>(near[a].near_edges)) != 2 ||
-            cands[near[a].cand].watertight_group)
-            continue;
-        const int vertex = std::countr_zero(
-            static_cast<unsigned>(~near[a].near_edges & 7));  // the edge not near is opposite it
-        const double* centre = near[a].v + 3 * vertex;
-        std::vector<size_t>& fan = scratch.fan;
-        fan.clear();
-        for (size_t b = 0; b < near.size(); ++b) {
-            for (int k = 0; k < 3; ++k)
-                if (same(near[b].v + 3 * k, centre)) {
-                    fan.push_back(b);
-                    break;
-                }
-        }
-        if (fan.size() < 3) continue;
-        // Every edge through the centre (given by its other endpoint) must occur exactly twice,
-        // once in each direction (consistent winding), and all windings must agree.
-        std::vector<TraceScratch::FanEdge>& edges = scratch.edges;
-        edges.clear();
-        bool ok = true;
-        for (size_t m : fan) {
-            if (near[m].sign != near[a].sign || cands[near[m].cand].watertight_group) ok = false;
-            int ci = 0;
-            for (int k = 0; k < 3; ++k)
-                if (same(near[m].v + 3 * k, centre)) ci = k;
-            edges.push_back({near[m].v + 3 * ((ci + 1) % 3), +1});
-            edges.push_back({near[m].v + 3 * ((ci + 2) % 3), -1});
-        }
-        if (!ok) continue;
-        for (const TraceScratch::FanEdge& e : edges) {
-            int forward = 0, backward = 0;
-            for (const TraceScratch::FanEdge& o2 : edges)
-                if (same(o2.other, e.other)) (o2.dir > 0 ? forward : backward)++;
-            if (forward != 1 || backward != 1) ok = false;
-        }
-        if (!ok) continue;
-        // Connectivity: walk the cycle from the first triangle.
-        uint64_t seen_bits[16] = {};  // fans larger than 1024 triangles are not checked
-        if (fan.size() > 1024) continue;
-        size_t cur = 0, visited = 0;
-        while (!(seen_bits[cur / 64] >> (cur % 64) & 1)) {
-            seen_bits[cur / 64] |= uint64_t{1} << (cur % 64);
-            ++visited;
-            int ci = 0;
-            for (int k = 0; k < 3; ++k)
-                if (same(near[fan[cur]].v + 3 * k, centre)) ci = k;
-            const double* next_edge = near[fan[cur]].v + 3 * ((ci + 2) % 3);
-            for (size_t m = 0; m < fan.size(); ++m) {
-                int cm = 0;
-                for (int k = 0; k < 3; ++k)
-                    if (same(near[fan[m]].v + 3 * k, centre)) cm = k;
-                if (same(near[fan[m]].v + 3 * ((cm + 1) % 3), next_edge)) cur = m;
-            }
-        }
-        if (visited != fan.size()) continue;
-        assign(fan);
-    }
-}
-
 bool ReferenceScene::Impl::begin_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out,
                                      size_t first) const {
     const scene::Ray& ray = ctx.batch->rays[index];
@@ -1260,7 +832,8 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
                 const size_t inst_first = cands.size();
                 instance_candidates(ctx, inst, ray, t_far, buf, undefined);
                 if (cands.size() - inst_first >= 2)
-                    watertight(inst, first, inst_first, cands, scratch.edge_info, scratch, out.watertight_t);
+                    watertight(inst.blas->geometries, first, inst_first, cands, scratch.edge_info,
+                               scratch.watertight, out.watertight_t);
             }
         }
     }
@@ -1317,7 +890,8 @@ void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32
         if (!s.defined) continue;
         std::vector<Candidate>& cands = *s.buf.cands;
         if (cands.size() - s.first >= 2)
-            watertight(inst, s.first, s.first, cands, *s.buf.edge_info, scratch, outs[k].watertight_t);
+            watertight(inst.blas->geometries, s.first, s.first, cands, *s.buf.edge_info, scratch.watertight,
+                       outs[k].watertight_t);
         finish_ray(ctx, *s.ray, outs[k], cands, s.first, s.t_far, s.undefined);
     }
     // Each ray's candidates after those of the rays before it.
