@@ -53,8 +53,12 @@ inline constexpr double grazing_edge_band_scale = 1e3;
 // T_mat = 16 ε κ ||L^-1|| (magnitude), with the CTS floor 4 / 2^20 (its fixed point x2^20).
 inline constexpr double t_mat_scale = 16 * eps32;
 inline constexpr double t_mat_floor = 4.0 / 1048576.0;
-// Procedural shapes: the intersection shader rounds t and the attributes in fp32; the absolute
-// slack on the attributes beyond the propagated T_pos.
+// Procedural shapes: the intersection shader computes them in fp32. Its t is within
+// procedural_t_rounding |t| of the exact one; a sphere's discriminant within sphere_disc_rounding
+// of the magnitude of its terms; its attributes within procedural_attr_slack beyond what T_pos
+// propagates to them.
+inline constexpr double procedural_t_rounding = 4 * eps32;
+inline constexpr double sphere_disc_rounding = 8 * eps32;
 inline constexpr double procedural_attr_slack = 1e-6;
 // The attribute tolerance of a box report whose face is tied: larger than any difference of two
 // attributes in [0, 1], so the attributes are not checked.

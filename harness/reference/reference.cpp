@@ -16,116 +16,13 @@
 #include "reference/geometry.hpp"
 #include "reference/memory.hpp"
 #include "reference/parallel.hpp"
+#include "reference/primitives.hpp"
 #include "reference/scene_impl.hpp"
 #include "reference/watertight.hpp"
 
 namespace asb::reference {
 
 namespace {
-
-// The triangle's vertices relative to the ray origin, projected onto the ray-space basis (p), and
-// the 2D edge functions w (w[i] belongs to the edge opposite V_i).
-struct ProjectedTriangle {
-    const double* v;  // V0, V1, V2
-    double p[3][2];
-    double w[3];
-    double sum;  // w[0] + w[1] + w[2]: twice the signed projected area
-};
-
-ProjectedTriangle project_triangle(const RayFrame& f, const double* v) {
-    ProjectedTriangle q;
-    q.v = v;
-    for (int i = 0; i < 3; ++i) {
-        const double r[3] = {v[3 * i] - f.o[0], v[3 * i + 1] - f.o[1], v[3 * i + 2] - f.o[2]};
-        q.p[i][0] = dot3(r, f.e1);
-        q.p[i][1] = dot3(r, f.e2);
-    }
-    auto cross2 = [](const double* a, const double* b) { return a[0] * b[1] - a[1] * b[0]; };
-    q.w[0] = cross2(q.p[1], q.p[2]);
-    q.w[1] = cross2(q.p[2], q.p[0]);
-    q.w[2] = cross2(q.p[0], q.p[1]);
-    q.sum = q.w[0] + q.w[1] + q.w[2];
-    return q;
-}
-
-// Cheap conservative rejection: the ray passes farther than `pad` (times grazing_edge_band_scale
-// when grazing) outside an edge.
-bool triangle_rejected(const RayFrame& f, const ProjectedTriangle& q, const double n[3], double pad,
-                       double face) {
-    if (q.sum == 0) return false;
-    const double nd = dot3(n, f.d);
-    const bool grazing = nd * nd <= face * face * dot3(n, n) * f.d_len2;
-    const double band = grazing ? pad * grazing_edge_band_scale : pad;
-    for (int i = 0; i < 3; ++i) {
-        const double s = q.sum > 0 ? q.w[i] : -q.w[i];
-        if (s >= 0) continue;
-        const double* a = q.p[(i + 1) % 3];
-        const double* b = q.p[(i + 2) % 3];
-        const double l2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
-        if (s * s > band * band * l2) return true;
-    }
-    return false;
-}
-
-TriangleHit finish_intersection(const RayFrame& f, const ProjectedTriangle& q, const double n[3]) {
-    TriangleHit h;
-    h.n_dot_d = dot3(n, f.d);
-    const double n_len = std::sqrt(dot3(n, n));
-    h.cos_theta = n_len > 0 ? h.n_dot_d / (n_len * f.d_len) : 0.0;
-    if (q.sum == 0 || n_len == 0) return h;
-    h.plane_hit = true;
-    const double b0 = q.w[0] / q.sum, b1 = q.w[1] / q.sum, b2 = q.w[2] / q.sum;
-    h.u = b1;
-    h.v = b2;
-    double z[3];  // the vertices along the direction, in units of t
-    for (int i = 0; i < 3; ++i) {
-        const double r[3] = {q.v[3 * i] - f.o[0], q.v[3 * i + 1] - f.o[1], q.v[3 * i + 2] - f.o[2]};
-        z[i] = dot3(r, f.d) / f.d_len2;
-    }
-    h.t = b0 * z[0] + b1 * z[1] + b2 * z[2];
-    auto len2 = [](const double* a, const double* b) {
-        const double dx = a[0] - b[0], dy = a[1] - b[1];
-        return std::sqrt(dx * dx + dy * dy);
-    };
-    const double l0 = len2(q.p[1], q.p[2]), l1 = len2(q.p[2], q.p[0]), l2 = len2(q.p[0], q.p[1]);
-    const double area2 = std::abs(q.sum);
-    h.edge_distance[0] = l0 > 0 ? b0 * area2 / l0 : -inf;  // edge V1-V2
-    h.edge_distance[1] = l1 > 0 ? b1 * area2 / l1 : -inf;  // edge V2-V0
-    h.edge_distance[2] = l2 > 0 ? b2 * area2 / l2 : -inf;  // edge V0-V1
-    h.min_altitude = area2 / std::max({l0, l1, l2});
-    return h;
-}
-
-// `v`: V0, V1, V2 as 9 consecutive doubles.
-TriangleHit intersect_in_frame(const RayFrame& f, const double* v) {
-    double n[3];
-    triangle_normal(v, n);
-    return finish_intersection(f, project_triangle(f, v), n);
-}
-
-struct Slab {
-    bool hit = false;
-    double t_enter = -inf, t_exit = inf;
-    double near_t[3] = {-inf, -inf, -inf};
-};
-Slab slab(const RayFrame& f, const double* lo, const double* hi, double pad) {
-    Slab s;
-    for (int a = 0; a < 3; ++a) {
-        const double l = lo[a] - pad, h = hi[a] + pad;
-        if (l > h) return s;
-        if (f.d[a] == 0) {
-            if (f.o[a] < l || f.o[a] > h) return s;
-            continue;
-        }
-        double t0 = (l - f.o[a]) * f.inv_d[a], t1 = (h - f.o[a]) * f.inv_d[a];
-        if (t0 > t1) std::swap(t0, t1);
-        s.near_t[a] = t0;
-        s.t_enter = std::max(s.t_enter, t0);
-        s.t_exit = std::min(s.t_exit, t1);
-    }
-    s.hit = s.t_enter <= s.t_exit;
-    return s;
-}
 
 uint64_t splitmix(uint64_t& state) {
     uint64_t z = (state += 0x9E3779B97F4A7C15ull);
@@ -179,12 +76,6 @@ std::vector<uint32_t> sample_rays(uint32_t n, uint32_t count, uint64_t seed) {
         for (uint64_t bits = chosen[w]; bits != 0; bits &= bits - 1)
             out.push_back(static_cast<uint32_t>(w * 64 + std::countr_zero(bits)));
     return out;
-}
-
-// R5.3: the ray's CullOpaque / CullNoOpaque flags drop a candidate of this (final) opacity.
-bool opacity_culled(uint32_t ray_flags, bool opaque) {
-    return ((ray_flags & model::ray_flag::cull_opaque) && opaque) ||
-           ((ray_flags & model::ray_flag::cull_no_opaque) && !opaque);
 }
 
 bool finite_ray(const scene::Ray& r) {
@@ -243,13 +134,6 @@ SceneState initial_state(const scene::Scene& s) {
     for (const auto& b : s.blases) st.blas_states.push_back(&b.built);
     st.instances = &s.tlas.instances;
     return st;
-}
-
-TriangleHit intersect_triangle(const double o[3], const double d[3], const double v0[3], const double v1[3],
-                               const double v2[3]) {
-    double v[9];
-    for (int a = 0; a < 3; ++a) v[a] = v0[a], v[3 + a] = v1[a], v[6 + a] = v2[a];
-    return intersect_in_frame(make_frame(o, d), v);
 }
 
 ObjectRay object_ray(const ExpectedInstance& inst, const scene::Ray& r) {
@@ -432,24 +316,25 @@ void ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance
     }
     const RayFrame& f = frame;
     w.inst = &inst;
-    w.f = &frame;
+    w.ray.f = &frame;
+    w.ray.tol = &ctx.tol;
     w.wide = &rb.bvh.wide;
-    w.k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
-    w.o_abs = max_abs3(o);
+    w.ray.k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
+    w.ray.o_abs = max_abs3(o);
     // Bound on T_pos for anything inside the BLAS: S <= |o| + 2 max|V| (|t d| <= |o| + max|V| inside).
-    w.pad = w.k_eps_kappa * 2 * (w.o_abs + rb.max_abs) + tiny;
-    w.t_band = t_cos_floor_inverse * w.pad / f.d_len;
-    w.tmin = ray.tmin;
-    w.tmax0 = ray.tmax;
+    w.ray.pad = w.ray.k_eps_kappa * 2 * (w.ray.o_abs + rb.max_abs) + tiny;
+    w.t_band = t_cos_floor_inverse * w.ray.pad / f.d_len;
+    w.ray.tmin = ray.tmin;
+    w.ray.tmax0 = ray.tmax;
     // Nearest child first, so that t_far shrinks early. A node is entered while the ray meets its
     // box (grown by pad) within [tmin - t_band, t_far + t_band], t_far as it is when the node is
     // reached.
-    const double t_lo = w.tmin - w.t_band;
-    w.box_ray4 = make_box_ray4(f.o, f.inv_d, w.pad, w.o_abs + rb.max_abs, t_far + w.t_band);
+    const double t_lo = w.ray.tmin - w.t_band;
+    w.box_ray4 = make_box_ray4(f.o, f.inv_d, w.ray.pad, w.ray.o_abs + rb.max_abs, t_far + w.t_band);
     w.t_lo4 = float_down(t_lo);
     w.t_hi4 = float_up(t_far + w.t_band);
     w.sp = 0;
-    const BoxRay box_ray = make_box_ray(f.o, f.inv_d, w.pad);
+    const BoxRay box_ray = make_box_ray(f.o, f.inv_d, w.ray.pad);
     w.top = {rb.bvh.root, box_entry(box_ray, rb.bvh.root_box.lo, rb.bvh.root_box.hi, t_lo, t_far + w.t_band)};
     w.have = w.top.entry < inf;
 }
@@ -496,253 +381,6 @@ void ReferenceScene::Impl::advance(const TraceContext& ctx, InstanceWalk& w, dou
     while (w.sp > 0 && !w.have) {
         w.top = w.stack[--w.sp];
         w.have = w.top.entry <= t_far + w.t_band;
-    }
-}
-
-void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const InstanceWalk& w, Bvh::Ref leaf,
-                                           double& t_far, RayBuffers& buf, bool& undefined) const {
-    const RefInstance& inst = *w.inst;
-    const scene::Instance& si = raw_instances[inst.index];
-    const RefBlas& rb = *inst.blas;
-    const auto& sbt = scene->sbt;
-    const scene::RayBatch& batch = *ctx.batch;
-    const uint32_t flags = batch.flags;
-    const RayFrame& f = *w.f;
-    const double* d = f.d;
-    const double k_eps_kappa = w.k_eps_kappa, o_abs = w.o_abs, pad = w.pad, tmin = w.tmin, tmax0 = w.tmax0;
-    const uint32_t inst_flags = si.flags & instance_flags_mask;
-    const bool cull_disable = inst_flags & model::instance_flag::triangle_facing_cull_disable;
-    const bool flip = inst_flags & model::instance_flag::triangle_flip_facing;
-    std::vector<Candidate>& cands = *buf.cands;
-    std::vector<uint8_t>& edge_info = *buf.edge_info;
-    for (uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
-        const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
-        const DecodedGeometry& geo = rb.geometries[g];
-        if (geo.is_aabb ? ctx.skip_aabbs : ctx.skip_triangles) continue;
-        // A triangle's intersection and the tests that drop it, before any candidate is made.
-        TriangleHit h;
-        double t_pos = 0, t_tol = 0, md = 0;
-        bool grazing = false;
-        if (!geo.is_aabb) {
-            const double* v = &geo.data[size_t{j} * 9];
-            const ProjectedTriangle projected = project_triangle(f, v);
-            double normal[3];
-            triangle_normal(v, normal);
-            if (triangle_rejected(f, projected, normal, pad, ctx.tol.face)) continue;
-            h = finish_intersection(f, projected, normal);
-            if (!h.plane_hit) continue;
-            const double S =
-                std::max({o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(d)});
-            t_pos = k_eps_kappa * S;
-            grazing = std::abs(h.cos_theta) <= ctx.tol.face;
-            t_tol =
-                t_pos / (f.d_len * std::max(std::abs(h.cos_theta), t_cos_floor)) + t_relative * std::abs(h.t);
-            t_tol = std::max(t_tol, ctx.tol.t_abs);
-            md = std::min({h.edge_distance[0], h.edge_distance[1], h.edge_distance[2]});
-            if (md < -t_pos && !grazing) continue;
-            if (grazing && md < -t_pos * grazing_edge_band_scale) continue;
-            if (h.t < tmin - t_tol || h.t > tmax0 + t_tol) continue;
-        }
-        Candidate c;
-        c.instance_id = inst.index;
-        c.geometry_index = g;
-        c.primitive_id = j;
-        c.is_aabb = geo.is_aabb;
-        c.hit_group = (si.sbt_offset & instance_sbt_offset_mask) +
-                      g * (batch.sbt_stride & sbt_record_stride_mask) +
-                      (batch.sbt_offset & sbt_record_offset_mask);
-        c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
-        bool opaque = geo.flags & model::geometry_flag::opaque;
-        if (inst_flags & model::instance_flag::force_opaque) opaque = true;
-        if (inst_flags & model::instance_flag::force_no_opaque) opaque = false;
-        if (flags & model::ray_flag::opaque) opaque = true;
-        if (flags & model::ray_flag::no_opaque) opaque = false;
-        const model::HitGroup* hg =
-            c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;
-        std::optional<Candidate> second_root;  // a sphere whose root choice is ambiguous gives two entries
-        uint8_t near_info = 0;                 // TraceScratch::edge_info of the candidate
-        if (!geo.is_aabb) {
-            c.t = h.t;
-            c.t_tol = t_tol;
-            c.certain = md > t_pos && h.t > tmin + t_tol && h.t < tmax0 - t_tol && !grazing;
-            // What watertight() needs of an ambiguous triangle within T_pos of an edge.
-            if (!c.certain && !grazing && h.t > tmin + t_tol && h.t < tmax0 - t_tol) {
-                uint8_t near_edges = 0;
-                for (int e = 0; e < 3; ++e)
-                    if (std::abs(h.edge_distance[e]) <= t_pos) near_edges |= static_cast<uint8_t>(1u << e);
-                if (near_edges != 0)
-                    near_info = near_edges | (h.n_dot_d < 0 ? edge_info_facing_negative : 0) | edge_info_near;
-            }
-            c.attr[0] = h.u;
-            c.attr[1] = h.v;
-            c.attr_tol = std::max(ctx.tol.bary_abs, t_pos / h.min_altitude);
-            const bool front = (h.n_dot_d < 0) != flip;
-            c.hit_kind_mask = grazing
-                                  ? (hit_kind_bit(hit_kind_front_facing) | hit_kind_bit(hit_kind_back_facing))
-                                  : hit_kind_bit(front ? hit_kind_front_facing : hit_kind_back_facing);
-            if (!cull_disable) {
-                const bool cull_back = flags & model::ray_flag::cull_back_facing_triangles;
-                const bool cull_front = flags & model::ray_flag::cull_front_facing_triangles;
-                if ((cull_back || cull_front) && grazing) {
-                    c.dropped = DropReason::face_culled;
-                    c.drop_certain = 0;
-                } else if ((cull_back && !front) || (cull_front && front)) {
-                    c.dropped = DropReason::face_culled;
-                }
-            }
-        } else {
-            const double* box = &geo.data[size_t{j} * 6];
-            const double S = std::max({o_abs, max_abs3(box), max_abs3(box + 3)});
-            t_pos = k_eps_kappa * S;
-            const Slab enlarged = slab(f, box, box + 3, t_pos);
-            if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0))
-                continue;
-            const Slab exact = slab(f, box, box + 3, 0);
-            const Slab shrunk = slab(f, box, box + 3, -t_pos);
-            const bool exact_touch =
-                exact.hit && std::max(exact.t_enter, tmin) <= std::min(exact.t_exit, tmax0);
-            const bool robust = shrunk.hit && std::max(shrunk.t_enter, tmin) < std::min(shrunk.t_exit, tmax0);
-            c.box_touch = robust ? 1 : 2;
-            c.box_entry = std::max(exact_touch ? exact.t_enter : enlarged.t_enter, tmin);
-            c.t_tol = std::max(t_pos / f.d_len, ctx.tol.t_abs);  // until a shape report refines it
-            c.exists = 0;
-            if (hg == nullptr || !hg->intersection) {
-                c.dropped = DropReason::no_intersection_shader;
-            } else if (geo.shape == model::AabbShape::box) {
-                if (exact_touch || enlarged.hit) {
-                    const Slab& s = exact_touch ? exact : enlarged;
-                    int axis = 0;
-                    for (int a = 1; a < 3; ++a)
-                        if (s.near_t[a] > s.near_t[axis]) axis = a;
-                    const double t_hit = std::max(s.t_enter, tmin);
-                    const double dmin = std::max(std::abs(f.d[axis]), tiny);
-                    const double tol = t_pos / dmin + 4 * eps32 * std::abs(t_hit) + ctx.tol.t_abs;
-                    c.t = t_hit;
-                    c.t_tol = tol;
-                    uint32_t kinds = 0;
-                    if (s.t_enter < tmin + tol) kinds |= hit_kind_bit(hit_kind_box_inside);
-                    if (s.t_enter > tmin - tol)
-                        for (int a = 0; a < 3; ++a)
-                            if (f.d[a] != 0 && s.near_t[a] >= s.t_enter - t_pos / std::abs(f.d[a]) - tol)
-                                kinds |= hit_kind_bit(2 * a + (f.d[a] < 0 ? 1 : 0));
-                    c.hit_kind_mask = kinds;
-                    const bool kind_fixed = std::popcount(kinds) == 1;
-                    const int kind_axis = s.t_enter < tmin ? -1 : axis;
-                    double p[3], q[3];
-                    double attr_tol = 0;
-                    for (int a = 0; a < 3; ++a) {
-                        p[a] = f.o[a] + t_hit * f.d[a];
-                        const double ext = box[3 + a] - box[a];
-                        q[a] = ext > 0 ? (p[a] - box[a]) / ext : 0.0;
-                        if (ext > 0) attr_tol = std::max(attr_tol, (t_pos + std::abs(f.d[a]) * tol) / ext);
-                    }
-                    if (kind_axis < 0) {
-                        c.attr[0] = q[0], c.attr[1] = q[1];
-                    } else {
-                        c.attr[0] = q[(kind_axis + 1) % 3], c.attr[1] = q[(kind_axis + 2) % 3];
-                    }
-                    c.attr_tol = kind_fixed ? attr_tol + procedural_attr_slack : attr_unchecked;
-                    const bool hit_exact = exact_touch;
-                    c.exists = 1;
-                    c.certain = robust && hit_exact && t_hit < tmax0 - tol &&
-                                (shrunk.t_exit - shrunk.t_enter) > 0 && exact.t_exit > tmin + tol;
-                }
-            } else {
-                double cen[3], oc[3];
-                double r = inf;
-                for (int a = 0; a < 3; ++a) {
-                    cen[a] = 0.5 * (box[a] + box[3 + a]);
-                    r = std::min(r, 0.5 * (box[3 + a] - box[a]));
-                    oc[a] = f.o[a] - cen[a];
-                }
-                const double aa = f.d_len2, bb = dot3(oc, f.d), kk = dot3(oc, oc) - r * r;
-                const double disc = bb * bb - aa * kk;
-                const double oc_len = std::sqrt(dot3(oc, oc));
-                const double db = f.d_len * t_pos, dk = 2 * oc_len * t_pos + t_pos * t_pos;
-                const double ddisc =
-                    2 * std::abs(bb) * db + aa * dk + 8 * eps32 * (bb * bb + aa * (oc_len * oc_len + r * r));
-                if (disc >= -ddisc && r > 0) {
-                    const double sq = std::sqrt(std::max(disc, 0.0));
-                    const double dsq = std::min(ddisc / (2 * std::max(sq, tiny)), std::sqrt(ddisc));
-                    const double roots[2] = {(-bb - sq) / aa, (-bb + sq) / aa};
-                    const bool disc_certain = disc > ddisc;
-                    double tol[2];
-                    bool possible[2], certain[2];
-                    for (int root = 0; root < 2; ++root) {
-                        tol[root] = (db + dsq) / aa + 4 * eps32 * std::abs(roots[root]) + ctx.tol.t_abs;
-                        possible[root] = roots[root] >= tmin - tol[root] && roots[root] <= tmax0 + tol[root];
-                        certain[root] =
-                            disc_certain && roots[root] > tmin + tol[root] && roots[root] < tmax0 - tol[root];
-                    }
-                    possible[1] = possible[1] && !certain[0];
-                    certain[1] = certain[1] && !possible[0];
-                    bool first_root = true;
-                    for (int root = 0; root < 2; ++root) {
-                        if (!possible[root]) continue;
-                        Candidate alt = c;
-                        alt.exists = 1;
-                        alt.certain = certain[root];
-                        alt.t = roots[root];
-                        alt.t_tol = tol[root];
-                        alt.hit_kind_mask = hit_kind_bit(static_cast<uint32_t>(root));
-                        for (int ax = 0; ax < 2; ++ax)
-                            alt.attr[ax] = (f.o[ax] + roots[root] * f.d[ax] - cen[ax]) / r;
-                        alt.attr_tol = (t_pos + f.d_len * tol[root]) / r + procedural_attr_slack;
-                        if (first_root) {
-                            c = alt;
-                            first_root = false;
-                        } else {
-                            alt.box_touch = 0;  // the intersection obligation stays with the first entry
-                            second_root = alt;
-                        }
-                    }
-                }
-            }
-        }
-        // R5.3 applies CullOpaque and CullNoOpaque to triangles and AABBs alike; a candidate that
-        // is already dropped keeps its first reason.
-        if (c.dropped == DropReason::none && opacity_culled(flags, opaque))
-            c.dropped = DropReason::opacity_culled;
-        if (hg == nullptr) {
-            undefined = true;
-            continue;
-        }
-        c.has_closest_hit = hg->closest_hit;
-        if (!opaque && hg->any_hit) {
-            switch (hg->any_hit_action) {
-                case model::AnyHitAction::accept:
-                    c.any_hit = AnyHitBehaviour::accept;
-                    break;
-                case model::AnyHitAction::ignore:
-                    c.any_hit = AnyHitBehaviour::ignore;
-                    break;
-                case model::AnyHitAction::terminate:
-                    c.any_hit = AnyHitBehaviour::terminate;
-                    break;
-                case model::AnyHitAction::ignore_even_primitives:
-                    c.any_hit = (j % 2 == 0) ? AnyHitBehaviour::ignore : AnyHitBehaviour::accept;
-                    break;
-            }
-        }
-        c.confirmed = c.exists && c.any_hit != AnyHitBehaviour::ignore;
-        if (c.exists && c.dropped == DropReason::none && c.any_hit == AnyHitBehaviour::ignore)
-            c.dropped = DropReason::ignored;
-        if (second_root) {
-            Candidate alt = *second_root;
-            alt.has_closest_hit = c.has_closest_hit;
-            alt.any_hit = c.any_hit;
-            alt.dropped = c.dropped;
-            alt.confirmed = c.confirmed;
-            cands.push_back(alt);
-            edge_info.push_back(0);
-        }
-        if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none) {
-            const double cap =
-                t_cos_floor_inverse * pad / f.d_len + t_relative * std::abs(c.t) + ctx.tol.t_abs;
-            t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, cap));
-        }
-        cands.push_back(c);
-        edge_info.push_back(near_info);
     }
 }
 

@@ -11,6 +11,7 @@
 #include "reference/constants.hpp"
 #include "reference/decode.hpp"
 #include "reference/geometry.hpp"
+#include "reference/primitives.hpp"
 #include "reference/reference.hpp"
 #include "reference/watertight.hpp"
 
@@ -95,9 +96,9 @@ struct ReferenceScene::Impl {
     // and the other rays' steps fill the wait.
     struct InstanceWalk {
         const RefInstance* inst;
-        const RayFrame* f;
+        PrimitiveRay ray;  // what the primitive tests of its leaves read
         const std::vector<Bvh::WideNode>* wide;
-        double k_eps_kappa, o_abs, pad, t_band, tmin, tmax0;
+        double t_band;  // the band in t around a box: the T_pos part of any T_t inside the BLAS
         BoxRay4 box_ray4;
         float t_lo4, t_hi4;  // [tmin - t_band, t_far + t_band] rounded outward (t_hi4 follows t_far)
         WalkEntry stack[2 * Bvh::max_depth + 4];  // a step pushes at most 3 and covers 2 levels
