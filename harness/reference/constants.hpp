@@ -50,6 +50,8 @@ inline constexpr double t_relative = 1e-6;
 // A grazing triangle (|cos θ| <= T_face, where hit and miss are MAY) stays a candidate up to this
 // many T_pos outside its edges.
 inline constexpr double grazing_edge_band_scale = 1e3;
+// ObjectToWorld: within o2w_ulps ulp of max|M| (section T, exact fields).
+inline constexpr double o2w_ulps = 2.0;
 // T_mat = 16 ε κ ||L^-1|| (magnitude), with the CTS floor 4 / 2^20 (its fixed point x2^20).
 inline constexpr double t_mat_scale = 16 * eps32;
 inline constexpr double t_mat_floor = 4.0 / 1048576.0;

@@ -1,5 +1,11 @@
 // The reference's scene (ReferenceScene::Impl) and what its traces use: the decoded BLASes and
 // instances, the per-worker buffers and the state of one ray's walk. Internal to asb_reference.
+//
+// Where the tracer's parts are: scene_build.cpp builds the scene; trace.cpp traces a batch (its
+// tables, and its rays in chunks on the worker threads); trace_ray.cpp one ray (or a group of
+// rays through one instance) through the TLAS; walk.cpp one ray's walk of one instance's BLAS;
+// candidates.cpp the candidates of one BLAS leaf, with primitives.hpp's per-kind tests;
+// watertight.cpp the grouping of shared edges and closed fans.
 #pragma once
 
 #include <cstddef>
@@ -72,12 +78,14 @@ struct ReferenceScene::Impl {
     std::vector<scene::Instance> raw_instances;
     Bvh tlas;  // its leaves index `instances`
 
+    // What every ray of a batch shares (trace.cpp's make_context).
     struct TraceContext {
         const scene::RayBatch* batch;
         ResolvedTolerances tol;
         bool skip_triangles, skip_aabbs, no_shrink;
     };
 
+    // Traces ray `index` of the batch into `out`, its candidates after those in scratch.candidates.
     void trace_ray(const TraceContext& ctx, uint32_t index, ExpectedRay& out, TraceScratch& scratch) const;
     // Where one ray's trace writes: its candidates with their edge_info (TraceScratch), and its
     // object-space frame, reused while the direction repeats (frame_valid).
@@ -113,6 +121,8 @@ struct ReferenceScene::Impl {
     // One step: a wide node's four subtrees, or a leaf's candidates; then the next pending subtree.
     void advance(const TraceContext& ctx, InstanceWalk& w, double& t_far, RayBuffers& buf,
                  bool& undefined) const;
+    // Appends the candidates of one leaf's primitives; a certain confirmed hit shrinks t_far, and a
+    // hit group past the table makes the ray undefined.
     void leaf_candidates(const TraceContext& ctx, const InstanceWalk& w, Bvh::Ref leaf, double& t_far,
                          RayBuffers& buf, bool& undefined) const;
     // Appends the candidates of one instance (a whole walk) to the ray's buffers.
