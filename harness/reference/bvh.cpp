@@ -1,4 +1,5 @@
 #include "reference/bvh.hpp"
+#include "reference/constants.hpp"
 #include "reference/memory.hpp"
 #include "reference/parallel.hpp"
 
@@ -23,9 +24,18 @@ float round_up(double x) {
     return f;
 }
 
-// Spreads the low 10 bits of v so that bit i lands on bit 3i.
+// Morton codes: morton_axis_bits a cell coordinate on each axis, interleaved into 3 times as
+// many bits, sorted in passes of radix_bits.
+constexpr int morton_axis_bits = 10;
+constexpr int morton_code_bits = 3 * morton_axis_bits;
+constexpr double morton_max_cell = (1u << morton_axis_bits) - 1;  // cells 0 .. 1023 an axis
+constexpr int radix_bits = 10;
+constexpr size_t radix = size_t{1} << radix_bits;
+
+// Spreads the low 10 bits of v so that bit i lands on bit 3i (the masks keep, at each step, the
+// groups of bits the shift has moved into place).
 uint32_t spread_bits(uint32_t v) {
-    v &= 0x3FFu;
+    v &= low_bits(morton_axis_bits);
     v = (v | (v << 16)) & 0x030000FFu;
     v = (v | (v << 8)) & 0x0300F00Fu;
     v = (v | (v << 4)) & 0x030C30C3u;
@@ -37,26 +47,27 @@ uint32_t spread_bits(uint32_t v) {
 // Each pass counts and scatters contiguous ranges in parallel: a range's items of one digit go
 // after those of the ranges before it, so the order is the sequential sort's.
 void sort_by_code(std::vector<uint64_t>& keys, std::vector<uint64_t>& other) {
-    constexpr size_t grain = 65536;
+    constexpr size_t grain = grain_light;
+    static_assert(morton_code_bits % radix_bits == 0, "whole passes over the code bits");
     reserve_huge(other, keys.size());
     other.resize(keys.size());
-    std::vector<std::array<uint32_t, 1024>> start(default_thread_count());
-    for (int shift = 32; shift < 62; shift += 10) {
+    std::vector<std::array<uint32_t, radix>> start(default_thread_count());
+    for (int shift = 32; shift < 32 + morton_code_bits; shift += radix_bits) {
         const unsigned ranges =
             parallel_ranges(keys.size(), grain, [&](unsigned k, size_t first, size_t last) {
                 start[k].fill(0);
-                for (size_t i = first; i < last; ++i) ++start[k][(keys[i] >> shift) & 0x3FF];
+                for (size_t i = first; i < last; ++i) ++start[k][(keys[i] >> shift) & (radix - 1)];
             });
         uint32_t total = 0;
-        for (size_t digit = 0; digit < 1024; ++digit)
+        for (size_t digit = 0; digit < radix; ++digit)
             for (unsigned k = 0; k < ranges; ++k) {
                 const uint32_t count = start[k][digit];
                 start[k][digit] = total;
                 total += count;
             }
         parallel_ranges(keys.size(), grain, [&](unsigned k, size_t first, size_t last) {
-            std::array<uint32_t, 1024>& next = start[k];
-            for (size_t i = first; i < last; ++i) other[next[(keys[i] >> shift) & 0x3FF]++] = keys[i];
+            std::array<uint32_t, radix>& next = start[k];
+            for (size_t i = first; i < last; ++i) other[next[(keys[i] >> shift) & (radix - 1)]++] = keys[i];
         });
         keys.swap(other);
     }
@@ -66,6 +77,44 @@ void grow(BoxF& b, const float lo[3], const float hi[3]) {
     for (int a = 0; a < 3; ++a) b.lo[a] = std::min(b.lo[a], lo[a]), b.hi[a] = std::max(b.hi[a], hi[a]);
 }
 constexpr BoxF empty_box{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+
+// keys[i] = (Morton code of box i's centre over the bounds of the centres) << 32 | i.
+void morton_keys(std::span<const BoxF> boxes, std::vector<uint64_t>& keys) {
+    const size_t n = boxes.size();
+    // (Minima and maxima are exact, so the ranges' bounds combine to the same bounds in any order.)
+    struct CentreBounds {
+        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    };
+    std::vector<CentreBounds> range_bounds(default_thread_count());
+    parallel_ranges(n, grain_light, [&](unsigned k, size_t first, size_t last) {
+        CentreBounds cb;
+        for (size_t i = first; i < last; ++i)
+            for (int a = 0; a < 3; ++a) {
+                const double c = 0.5 * (double{boxes[i].lo[a]} + double{boxes[i].hi[a]});
+                cb.lo[a] = std::min(cb.lo[a], c), cb.hi[a] = std::max(cb.hi[a], c);
+            }
+        range_bounds[k] = cb;
+    });
+    double clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (const CentreBounds& cb : range_bounds)
+        for (int a = 0; a < 3; ++a) clo[a] = std::min(clo[a], cb.lo[a]), chi[a] = std::max(chi[a], cb.hi[a]);
+    double scale[3];
+    for (int a = 0; a < 3; ++a) scale[a] = chi[a] > clo[a] ? morton_max_cell / (chi[a] - clo[a]) : 0.0;
+    reserve_huge(keys, n);
+    keys.resize(n);
+    parallel_ranges(n, grain_heavy, [&](unsigned, size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i) {
+            uint32_t code = 0;
+            for (int a = 0; a < 3; ++a) {
+                const double c = 0.5 * (double{boxes[i].lo[a]} + double{boxes[i].hi[a]});
+                const auto cell =
+                    static_cast<uint32_t>(std::clamp((c - clo[a]) * scale[a], 0.0, morton_max_cell));
+                code |= spread_bits(cell) << (2 - a);
+            }
+            keys[i] = uint64_t{code} << 32 | i;
+        }
+    });
+}
 
 }  // namespace
 
@@ -84,44 +133,12 @@ void Bvh::build(std::span<const BoxF> boxes) {
     root_box = empty_box;
     if (n == 0) return;
 
-    // Morton codes of the box centres over the bounds of the centres (10 bits per axis).
-    // (Minima and maxima are exact, so the ranges' bounds combine to the same bounds in any order.)
-    struct CentreBounds {
-        double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    };
-    std::vector<CentreBounds> range_bounds(default_thread_count());
-    parallel_ranges(n, 65536, [&](unsigned k, size_t first, size_t last) {
-        CentreBounds cb;
-        for (size_t i = first; i < last; ++i)
-            for (int a = 0; a < 3; ++a) {
-                const double c = 0.5 * (double{boxes[i].lo[a]} + double{boxes[i].hi[a]});
-                cb.lo[a] = std::min(cb.lo[a], c), cb.hi[a] = std::max(cb.hi[a], c);
-            }
-        range_bounds[k] = cb;
-    });
-    double clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (const CentreBounds& cb : range_bounds)
-        for (int a = 0; a < 3; ++a) clo[a] = std::min(clo[a], cb.lo[a]), chi[a] = std::max(chi[a], cb.hi[a]);
-    double scale[3];
-    for (int a = 0; a < 3; ++a) scale[a] = chi[a] > clo[a] ? 1023.0 / (chi[a] - clo[a]) : 0.0;
     std::vector<uint64_t>& keys = keys_;
-    reserve_huge(keys, n);
-    keys.resize(n);
-    parallel_ranges(n, 16384, [&](unsigned, size_t first, size_t last) {
-        for (size_t i = first; i < last; ++i) {
-            uint32_t code = 0;
-            for (int a = 0; a < 3; ++a) {
-                const double c = 0.5 * (double{boxes[i].lo[a]} + double{boxes[i].hi[a]});
-                const auto cell = static_cast<uint32_t>(std::clamp((c - clo[a]) * scale[a], 0.0, 1023.0));
-                code |= spread_bits(cell) << (2 - a);
-            }
-            keys[i] = uint64_t{code} << 32 | i;
-        }
-    });
+    morton_keys(boxes, keys);
     sort_by_code(keys, sort_buffer_);
     reserve_huge(items, n);
     items.resize(n);
-    parallel_ranges(n, 65536, [&](unsigned, size_t first, size_t last) {
+    parallel_ranges(n, grain_light, [&](unsigned, size_t first, size_t last) {
         for (size_t i = first; i < last; ++i) items[i] = static_cast<uint32_t>(keys[i]);
     });
     auto code_at = [&](uint32_t i) { return static_cast<uint32_t>(keys[i] >> 32); };
@@ -168,7 +185,13 @@ void Bvh::build(std::span<const BoxF> boxes) {
             todo.push_back({child, begin, begin + count});
         }
     }
-    // Boxes: those of leaf children in parallel, then bottom up (children come after their parent).
+    fit_boxes(boxes);
+    widen();
+}
+
+// The children's boxes of every node: those of leaf children in parallel, then bottom up
+// (children come after their parent); and the root's box.
+void Bvh::fit_boxes(std::span<const BoxF> boxes) {
     auto set_child_box = [](Node& node, int c, const BoxF& b) {
         for (int a = 0; a < 3; ++a) node.box[a][0][c] = b.lo[a], node.box[a][1][c] = b.hi[a];
     };
@@ -177,7 +200,7 @@ void Bvh::build(std::span<const BoxF> boxes) {
         for (int a = 0; a < 3; ++a) b.lo[a] = node.box[a][0][c], b.hi[a] = node.box[a][1][c];
         return b;
     };
-    parallel_ranges(nodes.size(), 16384, [&](unsigned, size_t first, size_t last) {
+    parallel_ranges(nodes.size(), grain_heavy, [&](unsigned, size_t first, size_t last) {
         for (size_t k = first; k < last; ++k)
             for (int c = 0; c < 2; ++c) {
                 const Ref ref = nodes[k].child[c];
@@ -201,7 +224,6 @@ void Bvh::build(std::span<const BoxF> boxes) {
         }
     }
     root_box = node_box[0];
-    widen();
 }
 
 void Bvh::widen() {

@@ -60,8 +60,9 @@ struct Bvh {
     void build(std::span<const BoxF> boxes);
 
   private:
-    void widen();                               // fills `wide` from `nodes` (the last step of build)
-    std::vector<uint64_t> keys_, sort_buffer_;  // (Morton code << 32 | item)
+    void fit_boxes(std::span<const BoxF> boxes);  // the nodes' boxes (a step of build)
+    void widen();                                 // fills `wide` from `nodes` (the last step of build)
+    std::vector<uint64_t> keys_, sort_buffer_;    // (Morton code << 32 | item)
     std::vector<BoxF> node_box_;
     std::vector<std::pair<uint32_t, uint32_t>> widen_todo_;  // (node, wide node)
 };

@@ -11,6 +11,8 @@
 
 namespace asb::reference {
 
+// IEEE 754 binary16: a sign bit, 5 exponent bits (bias 15; 0: subnormal, 31: inf or NaN) and 10
+// mantissa bits, so a subnormal is mantissa 2^-24 and a normal (1024 + mantissa) 2^(exponent - 25).
 float half_to_float(uint16_t h) {
     const uint32_t sign = (h >> 15) & 1u;
     const uint32_t exponent = (h >> 10) & 0x1Fu;
@@ -131,7 +133,7 @@ void decode_triangles(const scene::Geometry& geo, DecodedGeometry& out) {
     const uint32_t index_size = g.index_type == model::IndexType::uint16 ? 2 : 4;
     const bool xyz_float = g.vertex_format == model::VertexFormat::r32g32b32_sfloat;
     // Primitives are independent: each range of them writes only its own outputs.
-    parallel_ranges(geo.primitive_count, 16384, [&](unsigned range, size_t first, size_t last) {
+    parallel_ranges(geo.primitive_count, grain_heavy, [&](unsigned range, size_t first, size_t last) {
         Bounds bounds;
         for (auto j = static_cast<uint32_t>(first); j < last; ++j) {
             double* v = &out.data[size_t{j} * 9];

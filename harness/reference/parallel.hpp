@@ -14,6 +14,12 @@
 
 namespace asb::reference {
 
+// The least items a range of parallel_ranges takes, below which starting a thread costs more
+// than it saves: for loops that do little an item (copies, bounds, sort passes) and for those
+// that do more (decoding, Morton codes, leaf boxes).
+inline constexpr size_t grain_light = 65536;
+inline constexpr size_t grain_heavy = 16384;
+
 // The threads the reference uses when not told otherwise: one per hardware thread.
 inline unsigned default_thread_count() {
     return std::max(1u, std::thread::hardware_concurrency());

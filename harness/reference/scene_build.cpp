@@ -51,7 +51,7 @@ void build_blas(const scene::BlasState* state, RefBlas& rb) {
         std::vector<BoxF>& gathered = rb.item_boxes;
         reserve_huge(gathered, items.size());
         gathered.resize(items.size());
-        parallel_ranges(items.size(), 65536, [&](unsigned, size_t first, size_t last) {
+        parallel_ranges(items.size(), grain_light, [&](unsigned, size_t first, size_t last) {
             for (size_t i = first; i < last; ++i)
                 gathered[i] = rb.geometries[items[i].geometry].boxes[items[i].primitive];
         });
@@ -60,7 +60,7 @@ void build_blas(const scene::BlasState* state, RefBlas& rb) {
     rb.bvh.build(boxes);
     reserve_huge(rb.items, items.size());
     rb.items.resize(items.size());
-    parallel_ranges(items.size(), 65536, [&](unsigned, size_t first, size_t last) {
+    parallel_ranges(items.size(), grain_light, [&](unsigned, size_t first, size_t last) {
         for (size_t i = first; i < last; ++i) rb.items[i] = items[rb.bvh.items[i]];
     });
 }
