@@ -1,6 +1,6 @@
 # The CPU reference tracer (double precision, Morton-ordered BVH, multithreaded over rays).
 add_library(asb_reference STATIC
-    aabb.cpp aabb_box.cpp aabb_sphere.cpp bvh.cpp candidates.cpp decode.cpp reference.cpp sample.cpp
+    aabb_box.cpp aabb_sphere.cpp bvh.cpp candidates.cpp decode.cpp reference.cpp sample.cpp
     scene_build.cpp serialize.cpp trace.cpp trace_ray.cpp triangle.cpp walk.cpp watertight.cpp)
 target_include_directories(asb_reference PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_link_libraries(asb_reference PUBLIC Threads::Threads)

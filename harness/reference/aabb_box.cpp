@@ -1,6 +1,6 @@
 // The box shape of an AABB (model::AabbShape::box): the intersection shader reports where the ray
 // enters the box, or tmin when it starts inside (reference.hpp gives its hit kinds and attributes).
-#include "reference/primitives.hpp"
+#include "reference/aabb.hpp"
 
 #include <algorithm>
 #include <bit>

@@ -1,6 +1,6 @@
 // The sphere shape of an AABB (model::AabbShape::sphere): the sphere inscribed in the box, its
 // roots reported as reference.hpp describes (the nearer root in [tmin, tmax], entering or leaving).
-#include "reference/primitives.hpp"
+#include "reference/aabb.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
-// The conservative box tests of the reference's traversals: one box in double (BoxRay) and four
-// boxes at once in fp32 (BoxRay4, the BLAS walk's wide nodes). They only cull: a box they miss
-// holds nothing the exact tests could find. Internal to asb_reference.
+// The conservative box tests of the reference's traversals: one box in double (BoxRay; the TLAS's
+// instance boxes, WorldRay) and four boxes at once in fp32 (BoxRay4, the BLAS walk's wide nodes). They only
+// cull: a box they miss holds nothing the exact tests could find. Internal to asb_reference.
 #pragma once
 
 #include <cmath>
@@ -11,6 +11,8 @@
 
 #include "reference/bvh.hpp"
 #include "reference/constants.hpp"
+#include "reference/geometry.hpp"
+#include "scene/scene.hpp"
 
 namespace asb::reference {
 
@@ -153,6 +155,24 @@ inline unsigned wide_entries(const BoxRay4& r, const Bvh::WideNode& node, float 
         },
         t_lo, t_hi, used, entry);
 #endif
+}
+
+// The TLAS walk's test of an instance box: met within a band that grows with the box's magnitude
+// and the origin's, t_far as it is when the box is reached.
+struct WorldRay {
+    double o[3], inv_d[3];
+    double world_pad;
+};
+inline WorldRay world_ray(const scene::Ray& ray) {
+    WorldRay w;
+    for (int a = 0; a < 3; ++a) w.o[a] = ray.origin[a], w.inv_d[a] = 1.0 / double{ray.direction[a]};
+    w.world_pad = world_pad_relative * (max_abs3(w.o) + 1.0);
+    return w;
+}
+inline bool instance_box_met(const WorldRay& w, const scene::Ray& ray, const BoxF& b, double t_far) {
+    const double band = tlas_t_band_relative * (std::abs(t_far) + 1.0);
+    const double pad = w.world_pad * (1 + max_abs3(b.lo) + max_abs3(b.hi));
+    return box_entry(make_box_ray(w.o, w.inv_d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
 }
 
 }  // namespace asb::reference

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <optional>
 
+#include "reference/aabb.hpp"
 #include "reference/primitives.hpp"
 #include "reference/scene_impl.hpp"
+#include "reference/triangle.hpp"
 
 namespace asb::reference {
 

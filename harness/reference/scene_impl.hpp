@@ -2,10 +2,10 @@
 // instances, the per-worker buffers and the state of one ray's walk. Internal to asb_reference.
 //
 // Where the tracer's parts are: scene_build.cpp builds the scene; trace.cpp traces a batch (its
-// tables, and its rays in chunks on the worker threads); trace_ray.cpp one ray (or a group of
-// rays through one instance) through the TLAS; walk.cpp one ray's walk of one instance's BLAS;
-// candidates.cpp the candidates of one BLAS leaf, with primitives.hpp's per-kind tests;
-// watertight.cpp the grouping of shared edges and closed fans.
+// tables, and its rays in chunks on the worker threads); trace_ray.cpp one ray through the TLAS;
+// walk.cpp one ray's walk of one instance's BLAS, and a group of rays walked in turn through a
+// TLAS of one instance; candidates.cpp the candidates of one BLAS leaf, with the per-kind tests of
+// primitives.hpp; watertight.cpp the grouping of shared edges and closed fans.
 #pragma once
 
 #include <cstddef>

@@ -1,6 +1,5 @@
-// One ray's trace: its record, the TLAS walk to the instances it may meet (or, with one instance,
-// a group of rays walked in turn), each instance's candidates and watertight groups, and its
-// acceptable committed hits (R5.5).
+// One ray's trace: its record, the TLAS walk to the instances it may meet, each instance's
+// candidates and watertight groups, and its acceptable committed hits (R5.5).
 #include <algorithm>
 #include <cmath>
 
@@ -18,24 +17,6 @@ bool finite_ray(const scene::Ray& r) {
         if (!std::isfinite(r.origin[a]) || !std::isfinite(r.direction[a])) return false;
     if (std::isnan(r.tmin) || std::isnan(r.tmax) || r.tmin < 0 || r.tmax < r.tmin) return false;
     return r.direction[0] != 0 || r.direction[1] != 0 || r.direction[2] != 0;
-}
-
-// The TLAS walk's test of an instance box: met within a band that grows with the box's magnitude
-// and the origin's, t_far as it is when the box is reached.
-struct WorldRay {
-    double o[3], inv_d[3];
-    double world_pad;
-};
-WorldRay world_ray(const scene::Ray& ray) {
-    WorldRay w;
-    for (int a = 0; a < 3; ++a) w.o[a] = ray.origin[a], w.inv_d[a] = 1.0 / double{ray.direction[a]};
-    w.world_pad = world_pad_relative * (max_abs3(w.o) + 1.0);
-    return w;
-}
-bool instance_box_met(const WorldRay& w, const scene::Ray& ray, const BoxF& b, double t_far) {
-    const double band = tlas_t_band_relative * (std::abs(t_far) + 1.0);
-    const double pad = w.world_pad * (1 + max_abs3(b.lo) + max_abs3(b.hi));
-    return box_entry(make_box_ray(w.o, w.inv_d, pad), b.lo, b.hi, ray.tmin - band, t_far + band) < inf;
 }
 
 }  // namespace
@@ -102,69 +83,6 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
         }
     }
     finish_ray(ctx, ray, out, cands, first, t_far, undefined);
-}
-
-void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32_t* indices,
-                                           ExpectedRay* outs, int count, TraceScratch& scratch) const {
-    // What trace_ray does for each ray when the TLAS is one instance (its root a leaf of one):
-    // the instance box test, the mask, the walk, the grouping and the acceptable hits.
-    const RefInstance& inst = instances[0];
-    const uint32_t cull_mask = ctx.batch->cull_mask & cull_mask_mask;
-    const bool visible = cull_mask != 0 && (raw_instances[inst.index].mask & cull_mask) != 0;
-    struct Side {
-        const scene::Ray* ray;
-        RayBuffers buf;
-        size_t first;
-        double t_far;
-        bool defined, undefined;
-        InstanceWalk walk;  // walk.have: still walking
-    };
-    Side side[TraceScratch::group_size];  // (the walks are not cleared: begin_walk sets what they read)
-    for (int k = 0; k < count; ++k) {
-        Side& s = side[k];
-        if (k == 0) {
-            s.buf = {&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
-        } else {
-            TraceScratch::GroupRay& g = scratch.group[k - 1];
-            g.candidates.clear();
-            g.edge_info.clear();
-            s.buf = {&g.candidates, &g.edge_info, &g.frame, &g.frame_valid};
-        }
-        s.ray = &ctx.batch->rays[indices[k]];
-        s.first = s.buf.cands->size();
-        s.t_far = s.ray->tmax;
-        s.undefined = false;
-        s.defined = begin_ray(ctx, indices[k], outs[k], s.first);
-        s.walk.have = false;
-        if (s.defined && visible && instance_box_met(world_ray(*s.ray), *s.ray, tlas.root_box, s.t_far))
-            begin_walk(ctx, inst, *s.ray, s.t_far, s.buf, s.walk);
-    }
-    // In turn, a step each, until every walk has ended.
-    for (bool any = true; any;) {
-        any = false;
-        for (int k = 0; k < count; ++k) {
-            Side& s = side[k];
-            if (!s.walk.have) continue;
-            advance(ctx, s.walk, s.t_far, s.buf, s.undefined);
-            any = true;
-        }
-    }
-    for (int k = 0; k < count; ++k) {
-        Side& s = side[k];
-        if (!s.defined) continue;
-        std::vector<Candidate>& cands = *s.buf.cands;
-        if (cands.size() - s.first >= 2)
-            watertight(inst.blas->geometries, s.first, s.first, cands, *s.buf.edge_info, scratch.watertight,
-                       outs[k].watertight_t);
-        finish_ray(ctx, *s.ray, outs[k], cands, s.first, s.t_far, s.undefined);
-    }
-    // Each ray's candidates after those of the rays before it.
-    for (int k = 1; k < count; ++k) {
-        const TraceScratch::GroupRay& g = scratch.group[k - 1];
-        outs[k].first_candidate = static_cast<uint32_t>(scratch.candidates.size());
-        scratch.candidates.insert(scratch.candidates.end(), g.candidates.begin(), g.candidates.end());
-        scratch.edge_info.insert(scratch.edge_info.end(), g.edge_info.begin(), g.edge_info.end());
-    }
 }
 
 void ReferenceScene::Impl::finish_ray(const TraceContext& ctx, const scene::Ray& ray, ExpectedRay& out,

@@ -1,11 +1,14 @@
-// One ray's walk of one instance's BLAS: its set-up in object space, and its steps down the wide
-// BVH, nearest subtree first, each leaf's candidates made as it is reached (candidates.cpp).
+// The walks of BLASes: one ray's walk of one instance's BLAS (its set-up in object space, and its
+// steps down the wide BVH, nearest subtree first, each leaf's candidates made as it is reached:
+// candidates.cpp), and a group of rays through a TLAS of one instance, their walks' steps in turn.
+// (trace_ray_group is here with the steps it interleaves, so that they are inlined into it.)
 #include <bit>
 #include <cstring>
 #include <utility>
 
 #include "reference/box_tests.hpp"
 #include "reference/scene_impl.hpp"
+#include "reference/watertight.hpp"
 
 namespace asb::reference {
 
@@ -106,6 +109,69 @@ void ReferenceScene::Impl::instance_candidates(const TraceContext& ctx, const Re
     InstanceWalk w;
     begin_walk(ctx, inst, ray, t_far, buf, w);
     while (w.have) advance(ctx, w, t_far, buf, undefined);
+}
+
+void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32_t* indices,
+                                           ExpectedRay* outs, int count, TraceScratch& scratch) const {
+    // What trace_ray does for each ray when the TLAS is one instance (its root a leaf of one):
+    // the instance box test, the mask, the walk, the grouping and the acceptable hits.
+    const RefInstance& inst = instances[0];
+    const uint32_t cull_mask = ctx.batch->cull_mask & cull_mask_mask;
+    const bool visible = cull_mask != 0 && (raw_instances[inst.index].mask & cull_mask) != 0;
+    struct Side {
+        const scene::Ray* ray;
+        RayBuffers buf;
+        size_t first;
+        double t_far;
+        bool defined, undefined;
+        InstanceWalk walk;  // walk.have: still walking
+    };
+    Side side[TraceScratch::group_size];  // (the walks are not cleared: begin_walk sets what they read)
+    for (int k = 0; k < count; ++k) {
+        Side& s = side[k];
+        if (k == 0) {
+            s.buf = {&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
+        } else {
+            TraceScratch::GroupRay& g = scratch.group[k - 1];
+            g.candidates.clear();
+            g.edge_info.clear();
+            s.buf = {&g.candidates, &g.edge_info, &g.frame, &g.frame_valid};
+        }
+        s.ray = &ctx.batch->rays[indices[k]];
+        s.first = s.buf.cands->size();
+        s.t_far = s.ray->tmax;
+        s.undefined = false;
+        s.defined = begin_ray(ctx, indices[k], outs[k], s.first);
+        s.walk.have = false;
+        if (s.defined && visible && instance_box_met(world_ray(*s.ray), *s.ray, tlas.root_box, s.t_far))
+            begin_walk(ctx, inst, *s.ray, s.t_far, s.buf, s.walk);
+    }
+    // In turn, a step each, until every walk has ended.
+    for (bool any = true; any;) {
+        any = false;
+        for (int k = 0; k < count; ++k) {
+            Side& s = side[k];
+            if (!s.walk.have) continue;
+            advance(ctx, s.walk, s.t_far, s.buf, s.undefined);
+            any = true;
+        }
+    }
+    for (int k = 0; k < count; ++k) {
+        Side& s = side[k];
+        if (!s.defined) continue;
+        std::vector<Candidate>& cands = *s.buf.cands;
+        if (cands.size() - s.first >= 2)
+            watertight(inst.blas->geometries, s.first, s.first, cands, *s.buf.edge_info, scratch.watertight,
+                       outs[k].watertight_t);
+        finish_ray(ctx, *s.ray, outs[k], cands, s.first, s.t_far, s.undefined);
+    }
+    // Each ray's candidates after those of the rays before it.
+    for (int k = 1; k < count; ++k) {
+        const TraceScratch::GroupRay& g = scratch.group[k - 1];
+        outs[k].first_candidate = static_cast<uint32_t>(scratch.candidates.size());
+        scratch.candidates.insert(scratch.candidates.end(), g.candidates.begin(), g.candidates.end());
+        scratch.edge_info.insert(scratch.edge_info.end(), g.edge_info.begin(), g.edge_info.end());
+    }
 }
 
 }  // namespace asb::reference
