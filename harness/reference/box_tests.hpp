@@ -63,6 +63,8 @@ struct BoxRay4 {
     int near_hi[3];
 };
 
+// A float below (above) x: x rounded to fp32, moved by 2^-22 of itself (beyond the 2^-24 of the
+// rounding) and by the least normal float 2^-126 (for x near 0).
 inline float float_down(double x) {  // a float <= x (x not NaN)
     const auto f = static_cast<float>(x);
     return f - std::abs(f) * 0x1p-22f - 0x1p-126f;

@@ -96,6 +96,7 @@ struct Reader {
 
 constexpr uint8_t ray_undefined = 1, ray_miss_allowed = 2, ray_terminate_possible = 4, ray_watertight = 8;
 constexpr size_t ray_bytes_max = 4 + 2 + 4 + 4 + 1 + 8 + 8;
+constexpr size_t ray_bytes_min = ray_bytes_max - 8;  // without watertight_t
 
 void write_ray(Writer& w, const ExpectedRay& r) {
     const bool watertight = r.watertight_t != std::numeric_limits<double>::infinity();
@@ -118,6 +119,7 @@ void read_ray(Reader& rd, ExpectedRay& r) {
 
 // Candidate flag bits (the 0/1 fields) and the small enums in one byte.
 constexpr size_t candidate_bytes_max = 5 * 4 + 2 + 2 + 6 * 8;
+constexpr size_t candidate_bytes_min = candidate_bytes_max - 8;  // without box_entry
 
 void write_candidate(Writer& w, const Candidate& c) {
     const uint8_t bits = (c.is_aabb ? 1 : 0) | (c.exists ? 2 : 0) | (c.certain ? 4 : 0) |
@@ -228,8 +230,9 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
     tolerance_fields(r, b.tolerances);
     const auto nrays = r.get<uint64_t>();
     const auto ncand = r.get<uint64_t>();
-    if (nrays > bytes.size() / 23) throw std::runtime_error("ExpectedBatch: bad ray count");
-    if (ncand > bytes.size() / 64) throw std::runtime_error("ExpectedBatch: bad candidate count");
+    if (nrays > bytes.size() / ray_bytes_min) throw std::runtime_error("ExpectedBatch: bad ray count");
+    if (ncand > bytes.size() / candidate_bytes_min)
+        throw std::runtime_error("ExpectedBatch: bad candidate count");
     b.rays.resize(nrays);
     b.candidates.resize(ncand);
     uint64_t next = 0;
