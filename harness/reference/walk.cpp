@@ -1,7 +1,7 @@
 // The walks of BLASes: one ray's walk of one instance's BLAS (its set-up in object space, and its
 // steps down the wide BVH, nearest subtree first, each leaf's candidates made as it is reached:
 // candidates.cpp), and a group of rays through a TLAS of one instance, their walks' steps in turn.
-// (trace_ray_group is here with the steps it interleaves, so that they are inlined into it.)
+// (trace_ray_group is here, beside the steps it interleaves, so that they are inlined into it.)
 #include <bit>
 #include <cstring>
 #include <utility>
@@ -58,8 +58,9 @@ void ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance
     w.have = w.top.entry < inf;
 }
 
-void ReferenceScene::Impl::advance(const TraceContext& ctx, InstanceWalk& w, double& t_far, RayBuffers& buf,
-                                   bool& undefined) const {
+// (Inline: a step is the inner loop of every walk, and both its callers are in this file.)
+inline void ReferenceScene::Impl::advance(const TraceContext& ctx, InstanceWalk& w, double& t_far,
+                                          RayBuffers& buf, bool& undefined) const {
     if (w.top.ref.count == 0) {
         // Two levels a step, through the wide nodes: the subtrees one or two levels down (the
         // grandchildren under an interior child, whose own box is not tested as theirs lie inside
