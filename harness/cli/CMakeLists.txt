@@ -14,12 +14,20 @@ target_compile_definitions(asb_cli PRIVATE
   ASBENCH_VERSION="${PROJECT_VERSION}")
 
 add_executable(asbench main.cpp)
-target_link_libraries(asbench PRIVATE asb_cli)
+target_link_libraries(asbench PRIVATE asb_cli asb_test_hooks_none)
 target_compile_definitions(asbench PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}")
 add_dependencies(asbench asb_spirv)
 set_target_properties(asbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# The same command line with the fault-injection hooks the tests drive (isolation/test_hooks.hpp):
+# never installed, never shipped.
+add_executable(asbench_testing main.cpp)
+target_link_libraries(asbench_testing PRIVATE asb_cli asb_test_hooks_environment)
+target_compile_definitions(asbench_testing PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}")
+add_dependencies(asbench_testing asb_spirv)
+set_target_properties(asbench_testing PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 add_executable(asbench_benchmark benchmark_main.cpp)
-target_link_libraries(asbench_benchmark PRIVATE asb_cli benchmark::benchmark)
+target_link_libraries(asbench_benchmark PRIVATE asb_cli asb_test_hooks_none benchmark::benchmark)
 add_dependencies(asbench_benchmark asb_spirv)
 set_target_properties(asbench_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

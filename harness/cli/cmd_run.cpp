@@ -10,7 +10,8 @@
 
 #include "baseline/baseline.hpp"
 #include "cli/cmd_run.hpp"
-#include "isolation/isolation.hpp"
+#include "isolation/case_worker.hpp"
+#include "isolation/test_hooks.hpp"
 #include "report/progress.hpp"
 #include "report/run_folder.hpp"
 #include "runner/device_pool.hpp"
@@ -114,9 +115,9 @@ void print_changes(const result::RunResult& run, bool verbose) {
                     uninformative, run.baseline->baseline_key.c_str());
 }
 
-runner::WorkerOptions worker_options(const RunArgs& a, const runner::RunOptions& options, const fs::path& cache,
-                                     const fs::path& spirv) {
-    runner::WorkerOptions worker;
+isolation::WorkerOptions worker_options(const RunArgs& a, const runner::RunOptions& options, const fs::path& cache,
+                                        const fs::path& spirv, const isolation::TestHooks& hooks) {
+    isolation::WorkerOptions worker;
     worker.validation = a.validate;
     worker.device_selector = a.device;
     worker.cache_dir = cache;
@@ -125,7 +126,7 @@ runner::WorkerOptions worker_options(const RunArgs& a, const runner::RunOptions&
     worker.timeouts.time_budget_seconds = a.time_budget;
     if (a.validate) worker.timeouts.slowdown = 3;
     if (a.case_timeout > 0) worker.timeouts.fixed_seconds = a.case_timeout;
-    worker.hooks = runner::TestHooks::from_environment();
+    worker.before_case = hooks.before_case;
     return worker;
 }
 
@@ -161,14 +162,15 @@ int cmd_run(const RunArgs& a) {
     options.time_budget_seconds = a.time_budget;
     options.strict = a.strict;
     options.cache_dir = cache;
-    options.corrupt_device_instance_transform = a.test_corrupt_instance;
+    const isolation::TestHooks hooks = isolation::test_hooks();
+    options.tamper_device_instances = hooks.tamper_device_instances;
     install_interrupt_handlers();  // before any worker exists, so none is orphaned by a ^C
 
     // Isolated, the parent never loads the driver: the persistent worker that runs the cases (a new
     // one after a case that cost it its life) names the device, and keeps it open for them.
     const auto start = std::chrono::steady_clock::now();
     std::unique_ptr<runner::DevicePool> pool;
-    std::unique_ptr<runner::CaseWorker> case_worker;
+    std::unique_ptr<isolation::CaseWorker> case_worker;
     result::RunResult run;
     bool device_is_cpu = false;
     try {
@@ -177,7 +179,8 @@ int cmd_run(const RunArgs& a) {
             run.device = runner::identity_of(pool->physical().caps);
             device_is_cpu = pool->physical().caps.is_cpu;
         } else {
-            case_worker = std::make_unique<runner::CaseWorker>(selected, worker_options(a, options, cache, spirv));
+            case_worker =
+                std::make_unique<isolation::CaseWorker>(selected, worker_options(a, options, cache, spirv, hooks));
             const auto probe = case_worker->probe();
             run.device = probe.identity;
             device_is_cpu = probe.is_cpu;
@@ -214,7 +217,7 @@ int cmd_run(const RunArgs& a) {
         progress.case_started(c.name, i, selected.size());
         bool case_interrupted = false;
         if (pool) {
-            run.cases.push_back(runner::run_case_guarded(c, path, *pool, options));
+            run.cases.push_back(isolation::run_case_guarded(c, path, *pool, options));
         } else {
             auto isolated = case_worker->run(i, interrupted, [&progress] { progress.refresh(); });
             case_interrupted = isolated.interrupted;
@@ -233,7 +236,7 @@ int cmd_run(const RunArgs& a) {
     run.complete = !interrupted && run.cases.size() == selected.size();
     if (interrupted)
         std::fprintf(stderr, "asbench: interrupted by %s: %zu of %zu case(s) recorded; the report is marked incomplete\n",
-                     runner::describe_signal(interrupted).c_str(), run.cases.size(), selected.size());
+                     isolation::describe_signal(interrupted).c_str(), run.cases.size(), selected.size());
     run.duration_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     compare_with(baseline, selected, device_is_cpu, run);

@@ -28,7 +28,6 @@ struct RunArgs {
     std::string shard;
     bool no_isolation = false;
     double case_timeout = 0;  // seconds; 0: scaled to each case
-    bool test_corrupt_instance = false;
 };
 int cmd_run(const RunArgs& args);
 

@@ -60,9 +60,6 @@ void add_run_options(CLI::App& run, RunArgs& ra) {
     run.add_option("--case-timeout", ra.case_timeout,
                    "seconds a case's worker may run before it is killed (default: scaled to the case)")
         ->check(finite_range(0.1, 1e6));
-    run.add_flag("--test-corrupt-instance-transform", ra.test_corrupt_instance,
-                 "test hook: shift instance 0 on the device side only, so the comparison must fail")
-        ->group("");
 }
 
 }  // namespace

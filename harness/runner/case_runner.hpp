@@ -12,9 +12,7 @@
 #include "runner/device_pool.hpp"
 #include "result/run_result.hpp"
 
-namespace asb::scene {
-struct Scene;
-}
+#include "scene/scene.hpp"
 
 namespace asb::runner {
 
@@ -37,9 +35,9 @@ struct RunOptions {
     bool strict = false;
     uint32_t max_mismatches = 20;
     std::filesystem::path cache_dir;  // reference results and pipeline cache; empty: no disk cache
-    // Test hook: corrupt what the device is given (instance 0's transform gets +1 in x) so the
-    // comparison must fail. Never set by shipped cases.
-    bool corrupt_device_instance_transform = false;
+    // Changes the instances the device is given, never the reference's (the test binary's hook
+    // shifts instance 0 so that the comparison must fail; isolation/test_hooks.hpp). Empty: none.
+    std::function<void(std::vector<scene::Instance>&)> tamper_device_instances;
     MetricMeasurer measure;  // empty: the steady state with the options above
 };
 

@@ -42,6 +42,20 @@ std::string baseline_key(const vk::Capabilities& caps) {
     return out;
 }
 
+result::DeviceIdentity identity_of(const vk::Capabilities& caps) {
+    result::DeviceIdentity id;
+    id.name = caps.device_name;
+    id.driver_name = caps.driver_name;
+    id.driver_info = caps.driver_info;
+    id.driver_version = caps.driver_version;
+    id.vendor_id = caps.vendor_id;
+    id.device_id = caps.device_id;
+    id.api_version = caps.api_version;
+    id.driver_uuid = hex_string(caps.driver_uuid, VK_UUID_SIZE);
+    id.baseline_key = baseline_key(caps);
+    return id;
+}
+
 std::string ray_tracing_pipeline_key(const probes::ShaderSet& shaders, const vk::PipelineDescription& d) {
     std::string key = "rgen " + shaders.raygen + "\nmiss " + shaders.miss + "\nchit " + shaders.closest_hit +
                       "\nahit " + shaders.any_hit.value_or("-") + "\nrint " +

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "probes/tracer.hpp"
+#include "result/run_result.hpp"
 #include "vulkan/acceleration.hpp"
 #include "vulkan/context.hpp"
 #include "vulkan/pipeline.hpp"
@@ -83,5 +84,8 @@ std::string hex_string(const uint8_t* bytes, size_t n);
 
 // A file-name-safe key of a device and driver: "<device>-<driver-version>".
 std::string baseline_key(const vk::Capabilities& caps);
+
+// The device and driver as results and baselines name them.
+result::DeviceIdentity identity_of(const vk::Capabilities& caps);
 
 }  // namespace asb::runner

@@ -151,8 +151,7 @@ void time_batched_builds(CaseContext& ctx, const std::vector<DeviceBlas>& blases
 DeviceTlas build_tlas(CaseContext& ctx, const std::vector<DeviceBlas>& blases) {
     DeviceTlas tlas;
     std::vector<scene::Instance> device_instances = ctx.scene.tlas.instances;
-    if (ctx.options.corrupt_device_instance_transform && !device_instances.empty())
-        device_instances[0].transform[3] += 1.0f;
+    if (ctx.options.tamper_device_instances) ctx.options.tamper_device_instances(device_instances);
     for (const auto& b : blases) tlas.blas_addresses.push_back(b.structure ? b.structure->address() : 0);
     tlas.inputs = vk::make_tlas_inputs(ctx.device, ctx.session.commands, device_instances, tlas.blas_addresses,
                                        ctx.scene.tlas.build_flags);

@@ -5,5 +5,6 @@ foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rej
                      stress_ci_subset_matches_lavapipe_baseline)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
-  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300)
+  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300
+                       ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>")
 endforeach()

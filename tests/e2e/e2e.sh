@@ -20,8 +20,10 @@ case "$name" in
     grep -q '"tlas_build\|"operation": "build"' "$results" || fail "no build records"
     ;;
   smoke_corrupted_fails)
-    run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c" \
-      --test-corrupt-instance-transform
+    # The shipped binary has no such hook: the test binary's environment hook shifts instance 0.
+    out=$(ASBENCH_TEST_CORRUPT_INSTANCE=1 "$ASBENCH_TESTING" run "$src/cases/quick/smoke.json" --tier all \
+      --no-baseline --reports "$work/r" --cache-dir "$work/c" 2>&1)
+    rc=$?
     [ "$rc" -eq 1 ] || fail "a corrupted instance transform must fail the case (exit 1), got $rc: $out"
     results="$work/r/latest/results.json"
     grep -q '"verdict": "failed"' "$results" || fail "verdict is not failed"

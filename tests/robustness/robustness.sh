@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Robustness checks of `asbench run` on the default device (lavapipe here): crashing, hanging and
 # out-of-memory cases in worker processes, SIGINT, the quick tier under validation, shards.
-#   robustness.sh ASBENCH SOURCE_DIR TEST_NAME
+#   robustness.sh ASBENCH_TESTING SOURCE_DIR TEST_NAME   (the binary with the test hooks)
 # The test hooks (ASBENCH_TEST_*_CASE) act on copies of the smoke case under new names.
 source "$(dirname "$0")/../asbench_script.sh"
 

@@ -9,13 +9,16 @@
 #include <set>
 
 #include "model/case_loader.hpp"
-#include "isolation/isolation.hpp"
+#include "isolation/case_budget.hpp"
+#include "isolation/case_worker.hpp"
+#include "isolation/test_hooks.hpp"
+#include "runner/device_pool.hpp"
 #include "scene/scene.hpp"
 
 namespace {
 
-using asb::runner::CaseSize;
-using asb::runner::TimeoutPolicy;
+using asb::isolation::CaseSize;
+using asb::isolation::TimeoutPolicy;
 
 // One triangle in a BLAS with one update step, three instances, one TLAS frame, two batches of
 // 8 and 3 rays, trace timed: 3 scene states (initial, after the update, after the frame).
@@ -37,7 +40,7 @@ TEST(CaseSize, CountsEveryBuildAndEveryTracedState) {
     ASSERT_TRUE(loaded.value) << (loaded.errors.empty() ? ""
                                                         : asb::model::format_diagnostic(loaded.errors[0]));
     auto scene = asb::scene::build_scene(*loaded.value, ".");
-    CaseSize size = asb::runner::case_size(*loaded.value, scene);
+    CaseSize size = asb::isolation::case_size(*loaded.value, scene);
     const uint64_t states = 3;
     // BLAS: the build, then the update and its comparison rebuild; TLAS: built once per state.
     EXPECT_EQ(size.primitive_builds, 1u * (1 + 2) + 3u * states);
@@ -50,17 +53,17 @@ TEST(CaseTimeout, FixedOverrideWinsWhateverTheSize) {
     TimeoutPolicy p;
     p.fixed_seconds = 3;
     CaseSize huge{1u << 30, 1u << 30, 50, 4};
-    EXPECT_EQ(asb::runner::case_timeout_seconds(p, std::nullopt), 3);
-    EXPECT_EQ(asb::runner::case_timeout_seconds(p, huge), 3);
+    EXPECT_EQ(asb::isolation::case_timeout_seconds(p, std::nullopt), 3);
+    EXPECT_EQ(asb::isolation::case_timeout_seconds(p, huge), 3);
 }
 
 TEST(CaseTimeout, GrowsWithEveryTermOfTheSize) {
     TimeoutPolicy p;
-    const double base = asb::runner::case_timeout_seconds(p, std::nullopt);
+    const double base = asb::isolation::case_timeout_seconds(p, std::nullopt);
     EXPECT_GE(base, p.base_seconds);
-    EXPECT_EQ(asb::runner::case_timeout_seconds(p, CaseSize{}), base);
+    EXPECT_EQ(asb::isolation::case_timeout_seconds(p, CaseSize{}), base);
     CaseSize s{1000, 1000, 1, 1};
-    const double t = asb::runner::case_timeout_seconds(p, s);
+    const double t = asb::isolation::case_timeout_seconds(p, s);
     EXPECT_GT(t, base);
     for (int term = 0; term < 4; ++term) {
         CaseSize bigger = s;
@@ -68,39 +71,50 @@ TEST(CaseTimeout, GrowsWithEveryTermOfTheSize) {
         if (term == 1) bigger.ray_traces *= 10;
         if (term == 2) bigger.timed_metrics *= 10;
         if (term == 3) bigger.pipelines *= 10;
-        EXPECT_GT(asb::runner::case_timeout_seconds(p, bigger), t) << "term " << term;
+        EXPECT_GT(asb::isolation::case_timeout_seconds(p, bigger), t) << "term " << term;
     }
     // A timed metric costs at least its time budget.
     CaseSize one_more = s;
     one_more.timed_metrics += 1;
-    EXPECT_GE(asb::runner::case_timeout_seconds(p, one_more) - t, p.time_budget_seconds * p.slowdown);
+    EXPECT_GE(asb::isolation::case_timeout_seconds(p, one_more) - t, p.time_budget_seconds * p.slowdown);
 }
 
 TEST(CaseTimeout, SlowdownScalesTheWholeLimit) {
     TimeoutPolicy p;
     CaseSize s{1000, 1000, 2, 1};
-    const double plain = asb::runner::case_timeout_seconds(p, s);
+    const double plain = asb::isolation::case_timeout_seconds(p, s);
     p.slowdown = 3;
-    EXPECT_DOUBLE_EQ(asb::runner::case_timeout_seconds(p, s), 3 * plain);
+    EXPECT_DOUBLE_EQ(asb::isolation::case_timeout_seconds(p, s), 3 * plain);
 }
 
 TEST(Signals, AreNamedWithTheirDescription) {
-    EXPECT_EQ(asb::runner::describe_signal(SIGSEGV).rfind("SIGSEGV (", 0), 0u);
-    EXPECT_NE(asb::runner::describe_signal(SIGKILL).find("SIGKILL"), std::string::npos);
-    EXPECT_NE(asb::runner::describe_signal(SIGINT).find("SIGINT"), std::string::npos);
+    EXPECT_EQ(asb::isolation::describe_signal(SIGSEGV).rfind("SIGSEGV (", 0), 0u);
+    EXPECT_NE(asb::isolation::describe_signal(SIGKILL).find("SIGKILL"), std::string::npos);
+    EXPECT_NE(asb::isolation::describe_signal(SIGINT).find("SIGINT"), std::string::npos);
 }
 
-TEST(TestHooks, AreReadFromTheEnvironment) {
-    ::setenv("ASBENCH_TEST_CRASH_CASE", "crasher", 1);
-    ::setenv("ASBENCH_TEST_HANG_CASE", "hanger", 1);
-    ::unsetenv("ASBENCH_TEST_OOM_CASE");
-    auto hooks = asb::runner::TestHooks::from_environment();
-    EXPECT_EQ(hooks.crash_case, "crasher");
-    EXPECT_EQ(hooks.hang_case, "hanger");
-    EXPECT_EQ(hooks.oom_case, "");
+TEST(TestHooks, AreReadFromTheEnvironmentByTheTestBinaryOnly) {
+    // This test links the environment hooks, as asbench_testing does (the shipped asbench links
+    // test_hooks_none.cpp, which returns none).
     ::unsetenv("ASBENCH_TEST_CRASH_CASE");
     ::unsetenv("ASBENCH_TEST_HANG_CASE");
-    EXPECT_EQ(asb::runner::TestHooks::from_environment().crash_case, "");
+    ::unsetenv("ASBENCH_TEST_OOM_CASE");
+    ::unsetenv("ASBENCH_TEST_CORRUPT_INSTANCE");
+    auto none = asb::isolation::test_hooks();
+    EXPECT_FALSE(none.before_case);
+    EXPECT_FALSE(none.tamper_device_instances);
+    ::setenv("ASBENCH_TEST_CORRUPT_INSTANCE", "1", 1);
+    auto hooks = asb::isolation::test_hooks();
+    ASSERT_TRUE(hooks.tamper_device_instances);
+    std::vector<asb::scene::Instance> instances(2);
+    instances[0].transform = {1, 0, 0, 5, 0, 1, 0, 0, 0, 0, 1, 0};
+    hooks.tamper_device_instances(instances);
+    EXPECT_EQ(instances[0].transform[3], 6.0f);
+    EXPECT_EQ(instances[1].transform[3], 0.0f);
+    ::unsetenv("ASBENCH_TEST_CORRUPT_INSTANCE");
+    ::setenv("ASBENCH_TEST_CRASH_CASE", "crasher", 1);
+    EXPECT_TRUE(asb::isolation::test_hooks().before_case);
+    ::unsetenv("ASBENCH_TEST_CRASH_CASE");
 }
 
 TEST(PipelineKeys, EveryFieldOfARayTracingPipelineChangesItsKey) {

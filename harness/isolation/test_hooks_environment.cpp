@@ -1,0 +1,84 @@
+// asbench_testing's hooks, read from the environment: the worker of the case named in
+// ASBENCH_TEST_CRASH_CASE raises SIGSEGV, of ASBENCH_TEST_HANG_CASE sleeps forever, of
+// ASBENCH_TEST_OOM_CASE allocates under a lowered address-space limit until std::bad_alloc;
+// ASBENCH_TEST_CORRUPT_INSTANCE=1 shifts instance 0 by +1 in x on the device side only.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <new>
+#include <stdexcept>
+#include <string>
+
+#include "isolation/test_hooks.hpp"
+
+namespace asb::isolation {
+namespace {
+
+std::string environment(const char* name) {
+    const char* v = std::getenv(name);
+    return v ? v : "";
+}
+
+// Allocate under an address-space limit 256 MiB above what is mapped now, until the allocator
+// fails. The limit is restored on the way out.
+void exhaust_memory() {
+    rlimit old{};
+    ::getrlimit(RLIMIT_AS, &old);
+    struct Restore {
+        rlimit limit;
+        ~Restore() { ::setrlimit(RLIMIT_AS, &limit); }
+    } restore{old};
+    uint64_t mapped_kib = 0;
+    std::ifstream status("/proc/self/status");
+    std::string key;
+    while (status >> key) {
+        if (key == "VmSize:") {
+            status >> mapped_kib;
+            break;
+        }
+        status.ignore(4096, '\n');
+    }
+    rlimit lowered = old;
+    lowered.rlim_cur = static_cast<rlim_t>((mapped_kib + 256 * 1024) * 1024);
+    if (old.rlim_cur != RLIM_INFINITY && old.rlim_cur < lowered.rlim_cur) lowered.rlim_cur = old.rlim_cur;
+    if (::setrlimit(RLIMIT_AS, &lowered) != 0)
+        throw std::runtime_error(std::string("test hook: cannot lower RLIMIT_AS: ") + std::strerror(errno));
+    std::vector<std::unique_ptr<char[]>> chunks;
+    for (int i = 0; i < 4096; ++i) {  // 64 GiB of address space at most
+        // nothrow + throw: the same as operator new, and also under ASan's allocator_may_return_null.
+        char* chunk = new (std::nothrow) char[16u << 20];
+        if (!chunk) throw std::bad_alloc();
+        chunks.emplace_back(chunk);
+    }
+    throw std::runtime_error("test hook: the address-space limit did not stop the allocations");
+}
+
+}  // namespace
+
+TestHooks test_hooks() {
+    TestHooks hooks;
+    const std::string crash = environment("ASBENCH_TEST_CRASH_CASE"), hang = environment("ASBENCH_TEST_HANG_CASE"),
+                      oom = environment("ASBENCH_TEST_OOM_CASE");
+    if (!crash.empty() || !hang.empty() || !oom.empty())
+        hooks.before_case = [crash, hang, oom](const model::Case& c) {
+            if (c.name == crash) {
+                std::signal(SIGSEGV, SIG_DFL);  // a plain crash, also under ASan (which catches SIGSEGV)
+                std::raise(SIGSEGV);
+            }
+            if (c.name == hang)
+                for (;;) ::pause();
+            if (c.name == oom) exhaust_memory();
+        };
+    if (environment("ASBENCH_TEST_CORRUPT_INSTANCE") == "1")
+        hooks.tamper_device_instances = [](std::vector<scene::Instance>& instances) {
+            if (!instances.empty()) instances[0].transform[3] += 1.0f;
+        };
+    return hooks;
+}
+
+}  // namespace asb::isolation
