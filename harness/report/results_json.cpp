@@ -199,6 +199,29 @@ Json baseline_to_json(const std::optional<result::BaselineComparison>& baseline)
                 {"changes", std::move(changes)}};
 }
 
+Json ab_to_json(const std::optional<result::AbComparison>& ab) {
+    if (!ab) return nullptr;
+    Json metrics = Json::array();
+    for (const auto& m : ab->metrics)
+        metrics.push_back(Json{{"case", m.case_name},
+                               {"metric", m.metric},
+                               {"verdict", m.verdict},
+                               {"ratio", double_to_json(m.ratio)},
+                               {"ci_low", double_to_json(m.ci_low)},
+                               {"ci_high", double_to_json(m.ci_high)},
+                               {"coverage", double_to_json(m.coverage)},
+                               {"rounds", m.rounds},
+                               {"a_median", double_to_json(m.a_median)},
+                               {"b_median", double_to_json(m.b_median)}});
+    return Json{{"a_label", ab->a_label},
+                {"b_label", ab->b_label},
+                {"a_device", device_to_json(ab->a_device)},
+                {"a_run_id", ab->a_run_id},
+                {"confidence", double_to_json(ab->confidence)},
+                {"threshold", double_to_json(ab->threshold)},
+                {"metrics", std::move(metrics)}};
+}
+
 Json case_to_json(const CaseResult& case_result) {
     Json batches = Json::array();
     for (const auto& batch : case_result.batches) batches.push_back(batch_to_json(batch));
@@ -592,6 +615,34 @@ CaseResult case_from_json(const Reader& reader, const Json& object, const std::s
     return case_result;
 }
 
+std::optional<result::AbComparison> ab_from_json(const Reader& reader, const Json& document) {
+    if (!document.contains("ab") || document["ab"].is_null()) return std::nullopt;
+    const Json& object = document["ab"];
+    const std::string pointer = "/ab";
+    result::AbComparison ab;
+    ab.a_label = reader.string_at(object, pointer, "a_label");
+    ab.b_label = reader.string_at(object, pointer, "b_label");
+    ab.a_device = device_from_json(reader, reader.member(object, pointer, "a_device"), pointer + "/a_device");
+    ab.a_run_id = reader.string_at(object, pointer, "a_run_id");
+    ab.confidence = reader.double_at(object, pointer, "confidence");
+    ab.threshold = reader.double_at(object, pointer, "threshold");
+    reader.for_each_element(object, pointer, "metrics", [&](const Json& value, const std::string& here) {
+        result::AbMetric m;
+        m.case_name = reader.string_at(value, here, "case");
+        m.metric = reader.string_at(value, here, "metric");
+        m.verdict = reader.string_at(value, here, "verdict");
+        m.ratio = reader.double_at(value, here, "ratio");
+        m.ci_low = reader.double_at(value, here, "ci_low");
+        m.ci_high = reader.double_at(value, here, "ci_high");
+        m.coverage = reader.double_at(value, here, "coverage");
+        m.rounds = reader.u32_at(value, here, "rounds");
+        m.a_median = reader.double_at(value, here, "a_median");
+        m.b_median = reader.double_at(value, here, "b_median");
+        ab.metrics.push_back(m);
+    });
+    return ab;
+}
+
 std::optional<result::BaselineComparison> baseline_from_json(const Reader& reader, const Json& document) {
     if (!document.contains("baseline") || document["baseline"].is_null()) return std::nullopt;
     const Json& object = document["baseline"];
@@ -626,7 +677,8 @@ std::string results_to_json(const RunResult& run) {
                   {"asbench_version", run.asbench_version},
                   {"device", device_to_json(run.device)},
                   {"cases", std::move(cases)},
-                  {"baseline", baseline_to_json(run.baseline)}};
+                  {"baseline", baseline_to_json(run.baseline)},
+                  {"ab", ab_to_json(run.ab)}};
     // Invalid UTF-8 (a driver string, say) is replaced by U+FFFD rather than failing the report.
     return document.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
@@ -665,6 +717,7 @@ RunResult results_from_json(std::string_view text, const std::string& file_label
         run.cases.push_back(case_from_json(reader, value, here));
     });
     run.baseline = baseline_from_json(reader, document);
+    run.ab = ab_from_json(reader, document);
     return run;
 }
 

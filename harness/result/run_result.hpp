@@ -176,6 +176,27 @@ struct BaselineComparison {
     bool operator==(const BaselineComparison&) const = default;
 };
 
+// One metric of an A/B run: B's time over A's from interleaved rounds (measure/interleaved.hpp).
+struct AbMetric {
+    std::string case_name, metric;
+    std::string verdict;             // "slower", "faster", "same", "unresolved", "insufficient_data"
+    double ratio = 1;                // B / A
+    double ci_low = 0, ci_high = 0;  // interval of the ratio
+    double coverage = 0;             // its exact coverage
+    uint32_t rounds = 0;
+    double a_median = 0, b_median = 0;  // medians of the rounds' medians, seconds
+    bool operator==(const AbMetric&) const = default;
+};
+
+struct AbComparison {
+    std::string a_label, b_label;  // as the user named the sides (device, driver, environment)
+    DeviceIdentity a_device;       // B's is the run's
+    std::string a_run_id;          // side A's results are <run folder>/a/results.json
+    double confidence = 0.99, threshold = 0.01;
+    std::vector<AbMetric> metrics;
+    bool operator==(const AbComparison&) const = default;
+};
+
 struct RunResult {
     int schema_version = results_schema_version;
     std::string run_id;       // "YYYYmmdd-HHMMSS-<device>"
@@ -187,6 +208,7 @@ struct RunResult {
     DeviceIdentity device;
     std::vector<CaseResult> cases;
     std::optional<BaselineComparison> baseline;  // when the run was compared with one
+    std::optional<AbComparison> ab;              // an A/B run: this run is side B
 };
 
 std::string_view to_string(Verdict);
