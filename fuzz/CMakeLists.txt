@@ -7,6 +7,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 # Instrument the library under test too, so the fuzzer sees its coverage.
 target_compile_options(asb_model PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+target_compile_options(asb_json PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
 add_executable(fuzz_case_loader fuzz_case_loader.cpp)
 target_compile_options(fuzz_case_loader PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz_case_loader PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -1,58 +1,9 @@
-// A small strict JSON reader that parses into nlohmann::json and remembers where every value
-// and every object key starts (line:column, 1-based, columns counted in code points), keyed
-// by JSON pointer. Internal to the model stage: only the loader and its tests include it.
+// The position-tracking JSON reader is the JSON layer's (io/json_document.hpp); the model stage
+// keeps its old name for it.
 #pragma once
 
-#include <cstddef>
-#include <optional>
-#include <string>
-#include <string_view>
-#include <unordered_map>
-#include <vector>
+#include "io/json_document.hpp"
 
-#include <nlohmann/json.hpp>
-
-namespace asb::model::json {
-
-struct TextPosition {
-    int line = 1;
-    int column = 1;
-
-    bool operator==(const TextPosition&) const = default;
-};
-
-struct ReadError {
-    TextPosition position;
-    std::string pointer;  // of the duplicate member, or for syntax errors of the last value started
-    std::string message;
-};
-
-struct Document {
-    nlohmann::json root;
-    std::unordered_map<std::string, TextPosition> value_positions;  // pointer -> first character of the value
-    std::unordered_map<std::string, TextPosition>
-        key_positions;  // pointer -> opening quote of the member's key
-
-    // Position of the value at `pointer`, or of its nearest ancestor that has one.
-    TextPosition position_of(std::string_view pointer) const;
-    // Position of the key of the member at `pointer` (its value's when not a member).
-    TextPosition key_position_of(std::string_view pointer) const;
-};
-
-struct ReadResult {
-    std::optional<Document> document;  // set when the text is syntactically valid JSON
-    // A syntax error (at most one: reading stops there) and every duplicate key.
-    std::vector<ReadError> errors;
-};
-
-inline constexpr int max_nesting_depth = 256;
-
-// Strict RFC 8259 JSON: no comments, no trailing commas, UTF-8 only, duplicate keys are errors.
-ReadResult read_document(std::string_view text);
-
-// "~" -> "~0", "/" -> "~1".
-std::string escape_pointer_token(std::string_view token);
-std::string child_pointer(std::string_view parent, std::string_view key);
-std::string child_pointer(std::string_view parent, std::size_t index);
-
-}  // namespace asb::model::json
+namespace asb::model {
+namespace json = io::json;
+}  // namespace asb::model

@@ -1,4 +1,4 @@
-#include "model/json_document.hpp"
+#include "io/json_document.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -8,35 +8,9 @@
 #include <limits>
 #include <system_error>
 
-namespace asb::model::json {
+#include "io/text_format.hpp"
 
-std::string escape_pointer_token(std::string_view token) {
-    std::string out;
-    out.reserve(token.size());
-    for (char c : token) {
-        if (c == '~')
-            out += "~0";
-        else if (c == '/')
-            out += "~1";
-        else
-            out += c;
-    }
-    return out;
-}
-
-std::string child_pointer(std::string_view parent, std::string_view key) {
-    std::string out(parent);
-    out += '/';
-    out += escape_pointer_token(key);
-    return out;
-}
-
-std::string child_pointer(std::string_view parent, std::size_t index) {
-    std::string out(parent);
-    out += '/';
-    out += std::to_string(index);
-    return out;
-}
+namespace asb::io::json {
 
 namespace {
 
@@ -76,10 +50,7 @@ std::string describe_character(std::string_view text, std::size_t offset) {
     const auto c = static_cast<unsigned char>(text[offset]);
     if (c == '\n') return "a line break";
     if (c == '\t') return "a tab";
-    if (c < 0x20 || c == 0x7f) {
-        static constexpr char hex[] = "0123456789abcdef";
-        return std::string("control character 0x") + hex[c >> 4] + hex[c & 15];
-    }
+    if (c < 0x20 || c == 0x7f) return "control character 0x" + hex_digits(c, 2);
     if (c >= 0x80) return "a non-ASCII character";
     return std::string("'") + static_cast<char>(c) + "'";
 }
@@ -533,4 +504,4 @@ ReadResult read_document(std::string_view text) {
     return result;
 }
 
-}  // namespace asb::model::json
+}  // namespace asb::io::json
