@@ -2,6 +2,13 @@ add_library(asb_model STATIC
   case_model.cpp
   generator_specs.cpp
   case_loader.cpp
+  load_keys.cpp
+  load_values.cpp
+  load_geometry.cpp
+  load_structures.cpp
+  load_rays.cpp
+  load_sbt_check.cpp
+  load_cross_checks.cpp
   case_writer.cpp
   case_files.cpp
 )

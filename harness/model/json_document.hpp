@@ -1,5 +1,5 @@
-// The position-tracking JSON reader is the JSON layer's (io/json_document.hpp); the model stage
-// keeps its old name for it.
+// The position-tracking JSON reader is the JSON layer's (io/json_document.hpp); this keeps its
+// old name, which tests/model/test_json_document.cpp uses.
 #pragma once
 
 #include "io/json_document.hpp"

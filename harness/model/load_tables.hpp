@@ -10,14 +10,13 @@
 #include <string>
 #include <string_view>
 
+#include "io/name_table.hpp"
 #include "model/case_model.hpp"
 
 namespace asb::model {
 
-struct NamedValue {
-    std::string_view name;
-    uint32_t value;
-};
+using io::NamedValue;
+using io::name_of;
 
 inline constexpr NamedValue tier_names[] = {{"quick", static_cast<uint32_t>(Tier::quick)},
                                             {"full", static_cast<uint32_t>(Tier::full)},
@@ -90,13 +89,6 @@ inline constexpr NamedValue metric_names[] = {{"blas_build", static_cast<uint32_
                                               {"trace", static_cast<uint32_t>(Metric::trace)},
                                               {"serialization", static_cast<uint32_t>(Metric::serialization)},
                                               {"reference", static_cast<uint32_t>(Metric::reference)}};
-
-// The name of `value` in `table`, or "" when it has none.
-inline std::string_view name_of(std::span<const NamedValue> table, uint32_t value) {
-    for (const auto& entry : table)
-        if (entry.value == value) return entry.name;
-    return {};
-}
 
 struct VertexFormatInfo {
     VertexFormat format;

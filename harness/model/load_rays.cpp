@@ -1,0 +1,191 @@
+// Ray batches: explicit rays or a ray generator, and the ray and pipeline flags they trace with.
+#include <cmath>
+
+#include "io/text_format.hpp"
+#include "model/load_context.hpp"
+#include "model/load_tables.hpp"
+
+namespace asb::model::load {
+
+namespace {
+
+using io::format_number;
+
+void check_ray_flags(const Origin& o, const RayBatch& b) {
+    const auto count = [&](std::initializer_list<uint32_t> bits) {
+        int n = 0;
+        for (auto bit : bits) n += (b.flags & bit) ? 1 : 0;
+        return n;
+    };
+    using namespace ray_flag;
+    if (count({opaque, no_opaque, cull_opaque, cull_no_opaque}) > 1)
+        o.fail("/flags",
+               "at most one of the ray flags opaque, no_opaque, cull_opaque and cull_no_opaque may be set "
+               "(VUID-RuntimeSpirv-OpTraceRayKHR-06893)");
+    if ((b.flags & skip_triangles) && (b.flags & skip_aabbs))
+        o.fail("/flags",
+               "the ray flags skip_triangles and skip_aabbs must not be used together "
+               "(VUID-RuntimeSpirv-OpTraceRayKHR-06552)");
+    if (count({skip_triangles, cull_back_facing_triangles, cull_front_facing_triangles}) > 1)
+        o.fail("/flags",
+               "at most one of the ray flags skip_triangles, cull_back_facing_triangles and "
+               "cull_front_facing_triangles may be set (VUID-RuntimeSpirv-OpTraceRayKHR-06892)");
+    if ((b.flags & skip_triangles) && (b.pipeline_flags & pipeline_flag::skip_aabbs))
+        o.fail("/pipeline_flags",
+               "the ray flag skip_triangles must not be used with the pipeline flag skip_aabbs "
+               "(VUID-RuntimeSpirv-OpTraceRayKHR-06553)");
+    if ((b.flags & skip_aabbs) && (b.pipeline_flags & pipeline_flag::skip_triangles))
+        o.fail("/pipeline_flags",
+               "the ray flag skip_aabbs must not be used with the pipeline flag skip_triangles "
+               "(VUID-RuntimeSpirv-OpTraceRayKHR-06554)");
+}
+
+// Finite origin and direction, a non-zero direction, 0 <= tmin <= tmax.
+bool check_ray(const Value& v, const Ray& ray) {
+    bool ok = true;
+    for (const char* part : {"origin", "direction"}) {
+        const Vec3& vec = part[0] == 'o' ? ray.origin : ray.direction;
+        for (std::size_t i = 0; i < 3; ++i)
+            if (!std::isfinite(vec[i])) {
+                v[part][i].fail(
+                    std::string("ray ") + part + " component " + std::to_string(i) + " is " +
+                    format_number(vec[i]) +
+                    "; origin and direction must be finite (VUID-RuntimeSpirv-OpTraceRayKHR-06355)");
+                ok = false;
+            }
+    }
+    if (ok && ray.direction[0] == 0 && ray.direction[1] == 0 && ray.direction[2] == 0) {
+        v.fail_at("/direction", "the ray direction is zero; traversal is undefined for it");
+        ok = false;
+    }
+    const std::string tmin_sub = v.has("tmin") ? "/tmin" : "";
+    const std::string tmax_sub = v.has("tmax") ? "/tmax" : "";
+    if (!(ray.tmin >= 0)) {
+        v.fail_at(tmin_sub, "tmin must be non-negative and not NaN, found " + format_number(ray.tmin) +
+                                " (VUID-RuntimeSpirv-OpTraceRayKHR-06356)");
+        ok = false;
+    } else if (std::isnan(ray.tmax) || ray.tmax < ray.tmin) {
+        v.fail_at(tmax_sub, "tmax " + format_number(ray.tmax) + " must not be less than tmin " +
+                                format_number(ray.tmin) + " nor NaN (VUID-RuntimeSpirv-OpTraceRayKHR-06357)");
+        ok = false;
+    }
+    return ok;
+}
+
+std::optional<Ray> read_ray(const Value& v, std::optional<float> default_tmin,
+                            std::optional<float> default_tmax) {
+    if (!check_object(v, "ray", "a ray")) return std::nullopt;
+    Ray ray;
+    if (default_tmin) ray.tmin = *default_tmin;
+    if (default_tmax) ray.tmax = *default_tmax;
+    bool ok = true;
+    if (v.has("origin")) {
+        if (auto p = v["origin"].floats<3>("origin [x, y, z]", NonFinite::spelled))
+            ray.origin = *p;
+        else
+            ok = false;
+    }
+    if (v.has("direction")) {
+        if (auto d = v["direction"].floats<3>("direction [x, y, z]", NonFinite::spelled))
+            ray.direction = *d;
+        else
+            ok = false;
+    }
+    if (v.has("tmin")) {
+        if (auto x = v["tmin"].float32("tmin", NonFinite::spelled))
+            ray.tmin = *x;
+        else
+            ok = false;
+    }
+    if (v.has("tmax")) {
+        if (auto x = v["tmax"].float32("tmax", NonFinite::spelled))
+            ray.tmax = *x;
+        else
+            ok = false;
+    }
+    if (!ok || !check_ray(v, ray)) return std::nullopt;
+    return ray;
+}
+
+// The batch's rays: explicit, or a generator with the batch's tmin and tmax.
+void read_batch_rays(const Value& v, Origin& origin, RayBatch& batch) {
+    std::optional<float> batch_tmin, batch_tmax;
+    if (v.has("tmin")) batch_tmin = v["tmin"].float32("tmin", NonFinite::spelled);
+    if (v.has("tmax")) batch_tmax = v["tmax"].float32("tmax", NonFinite::spelled);
+    const bool has_rays = v.has("rays"), has_generator = v.has("generator");
+    if (has_rays == has_generator) {
+        v.fail("a ray batch takes exactly one of \"rays\" and \"generator\"");
+        origin.valid = false;
+        return;
+    }
+    if (has_rays) {
+        std::vector<Ray> rays;
+        v["rays"].for_each_element("rays (an array of ray objects)", [&](const Value& r) {
+            if (auto ray = read_ray(r, batch_tmin, batch_tmax))
+                rays.push_back(*ray);
+            else
+                origin.valid = false;
+        });
+        batch.rays = std::move(rays);
+        return;
+    }
+    auto call = read_generator(v["generator"], GeneratorUse::rays);
+    if (!call) {
+        origin.valid = false;
+        return;
+    }
+    batch.rays = std::move(*call);
+    batch.tmin = batch_tmin;
+    batch.tmax = batch_tmax;
+    const float tmin = batch_tmin.value_or(0.0f);
+    if (batch_tmin && !(*batch_tmin >= 0))
+        v.fail_at("/tmin", "tmin must be non-negative and not NaN, found " + format_number(*batch_tmin));
+    if (batch_tmax && (std::isnan(*batch_tmax) || *batch_tmax < tmin))
+        v.fail_at("/tmax", "tmax must not be less than tmin " + format_number(tmin) + " nor NaN, found " +
+                               format_number(*batch_tmax));
+}
+
+// cull_mask, sbt_offset, sbt_stride and miss_index: the other arguments of traceRayEXT.
+void read_trace_arguments(const Value& v, RayBatch& batch) {
+    if (v.has("cull_mask"))
+        if (auto x = v["cull_mask"].u32("cull_mask", 0, 255, "8 bits")) batch.cull_mask = *x;
+    if (v.has("sbt_offset"))
+        if (auto x = v["sbt_offset"].u32("sbt_offset", 0, 15, "GLSL uses only its 4 low bits"))
+            batch.sbt_offset = *x;
+    if (v.has("sbt_stride"))
+        if (auto x = v["sbt_stride"].u32("sbt_stride", 0, 15, "GLSL uses only its 4 low bits"))
+            batch.sbt_stride = *x;
+    if (v.has("miss_index"))
+        if (auto x = v["miss_index"].u32("miss_index", 0, 0xFFFF, "GLSL uses only its 16 low bits"))
+            batch.miss_index = *x;
+}
+
+}  // namespace
+
+void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v) {
+    if (!check_object(v, "ray_batch", "a ray batch")) return;
+    Origin origin{&s, v.pointer(), true};
+    RayBatch batch;
+    if (v.has("name")) {
+        if (auto name = read_name(v["name"], "the ray batch name"))
+            batch.name = *name;
+        else
+            origin.valid = false;
+    } else {
+        batch.name = "batch" + std::to_string(b.result.ray_batches.size());
+    }
+    read_batch_rays(v, origin, batch);
+    if (v.has("flags")) {
+        if (auto bits = v["flags"].flag_bits("ray flag", ray_flag_names)) batch.flags = *bits;
+    }
+    read_trace_arguments(v, batch);
+    if (v.has("pipeline_flags")) {
+        if (auto bits = v["pipeline_flags"].flag_bits("pipeline flag", pipeline_flag_names))
+            batch.pipeline_flags = *bits;
+    }
+    check_ray_flags(origin, batch);
+    b.result.ray_batches.push_back(std::move(batch));
+    b.batch_origins.push_back(origin);
+}
+
+}  // namespace asb::model::load
