@@ -10,6 +10,8 @@
 #include <tuple>
 #include <vector>
 
+#include "io/text_format.hpp"
+
 namespace asb::compare {
 
 namespace {
@@ -30,9 +32,7 @@ std::string num(double v) {
     return fmt("%.9g", v);
 }
 std::string hex(uint32_t v) {
-    char buf[16];
-    std::snprintf(buf, sizeof buf, "0x%x", v);
-    return buf;
+    return "0x" + io::hex_digits(v);
 }
 
 bool same_bits(float a, float b) {

@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 #include <stdexcept>
+
+#include "io/text_format.hpp"
 
 namespace asb::runner {
 namespace {
@@ -15,17 +16,6 @@ std::string lower(std::string s) {
 }
 
 }  // namespace
-
-std::string hex_string(const uint8_t* bytes, size_t n) {
-    static constexpr char digits[] = "0123456789abcdef";
-    std::string s;
-    s.reserve(2 * n);
-    for (size_t i = 0; i < n; ++i) {
-        s += digits[bytes[i] >> 4];
-        s += digits[bytes[i] & 0xF];
-    }
-    return s;
-}
 
 std::string baseline_key(const vk::Capabilities& caps) {
     // llvmpipe's device name carries the LLVM version and vector width; the driver name is the device.
@@ -51,7 +41,7 @@ result::DeviceIdentity identity_of(const vk::Capabilities& caps) {
     id.vendor_id = caps.vendor_id;
     id.device_id = caps.device_id;
     id.api_version = caps.api_version;
-    id.driver_uuid = hex_string(caps.driver_uuid, VK_UUID_SIZE);
+    id.driver_uuid = io::hex_bytes(caps.driver_uuid);
     id.baseline_key = baseline_key(caps);
     return id;
 }
@@ -89,8 +79,8 @@ std::string pipeline_cache_file_name(const vk::Capabilities& caps, const vk::Dev
     const std::string enabled = std::string(features.ray_query ? "q" : "") +
                                 (features.maintenance1 ? "m" : "") + (features.primitive_culling ? "c" : "") +
                                 (features.position_fetch ? "p" : "");
-    return "pipelines-" + baseline_key(caps) + "-" + hex_string(caps.device_uuid, VK_UUID_SIZE) +
-           "-features-" + (enabled.empty() ? "none" : enabled) + ".bin";
+    return "pipelines-" + baseline_key(caps) + "-" + io::hex_bytes(caps.device_uuid) + "-features-" +
+           (enabled.empty() ? "none" : enabled) + ".bin";
 }
 
 DeviceSession::DeviceSession(const vk::Instance& instance, const vk::Instance::PhysicalDevice& physical,

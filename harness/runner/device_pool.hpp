@@ -79,9 +79,6 @@ class DevicePool {
     std::map<vk::DeviceFeatures, std::unique_ptr<DeviceSession>> sessions_;
 };
 
-// Lower-case hexadecimal of bytes (UUIDs in names and reports).
-std::string hex_string(const uint8_t* bytes, size_t n);
-
 // A file-name-safe key of a device and driver: "<device>-<driver-version>".
 std::string baseline_key(const vk::Capabilities& caps);
 

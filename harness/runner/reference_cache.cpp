@@ -6,22 +6,14 @@
 #include <iterator>
 
 #include "io/atomic_file.hpp"
+#include "io/text_format.hpp"
 
 namespace asb::runner {
-namespace {
-
-std::string hex64(uint64_t v) {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-    return buf;
-}
-
-}  // namespace
 
 reference::ExpectedBatch ReferenceCache::get(const reference::SceneState& state, const scene::RayBatch& batch,
                                              const reference::TraceOptions& options) {
     uint64_t key = reference::content_key(state, batch, options);
-    auto path = dir_.empty() ? std::filesystem::path() : dir_ / (hex64(key) + ".bin");
+    auto path = dir_.empty() ? std::filesystem::path() : dir_ / (io::hex_digits(key, 16) + ".bin");
     if (!path.empty()) {
         std::ifstream in(path, std::ios::binary);
         if (in) {

@@ -1,6 +1,7 @@
 // The last step of a case (runner/case_steps.hpp): stress metrics over its batches and the verdict.
 #include <cstdio>
 
+#include "io/text_format.hpp"
 #include "runner/case_steps.hpp"
 
 namespace asb::runner {
@@ -9,8 +10,7 @@ namespace {
 // A stress case's error statistics and violation counts over all its batches, as metrics
 // "stress:<series>/<what>:<x>" that the report plots against x.
 void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, result::CaseResult& r) {
-    char x[32];
-    std::snprintf(x, sizeof x, "%.9g", point.x);
+    const std::string x = io::format_number(point.x);  // finite: the loader checks
     auto key = [&](const char* what) { return "stress:" + point.series + "/" + what + ":" + x; };
     uint64_t failures = 0, watertight = 0;
     double t_max_ulps = 0, t_p99_ulps = 0, bary_max_abs = 0;

@@ -2,6 +2,7 @@
 // builds, and the TLAS build (runner/case_steps.hpp).
 #include <algorithm>
 
+#include "io/text_format.hpp"
 #include "runner/case_steps.hpp"
 
 namespace asb::runner {
@@ -48,8 +49,8 @@ void serialize(CaseContext& ctx, const scene::Blas& sb, DeviceBlas& db) {
     ctx.result.facts["serialization:" + sb.name] =
         std::string("driver UUID in header ") +
         (ser.header_driver_uuid_matches ? "matches"
-                                        : "DIFFERS (header " + hex_string(ser.header_driver_uuid, VK_UUID_SIZE) +
-                                              ", device " + hex_string(caps.driver_uuid, VK_UUID_SIZE) + ")") +
+                                        : "DIFFERS (header " + io::hex_bytes(ser.header_driver_uuid) + ", device " +
+                                              io::hex_bytes(caps.driver_uuid) + ")") +
         ", size field " + (ser.header_size_matches ? "matches" : "DIFFERS") + ", compatibility " +
         (ser.compatible ? "COMPATIBLE" : "INCOMPATIBLE");
     if (!ser.header_driver_uuid_matches || !ser.header_size_matches || !ser.compatible)

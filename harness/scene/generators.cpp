@@ -4,9 +4,9 @@
 #include <cmath>
 #include <numeric>
 #include <queue>
-#include <sstream>
 #include <unordered_map>
 
+#include "io/text_format.hpp"
 #include "scene/numeric.hpp"
 #include "scene/random.hpp"
 
@@ -24,11 +24,9 @@ bool finite(const Vec3& v) {
     return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// Parameters in messages with every digit a double has.
 std::string format_number(double value) {
-    std::ostringstream out;
-    out.precision(17);
-    out << value;
-    return out.str();
+    return io::format_number(value, 17);
 }
 
 // ---------------------------------------------------------------------------------------------
