@@ -116,8 +116,10 @@ class Loader {
         }
     }
 
-    // include, geometries, blases, tlas (instances; the rest only in the case), ray_batches.
+    // $schema, include, geometries, blases, tlas (instances; the rest only in the case), ray_batches.
     void read_contents(const Source& s, const Value& object, bool is_case) {
+        // Where editors find the schema: any string, otherwise ignored.
+        if (object.has("$schema")) object["$schema"].string("the $schema reference");
         if (object.has("include")) read_includes(s, object["include"]);
         if (object.has("geometries")) {
             object["geometries"].for_each_element("geometries (an array of geometry objects)",

@@ -9,10 +9,13 @@ namespace asb::model {
 
 namespace {
 
-constexpr std::string_view case_keys[] = {"name",    "description", "tags",   "tier", "requires",
-                                          "include", "geometries",  "blases", "tlas", "ray_batches",
-                                          "sbt",     "check",       "stress"};
-constexpr std::string_view include_file_keys[] = {"include", "geometries", "blases", "tlas", "ray_batches"};
+// "$schema" lets editors find cases/schema.json; the loader only checks it is a string. Last, so
+// that the "expected one of" lists read as they did before it.
+constexpr std::string_view case_keys[] = {"name",    "description", "tags",   "tier",   "requires",
+                                          "include", "geometries",  "blases", "tlas",   "ray_batches",
+                                          "sbt",     "check",       "stress", "$schema"};
+constexpr std::string_view include_file_keys[] = {"include", "geometries",  "blases",
+                                                  "tlas",    "ray_batches", "$schema"};
 constexpr std::string_view include_tlas_keys[] = {"instances"};
 constexpr std::string_view triangle_geometry_keys[] = {
     "name",          "type",       "positions", "indices", "generator", "mesh",       "vertex_format",

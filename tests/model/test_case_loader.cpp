@@ -219,6 +219,24 @@ TEST(Loader, AllowUpdateWithoutUpdatesIsFine) {
     EXPECT_TRUE(result.value) << all_messages(result);
 }
 
+// "$schema" is for editors: any string is accepted and changes nothing; anything else is an
+// error at its value, like every other wrong type.
+TEST(Loader, SchemaReferenceIsAcceptedAndIgnored) {
+    const std::string body = R"("name": "s",
+      "geometries": [{"name": "tri", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}]})";
+    const auto with = load_case_text("{\"$schema\": \"../schema.json\", " + body, "s.json", ".");
+    const auto without = load_case_text("{" + body, "s.json", ".");
+    ASSERT_TRUE(with.value) << all_messages(with);
+    ASSERT_TRUE(without.value) << all_messages(without);
+    EXPECT_TRUE(*with.value == *without.value);
+
+    const auto wrong = load_case_text("{\n  \"$schema\": true,\n  " + body, "s.json", ".");
+    EXPECT_FALSE(wrong.value);
+    ASSERT_EQ(wrong.errors.size(), 1u) << all_messages(wrong);
+    EXPECT_EQ(format_diagnostic(wrong.errors[0]),
+              "s.json:2:14: error: /$schema: expected the $schema reference (a string), found true");
+}
+
 TEST(Loader, GarbageNeverThrows) {
     const std::string inputs[] = {"\x00\x01",
                                   "{\"geometries\": [{}]}",

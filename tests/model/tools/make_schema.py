@@ -48,6 +48,7 @@ def enum_list(values, desc=None):
     if desc: d["description"]=desc
     return d
 name={"$ref":"#/$defs/name"}
+schema_ref={"type":"string","description":"the path or URL of this schema, for editors; the loader ignores its value"}
 u32={"type":"integer","minimum":0,"maximum":4294967295}
 num_special={"oneOf":[{"type":"number"},{"enum":["nan","inf","-inf"]}]}
 vec3={"type":"array","items":{"type":"number"},"minItems":3,"maxItems":3}
@@ -76,7 +77,7 @@ defs={
  "transform_parts":obj({"translate":vec3,"rotate_degrees":dict(vec3,description="XYZ Euler angles: about x first, then y, then z"),
                         "scale":{"oneOf":[{"type":"number"},vec3]}},desc="translate * rotate * scale"),
  "case":obj({
-   "name":name,"description":{"type":"string"},"tags":{"type":"array","items":name},
+   "$schema":schema_ref,"name":name,"description":{"type":"string"},"tags":{"type":"array","items":name},
    "tier":{"enum":["quick","full","stress","perf"]},
    "requires":enum_list(["ray_tracing_pipeline","ray_query","position_fetch","ray_tracing_maintenance1","primitive_culling","host_commands"]),
    "include":{"type":"array","items":{"type":"string"},"description":"files whose geometries, blases, tlas.instances and ray_batches come first"},
@@ -85,7 +86,7 @@ defs={
    "tlas":ref("tlas"),
    "ray_batches":{"type":"array","items":ref("ray_batch")},
    "sbt":ref("sbt"),"check":ref("check"),"stress":ref("stress")}, desc="an asbench case"),
- "include_file":obj({"include":{"type":"array","items":{"type":"string"}},
+ "include_file":obj({"$schema":schema_ref,"include":{"type":"array","items":{"type":"string"}},
    "geometries":{"type":"array","items":ref("geometry")},"blases":{"type":"array","items":ref("blas")},
    "tlas":ref("include_tlas"),"ray_batches":{"type":"array","items":ref("ray_batch")}},desc="a file named by include"),
  "include_tlas":obj({"instances":{"type":"array","items":ref("instance_entry")}}),
@@ -135,7 +136,7 @@ defs={
  "hit_group":obj({"closest_hit":{"type":"boolean"},"any_hit":{"type":"boolean"},
    "any_hit_action":{"enum":["accept","ignore","terminate","ignore_even_primitives"]},"intersection":{"type":"boolean"}}),
  "check":obj({"probes":enum_list(["hit","builtins","any_hit_log"]),"apis":enum_list(["pipeline","ray_query"]),
-   "timed":enum_list(["blas_build","tlas_build","compaction","update","trace","serialization"]),
+   "timed":enum_list(["blas_build","tlas_build","compaction","update","trace","serialization","reference"]),
    "reference_sample":{"type":"integer","minimum":1,"maximum":4294967295},"tolerances":ref("tolerances")}),
  "stress":obj({"series":name,"x":{"type":"number"}},required=["series","x"],
    desc="a point of a stress series: metrics stress:<series>/<what>:<x> are plotted against x"),
