@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "io/json_double.hpp"
+#include "io/json_pointer.hpp"
 #include "report/detail.hpp"
 #include "report/report.hpp"
 
@@ -256,20 +257,6 @@ Json case_to_json(const CaseResult& case_result) {
 
 // ---- reading ----
 
-std::string escape_pointer_token(std::string_view token) {
-    std::string escaped;
-    for (char c : token) {
-        if (c == '~') {
-            escaped += "~0";
-        } else if (c == '/') {
-            escaped += "~1";
-        } else {
-            escaped += c;
-        }
-    }
-    return escaped;
-}
-
 std::string type_name(const Json& value) {
     if (value.is_number_unsigned()) return "unsigned integer";
     if (value.is_number_integer()) return "integer";
@@ -283,8 +270,7 @@ class Reader {
     explicit Reader(const std::string& file_label) : file_label_(file_label) {}
 
     [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
-        throw std::runtime_error(file_label_ + ": " + (pointer.empty() ? std::string("/") : pointer) + ": " +
-                                 what);
+        throw io::json::FieldError(file_label_, pointer, what);
     }
 
     // A member that must be present.
@@ -385,10 +371,10 @@ class Reader {
     }
 
     static std::string child(const std::string& pointer, std::string_view key) {
-        return pointer + "/" + escape_pointer_token(key);
+        return io::json::child_pointer(pointer, key);
     }
     static std::string index(const std::string& pointer, std::size_t i) {
-        return pointer + "/" + std::to_string(i);
+        return io::json::child_pointer(pointer, i);
     }
 
   private:
