@@ -4,6 +4,7 @@ add_library(asb_cli STATIC
   locations.cpp
   case_selection.cpp
   cmd_run.cpp
+  cmd_compare.cpp
   cmd_baseline.cpp
   cmd_results.cpp)
 target_include_directories(asb_cli PUBLIC ${CMAKE_SOURCE_DIR}/harness)

@@ -31,6 +31,25 @@ struct RunArgs {
 };
 int cmd_run(const RunArgs& args);
 
+struct CompareArgs {
+    std::vector<std::string> cases;
+    std::string tier = "quick";
+    std::vector<std::string> filters;
+    std::string shard;
+    std::string a_device, b_device, a_name, b_name;
+    std::vector<std::string> a_env, b_env;  // NAME=VALUE
+    std::string a_cgroup, b_cgroup;
+    double confidence = 0.99;
+    double threshold = 0.01;
+    double target_error = 0.01;  // half width of the ratio's interval, in logs
+    uint32_t max_rounds = 200;
+    double time_budget = 4.0;    // seconds of rounds per metric and side
+    int rewarm = -1;
+    bool strict = false;
+    std::string reports_dir, cache_dir, spirv_dir;
+};
+int cmd_compare(const CompareArgs& args);
+
 struct BaselineUpdateArgs {
     std::vector<std::string> runs;  // results.json files or run folders, oldest first
     std::string baselines_dir, output;

@@ -91,6 +91,46 @@ int main(int argc, char** argv) {
     merge->add_option("results", merge_inputs, "results.json files or run folders of the shards")->required();
     merge->add_option("--reports", merge_reports, "reports folder")->capture_default_str();
 
+    CompareArgs ca;
+    auto* compare = app.add_subcommand(
+        "compare", "A against B now: the same cases on two devices, drivers or environments, timed in interleaved rounds");
+    compare->add_option("cases", ca.cases, "case files or folders (default: the cases folder)");
+    compare->add_option("--tier", ca.tier, "quick, full, stress, perf or all")
+        ->check(CLI::IsMember({"quick", "full", "stress", "perf", "all"}))
+        ->capture_default_str();
+    compare->add_option("--filter", ca.filters, "only cases whose name matches this glob (repeatable)");
+    compare->add_option("--shard", ca.shard, "shard K of N of the selected cases");
+    compare->add_option("--a-device", ca.a_device, "side A's device (index or name substring)");
+    compare->add_option("--b-device", ca.b_device, "side B's device (index or name substring)");
+    compare->add_option("--a-env", ca.a_env, "NAME=VALUE in side A's environment, e.g. VK_DRIVER_FILES=... (repeatable)");
+    compare->add_option("--b-env", ca.b_env, "NAME=VALUE in side B's environment, e.g. LP_NUM_THREADS=1 (repeatable)");
+    compare->add_option("--a-cgroup", ca.a_cgroup, "a cgroup folder side A's worker joins (cgroup v1 cpu: to slow it)");
+    compare->add_option("--b-cgroup", ca.b_cgroup, "a cgroup folder side B's worker joins");
+    compare->add_option("--a-name", ca.a_name, "side A's label in reports");
+    compare->add_option("--b-name", ca.b_name, "side B's label in reports");
+    compare->add_option("--confidence", ca.confidence, "of the ratio's interval")
+        ->check(finite_range(0.5, 0.9999))
+        ->capture_default_str();
+    compare->add_option("--threshold", ca.threshold, "relative difference that makes B slower or faster")
+        ->check(finite_range(0.0, 10.0))
+        ->capture_default_str();
+    compare->add_option("--target-error", ca.target_error, "half width of the ratio's interval (in logs) to stop at")
+        ->check(finite_range(1e-4, 1.0))
+        ->capture_default_str();
+    compare->add_option("--max-rounds", ca.max_rounds, "rounds per metric at most")
+        ->check(CLI::Range(8u, 100000u))
+        ->capture_default_str();
+    compare->add_option("--time-budget", ca.time_budget, "seconds of rounds per metric and side")
+        ->check(finite_range(0.0, 3600.0))
+        ->capture_default_str();
+    compare->add_option("--rewarm", ca.rewarm,
+                        "untimed submissions before each round (default: 1 on a GPU, whose clocks fall while the other side works; 0 on a CPU)")
+        ->check(CLI::Range(0, 100));
+    compare->add_flag("--strict", ca.strict, "SHOULD rules fail instead of warn");
+    compare->add_option("--reports", ca.reports_dir, "reports folder (default: reports)");
+    compare->add_option("--cache-dir", ca.cache_dir, "reference-result and pipeline cache");
+    compare->add_option("--spirv-dir", ca.spirv_dir, "compiled probes");
+
     BaselineUpdateArgs ba;
     auto* base = app.add_subcommand("baseline", "Manage baselines");
     base->require_subcommand(1);
@@ -123,6 +163,7 @@ int main(int argc, char** argv) {
         if (*devices) return cmd_devices();
         if (*validate) return cmd_validate(validate_files);
         if (*run) return cmd_run(ra);
+        if (*compare) return cmd_compare(ca);
         if (*rep) return cmd_report(report_inputs, report_out);
         if (*merge) return cmd_merge(merge_inputs, merge_reports);
         if (*update) return cmd_baseline_update(ba);

@@ -38,7 +38,8 @@ std::pair<DeviceProbe, DeviceProbe> Interleaver::probe() {
     return {a_.probe(), b_.probe()};
 }
 
-void Interleaver::next_rounds(Turn& a, Turn& b, InterleavedCase& out, const volatile std::sig_atomic_t& stop) {
+void Interleaver::next_rounds(const std::string& case_name, Turn& a, Turn& b, InterleavedCase& out,
+                              const volatile std::sig_atomic_t& stop) {
     const std::string metric = a.metric;
     const auto start = std::chrono::steady_clock::now();
     std::vector<double> log_ratios, a_medians, b_medians;
@@ -47,8 +48,11 @@ void Interleaver::next_rounds(Turn& a, Turn& b, InterleavedCase& out, const vola
         a_medians.push_back(measure::median_of(a.samples));
         b_medians.push_back(measure::median_of(b.samples));
         const measure::RatioEstimate estimate = measure::estimate_ratio(log_ratios, options_);
-        const bool more = measure::wants_more_rounds(estimate, options_) && seconds_since(start) < metric_seconds_;
-        if (!more) out.metrics.push_back(row_of(cases_.at(0).second.name, metric, estimate, a_medians, b_medians));
+        // The time limit never cuts a metric below the rounds an interval needs (as a steady-state
+        // timing always takes its minimum repetitions).
+        const bool more = measure::wants_more_rounds(estimate, options_) &&
+                          (estimate.rounds < options_.min_rounds || seconds_since(start) < metric_seconds_);
+        if (!more) out.metrics.push_back(row_of(case_name, metric, estimate, a_medians, b_medians));
         // A's turn, then B's: each works alone, until its next round or the end of the case.
         a = a_.next_turn(more, stop);
         b = b_.next_turn(more, stop);
@@ -63,9 +67,7 @@ InterleavedCase Interleaver::run(size_t index, const volatile std::sig_atomic_t&
     while (a.round || b.round) {
         if (stop) break;
         if (a.round && b.round && a.metric == b.metric) {
-            const size_t before = out.metrics.size();
-            next_rounds(a, b, out, stop);
-            if (out.metrics.size() > before) out.metrics.back().case_name = cases_.at(index).second.name;
+            next_rounds(cases_.at(index).second.name, a, b, out, stop);
             continue;
         }
         // The sides are at different points (one skipped or failed a step the other timed): each

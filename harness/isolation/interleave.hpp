@@ -35,7 +35,8 @@ class Interleaver {
 
   private:
     // Rounds of one metric until the ratio is known well enough or its time is spent.
-    void next_rounds(Turn& a, Turn& b, InterleavedCase& out, const volatile std::sig_atomic_t& stop_requested);
+    void next_rounds(const std::string& case_name, Turn& a, Turn& b, InterleavedCase& out,
+                     const volatile std::sig_atomic_t& stop_requested);
 
     const std::vector<std::pair<std::filesystem::path, model::Case>>& cases_;
     CaseWorker a_, b_;

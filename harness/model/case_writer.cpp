@@ -428,6 +428,14 @@ std::string case_to_json_text(const Case& c) {
     write_enum_list(w, "apis", api_names, c.check.apis);
     write_enum_list(w, "timed", metric_names, c.check.timed);
     if (c.check.reference_sample) w.member_u("reference_sample", *c.check.reference_sample);
+    if (c.check.isolated_timings) {
+        w.key("isolated_timings");
+        w.boolean(true);
+    }
+    if (c.check.regression_threshold) {
+        w.key("regression_threshold");
+        w.number(*c.check.regression_threshold);
+    }
     w.key("tolerances");
     w.begin_object();
     if (c.check.tolerances.k_pos) {

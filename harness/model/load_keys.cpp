@@ -43,7 +43,8 @@ constexpr std::string_view ray_batch_keys[] = {"name",       "rays",       "gene
 constexpr std::string_view ray_keys[] = {"origin", "direction", "tmin", "tmax"};
 constexpr std::string_view sbt_keys[] = {"hit_groups", "miss_shaders"};
 constexpr std::string_view hit_group_keys[] = {"closest_hit", "any_hit", "any_hit_action", "intersection"};
-constexpr std::string_view check_keys[] = {"probes", "apis", "timed", "reference_sample", "tolerances"};
+constexpr std::string_view check_keys[] = {"probes",     "apis",           "timed", "reference_sample",
+                                           "tolerances", "isolated_timings", "regression_threshold"};
 constexpr std::string_view tolerances_keys[] = {"k_pos", "t_abs", "bary_abs", "strict"};
 constexpr std::string_view stress_keys[] = {"series", "x"};
 

@@ -89,6 +89,15 @@ void read_check(CaseBuilder& b, const Value& v) {
     if (v.has("reference_sample"))
         if (auto x = v["reference_sample"].u32("reference_sample", 1)) c.reference_sample = *x;
     if (v.has("tolerances")) read_tolerances(v["tolerances"], c.tolerances);
+    if (v.has("isolated_timings"))
+        if (auto x = v["isolated_timings"].boolean("isolated_timings")) c.isolated_timings = *x;
+    if (v.has("regression_threshold"))
+        if (auto x = v["regression_threshold"].number("regression_threshold", NonFinite::rejected)) {
+            if (*x > 0 && *x <= 10)
+                c.regression_threshold = *x;
+            else
+                v["regression_threshold"].fail("regression_threshold is a relative change in (0, 10] (0.05 is 5%)");
+        }
 }
 
 // A stress point: the series it belongs to (a name) and its finite x.

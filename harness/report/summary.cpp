@@ -151,6 +151,26 @@ std::string changes_section(const RunResult& run) {
     return out + (changes.size() == uninformative || uninformative > 0 ? ".\n" : "");
 }
 
+std::string ab_section(const RunResult& run) {
+    if (!run.ab) return {};
+    const auto& ab = *run.ab;
+    std::string out = "## A/B: B over A\n\n- A: " + inline_text(ab.a_label) + " (" + inline_text(ab.a_device.name) +
+                      ", driver " + inline_text(ab.a_device.driver_version) + "; results in a/results.json)\n- B: " +
+                      inline_text(ab.b_label) + " (this run)\n- " + detail::format_double("%.3g", 100 * ab.confidence) +
+                      "% intervals from interleaved rounds; slower or faster beyond " +
+                      detail::format_double("%.3g", 100 * ab.threshold) + "%\n\n";
+    if (ab.metrics.empty()) return out + "No metric was timed by both sides.\n\n";
+    out += "| Case | Metric | A median | B median | B/A | Interval | Rounds | Verdict |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& m : ab.metrics) {
+        std::string verdict = m.verdict == "slower" ? "**slower**" : m.verdict;
+        out += "| " + cell(m.case_name) + " | " + cell(m.metric) + " | " + detail::format_seconds(m.a_median) + " | " +
+               detail::format_seconds(m.b_median) + " | " + detail::format_double("%.4f", m.ratio) + " | " +
+               detail::format_double("%.4f", m.ci_low) + " .. " + detail::format_double("%.4f", m.ci_high) + " | " +
+               std::to_string(m.rounds) + " | " + verdict + " |\n";
+    }
+    return out + "\n";
+}
+
 }  // namespace
 
 std::string summary_markdown(const RunResult& run) {
@@ -169,6 +189,7 @@ std::string summary_markdown(const RunResult& run) {
     const std::string counts = detail::verdict_counts(run.cases);
     out += "- Cases: " + std::to_string(run.cases.size()) + (counts.empty() ? "" : ": " + counts) + "\n\n";
     out += attention_section(run);
+    out += ab_section(run);
     out += cases_table(run);
     out += changes_section(run);
     return out;

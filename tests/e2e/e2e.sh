@@ -3,6 +3,12 @@
 #   e2e.sh ASBENCH SOURCE_DIR TEST_NAME
 source "$(dirname "$0")/../asbench_script.sh"
 
+# timed_case FILE: a small grid whose BLAS build and trace are timed.
+timed_case() {
+  mkdir -p "$(dirname "$1")"
+  printf '{"name": "ab", "tier": "perf", "tags": ["perf", "order.as_generated"], "geometries": [{"name": "grid", "generator": {"kind": "grid", "nx": 40, "ny": 40}}], "blases": [{"name": "grid", "geometries": ["grid"]}], "ray_batches": [{"name": "rays", "generator": {"kind": "ortho_grid", "width": 256, "height": 256}}], "check": {"timed": ["blas_build", "trace"], "reference_sample": 1024}}\n' >"$1"
+}
+
 case "$name" in
   devices)
     run devices
@@ -111,6 +117,47 @@ EOF_PY
       --reports "$work/r" --cache-dir "$work/c" -q
     [ "$rc" -eq 0 ] || fail "the CI stress subset does not match the lavapipe baseline (exit $rc): $out"
     grep -q '"stress:' "$work/r/latest/results.json" || fail "no stress metrics were recorded"
+    ;;
+  compare_same_device_contains_one)
+    # A against itself: every timed metric gets a ratio from at least 8 interleaved rounds, whose
+    # interval holds 1 (a 50% threshold: a chance "slower" must not fail this test).
+    timed_case "$work/cases/ab.json"
+    run compare "$work/cases/ab.json" --tier all --threshold 0.5 --time-budget 1 --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "compare of a device with itself exited $rc: $out"
+    [ -f "$work/r/latest/a/results.json" ] || fail "no side A results"
+    python3 - "$work/r/latest/results.json" <<'EOF_PY' || fail "the A/B comparison is not as it should be: $out"
+import json, sys
+r = json.load(open(sys.argv[1]))
+ab = r["ab"]
+metrics = {m["metric"]: m for m in ab["metrics"]}
+if sorted(metrics) != ["blas_build:grid", "trace:rays"]: sys.exit(f"metrics {sorted(metrics)}")
+for m in metrics.values():
+    if m["rounds"] < 8: sys.exit(f"{m['metric']}: {m['rounds']} rounds")
+    if not (0.5 < m["ratio"] < 2): sys.exit(f"{m['metric']}: ratio {m['ratio']}")
+    if m["verdict"] in ("slower", "faster"): sys.exit(f"{m['metric']}: {m['verdict']}")
+if r["cases"][0]["verdict"] != "passed": sys.exit(r["cases"][0]["verdict"])
+EOF_PY
+    ;;
+  compare_throttled_b_is_slower)
+    # B's worker in a cgroup held to 10% of one CPU: far slower, a regression everywhere.
+    group=/sys/fs/cgroup/cpu/asbench-e2e-$$
+    mkdir "$group" 2>/dev/null || { echo "SKIP: no writable cgroup v1 cpu controller"; exit 77; }
+    trap 'rmdir "$group" 2>/dev/null; rm -rf "$work"' EXIT
+    echo 10000 >"$group/cpu.cfs_period_us" && echo 1000 >"$group/cpu.cfs_quota_us" || fail "cannot set the quota"
+    timed_case "$work/cases/ab.json"
+    run compare "$work/cases/ab.json" --tier all --b-cgroup "$group" --time-budget 1 --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 1 ] || fail "a throttled B must regress (exit 1), got $rc: $out"
+    python3 - "$work/r/latest" <<'EOF_PY' || fail "the regression does not show: $out"
+import json, sys, xml.dom.minidom
+r = json.load(open(sys.argv[1] + "/results.json"))
+trace = [m for m in r["ab"]["metrics"] if m["metric"] == "trace:rays"][0]
+if trace["verdict"] != "slower" or trace["ratio"] < 2 or trace["ci_low"] <= 1: sys.exit(str(trace))
+case = r["cases"][0]
+if case["verdict"] != "regressed": sys.exit(case["verdict"])
+if not any(c["metric"] == "trace:rays" and c["regression"] for c in case["changes"]): sys.exit(str(case["changes"]))
+failures = xml.dom.minidom.parse(sys.argv[1] + "/junit.xml").getElementsByTagName("failure")
+if not failures or failures[0].getAttribute("type") != "regression": sys.exit("no regression failure in junit.xml")
+EOF_PY
     ;;
   *)
     fail "unknown test $name"

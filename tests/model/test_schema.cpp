@@ -48,6 +48,7 @@ const std::set<std::string> supported_keywords = {"$schema",
                                                   "minItems",
                                                   "maxItems",
                                                   "minimum",
+                                                  "exclusiveMinimum",
                                                   "maximum",
                                                   "oneOf",
                                                   "anyOf",
@@ -129,6 +130,8 @@ class SchemaChecker {
         if (v.is_number()) {
             if (schema.contains("minimum") && v.get<double>() < schema["minimum"].get<double>())
                 out.push_back(ptr + ": below minimum");
+            if (schema.contains("exclusiveMinimum") && v.get<double>() <= schema["exclusiveMinimum"].get<double>())
+                out.push_back(ptr + ": not above exclusiveMinimum");
             if (schema.contains("maximum") && v.get<double>() > schema["maximum"].get<double>())
                 out.push_back(ptr + ": above maximum");
         }

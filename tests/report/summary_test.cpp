@@ -102,6 +102,23 @@ TEST(SummaryMarkdown, ChangesAgainstBaseline) {
     EXPECT_TRUE(contains(summary_markdown(run), "No change against the baseline."));
 }
 
+TEST(SummaryMarkdown, AbRunShowsEveryRatio) {
+    auto run = make_full_run();
+    result::AbComparison ab;
+    ab.a_label = "default device";
+    ab.b_label = "LP_NUM_THREADS=1";
+    ab.a_device = run.device;
+    ab.metrics.push_back({"grid", "trace:rays", "slower", 1.94, 1.9, 1.99, 0.992, 12, 0.1, 0.194});
+    ab.metrics.push_back({"grid", "blas_build:grid", "unresolved", 1.001, 0.98, 1.02, 0.992, 30, 0.01, 0.01001});
+    run.ab = ab;
+    const auto markdown = summary_markdown(run);
+    EXPECT_TRUE(contains(markdown, "## A/B: B over A\n\n- A: default device (llvmpipe")) << markdown;
+    EXPECT_TRUE(contains(markdown, "| grid | trace:rays | 0.1 s | 0.194 s | 1.9400 | 1.9000 .. 1.9900 | 12 | **slower** |"))
+        << markdown;
+    EXPECT_TRUE(contains(markdown, "| grid | blas_build:grid | 0.01 s | 0.01 s | 1.0010 | 0.9800 .. 1.0200 | 30 | unresolved |"))
+        << markdown;
+}
+
 TEST(SummaryMarkdown, CellsCannotBreakTheTable) {
     auto run = make_full_run();
     run.cases[0].name = "pipe|and\nnewline";
