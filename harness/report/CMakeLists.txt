@@ -4,7 +4,14 @@ add_library(asb_report STATIC
   results_json.cpp
   summary.cpp
   junit.cpp
-  html.cpp
+  html_page.cpp
+  html_text.cpp
+  html_summary.cpp
+  html_timings.cpp
+  html_stress.cpp
+  html_sizes.cpp
+  html_tables.cpp
+  html_assets.cpp
   folder.cpp
   run_folder.cpp
   merge.cpp

@@ -1,28 +1,44 @@
 #!/usr/bin/env python3
 """Opens asbench's report.html in headless Chromium and checks what a person would see.
 
-    browser_report.py report|self-check ASBENCH SOURCE_DIR OUTPUT_DIR
+    browser_report.py report ASBENCH SOURCE_DIR OUTPUT_DIR
+    browser_report.py self-check ASBENCH SOURCE_DIR OUTPUT_DIR
+    browser_report.py check-page PAGE OUTPUT_DIR RESULTS_JSON...
 
-report: runs a handful of cases on the default device (lavapipe in CI) twice, takes the one-run
-page of the first run and, from `asbench report`, a page comparing both runs. Each page is loaded
-in headless Chromium (--dump-dom after its scripts ran, with a network log; then a screenshot); the
-checks: every plot canvas was drawn (the page's rendered count equals the number of canvases, at
-least 3, one per plot of the page's data block, and one for each metric family the results hold),
-the page caught no script error and wrote nothing to the console (uncaught exceptions included),
-Chart.js loaded, every section is there, the verdict table shows every case with the verdict
-results.json holds, and nothing refers to or fetched anything over http(s). Screenshots, DOM dumps,
-network and Chromium logs are left in OUTPUT_DIR.
+report: runs a handful of cases on the default device (lavapipe in CI) twice and checks four pages:
+the one-run page of the first run, the page comparing both runs, a page of the first run with a
+case made failed, one regressed and one warned (so that the first screen has something to show on
+any device), and the side-by-side page of the committed 156-case reference runs
+(reports/reference/*.results.json). self-check: the checks pass the reference page and fail broken
+copies of it (MUTATIONS), each with the expected message. check-page: the checks of one page
+against the results it was made from (to try them on any page, e.g. an old one).
 
-self-check: the same checks pass an unchanged page and fail broken copies of it (MUTATIONS), each
-with the expected message.
+Each page is loaded at 1400 x 900 through Chromium's DevTools protocol (over a pipe: no websocket
+module needed). The checks:
+  - the page's script finished, caught no error, nothing was thrown or written to the console,
+    Chart.js loaded, every canvas was drawn (one per plot of the data block);
+  - nothing refers to or was fetched from the network or another file;
+  - every timing plot draws an error bar per point, and each bar (read back from its pixels)
+    spans results.json's ci_low..ci_high (for rates, rate * median / ci_high .. / ci_low);
+  - every stress series with two or more x and a non-zero statistic is a chart per statistic
+    with one curve per run holding results.json's points; a series of at least 5 x is drawn;
+  - the counts by verdict equal results.json's; the failed, regressed and warned cases are
+    listed with their first mismatch, reproducer, regressions or rule counts; the counts and
+    the first of those cases lie within the first screen (900 px);
+  - the verdict table lists every case with its verdict, grouped by tier; the long tables are
+    collapsed; a text filter leaves the matching rows; the opened size table is not cut off;
+  - document.body.scrollHeight is at most MAX_HEIGHT_PX.
+Screenshots of each page's first screen (1400 x 900) are left in OUTPUT_DIR.
 
 Exits 77 (ctest SKIP) when Chromium is not installed; ASBENCH_CHROMIUM may name its executable.
+Every check exits non-zero on failure (no assert, which python -O removes).
 """
 
-import html.parser
+import base64
 import json
+import math
 import os
-import re
+import select
 import shutil
 import signal
 import subprocess
@@ -31,25 +47,25 @@ import tempfile
 import time
 
 SKIP = 77
-VOID_ELEMENTS = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source",
-                 "track", "wbr"}
-# Cases of the runs (under cases/). smoke and builtins_aabbs give every table; api_blas_update gives
-# the update plot, the stress case a stress curve, and a cut of perf/small_blases_64 (written by
-# small_perf_case) the plots of timed builds and traces and of compaction.
+WIDTH, HEIGHT = 1400, 900
+MAX_HEIGHT_PX = 25000
+MIN_CURVE_POINTS = 5
+# Cases of the runs (under cases/). smoke and builtins_aabbs give every table; api_blas_update
+# gives update/rebuild ratios, the stress case a stress point, and a cut of perf/small_blases_64
+# (written by small_perf_case) timed builds and traces with intervals, and compaction.
 FIRST_RUN_CASES = ["quick/smoke.json", "quick/builtins_aabbs.json", "quick/api_blas_update.json",
                    "stress/stress.ci.watertight.fan_4.json"]
 SECOND_RUN_CASES = ["quick/smoke.json", "quick/builtins_aabbs.json"]
 PERF_CASE = "perf/small_blases_64.json"
 PERF_CASE_BLASES = 4
 PERF_CASE_RAYS = 128  # rays per side of the camera batch
-# Metric families of results.json and the plot (data-plot) that draws each.
-METRIC_PLOTS = {"trace_rays_per_second:": "trace-rate", "compaction_ratio:": "compaction",
-                "update_over_rebuild:": "update-rebuild", "stress:": "stress"}
-URL_ATTRIBUTES = {"src", "href", "srcset", "poster", "data", "action", "formaction", "background",
-                  "manifest", "ping", "xlink:href"}
-CHROMIUM_TIMEOUT_S = 25
-# Tall enough for the tables and every plot of the one-run page.
-SCREENSHOT_WIDTH, SCREENSHOT_HEIGHT = 1400, 5000
+REFERENCE_RESULTS = ["reports/reference/lavapipe-25.0.7.results.json",
+                     "reports/reference/nvidia-h200-580.159.4.results.json"]
+URL_ATTRIBUTES = ["src", "href", "srcset", "poster", "data", "action", "formaction", "background",
+                  "manifest", "ping", "xlink:href"]
+COLLAPSED_TABLES = ["verdicts-table-box", "coverage-table-box", "ledger-table-box", "sizes-table-box"]
+LOAD_TIMEOUT_S = 60
+RELATIVE_TOLERANCE = 1e-6
 
 
 class Failure(Exception):
@@ -61,60 +77,21 @@ def check(condition, message):
         raise Failure(message)
 
 
-class Element:
-    def __init__(self, tag, attributes, parent):
-        self.tag = tag
-        self.attributes = attributes
-        self.parent = parent
-        self.children = []
-        self.text_parts = []
+class Checks:
+    """Collects every failed check of a page, so that one run names them all."""
 
-    def text(self):
-        return "".join(self.text_parts + [child.text() for child in self.children]).strip()
+    def __init__(self, label):
+        self.label = label
+        self.failures = []
 
-    def walk(self):
-        yield self
-        for child in self.children:
-            yield from child.walk()
+    def expect(self, condition, message):
+        if not condition:
+            self.failures.append(f"{self.label}: {message}")
+        return bool(condition)
 
-    def classes(self):
-        return (self.attributes.get("class") or "").split()
-
-
-class TreeBuilder(html.parser.HTMLParser):
-    """The element tree of a serialized DOM (Chromium writes every non-void end tag)."""
-
-    def __init__(self):
-        super().__init__(convert_charrefs=True)
-        self.root = Element("#document", {}, None)
-        self.current = self.root
-
-    def handle_starttag(self, tag, attrs):
-        element = Element(tag, {name: (value or "") for name, value in attrs}, self.current)
-        self.current.children.append(element)
-        if tag not in VOID_ELEMENTS:
-            self.current = element
-
-    def handle_startendtag(self, tag, attrs):
-        attributes = {name: (value or "") for name, value in attrs}
-        self.current.children.append(Element(tag, attributes, self.current))
-
-    def handle_endtag(self, tag):
-        element = self.current
-        while element is not self.root and element.tag != tag:
-            element = element.parent
-        if element is not self.root:
-            self.current = element.parent
-
-    def handle_data(self, data):
-        self.current.text_parts.append(data)
-
-
-def parse_dom(text):
-    builder = TreeBuilder()
-    builder.feed(text)
-    builder.close()
-    return builder.root
+    def done(self):
+        if self.failures:
+            raise Failure("\n".join(self.failures))
 
 
 def find_chromium():
@@ -128,10 +105,10 @@ def find_chromium():
     return None
 
 
-def run_process(command, timeout, label, env=None):
-    """Runs command in its own process group (Chromium forks helpers); kills the group on timeout."""
+def run_process(command, timeout, label):
+    """Runs command in its own process group; kills the group on timeout."""
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               errors="replace", start_new_session=True, env=env)
+                               errors="replace", start_new_session=True)
     try:
         stdout, stderr = process.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -142,182 +119,485 @@ def run_process(command, timeout, label, env=None):
 
 
 class Browser:
+    """Headless Chromium driven through --remote-debugging-pipe: JSON messages ending in NUL,
+    commands on the child's fd 3, answers and events on its fd 4."""
+
     def __init__(self, executable, work):
-        self.executable = executable
-        self.work = work
-        self.profiles = 0
+        to_child_read, self.to_child = os.pipe()
+        self.from_child, from_child_write = os.pipe()
 
-    def _command(self, page, extra):
-        self.profiles += 1
-        profile = os.path.join(self.work, f"chromium-profile-{self.profiles}")
-        return [self.executable, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                "--no-first-run", "--disable-background-networking", "--disable-component-update",
-                "--disable-sync", "--disable-extensions", "--hide-scrollbars", f"--user-data-dir={profile}",
-                "--virtual-time-budget=5000", "--enable-logging=stderr", "--log-level=0",
-                *extra, "file://" + os.path.abspath(page)]
+        def child_fds():
+            # dup first: a pipe end may already sit on 3 or 4, where dup2 would keep it close-on-exec.
+            read_end, write_end = os.dup(to_child_read), os.dup(from_child_write)
+            os.dup2(read_end, 3)
+            os.dup2(write_end, 4)
 
-    def dump_dom(self, page, net_log):
-        rc, stdout, stderr = run_process(self._command(page, [f"--log-net-log={net_log}", "--dump-dom"]),
-                                         CHROMIUM_TIMEOUT_S, f"chromium --dump-dom {page}")
-        check(rc == 0, f"chromium --dump-dom exited {rc}:\n{stderr[-3000:]}")
-        check("<html" in stdout, f"chromium printed no DOM for {page}:\n{stderr[-3000:]}")
-        return stdout, stderr
+        self.log_path = os.path.join(work, "chromium.log")
+        self.log = open(self.log_path, "w", encoding="utf-8")
+        command = [executable, "--headless", "--no-sandbox", "--disable-gpu", "--remote-debugging-pipe",
+                   f"--user-data-dir={os.path.join(work, 'chromium-profile')}", "--no-first-run",
+                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                   "--disable-extensions", "--hide-scrollbars", "--disable-quic", "about:blank"]
+        self.process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=self.log, stderr=self.log,
+                                        preexec_fn=child_fds, close_fds=False, start_new_session=True)
+        os.close(to_child_read)
+        os.close(from_child_write)
+        self.buffer = b""
+        self.next_id = 1
+        self.events = {}  # session id -> events
 
-    def screenshot(self, page, png, width, height):
-        rc, _, stderr = run_process(
-            self._command(page, [f"--screenshot={png}", f"--window-size={width},{height}"]),
-            CHROMIUM_TIMEOUT_S, f"chromium --screenshot {page}")
-        check(rc == 0 and os.path.isfile(png), f"chromium --screenshot exited {rc}:\n{stderr[-3000:]}")
-        with open(png, "rb") as file:
-            header = file.read(24)
-        check(header[:8] == b"\x89PNG\r\n\x1a\n" and header[12:16] == b"IHDR", f"{png} is not a PNG")
-        size = (int.from_bytes(header[16:20], "big"), int.from_bytes(header[20:24], "big"))
-        check(size == (width, height), f"{png} is {size[0]} x {size[1]}, asked for {width} x {height}")
-        return stderr
+    def _read(self, deadline):
+        while b"\0" not in self.buffer:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise Failure("Chromium did not answer in time")
+            ready, _, _ = select.select([self.from_child], [], [], left)
+            if ready:
+                chunk = os.read(self.from_child, 1 << 20)
+                if not chunk:
+                    raise Failure(f"Chromium closed its pipe (log: {self.log_path})")
+                self.buffer += chunk
+        message, _, self.buffer = self.buffer.partition(b"\0")
+        return json.loads(message)
+
+    def send(self, method, params=None, session=None, timeout=LOAD_TIMEOUT_S):
+        ident = self.next_id
+        self.next_id += 1
+        message = {"id": ident, "method": method, "params": params or {}}
+        if session:
+            message["sessionId"] = session
+        os.write(self.to_child, json.dumps(message).encode() + b"\0")
+        deadline = time.monotonic() + timeout
+        while True:
+            answer = self._read(deadline)
+            if answer.get("id") == ident:
+                check("error" not in answer, f"{method}: {answer.get('error')}")
+                return answer.get("result", {})
+            if "method" in answer:
+                self.events.setdefault(answer.get("sessionId"), []).append(answer)
+
+    def evaluate(self, session, expression):
+        result = self.send("Runtime.evaluate", {"expression": expression, "returnByValue": True}, session)
+        check("exceptionDetails" not in result, f"evaluating a probe threw: {result.get('exceptionDetails')}")
+        return result["result"].get("value")
+
+    def open(self, page):
+        """A fresh tab at WIDTH x HEIGHT that loaded `page` and whose script finished."""
+        target = self.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+        session = self.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+        for domain in ("Page", "Runtime", "Network", "Log"):
+            self.send(domain + ".enable", {}, session)
+        self.send("Emulation.setDeviceMetricsOverride",
+                  {"width": WIDTH, "height": HEIGHT, "deviceScaleFactor": 1, "mobile": False}, session)
+        self.events[session] = []
+        url = "file://" + os.path.abspath(page)
+        self.send("Page.navigate", {"url": url}, session)
+        deadline = time.monotonic() + LOAD_TIMEOUT_S
+        # The page's script sets data-asbench-rendered last (pages before data-asbench-done did too).
+        while self.evaluate(session, "document.readyState === 'complete' && "
+                                     "document.documentElement.hasAttribute('data-asbench-rendered')") is not True:
+            if time.monotonic() > deadline:
+                return target, session, url, False
+            time.sleep(0.1)
+        done = self.evaluate(session, "document.documentElement.getAttribute('data-asbench-done')")
+        return target, session, url, done == "true"
+
+    def screenshot(self, session, png):
+        shot = self.send("Page.captureScreenshot", {"format": "png", "clip": {
+            "x": 0, "y": 0, "width": WIDTH, "height": HEIGHT, "scale": 1}}, session)
+        with open(png, "wb") as file:
+            file.write(base64.b64decode(shot["data"]))
+
+    def close_tab(self, target):
+        self.send("Target.closeTarget", {"targetId": target})
+
+    def quit(self):
+        try:
+            self.send("Browser.close", timeout=10)
+            self.process.wait(timeout=10)
+        except (Failure, subprocess.TimeoutExpired, OSError):
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait()
+        self.log.close()
 
 
-# Chromium's --enable-logging line for a console message:
-#   [pid:tid:time:INFO:CONSOLE:12] "Uncaught TypeError: ...", source: file:///.../report.html (12)
-CONSOLE_LINE = re.compile(r':CONSOLE(?::\d+)?\] "(?P<message>.*)", source: (?P<source>\S*)')
+# What the page shows, gathered in the page in one go (the long tables as they are by default).
+PROBE = r"""JSON.stringify((function () {
+  function box(el) {
+    if (!el) return null;
+    var r = el.getBoundingClientRect();
+    return { top: r.top + window.scrollY, bottom: r.bottom + window.scrollY, left: r.left, right: r.right };
+  }
+  function text(el) { return el ? el.textContent.replace(/\s+/g, ' ').trim() : null; }
+  var root = document.documentElement, out = {};
+  out.errors = window.asbenchErrors || null;
+  out.chartjs = root.getAttribute('data-asbench-chartjs');
+  out.rendered = window.asbenchRendered;
+  out.height = document.body.scrollHeight;
+  out.viewport = root.clientWidth;
+  var data = document.getElementById('asbench-data');
+  out.data = data ? JSON.parse(data.textContent) : null;
+  out.canvases = Array.prototype.map.call(document.querySelectorAll('canvas'), function (c) {
+    return { id: c.id, plot: c.getAttribute('data-plot'), rendered: c.getAttribute('data-rendered'),
+             width: c.width, height: c.height, timing: c.hasAttribute('data-timing-plot'),
+             series: c.getAttribute('data-series'), statistic: c.getAttribute('data-statistic') };
+  });
+  out.bars = window.asbenchErrorBars || {};
+  out.charts = {};
+  Object.keys(window.asbenchCharts || {}).forEach(function (id) {
+    var chart = window.asbenchCharts[id];
+    out.charts[id] = { x: chart.scales.x.type, area: chart.chartArea,
+      datasets: chart.data.datasets.map(function (d, i) {
+        var drawn = chart.getDatasetMeta(i).data.filter(function (e) { return isFinite(e.x) && isFinite(e.y); });
+        return { label: d.label, line: !!d.showLine, drawn: drawn.length,
+                 points: d.data.map(function (p) { return [p.x, p.y]; }) };
+      }) };
+  });
+  var verdicts = document.getElementById('verdicts-table');
+  out.verdicts = verdicts ? Array.prototype.map.call(verdicts.tBodies, function (body) {
+    return { group: body.getAttribute('data-group'),
+             rows: Array.prototype.filter.call(body.rows, function (r) { return !r.classList.contains('group'); })
+               .map(function (r) {
+                 return { name: text(r.cells[0]), tier: text(r.cells[1]),
+                          verdicts: Array.prototype.slice.call(r.cells, 2).map(function (c) {
+                            return c.getAttribute('data-verdict'); }) };
+               }) };
+  }) : null;
+  out.counts = Array.prototype.map.call(document.querySelectorAll('#verdict-counts tr[data-run]'), function (r) {
+    var counts = {};
+    Array.prototype.forEach.call(r.querySelectorAll('td[data-verdict]'), function (c) {
+      counts[c.getAttribute('data-verdict')] = Number(c.textContent);
+    });
+    return { run: r.getAttribute('data-run'), counts: counts };
+  });
+  out.problems = Array.prototype.map.call(document.querySelectorAll('#problems .problem'), function (p) {
+    return { name: p.getAttribute('data-case'), run: p.getAttribute('data-run'), text: text(p), box: box(p) };
+  });
+  out.warned = Array.prototype.map.call(document.querySelectorAll('#warnings tr[data-case]'), function (r) {
+    return { name: r.getAttribute('data-case'), text: text(r), box: box(r) };
+  });
+  out.screen = { counts: box(document.getElementById('verdict-counts')),
+                 problems: box(document.querySelector('#problems h2')),
+                 warnings: box(document.querySelector('#warnings h2')) };
+  out.details = {};
+  Array.prototype.forEach.call(document.querySelectorAll('details.long'), function (d) { out.details[d.id] = d.open; });
+  out.references = [];
+  Array.prototype.forEach.call(document.querySelectorAll('*'), function (el) {
+    Array.prototype.forEach.call(el.attributes, function (a) {
+      if (/https?:\/\//i.test(a.value) || URL_ATTRIBUTES.indexOf(a.name) >= 0)
+        out.references.push([el.tagName.toLowerCase(), a.name, a.value.slice(0, 120)]);
+    });
+  });
+  out.styles = Array.prototype.map.call(document.querySelectorAll('style'), function (s) { return s.textContent; });
+  return out;
+})())"""
+
+# Opens the structure-size table and says whether it fits, or scrolls inside its own box.
+SIZES_PROBE = r"""JSON.stringify((function () {
+  var details = document.getElementById('sizes-table-box');
+  if (!details) return null;
+  details.open = true;
+  var table = document.getElementById('sizes-table'), box = table.parentElement;
+  var t = table.getBoundingClientRect(), b = box.getBoundingClientRect();
+  var out = { table_right: t.right, box_right: b.right, box_scrolls: getComputedStyle(box).overflowX,
+              table_width: table.scrollWidth, box_width: box.clientWidth, viewport: document.documentElement.clientWidth };
+  details.open = false;
+  return out;
+})())"""
+
+# Types a word into the verdict table's filter; returns the cases still shown, then clears it.
+FILTER_PROBE = r"""JSON.stringify((function (word) {
+  var input = document.querySelector('input.filter[data-table="verdicts-table"]');
+  var details = document.getElementById('verdicts-table-box');
+  if (!input) return null;
+  details.open = true;
+  input.value = word;
+  input.dispatchEvent(new Event('input'));
+  var shown = [];
+  Array.prototype.forEach.call(document.getElementById('verdicts-table').tBodies, function (body) {
+    Array.prototype.forEach.call(body.rows, function (r) {
+      if (!r.classList.contains('group') && r.offsetParent !== null) shown.push(r.cells[0].textContent);
+    });
+  });
+  input.value = '';
+  input.dispatchEvent(new Event('input'));
+  details.open = false;
+  return shown;
+})(%s))"""
 
 
-def page_console_messages(stderr):
-    """Console messages (uncaught exceptions included) that came from a file:// page."""
-    found = (CONSOLE_LINE.search(line) for line in stderr.splitlines())
-    return [m.group("message") for m in found if m and m.group("source").startswith("file://")]
+def number(value):
+    """results.json writes non-finite doubles as strings."""
+    if isinstance(value, str):
+        return float(value)
+    return float(value)
 
 
-def page_requests(net_log):
-    """URLs the page (not the browser itself) asked the network for: requests whose network
-    isolation key is the page's file:// origin."""
-    check(os.path.isfile(net_log), f"Chromium wrote no network log {net_log}")
-    with open(net_log, encoding="utf-8", errors="replace") as file:
-        text = file.read()
-    # Chromium may be killed before it closes the JSON; the events array is still readable.
-    try:
-        log = json.loads(text)
-    except json.JSONDecodeError:
-        log = json.loads(text.rstrip().rstrip(",") + "]}")
-    urls = []
-    for event in log.get("events", []):
-        params = event.get("params") or {}
-        if "url" in params and "file://" in str(params.get("network_isolation_key", "")):
-            urls.append(params["url"])
-    return sorted(set(urls))
+def close(a, b):
+    return math.isclose(a, b, rel_tol=RELATIVE_TOLERANCE, abs_tol=0.0)
 
 
-def load_results(run_folder):
-    with open(os.path.join(run_folder, "results.json"), encoding="utf-8") as file:
+def load_results(path):
+    with open(path, encoding="utf-8") as file:
         return json.load(file)
 
 
-def expected_plot_kinds(runs):
-    kinds = set()
-    for run in runs:
+def expected_error_bars(runs, labels):
+    """(plot, run label, point name) -> (low, high) of every timing plotted with an interval."""
+    expected = {}
+    for label, run in zip(labels, runs):
         for case in run["cases"]:
-            for key in case.get("metrics", {}):
-                for prefix, kind in METRIC_PLOTS.items():
-                    if key.startswith(prefix) and len(key) > len(prefix):
-                        kinds.add(kind)
-            if case.get("batches"):
-                kinds.add("watertight")
-    return kinds
+            builds = {(b["structure"], b["operation"]): b for b in case["builds"]}
+            for key, timing in case["timings"].items():
+                median, low, high = (number(timing[k]) for k in ("median", "ci_low", "ci_high"))
+                if len(timing["samples"]) < 2 or not median > 0:
+                    continue
+                name = case["name"] + " / " + key
+                structure = "tlas" if key == "tlas_build" else key[11:] if key.startswith("blas_build:") else None
+                build = builds.get((structure, "build")) or builds.get((structure, "batched_build"))
+                if structure and build and build["primitive_count"] > 0:
+                    expected[("plot-build-time", label, name)] = (low, high)
+                rate = case["metrics"].get("trace_rays_per_second:" + key[6:]) if key.startswith("trace:") else None
+                if rate is not None and number(rate) > 0 and low > 0:
+                    rays_seconds = number(rate) * median
+                    expected[("plot-trace-rate", label, case["name"] + " / " + key[6:])] = (
+                        rays_seconds / high, rays_seconds / low)
+    return expected
 
 
-def check_page(label, dom_text, stderr, net_log, runs):
-    """Every check of one loaded page; returns the number of canvases drawn."""
-    root = parse_dom(dom_text)
-    elements = list(root.walk())
-    html_element = next((e for e in elements if e.tag == "html"), None)
-    check(html_element is not None, f"{label}: no <html> element in the DOM")
+def check_error_bars(checks, shown, runs, labels):
+    expected = expected_error_bars(runs, labels)
+    timing_canvases = [c for c in shown["canvases"] if c["timing"]]
+    plots = {plot for plot, _, _ in expected}
+    checks.expect({c["id"] for c in timing_canvases} == plots,
+                  f"timing plots {sorted(c['id'] for c in timing_canvases)}, results have intervals for {sorted(plots)}")
+    drawn = {}
+    for canvas in timing_canvases:
+        bars = shown["bars"].get(canvas["id"], [])
+        chart = shown["charts"].get(canvas["id"], {})
+        points = sum(len(d["points"]) for d in chart.get("datasets", []))
+        checks.expect(len(bars) == points and points > 0,
+                      f"{canvas['id']} draws {len(bars)} error bars for {points} points")
+        for bar in bars:
+            drawn[(canvas["id"], bar["run"], bar["name"])] = bar
+    missing = sorted(set(expected) - set(drawn))
+    checks.expect(not missing, f"{len(missing)} intervals of results.json have no error bar, e.g. {missing[:3]}")
+    extra = sorted(set(drawn) - set(expected))
+    checks.expect(not extra, f"{len(extra)} error bars match no interval of results.json, e.g. {extra[:3]}")
+    wrong = []
+    for key, bar in drawn.items():
+        if key in expected:
+            low, high = expected[key]
+            if not (close(bar["low"], low) and close(bar["high"], high) and bar["bottom"] >= bar["top"]):
+                wrong.append(f"{key}: drawn {bar['low']:.6g}..{bar['high']:.6g}, results {low:.6g}..{high:.6g}")
+    checks.expect(not wrong, f"{len(wrong)} error bars do not span results.json's interval: {wrong[:3]}")
+    return len(drawn)
 
-    # Script errors: those the page caught, and uncaught ones Chromium logged.
-    errors_attribute = html_element.attributes.get("data-asbench-errors")
-    check(errors_attribute is not None, f"{label}: the page's script did not publish data-asbench-errors")
-    errors = json.loads(errors_attribute)
-    check(errors == [], f"{label}: the page caught script errors: {errors}")
-    logged = page_console_messages(stderr)
-    check(not logged, f"{label}: the page wrote to the console (its script never does): {logged}")
-    check(html_element.attributes.get("data-asbench-chartjs") == "true",
-          f"{label}: Chart.js did not load (data-asbench-chartjs="
-          f"{html_element.attributes.get('data-asbench-chartjs')!r})")
-    check(not any(e.attributes.get("id") == "chartjs-missing" for e in elements),
-          f"{label}: the page says Chart.js is missing")
 
-    # Plots: every canvas drawn, one per plot of the data block.
-    rendered_attribute = html_element.attributes.get("data-asbench-rendered")
-    check(rendered_attribute is not None and rendered_attribute.isdigit(),
-          f"{label}: the page's script did not finish (data-asbench-rendered={rendered_attribute!r})")
-    rendered = int(rendered_attribute)
-    canvases = [e for e in elements if e.tag == "canvas"]
-    check(rendered == len(canvases), f"{label}: {rendered} charts drawn but {len(canvases)} canvases")
-    check(len(canvases) >= 3, f"{label}: only {len(canvases)} plots")
-    for canvas in canvases:
-        name = canvas.attributes.get("id", "?")
-        check(name.startswith("plot-") and canvas.attributes.get("data-plot"), f"{label}: odd canvas {name}")
-        check(canvas.attributes.get("data-rendered") == "true", f"{label}: canvas {name} was not drawn")
-        width, height = canvas.attributes.get("width", ""), canvas.attributes.get("height", "")
-        check(width.isdigit() and height.isdigit() and int(width) > 0 and int(height) > 0,
-              f"{label}: canvas {name} has no drawing size ({width!r} x {height!r})")
-    data_element = next(
-        (e for e in elements if e.tag == "script" and e.attributes.get("id") == "asbench-data"), None)
-    check(data_element is not None and data_element.attributes.get("type") == "application/json",
-          f"{label}: no <script type=application/json id=asbench-data>")
-    data = json.loads(data_element.text())
-    plot_ids = sorted(plot["id"] for plot in data["plots"])
-    check(plot_ids == sorted(c.attributes["id"] for c in canvases),
-          f"{label}: canvases {sorted(c.attributes['id'] for c in canvases)} != data block plots {plot_ids}")
-    drawn_kinds = {c.attributes["data-plot"] for c in canvases}
-    missing_kinds = expected_plot_kinds(runs) - drawn_kinds
-    check(not missing_kinds, f"{label}: the results hold data for plots {sorted(missing_kinds)}, not drawn")
+def stress_points(runs):
+    """(series, statistic) -> [per run: sorted [(x, y)]]"""
+    curves = {}
+    for r, run in enumerate(runs):
+        for case in run["cases"]:
+            for key, value in case["metrics"].items():
+                if not key.startswith("stress:"):
+                    continue
+                name, _, x = key[7:].rpartition(":")
+                series, slash, statistic = name.rpartition("/")
+                if not slash:
+                    series, statistic = name, "value"
+                try:
+                    x_value = float(x)
+                except ValueError:
+                    continue
+                curves.setdefault((series, statistic), [[] for _ in runs])[r].append((x_value, number(value)))
+    for per_run in curves.values():
+        for points in per_run:
+            points.sort()
+    return curves
 
-    # Sections and tables.
-    for section in ("runs", "verdicts", "sizes", "plots", "coverage", "changes", "problems"):
-        check(any(e.tag == "section" and e.attributes.get("id") == section for e in elements),
-              f"{label}: no section #{section}")
-    verdict_table = next((e for e in elements if e.tag == "table" and "verdicts" in e.classes()), None)
-    check(verdict_table is not None, f"{label}: no verdict table")
-    rows = [e for e in verdict_table.walk() if e.tag == "tr"]
-    header = [c.text() for c in rows[0].children if c.tag == "th"]
-    check(header[:2] == ["Case", "Tier"] and len(header) == 2 + len(runs),
-          f"{label}: verdict table header {header} for {len(runs)} run(s)")
-    table = {}
-    for row in rows[1:]:
-        cells = [c for c in row.children if c.tag == "td"]
-        check(len(cells) == 2 + len(runs), f"{label}: verdict table row {[c.text() for c in cells]}")
-        table[cells[0].text()] = cells[2:]
-    all_names = sorted({case["name"] for run in runs for case in run["cases"]})
-    check(sorted(table) == all_names,
-          f"{label}: verdict table lists {sorted(table)}, the runs hold {all_names}")
+
+def check_stress(checks, shown, runs, labels, require_long_curve):
+    curves = stress_points(runs)
+    xs_of_series = {}
+    for (series, _), per_run in curves.items():
+        xs_of_series.setdefault(series, set()).update(x for points in per_run for x, _ in points)
+    canvases = {(c["series"], c["statistic"]): c for c in shown["canvases"] if c["plot"] == "stress"}
+    expected = {key for key, per_run in curves.items()
+                if len(xs_of_series[key[0]]) > 1 and any(y != 0 for points in per_run for _, y in points)}
+    checks.expect(set(canvases) == expected,
+                  f"stress charts {sorted(canvases)[:6]}..., results hold curves {sorted(expected)[:6]}...")
+    longest = 0
+    for key in sorted(expected & set(canvases)):
+        chart = shown["charts"].get(canvases[key]["id"])
+        if not checks.expect(chart is not None, f"stress chart {key} has no Chart.js chart"):
+            continue
+        holding = [r for r, points in enumerate(curves[key]) if points]
+        datasets = {d["label"]: d for d in chart["datasets"]}
+        checks.expect(all(labels[r] in datasets for r in holding),
+                      f"stress chart {key}: curves {sorted(datasets)}, runs holding the series "
+                      f"{[labels[r] for r in holding]}")
+        for r in holding:
+            dataset = datasets.get(labels[r])
+            if dataset is None:
+                continue
+            want = [(x, y) for x, y in curves[key][r] if math.isfinite(y) and (chart["x"] != "logarithmic" or x > 0)]
+            got = [(p[0], p[1]) for p in dataset["points"]]
+            checks.expect(got == want, f"stress chart {key}, {labels[r]}: points {got[:4]}..., results {want[:4]}...")
+            checks.expect(dataset["line"] and dataset["drawn"] == len(got),
+                          f"stress chart {key}, {labels[r]}: not drawn as a curve through its {len(got)} points")
+            if len(holding) == len(runs):
+                longest = max(longest, min(len(curves[key][q]) for q in holding))
+    if require_long_curve:
+        checks.expect(longest >= MIN_CURVE_POINTS,
+                      f"no stress series is drawn as one curve per run with {MIN_CURVE_POINTS} or more x points "
+                      f"(longest {longest})")
+    return len(expected), longest
+
+
+def check_first_screen(checks, shown, runs, labels):
+    counted = {row["run"]: row["counts"] for row in shown["counts"]}
+    checks.expect(sorted(counted) == sorted(labels), f"verdict counts for runs {sorted(counted)}, expected {labels}")
+    for label, run in zip(labels, runs):
+        actual = {}
+        for case in run["cases"]:
+            actual[case["verdict"]] = actual.get(case["verdict"], 0) + 1
+        shown_counts = {v: n for v, n in counted.get(label, {}).items() if n > 0}
+        checks.expect(shown_counts == actual, f"{label}: counts by verdict {shown_counts}, results.json {actual}")
+    screen = shown["screen"]
+    checks.expect(screen["counts"] is not None and screen["counts"]["bottom"] <= HEIGHT,
+                  f"the counts by verdict are not within the first screen ({screen['counts']})")
+    for part in ("problems", "warnings"):
+        checks.expect(screen[part] is not None and screen[part]["bottom"] <= HEIGHT,
+                      f"the #{part} heading is not within the first screen ({screen[part]})")
+    problems = {(p["name"], p["run"]): p for p in shown["problems"]}
+    warned = {w["name"]: w for w in shown["warned"]}
+    for label, run in zip(labels, runs):
+        for case in run["cases"]:
+            if case["verdict"] in ("failed", "regressed", "error", "crashed", "timed_out", "unexpected_pass"):
+                entry = problems.get((case["name"], label))
+                if not checks.expect(entry is not None, f"{case['name']} ({case['verdict']}) is not listed"):
+                    continue
+                mismatches = [m for b in case["batches"] for m in b["first_mismatches"] if m["severity"] == "failure"]
+                if mismatches:
+                    checks.expect(mismatches[0]["reproduce"] in entry["text"],
+                                  f"{case['name']}: the entry lacks the reproducer {mismatches[0]['reproduce'][:60]!r}")
+                    checks.expect(mismatches[0]["observed"] in entry["text"],
+                                  f"{case['name']}: the entry lacks the first mismatch")
+                for change in case.get("changes", []):
+                    if change["regression"]:
+                        checks.expect(change["metric"] in entry["text"] and "p = " in entry["text"],
+                                      f"{case['name']}: the entry lacks the regression of {change['metric']}")
+            if case["verdict"] == "warned":
+                row = warned.get(case["name"])
+                if not checks.expect(row is not None, f"{case['name']} (warned) is not listed"):
+                    continue
+                for rule_counts in (b.get("warnings_by_rule", {}) for b in case["batches"]):
+                    for rule in rule_counts:
+                        checks.expect(rule in row["text"], f"{case['name']}: the warned row lacks rule {rule}")
+    first = [e["box"] for e in shown["problems"][:1] + shown["warned"][:1]]
+    checks.expect(all(b["bottom"] <= HEIGHT for b in first),
+                  f"the first failed or warned case is not within the first screen ({first})")
+
+
+def check_tables(checks, shown, runs, labels, browser, session):
+    groups = shown["verdicts"]
+    if not checks.expect(groups is not None, "no verdict table"):
+        return
+    rows = [row for group in groups for row in group["rows"]]
+    names = sorted({case["name"] for run in runs for case in run["cases"]})
+    checks.expect(sorted(r["name"] for r in rows) == names, f"the verdict table lists {len(rows)} cases, not {len(names)}")
+    tiers = {case["name"]: case["tier"] for run in reversed(runs) for case in run["cases"]}
+    checks.expect(all(r["tier"] == g["group"] for g in groups for r in g["rows"]),
+                  "the verdict table's rows are not grouped by their tier")
+    checks.expect(sorted(g["group"] for g in groups) == sorted(set(tiers.values())),
+                  f"verdict table groups {[g['group'] for g in groups]}, tiers {sorted(set(tiers.values()))}")
     for r, run in enumerate(runs):
         verdicts = {case["name"]: case["verdict"] for case in run["cases"]}
-        for name, cells in table.items():
-            shown = cells[r].text()
-            expected = verdicts.get(name, "-")
-            check(shown == expected, f"{label}: verdict of {name} in run {r + 1} shows {shown!r}, "
-                                     f"results.json holds {expected!r}")
-    sizes_table = next((e for e in elements if e.tag == "table" and "sizes" in e.classes()), None)
-    check(sizes_table is not None, f"{label}: no structure size table")
+        wrong = [row["name"] for row in rows if row["verdicts"][r] != verdicts.get(row["name"], "-")]
+        checks.expect(not wrong, f"{labels[r]}: the verdict table shows other verdicts for {wrong[:3]}")
+    for box in COLLAPSED_TABLES:
+        if box in shown["details"]:
+            checks.expect(shown["details"][box] is False, f"the long table #{box} is open by default")
+    checks.expect("verdicts-table-box" in shown["details"], "the verdict table is not in a <details>")
+    word = names[len(names) // 2]
+    filtered = json.loads(browser.evaluate(session, FILTER_PROBE % json.dumps(word)))
+    checks.expect(filtered is not None and sorted(filtered) == [n for n in names if word in n],
+                  f"filtering the verdicts by {word!r} leaves {filtered}")
+    sizes = json.loads(browser.evaluate(session, SIZES_PROBE))
+    if sizes is not None:
+        fits = sizes["table_right"] <= sizes["viewport"] + 0.5
+        scrolls = sizes["box_scrolls"] in ("auto", "scroll") and sizes["box_right"] <= sizes["viewport"] + 0.5
+        checks.expect(fits or scrolls, f"the structure-size table is cut off at {WIDTH} px: {sizes}")
 
-    # Offline: no element refers to http(s), nothing but in-page anchors and data: URIs is
-    # referenced at all, and the page fetched nothing from the network.
-    for element in elements:
-        for name, value in element.attributes.items():
-            check(not re.search(r"https?://", value, re.I),
-                  f"{label}: <{element.tag} {name}={value[:120]!r}> refers to the network")
-            if name in URL_ATTRIBUTES:
-                check(value.startswith("#") or value.startswith("data:"),
-                      f"{label}: <{element.tag} {name}={value[:120]!r}> refers to another file")
-        if element.tag == "style":
-            check(not re.search(r"url\(|@import", element.text(), re.I), f"{label}: a style loads a resource")
-    requests = page_requests(net_log)
-    check(not requests, f"{label}: the page asked the network for {requests}")
-    return len(canvases)
+
+def check_offline(checks, shown, browser, session, url):
+    for tag, name, value in shown["references"]:
+        checks.expect(not ("http://" in value.lower() or "https://" in value.lower()),
+                      f"<{tag} {name}={value!r}> refers to the network")
+        if name in URL_ATTRIBUTES:
+            checks.expect(value.startswith("#") or value.startswith("data:"), f"<{tag} {name}={value!r}> refers to another file")
+    for style in shown["styles"]:
+        checks.expect("url(" not in style and "@import" not in style, "a style loads a resource")
+    requests, thrown, console = [], [], []
+    for event in browser.events.get(session, []):
+        method, params = event["method"], event.get("params", {})
+        if method == "Network.requestWillBeSent":
+            request_url = params["request"]["url"]
+            if request_url != url and not request_url.startswith("data:"):
+                requests.append(request_url)
+        elif method == "Runtime.exceptionThrown":
+            thrown.append(params["exceptionDetails"].get("exception", {}).get("description") or
+                          params["exceptionDetails"].get("text"))
+        elif method == "Runtime.consoleAPICalled":
+            console.append(" ".join(str(a.get("value", a.get("description"))) for a in params.get("args", [])))
+        elif method == "Log.entryAdded" and params["entry"]["level"] in ("error", "warning"):
+            console.append(params["entry"]["text"])
+    checks.expect(not requests, f"the page asked the network for {requests[:5]}")
+    checks.expect(not thrown, f"the page threw {thrown[:3]}")
+    checks.expect(not console, f"the page wrote to the console (its script never does): {console[:3]}")
+
+
+def check_page(browser, page, runs, png, require_long_curve=False, label=None):
+    """Every check of one page; returns a line saying what was checked."""
+    label = label or os.path.basename(page)
+    checks = Checks(label)
+    target, session, url, finished = browser.open(page)
+    try:
+        shown = json.loads(browser.evaluate(session, PROBE.replace("URL_ATTRIBUTES", json.dumps(URL_ATTRIBUTES))))
+        browser.screenshot(session, png)
+        checks.expect(finished, f"the page's script did not finish in {LOAD_TIMEOUT_S} s (no data-asbench-done)")
+        checks.expect(shown["errors"] == [], f"the page caught script errors: {shown['errors']}")
+        checks.expect(shown["chartjs"] == "true", f"Chart.js did not load (data-asbench-chartjs={shown['chartjs']!r})")
+        checks.expect(shown["height"] <= MAX_HEIGHT_PX,
+                      f"the page is {shown['height']} px tall at {WIDTH} px width, more than {MAX_HEIGHT_PX}")
+        canvases = shown["canvases"]
+        checks.expect(shown["rendered"] == len(canvases), f"{shown['rendered']} charts drawn but {len(canvases)} canvases")
+        undrawn = [c["id"] for c in canvases if c["rendered"] != "true" or not (c["width"] > 0 and c["height"] > 0)]
+        checks.expect(not undrawn, f"canvases not drawn: {undrawn[:5]}")
+        data = shown["data"]
+        if checks.expect(data is not None, "no data block"):
+            checks.expect(sorted(p["id"] for p in data["plots"]) == sorted(c["id"] for c in canvases),
+                          "the canvases are not the data block's plots")
+            labels = [run["label"] for run in data["runs"]]
+        else:
+            labels = [str(r) for r in range(len(runs))]
+        checks.expect(len(labels) == len(runs), f"the page shows {len(labels)} runs, not {len(runs)}")
+        bars = check_error_bars(checks, shown, runs, labels)
+        curves, longest = check_stress(checks, shown, runs, labels, require_long_curve)
+        check_first_screen(checks, shown, runs, labels)
+        check_tables(checks, shown, runs, labels, browser, session)
+        check_offline(checks, shown, browser, session, url)
+    finally:
+        browser.close_tab(target)
+    checks.done()
+    return (f"{label}: {shown['height']} px tall, {len(canvases)} plots drawn, {bars} error bars match results.json, "
+            f"{curves} stress charts (longest curve {longest} points), no script error, offline; {png}")
 
 
 def small_perf_case(source, folder):
     """perf/small_blases_64 cut to its first PERF_CASE_BLASES BLASes and a smaller camera batch, so
-    that it runs in a second and its size table leaves the plots on the screenshot."""
+    that it runs in a second."""
     with open(os.path.join(source, "cases", PERF_CASE), encoding="utf-8") as file:
         case = json.load(file)
     kept = {blas["name"] for blas in case["blases"][:PERF_CASE_BLASES]}
@@ -342,61 +622,74 @@ def asbench_run(asbench, source, cases, reports, cache):
     case_files = [c if os.path.isabs(c) else os.path.join(source, "cases", c) for c in cases]
     command = [asbench, "run", *case_files, "--tier", "all", "--no-baseline", "--time-budget", "0.2",
                "--reports", reports, "--cache-dir", cache]
-    rc, stdout, stderr = run_process(command, 40, "asbench run")
+    rc, stdout, stderr = run_process(command, 120, "asbench run")
     check(rc == 0, f"asbench run exited {rc}:\n{stdout[-3000:]}\n{stderr[-3000:]}")
     folder = os.path.realpath(os.path.join(reports, "latest"))
     check(os.path.isfile(os.path.join(folder, "report.html")), f"no report.html in {folder}")
     return folder
 
 
-def prepare(argv):
-    """The arguments, or None when Chromium is missing (the caller skips)."""
-    if len(argv) != 5 or argv[1] not in ("report", "self-check"):
-        raise Failure("usage: browser_report.py report|self-check ASBENCH SOURCE_DIR OUTPUT_DIR")
-    chromium = find_chromium()
-    if not chromium:
-        return None
-    mode, asbench, source, output = argv[1:]
-    shutil.rmtree(output, ignore_errors=True)
-    os.makedirs(output)
-    return mode, chromium, asbench, source, output
+def asbench_report(asbench, results, page):
+    rc, stdout, stderr = run_process([asbench, "report", *results, "-o", page], 60, "asbench report")
+    check(rc == 0 and os.path.isfile(page), f"asbench report exited {rc}:\n{stdout}\n{stderr}")
 
 
-def check_reports(chromium, asbench, source, output, work):
-    """The one-run page of a run and the page comparing it with a second run."""
+def with_problems(results):
+    """The run with one case made failed (a mismatch with its reproducer), one regressed and one
+    warned: what the first screen must show, whatever the device's own verdicts."""
+    cases = [c for c in results["cases"] if c["batches"]]
+    check(len(cases) >= 3, "the first run has fewer than three cases with ray batches")
+    failed, regressed, warned = cases[0], cases[1], cases[2]
+    failed["verdict"], failed["reason"] = "failed", "1 mismatch(es); first: made up by the browser test"
+    failed["batches"][0]["failures"] = 1
+    failed["batches"][0]["first_mismatches"].insert(0, {
+        "ray": 7, "stage": "closest_hit", "field": "t", "rule": "R5.5 closest hit", "expected": "t 1 +- 1e-6",
+        "observed": "t 1.5 (browser test)", "severity": "failure",
+        "reproduce": "batch=browser ray=7 origin=(0, 0, 1) direction=(0, 0, -1) tmin=0 tmax=1e30"})
+    regressed["verdict"] = "regressed"
+    regressed["changes"] = [{"metric": "trace:browser_test", "regression": True, "against": "baseline browser (3 runs)",
+                             "model": "run-to-run noise", "baseline": 0.01, "current": 0.0135, "relative_change": 0.35,
+                             "ci_low": 0.2, "ci_high": 0.5, "confidence": 0.99, "p_value": 0.0012, "threshold": 0.05}]
+    warned["verdict"] = "warned"
+    warned["batches"][0]["warnings"] = 1126
+    warned["batches"][0]["warnings_by_rule"] = {"R2.1 watertightness": 1126}
+    return results
+
+
+def check_reports(browser, asbench, source, output, work):
     cache = os.path.join(work, "cache")
     perf_case = small_perf_case(source, os.path.join(work, "cases"))
     first = asbench_run(asbench, source, FIRST_RUN_CASES + [perf_case], os.path.join(work, "run1"), cache)
     second = asbench_run(asbench, source, SECOND_RUN_CASES, os.path.join(work, "run2"), cache)
-    two_runs_page = os.path.join(output, "report_two_runs.html")
-    rc, stdout, stderr = run_process([asbench, "report", first, second, "-o", two_runs_page], 30,
-                                     "asbench report")
-    check(rc == 0 and os.path.isfile(two_runs_page), f"asbench report exited {rc}:\n{stdout}\n{stderr}")
-    one_run_page = os.path.join(output, "report.html")
-    shutil.copyfile(os.path.join(first, "report.html"), one_run_page)
-
-    browser = Browser(chromium, work)
-    pages = [("one run", one_run_page, [load_results(first)]),
-             ("two runs", two_runs_page, [load_results(first), load_results(second)])]
-    for label, page, runs in pages:
-        stem = os.path.splitext(page)[0]
-        dom, stderr = browser.dump_dom(page, stem + ".netlog.json")
-        with open(stem + ".dom.html", "w", encoding="utf-8") as file:
-            file.write(dom)
-        canvases = check_page(label, dom, stderr, stem + ".netlog.json", runs)
-        shot_stderr = browser.screenshot(page, stem + ".png", SCREENSHOT_WIDTH, SCREENSHOT_HEIGHT)
-        with open(stem + ".chromium.log", "w", encoding="utf-8") as file:
-            file.write(stderr + shot_stderr)
-        logged = page_console_messages(shot_stderr)
-        check(not logged, f"{label}: the page wrote to the console while its screenshot was taken: {logged}")
-        print(f"{label}: {canvases} plots drawn, no script error, {len(runs)} run column(s), offline; "
-              f"screenshot: {stem}.png")
+    first_json, second_json = (os.path.join(f, "results.json") for f in (first, second))
+    two_runs = os.path.join(output, "two_runs.html")
+    asbench_report(asbench, [first_json, second_json], two_runs)
+    one_run = os.path.join(output, "one_run.html")
+    shutil.copyfile(os.path.join(first, "report.html"), one_run)
+    problems_json = os.path.join(work, "problems.results.json")
+    with open(problems_json, "w", encoding="utf-8") as file:
+        json.dump(with_problems(load_results(first_json)), file)
+    problems = os.path.join(output, "problems.html")
+    asbench_report(asbench, [problems_json], problems)
+    reference_json = [os.path.join(source, path) for path in REFERENCE_RESULTS]
+    reference = os.path.join(output, "reference_side_by_side.html")
+    asbench_report(asbench, reference_json, reference)
+    pages = [(one_run, [first_json], False), (two_runs, [first_json, second_json], False),
+             (problems, [problems_json], False), (reference, reference_json, True)]
+    for page, results, long_curve in pages:
+        runs = [load_results(path) for path in results]
+        print(check_page(browser, page, runs, os.path.splitext(page)[0] + ".png", long_curve))
 
 
 def insert_before(text, marker, addition):
     check(marker in text, f"the page has no {marker!r} to insert before")
     at = text.index(marker)
     return text[:at] + addition + text[at:]
+
+
+def replace_once(text, old, new):
+    check(old in text, f"the page has no {old!r} to replace")
+    return text.replace(old, new, 1)
 
 
 def without_chartjs(text):
@@ -409,38 +702,46 @@ def without_chartjs(text):
 
 # Broken copies of a good page, and what check_page must say about each.
 MUTATIONS = [
-    ("script_error",
-     lambda page: insert_before(page, "</body>", "<script>window.asbenchNoSuchThing.call();</script>"),
-     "caught script errors"),
-    ("undrawn_canvas", lambda page: insert_before(page, "</section>\n<section id=\"coverage\"",
-                                                 "<canvas id=\"plot-extra\" data-plot=\"extra\"></canvas>"),
+    ("script_error", lambda p: insert_before(p, "</body>", "<script>window.asbenchNoSuchThing.call();</script>"),
+     "the page threw"),
+    ("undrawn_canvas", lambda p: insert_before(p, "<section id=\"stress\"", "<canvas id=\"plot-extra\"></canvas>"),
      "charts drawn but"),
     ("no_chartjs", without_chartjs, "Chart.js did not load"),
-    ("image_from_the_web",
-     lambda page: insert_before(page, "</body>", "<img src=\"https://asbench.invalid/a.png\" alt=\"\">"),
+    ("image_from_the_web", lambda p: insert_before(p, "</body>", "<img src=\"https://asbench.invalid/a.png\" alt=\"\">"),
      "refers to the network"),
-    ("fetch_from_script",
-     lambda page: insert_before(
-         page, "</body>", "<script>fetch('https://asbench.invalid/d.json').catch(function () {});</script>"),
+    ("fetch_from_script", lambda p: insert_before(
+        p, "</body>", "<script>fetch('https://asbench.invalid/d.json').catch(function () {});</script>"),
      "the page asked the network"),
+    ("no_error_bars", lambda p: replace_once(p, "afterDatasetsDraw: function", "afterDatasetsDrawn: function"),
+     "error bars for"),
+    ("bars_from_the_median", lambda p: replace_once(p, "getPixelForValue(point.low)", "getPixelForValue(point.y)"),
+     "do not span results.json's interval"),
+    ("points_without_lines", lambda p: replace_once(p, "showLine: !!plot.line", "showLine: false"),
+     "not drawn as a curve"),
+    ("tall_page", lambda p: insert_before(p, "</body>", "<div style=\"height: 30000px\"></div>"),
+     f"more than {MAX_HEIGHT_PX}"),
+    ("open_long_table", lambda p: replace_once(p, "<details class=\"long\" id=\"verdicts-table-box\"",
+                                               "<details class=\"long\" open id=\"verdicts-table-box\""),
+     "is open by default"),
+    ("broken_filter", lambda p: replace_once(p, "var keep = whole || holds(row.textContent);", "var keep = true;"),
+     "filtering the verdicts"),
 ]
 
 
-def self_check(chromium, asbench, source, output, work):
-    """check_page passes a good page and fails each broken copy of it with the expected message."""
-    cache = os.path.join(work, "cache")
-    run = asbench_run(asbench, source, FIRST_RUN_CASES, os.path.join(work, "run"), cache)
-    runs = [load_results(run)]
-    with open(os.path.join(run, "report.html"), encoding="utf-8") as file:
+def self_check(browser, asbench, source, output, work):
+    """check_page passes the reference page and fails each broken copy of it with the expected message."""
+    reference_json = [os.path.join(source, path) for path in REFERENCE_RESULTS]
+    runs = [load_results(path) for path in reference_json]
+    good_page = os.path.join(work, "reference.html")
+    asbench_report(asbench, reference_json, good_page)
+    with open(good_page, encoding="utf-8") as file:
         good = file.read()
-    browser = Browser(chromium, work)
-    for name, mutate, expected in [("unchanged", lambda page: page, None)] + MUTATIONS:
+    for name, mutate, expected in [("unchanged", lambda p: p, None)] + MUTATIONS:
         page = os.path.join(output, name + ".html")
         with open(page, "w", encoding="utf-8") as file:
             file.write(mutate(good))
-        dom, stderr = browser.dump_dom(page, os.path.join(output, name + ".netlog.json"))
         try:
-            check_page(name, dom, stderr, os.path.join(output, name + ".netlog.json"), runs)
+            check_page(browser, page, runs, os.path.join(output, name + ".png"), True, name)
             outcome = None
         except Failure as failure:
             outcome = str(failure)
@@ -449,20 +750,40 @@ def self_check(chromium, asbench, source, output, work):
         else:
             check(outcome is not None and expected in outcome,
                   f"{name}: expected a failure saying {expected!r}, got {outcome!r}")
-        print(f"{name}: {'passes' if expected is None else 'fails: ' + outcome.splitlines()[0][:160]}")
+        print(f"{name}: {'passes' if expected is None else 'fails: ' + outcome.splitlines()[0][:150]}")
 
 
 def main():
-    prepared = prepare(sys.argv)
-    if prepared is None:
+    argv = sys.argv
+    modes = {"report": 5, "self-check": 5}
+    if not ((argv[1:2] and argv[1] in modes and len(argv) == modes[argv[1]]) or
+            (argv[1:2] == ["check-page"] and len(argv) >= 5)):
+        raise Failure("usage: browser_report.py report|self-check ASBENCH SOURCE_DIR OUTPUT_DIR\n"
+                      "       browser_report.py check-page PAGE OUTPUT_DIR RESULTS_JSON...")
+    chromium = find_chromium()
+    if not chromium:
         print("SKIP: Chromium is not installed (Debian package chromium; scripts/setup installs it), "
               "or ASBENCH_CHROMIUM does not name an executable")
         return SKIP
-    mode, chromium, asbench, source, output = prepared
     started = time.monotonic()
+    output = argv[3] if argv[1] == "check-page" else argv[4]
+    shutil.rmtree(output, ignore_errors=True)
+    os.makedirs(output)
     with tempfile.TemporaryDirectory(prefix="asbench-browser-") as work:
-        (check_reports if mode == "report" else self_check)(chromium, asbench, source, output, work)
-    print(f"browser {mode} test passed in {time.monotonic() - started:.1f} s")
+        browser = Browser(chromium, work)
+        try:
+            if argv[1] == "check-page":
+                page = argv[2]
+                runs = [load_results(path) for path in argv[4:]]
+                png = os.path.join(output, os.path.splitext(os.path.basename(page))[0] + ".png")
+                print(check_page(browser, page, runs, png))
+            else:
+                mode, asbench, source = argv[1:4]
+                (check_reports if mode == "report" else self_check)(browser, asbench, source, output, work)
+        finally:
+            browser.quit()
+            shutil.copyfile(browser.log_path, os.path.join(output, "chromium.log"))
+    print(f"browser {argv[1]} test passed in {time.monotonic() - started:.1f} s")
     return 0
 
 
