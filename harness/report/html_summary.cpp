@@ -169,6 +169,7 @@ std::string problems_part(const PageRuns& page) {
 std::string warnings_part(const PageRuns& page) {
     std::string rows;
     std::size_t count = 0;
+    bool unnamed = false;
     for (std::size_t r = 0; r < page.runs.size(); ++r) {
         for (const auto& case_result : page.runs[r].cases) {
             const uint64_t warnings = warning_count(case_result);
@@ -179,9 +180,10 @@ std::string warnings_part(const PageRuns& page) {
             std::string rules;
             for (const auto& [rule, n] : result::warnings_by_rule(case_result))
                 rules += (rules.empty() ? "" : ", ") + escape(rule) + " <b>" + std::to_string(n) + "</b>";
-            if (rules.empty())
-                rules =
-                    "<b>" + std::to_string(warnings) + "</b> <span class=\"dim\">(rules not recorded)</span>";
+            if (rules.empty()) {
+                rules = "<b>" + std::to_string(warnings) + "</b>*";
+                unnamed = true;
+            }
             rows += "<tr data-case=\"" + escape(case_result.name) + "\"><td>" + escape(case_result.name) +
                     "</td>" + (page.side_by_side() ? "<td>" + escape(page.labels[r]) + "</td>" : "") +
                     "<td>" + verdict_badge(case_result.verdict) + "</td><td>" + rules + "</td></tr>\n";
@@ -191,8 +193,13 @@ std::string warnings_part(const PageRuns& page) {
     if (count == 0) return out + "<p class=\"good\">No case warned.</p></section>\n";
     out += "<table class=\"warned\"><tr><th>Case</th>" +
            std::string(page.side_by_side() ? "<th>Run</th>" : "") +
-           "<th>Verdict</th><th>Warnings by rule</th></tr>\n" + rows;
-    return out + "</table></section>\n";
+           "<th>Verdict</th><th>Warnings by rule</th></tr>\n" + rows + "</table>\n";
+    if (unnamed)
+        out +=
+            "<p class=\"dim\">* rules not recorded: results of schema 1, which had no warned verdict and "
+            "counted "
+            "warnings without naming their rules.</p>\n";
+    return out + "</section>\n";
 }
 
 // Expected failures and skipped cases with their reasons: known, so folded away.
