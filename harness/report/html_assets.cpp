@@ -183,8 +183,10 @@ const char* const page_script = R"js(
     });
     var plugins = intervals ? [window.asbenchErrorBarPlugin] : [];
     var datasets = plot.datasets.map(function (d, i) {
+      // Later runs dashed: where two curves coincide, both stay visible.
       return { label: d.label, data: d.points, backgroundColor: color(i), borderColor: color(i),
-               showLine: !!plot.line, pointRadius: small ? 2.5 : 3, borderWidth: small ? 1.5 : 1 };
+               showLine: !!plot.line, borderDash: plot.line && i > 0 ? [6, 3] : [],
+               pointRadius: small ? 2.5 : 3, borderWidth: small ? 1.5 : 1 };
     });
     if (plot.chart === 'bar') {
       var labels = { autoSkip: false, maxRotation: 60, minRotation: 40 };

@@ -165,6 +165,15 @@ std::string updates_table(const PageRuns& page) {
 
 constexpr std::size_t size_cells = 6;  // primitives, size, B/primitive, build scratch, compacted, serialized
 
+// Bytes per primitive belong to the build: an update or a compaction of the structure has its own size.
+std::optional<double> bytes_per_primitive(const CaseResult& case_result, const std::string& structure,
+                                          const std::string& operation) {
+    if (operation != "build" && operation != "batched_build") return std::nullopt;
+    const auto found = case_result.metrics.find("bytes_per_primitive:" + structure);
+    if (found == case_result.metrics.end()) return std::nullopt;
+    return found->second;
+}
+
 std::string bytes_or_dash(const std::optional<uint64_t>& bytes) {
     return bytes ? escape(detail::format_bytes(*bytes)) : std::string("-");
 }
@@ -173,12 +182,10 @@ std::string size_cells_of(const CaseResult* case_result, const std::string& stru
                           const std::string& operation) {
     const auto* build = find_build(case_result, structure, operation);
     if (!build) return "<td class=\"absent\" colspan=\"" + std::to_string(size_cells) + "\">-</td>";
-    const auto per_primitive = case_result->metrics.find("bytes_per_primitive:" + structure);
+    const auto per_primitive = bytes_per_primitive(*case_result, structure, operation);
     return "<td class=\"num\">" + std::to_string(build->primitive_count) + "</td><td class=\"num\">" +
            escape(detail::format_bytes(build->acceleration_structure_size)) + "</td><td class=\"num\">" +
-           (per_primitive == case_result->metrics.end()
-                ? std::string("-")
-                : detail::format_double("%.4g", per_primitive->second)) +
+           (per_primitive ? detail::format_double("%.4g", *per_primitive) : std::string("-")) +
            "</td><td class=\"num\">" + escape(detail::format_bytes(build->build_scratch_size)) +
            "</td><td class=\"num\">" + bytes_or_dash(build->compacted_size) + "</td><td class=\"num\">" +
            bytes_or_dash(build->serialized_size) + "</td>";
@@ -193,8 +200,8 @@ std::string family_size_cells(const CaseResult* case_result, const Family& famil
         if (!build) continue;
         primitives.push_back(static_cast<double>(build->primitive_count));
         sizes.push_back(static_cast<double>(build->acceleration_structure_size));
-        const auto found = case_result->metrics.find("bytes_per_primitive:" + structure);
-        if (found != case_result->metrics.end()) per_primitive.push_back(found->second);
+        if (const auto bytes = bytes_per_primitive(*case_result, structure, operation))
+            per_primitive.push_back(*bytes);
     }
     if (sizes.empty()) return "<td class=\"absent\" colspan=\"" + std::to_string(size_cells) + "\">-</td>";
     auto range = [](const std::vector<double>& values, auto format) {

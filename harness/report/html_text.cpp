@@ -238,9 +238,20 @@ std::vector<Family> families(const std::vector<std::string>& names, std::size_t 
     return out;
 }
 
+namespace {
+
+// Rows holding a folded table of parts belong to the row above them: they are not counted.
+std::size_t counted_rows(const TableGroup& group) {
+    return static_cast<std::size_t>(
+        std::count_if(group.rows.begin(), group.rows.end(),
+                      [](const std::string& row) { return !starts_with(row, "<tr class=\"parts\">"); }));
+}
+
+}  // namespace
+
 std::size_t row_count(const LongTable& table) {
     std::size_t rows = 0;
-    for (const auto& group : table.groups) rows += group.rows.size();
+    for (const auto& group : table.groups) rows += counted_rows(group);
     return rows;
 }
 
@@ -257,7 +268,7 @@ std::string long_table(const LongTable& table) {
         out += "<tbody data-group=\"" + escape(group.label) + "\">";
         if (!group.label.empty()) {
             out += "<tr class=\"group\"><th colspan=\"" + std::to_string(table.columns) + "\">" +
-                   escape(group.label) + " <span class=\"count\">" + std::to_string(group.rows.size()) +
+                   escape(group.label) + " <span class=\"count\">" + std::to_string(counted_rows(group)) +
                    "</span></th></tr>";
         }
         out += "\n";

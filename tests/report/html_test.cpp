@@ -322,6 +322,7 @@ TEST_F(HtmlReport, ManyPartCasesAreOneSummaryRowWithTheirPartsFolded) {
         parts.builds.push_back(build);
         parts.builds.push_back(compact);
         parts.metrics[std::string("compaction_ratio:") + name] = 0.5 + 0.01 * i;
+        parts.metrics[std::string("bytes_per_primitive:") + name] = 3.125;
         parts.timings[std::string("blas_build:") + name] = timing(1e-5 * (1 + i));
     }
     run.cases.push_back(parts);
@@ -347,6 +348,13 @@ TEST_F(HtmlReport, ManyPartCasesAreOneSummaryRowWithTheirPartsFolded) {
     EXPECT_TRUE(
         contains(sizes, "<td>perf.small_blases_20</td><td>part00 \xE2\x80\xA6 part19</td><td>build</td>"));
     EXPECT_TRUE(contains(sizes, "<details><summary>20 structures, compact</summary>"));
+    // Bytes per primitive are the build's: the compacted copies have their own size.
+    EXPECT_TRUE(contains(sizes,
+                         "<td>build</td><td class=\"num\">320</td><td class=\"num\">1000 B</td><td "
+                         "class=\"num\">3.125</td>"));
+    EXPECT_TRUE(contains(sizes,
+                         "<td>compact</td><td class=\"num\">320</td><td class=\"num\">1000 B</td><td "
+                         "class=\"num\">-</td>"));
     // Only the summary plots; the build-time plot still has a point (and a bar) per part.
     EXPECT_EQ(plots_by_id(html)["plot-build-time"]["datasets"][0]["points"].size(), 20u);
 }
@@ -383,6 +391,11 @@ TEST_F(HtmlReport, LongTablesAreCollapsedFilterableAndGroupedByTier) {
                          "v-failed\">1 failed</span> <span class=\"badge v-skipped\">1 skipped</span></td>"));
     EXPECT_TRUE(contains(coverage,
                          "<details><summary>2 cases</summary>basic_triangles, needs_motion_blur</details>"));
+    EXPECT_TRUE(
+        contains(long_table(html, "sizes-table"),
+                 "<td>basic_triangles</td><td>mesh</td><td>build</td><td class=\"num\">5000000000</td><td "
+                 "class=\"num\">3 MiB</td><td class=\"num\">62.91</td><td class=\"num\">512 KiB</td><td "
+                 "class=\"num\">2 MiB</td><td class=\"num\">3 MiB</td>"));
     const auto ledger = long_table(html, "ledger-table");
     EXPECT_TRUE(contains(ledger,
                          "<tr><td>basic_triangles</td><td>llvmpipe-25.0.1</td><td class=\"num\">2 / "
