@@ -12,7 +12,7 @@ using result::Verdict;
 
 // Failed and regressed cases shown in full before the rest are folded away: the first screen
 // must leave room for the warned cases.
-constexpr std::size_t problems_shown = 6;
+constexpr std::size_t problems_shown = 4;
 
 std::string started(const std::string& iso) {
     std::string text = iso;

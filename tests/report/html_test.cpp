@@ -298,10 +298,11 @@ TEST_F(HtmlReport, ManyFailuresFoldAllButTheFirstFew) {
         run.cases.push_back(make_case("broken_" + std::to_string(i), "quick", Verdict::failed));
     const auto problems = section(report_html({run}, options_), "problems");
     EXPECT_EQ(occurrences(problems, "<div class=\"problem"), 9u);
+    // Four in full leave the warned cases on the first screen too.
     const auto folded =
-        problems.find("<details class=\"more\"><summary>3 more failed or regressed</summary>");
+        problems.find("<details class=\"more\"><summary>5 more failed or regressed</summary>");
     ASSERT_NE(folded, std::string::npos);
-    EXPECT_EQ(occurrences(problems.substr(folded), "<div class=\"problem"), 3u);
+    EXPECT_EQ(occurrences(problems.substr(folded), "<div class=\"problem"), 5u);
 }
 
 TEST_F(HtmlReport, ManyPartCasesAreOneSummaryRowWithTheirPartsFolded) {
