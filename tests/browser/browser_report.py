@@ -182,7 +182,8 @@ class Browser:
         return result["result"].get("value")
 
     def open(self, page):
-        """A fresh tab at WIDTH x HEIGHT that loaded `page` and whose script finished."""
+        """A fresh tab at WIDTH x HEIGHT that loaded `page`; its state: "done" when the page's scripts
+        finished, "timeout" or "no data-asbench-done" when not."""
         target = self.send("Target.createTarget", {"url": "about:blank"})["targetId"]
         session = self.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
         for domain in ("Page", "Runtime", "Network", "Log"):
@@ -197,10 +198,10 @@ class Browser:
         while self.evaluate(session, "document.readyState === 'complete' && "
                                      "document.documentElement.hasAttribute('data-asbench-rendered')") is not True:
             if time.monotonic() > deadline:
-                return target, session, url, False
+                return target, session, url, "timeout"
             time.sleep(0.1)
         done = self.evaluate(session, "document.documentElement.getAttribute('data-asbench-done')")
-        return target, session, url, done == "true"
+        return target, session, url, "done" if done == "true" else "no data-asbench-done"
 
     def screenshot(self, session, png):
         shot = self.send("Page.captureScreenshot", {"format": "png", "clip": {
@@ -562,11 +563,11 @@ def check_page(browser, page, runs, png, require_long_curve=False, label=None):
     """Every check of one page; returns a line saying what was checked."""
     label = label or os.path.basename(page)
     checks = Checks(label)
-    target, session, url, finished = browser.open(page)
+    target, session, url, state = browser.open(page)
     try:
         shown = json.loads(browser.evaluate(session, PROBE.replace("URL_ATTRIBUTES", json.dumps(URL_ATTRIBUTES))))
         browser.screenshot(session, png)
-        checks.expect(finished, f"the page's script did not finish in {LOAD_TIMEOUT_S} s (no data-asbench-done)")
+        checks.expect(state == "done", f"the page's scripts did not finish ({state}, waited up to {LOAD_TIMEOUT_S} s)")
         checks.expect(shown["errors"] == [], f"the page caught script errors: {shown['errors']}")
         checks.expect(shown["chartjs"] == "true", f"Chart.js did not load (data-asbench-chartjs={shown['chartjs']!r})")
         checks.expect(shown["height"] <= MAX_HEIGHT_PX,
