@@ -18,6 +18,6 @@ if(Python3_Interpreter_FOUND)
     add_test(NAME browser.${test_name}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser_report.py ${mode}
                      $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/${test_name})
-    set_tests_properties(browser.${test_name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+    set_tests_properties(browser.${test_name} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS "browser;device;slow")
   endforeach()
 endif()

@@ -12,6 +12,6 @@ if(Python3_Interpreter_FOUND)
     list(GET parts 1 mode)
     add_test(NAME docs.${test_name}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/oracle_ids.py ${mode} ${CMAKE_SOURCE_DIR})
-    set_tests_properties(docs.${test_name} PROPERTIES TIMEOUT 60)
+    set_tests_properties(docs.${test_name} PROPERTIES TIMEOUT 60 LABELS unit)
   endforeach()
 endif()

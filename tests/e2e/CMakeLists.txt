@@ -1,4 +1,8 @@
-# End-to-end tests of the asbench binary on the machine's Vulkan device (lavapipe in CI).
+# End-to-end tests of the asbench binary on the machine's Vulkan device (lavapipe in CI); the two
+# input-error tests stop before a device is opened. Labels: e2e; device where a device is used;
+# slow where the test takes over 5 s on lavapipe.
+set(e2e_without_device bad_case_is_rejected missing_case_file)
+set(e2e_slow ledger_second_run_uses_caches stress_ci_subset_matches_lavapipe_baseline)
 foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rejected missing_case_file
                      ledger_skips_unneeded_work ledger_second_run_uses_caches identical_blas_is_built_once
                      identical_pipeline_is_created_once
@@ -6,6 +10,13 @@ foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rej
                      compare_throttled_b_is_slower)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
-  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300
+  set(labels e2e)
+  if(NOT name IN_LIST e2e_without_device)
+    list(APPEND labels device)
+  endif()
+  if(name IN_LIST e2e_slow)
+    list(APPEND labels slow)
+  endif()
+  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "${labels}"
                        ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>" SKIP_RETURN_CODE 77)
 endforeach()

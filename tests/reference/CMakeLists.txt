@@ -1,7 +1,7 @@
 add_executable(test_reference test_reference.cpp)
 target_link_libraries(test_reference PRIVATE asb_reference GTest::gtest_main)
 target_include_directories(test_reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-gtest_discover_tests(test_reference)
+gtest_discover_tests(test_reference PROPERTIES LABELS unit)
 
 add_executable(bench_reference bench_reference.cpp)
 target_link_libraries(bench_reference PRIVATE asb_reference benchmark::benchmark)

@@ -9,7 +9,7 @@ add_executable(test_report
   folder_test.cpp)
 target_include_directories(test_report PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_report PRIVATE asb_report nlohmann_json::nlohmann_json GTest::gtest_main)
-gtest_discover_tests(test_report)
+gtest_discover_tests(test_report PROPERTIES LABELS unit)
 
 add_executable(bench_report bench_report.cpp sample_run.cpp)
 target_include_directories(bench_report PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
