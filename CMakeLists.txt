@@ -42,9 +42,18 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 find_program(SPIRV_OPT spirv-opt REQUIRED)
 
-# Where the binary finds its SPIR-V and cases unless told otherwise.
+# Where the binary finds its SPIR-V and cases unless told otherwise: these build-tree paths are
+# only the last fallback (harness/cli/locations.cpp); an installed binary looks relative to itself.
 set(ASBENCH_SPIRV_DIR "${CMAKE_BINARY_DIR}/spirv")
 set(ASBENCH_SOURCE_DIR "${CMAKE_SOURCE_DIR}")
+
+# Installed layout: bin/asbench, share/asbench/{spirv,cases,baselines}, share/doc/asbench/README.md.
+include(GNUInstallDirs)
+set(ASBENCH_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/asbench")
+file(RELATIVE_PATH ASBENCH_INSTALL_DATA_FROM_BIN "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/asbench")
+install(DIRECTORY cases baselines DESTINATION "${ASBENCH_INSTALL_DATADIR}")
+install(FILES README.md DESTINATION "${CMAKE_INSTALL_DOCDIR}")
 
 add_subdirectory(shaders)
 add_subdirectory(harness)

@@ -75,3 +75,5 @@ endforeach()
 asb_shader_variant(probe.comp comp)
 asb_shader_variant(probe.comp comp PROBE_LOG)
 add_custom_target(asb_spirv ALL DEPENDS ${spirv_outputs})
+# Only this build's variants, not whatever else lies in the spirv folder.
+install(FILES ${spirv_outputs} DESTINATION "${ASBENCH_INSTALL_DATADIR}/spirv")

@@ -12,6 +12,7 @@ target_link_libraries(asb_cli PUBLIC asb_isolation asb_runner asb_report asb_bas
 target_compile_definitions(asb_cli PRIVATE
   ASBENCH_DEFAULT_SPIRV_DIR="${ASBENCH_SPIRV_DIR}"
   ASBENCH_DEFAULT_SOURCE_DIR="${ASBENCH_SOURCE_DIR}"
+  ASBENCH_INSTALL_DATA_FROM_BIN="${ASBENCH_INSTALL_DATA_FROM_BIN}"
   ASBENCH_VERSION="${PROJECT_VERSION}")
 
 add_executable(asbench main.cpp)
@@ -32,3 +33,5 @@ add_executable(asbench_benchmark benchmark_main.cpp)
 target_link_libraries(asbench_benchmark PRIVATE asb_cli asb_test_hooks_none benchmark::benchmark)
 add_dependencies(asbench_benchmark asb_spirv)
 set_target_properties(asbench_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+install(TARGETS asbench asbench_benchmark RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -18,7 +18,8 @@ namespace asb::cli {
 // input error; 3 device or environment error.
 inline constexpr int exit_ok = 0, exit_failed = 1, exit_input = 2, exit_device = 3;
 
-// The first existing of: the option, $ENV, next to the executable, the build tree's default.
+// The first existing of: the option, $ENV, next to the executable or in the installed tree
+// relative to it (<bin>/../share/asbench), the build tree's default.
 std::filesystem::path locate(const std::string& option, const char* env, const std::filesystem::path& beside_exe,
                              const std::filesystem::path& built_in);
 std::filesystem::path executable_dir();
