@@ -2,7 +2,8 @@
 # input-error tests stop before a device is opened. Labels: e2e; device where a device is used;
 # slow where the test takes over 5 s on lavapipe.
 set(e2e_without_device bad_case_is_rejected missing_case_file)
-set(e2e_slow ledger_second_run_uses_caches stress_ci_subset_matches_lavapipe_baseline)
+set(e2e_slow ledger_second_run_uses_caches stress_ci_subset_matches_lavapipe_baseline compare_same_device_contains_one
+             compare_throttled_b_is_slower)
 foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rejected missing_case_file
                      ledger_skips_unneeded_work ledger_second_run_uses_caches identical_blas_is_built_once
                      identical_pipeline_is_created_once
