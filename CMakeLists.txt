@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(asbench VERSION 0.1.0 LANGUAGES C CXX)
+project(asbench VERSION 0.2.0 LANGUAGES C CXX)
 
 # Release by default: timings are the product.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

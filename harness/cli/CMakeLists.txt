@@ -15,18 +15,29 @@ target_compile_definitions(asb_cli PRIVATE
   ASBENCH_INSTALL_DATA_FROM_BIN="${ASBENCH_INSTALL_DATA_FROM_BIN}"
   ASBENCH_VERSION="${PROJECT_VERSION}")
 
-add_executable(asbench main.cpp)
+# The git commit for --version: written at configure time, and rewritten by asb_git_commit (which
+# runs at every build) when the commit or the dirty state changes. Without git: "unknown".
+find_package(Git QUIET)
+set(ASBENCH_GIT_COMMIT_HEADER "${CMAKE_CURRENT_BINARY_DIR}/generated/asbench_git_commit.hpp")
+set(git_commit_command ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${ASBENCH_GIT_COMMIT_HEADER}
+    -DGIT_EXECUTABLE=${GIT_EXECUTABLE} -P ${CMAKE_CURRENT_SOURCE_DIR}/git_commit.cmake)
+execute_process(COMMAND ${git_commit_command})
+add_custom_target(asb_git_commit COMMAND ${git_commit_command} BYPRODUCTS ${ASBENCH_GIT_COMMIT_HEADER} VERBATIM)
+
+add_executable(asbench main.cpp version.cpp)
 target_link_libraries(asbench PRIVATE asb_cli asb_test_hooks_none)
-target_compile_definitions(asbench PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}")
-add_dependencies(asbench asb_spirv)
+target_include_directories(asbench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(asbench PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}" ASBENCH_BUILD_TYPE="$<CONFIG>")
+add_dependencies(asbench asb_spirv asb_git_commit)
 set_target_properties(asbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The same command line with the fault-injection hooks the tests drive (isolation/test_hooks.hpp):
 # never installed, never shipped.
-add_executable(asbench_testing main.cpp)
+add_executable(asbench_testing main.cpp version.cpp)
 target_link_libraries(asbench_testing PRIVATE asb_cli asb_test_hooks_environment)
-target_compile_definitions(asbench_testing PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}")
-add_dependencies(asbench_testing asb_spirv)
+target_include_directories(asbench_testing PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(asbench_testing PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}" ASBENCH_BUILD_TYPE="$<CONFIG>")
+add_dependencies(asbench_testing asb_spirv asb_git_commit)
 set_target_properties(asbench_testing PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_executable(asbench_benchmark benchmark_main.cpp)

@@ -6,11 +6,8 @@
 #include <cstdio>
 
 #include "cli/cmd_run.hpp"
+#include "cli/version.hpp"
 #include "vulkan/vk.hpp"
-
-#ifndef ASBENCH_VERSION
-#define ASBENCH_VERSION "0"
-#endif
 
 using namespace asb;
 using namespace asb::cli;
@@ -67,7 +64,8 @@ void add_run_options(CLI::App& run, RunArgs& ra) {
 int main(int argc, char** argv) {
     CLI::App app{"asbench: tests and benchmarks of Vulkan ray-tracing acceleration structures"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", ASBENCH_VERSION);
+    app.set_version_flag("--version", version_text(),
+                         "print the version, git commit, build type and Vulkan headers version");
 
     auto* devices = app.add_subcommand("devices", "List Vulkan devices with their ray-tracing features and properties");
 
