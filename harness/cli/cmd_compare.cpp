@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "cli/cmd_run.hpp"
+#include "cli/version.hpp"
 #include "isolation/interleave.hpp"
 #include "isolation/test_hooks.hpp"
 #include "io/atomic_file.hpp"
@@ -85,7 +86,7 @@ void print_ratios(const result::AbComparison& ab) {
 
 int cmd_compare(const CompareArgs& a) {
     std::vector<std::string> errors;
-    LoadedCases selected = select_cases({a.cases, a.tier, a.filters, a.shard}, errors);
+    LoadedCases selected = select_cases({a.cases, a.tier, a.filters, a.shard}, errors).cases;
     isolation::WorkerOptions side_a, side_b;
     side_a.environment = parse_environment(a.a_env, "--a-env", errors);
     side_b.environment = parse_environment(a.b_env, "--b-env", errors);
@@ -116,6 +117,8 @@ int cmd_compare(const CompareArgs& a) {
     options.relative_threshold = a.threshold;
     options.target_half_width = a.target_error;
     options.max_rounds = a.max_rounds;
+    options.blocks = a.blocks;
+    options.rounds_per_block = a.rounds_per_block;
 
     struct sigaction action {};
     action.sa_handler = on_compare_interrupt;
@@ -141,6 +144,7 @@ int cmd_compare(const CompareArgs& a) {
     for (auto* run : {&run_a, &run_b}) {
         run->started_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
         run->asbench_version = ASBENCH_VERSION;
+        run->asbench_commit = build_commit();
         run->command_line = "asbench compare (side " + std::string(run == &run_a ? "A: " + ab.a_label : "B: " + ab.b_label) + ")";
     }
     run_b.run_id = utc_now("%Y%m%d-%H%M%S") + "-ab-" + run_b.device.baseline_key;

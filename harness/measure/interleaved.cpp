@@ -1,6 +1,7 @@
 #include "measure/interleaved.hpp"
 
 #include <algorithm>
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 
 #include "measure/statistics.hpp"
@@ -44,16 +45,71 @@ std::vector<double> signed_rank_cdf(uint32_t n) {
     return p;
 }
 
+namespace {
+
+std::vector<double> sorted_walsh_averages(const std::vector<double>& values) {
+    const size_t n = values.size();
+    std::vector<double> walsh;
+    walsh.reserve(n * (n + 1) / 2);
+    for (size_t i = 0; i < n; ++i)
+        for (size_t j = i; j < n; ++j) walsh.push_back(0.5 * (values[i] + values[j]));
+    std::sort(walsh.begin(), walsh.end());
+    return walsh;
+}
+
+void judge(RatioEstimate& estimate, double threshold) {
+    if (estimate.ci_low > 1 && estimate.ratio > 1 + threshold)
+        estimate.verdict = RatioVerdict::slower;
+    else if (estimate.ci_high < 1 && estimate.ratio < 1 - threshold)
+        estimate.verdict = RatioVerdict::faster;
+    else if (estimate.ci_low >= 1 - threshold && estimate.ci_high <= 1 + threshold)
+        estimate.verdict = RatioVerdict::same;
+    else
+        estimate.verdict = RatioVerdict::unresolved;
+}
+
+}  // namespace
+
+double hodges_lehmann_centre(const std::vector<double>& values) {
+    if (values.empty()) return 0;
+    return quantile_of_sorted(sorted_walsh_averages(values), 0.5);
+}
+
+RatioEstimate estimate_blocked_ratio(const std::vector<std::vector<double>>& blocks,
+                                     const InterleavedOptions& options) {
+    std::vector<double> centres;
+    uint32_t rounds = 0;
+    for (const auto& block : blocks) {
+        rounds += static_cast<uint32_t>(block.size());
+        if (!block.empty()) centres.push_back(hodges_lehmann_centre(block));
+    }
+    if (blocks.size() == 1) return estimate_ratio(blocks.front(), options);
+    RatioEstimate estimate;
+    estimate.rounds = rounds;
+    if (centres.size() < 2) return estimate;
+    const double k = static_cast<double>(centres.size());
+    double mean = 0;
+    for (double c : centres) mean += c / k;
+    double squares = 0;
+    for (double c : centres) squares += (c - mean) * (c - mean);
+    const double standard_error = std::sqrt(squares / (k - 1) / k);
+    const boost::math::students_t t(k - 1);
+    const double half_width =
+        boost::math::quantile(boost::math::complement(t, (1 - options.confidence) / 2)) * standard_error;
+    estimate.ratio = std::exp(mean);
+    estimate.ci_low = std::exp(mean - half_width);
+    estimate.ci_high = std::exp(mean + half_width);
+    estimate.coverage = options.confidence;
+    judge(estimate, options.relative_threshold);
+    return estimate;
+}
+
 RatioEstimate estimate_ratio(const std::vector<double>& log_ratios, const InterleavedOptions& options) {
     RatioEstimate estimate;
     const auto n = static_cast<uint32_t>(log_ratios.size());
     estimate.rounds = n;
     if (n == 0) return estimate;
-    std::vector<double> walsh;
-    walsh.reserve(static_cast<size_t>(n) * (n + 1) / 2);
-    for (uint32_t i = 0; i < n; ++i)
-        for (uint32_t j = i; j < n; ++j) walsh.push_back(0.5 * (log_ratios[i] + log_ratios[j]));
-    std::sort(walsh.begin(), walsh.end());
+    const std::vector<double> walsh = sorted_walsh_averages(log_ratios);
     estimate.ratio = std::exp(quantile_of_sorted(walsh, 0.5));
     // The largest c with P(W+ <= c) <= tail: the interval is [walsh_(c+1), walsh_(M-c)].
     const double tail = (1 - options.confidence) / 2;
@@ -70,15 +126,7 @@ RatioEstimate estimate_ratio(const std::vector<double>& log_ratios, const Interl
     estimate.ci_low = std::exp(walsh[below]);
     estimate.ci_high = std::exp(walsh[m - 1 - below]);
     estimate.coverage = 1 - 2 * cdf[below];
-    const double threshold = options.relative_threshold;
-    if (estimate.ci_low > 1 && estimate.ratio > 1 + threshold)
-        estimate.verdict = RatioVerdict::slower;
-    else if (estimate.ci_high < 1 && estimate.ratio < 1 - threshold)
-        estimate.verdict = RatioVerdict::faster;
-    else if (estimate.ci_low >= 1 - threshold && estimate.ci_high <= 1 + threshold)
-        estimate.verdict = RatioVerdict::same;
-    else
-        estimate.verdict = RatioVerdict::unresolved;
+    judge(estimate, options.relative_threshold);
     return estimate;
 }
 

@@ -1,11 +1,17 @@
 // A against B on one machine, now: the ratio of two devices' (or drivers') times from
-// interleaved rounds, A B A B ..., so that the machine's drift, which moves both alike within a
+// interleaved rounds, A B B A A B ..., so that the machine's drift, which moves both alike within a
 // round, cancels. No Vulkan, no JSON.
 //
-// Each round gives one log ratio, d = ln median(B's samples) - ln median(A's samples). The ratio is
-// exp of the Hodges-Lehmann estimate of the d's (the median of their Walsh averages), with the
-// distribution-free interval from Wilcoxon's signed-rank statistic: exact, given rounds whose log
-// ratios are symmetric about their centre; no assumption of normality or of equal noise.
+// Each round gives one log ratio, d = ln median(B's samples) - ln median(A's samples). Within one
+// pair of processes the ratio is exp of the Hodges-Lehmann estimate of the d's (the median of their
+// Walsh averages), with the distribution-free interval from Wilcoxon's signed-rank statistic:
+// exact, given rounds whose log ratios are symmetric about their centre.
+//
+// But two processes of the same driver are not the same: each keeps, for its whole life, its own
+// memory layout and placement, and on lavapipe here two processes' BLAS builds differed by up to
+// 5% (sd 1.8% over 19 pairs) with intervals from their rounds as narrow as +-1%. So the rounds
+// come in blocks, each block a fresh pair of processes, and with several blocks the interval is
+// Student's t over the blocks' Hodges-Lehmann estimates: what varies between processes is in it.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +26,11 @@ struct InterleavedOptions {
     uint32_t min_rounds = 8;           // the fewest with a 99% interval (2 / 2^8 < 1%)
     uint32_t max_rounds = 200;
     double target_half_width = 0.01;   // stop once the interval's half width (in logs) is this
+    // Blocks of rounds, each a fresh pair of processes (see above); with one block the rounds of
+    // the one pair go on until the target, the time or max_rounds, with several each block takes
+    // rounds_per_block rounds of each metric.
+    uint32_t blocks = 6;
+    uint32_t rounds_per_block = 8;
 };
 
 enum class RatioVerdict { slower, faster, same, unresolved, insufficient_data };
@@ -40,6 +51,16 @@ double round_log_ratio(const std::vector<double>& a, const std::vector<double>& 
 // 1 - threshold; same: the interval lies within [1 - threshold, 1 + threshold]; unresolved
 // otherwise; insufficient_data with fewer rounds than an interval at this confidence needs.
 RatioEstimate estimate_ratio(const std::vector<double>& log_ratios, const InterleavedOptions& options = {});
+
+// Rounds in blocks (one vector of log ratios per block, each a fresh pair of processes). With one
+// block: estimate_ratio of its rounds. With several: the mean of the blocks' Hodges-Lehmann
+// estimates and Student's t interval over them (insufficient_data under 2 blocks with rounds);
+// `rounds` counts every round, coverage is the interval's nominal confidence.
+RatioEstimate estimate_blocked_ratio(const std::vector<std::vector<double>>& blocks,
+                                     const InterleavedOptions& options = {});
+
+// The Hodges-Lehmann estimate of the centre of the values: the median of their Walsh averages.
+double hodges_lehmann_centre(const std::vector<double>& values);
 
 // Whether more rounds are wanted: fewer than min_rounds, or the interval still wider than the
 // target and fewer than max_rounds.

@@ -41,13 +41,13 @@ struct RunFigure {
 };
 
 struct RunNoisePrior {
-    double relative_sd = 0.10;  // tau0: run-to-run standard deviation of log medians
+    double relative_sd = 0.15;  // tau0: run-to-run standard deviation of log medians
     double degrees_of_freedom = 8;  // nu0
 };
 
 // Measured on this project's machines (README, "Regressions"): lavapipe on a shared 2-core VM,
 // and an H100 on the device host.
-inline constexpr RunNoisePrior cpu_run_noise{0.10, 8};
+inline constexpr RunNoisePrior cpu_run_noise{0.15, 8};
 inline constexpr RunNoisePrior gpu_run_noise{0.03, 8};
 
 struct RunNoiseOptions {

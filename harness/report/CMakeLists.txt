@@ -9,6 +9,7 @@ add_library(asb_report STATIC
   html_summary.cpp
   html_timings.cpp
   html_stress.cpp
+  html_ab.cpp
   html_sizes.cpp
   html_tables.cpp
   html_assets.cpp

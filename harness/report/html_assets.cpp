@@ -156,6 +156,12 @@ const char* const page_script = R"js(
       });
     });
     if (!finite(low)) return;
+    if (plot.y.fit) {  // values near each other (ratios near 1): span them, not 0..max
+      var pad = Math.max((high - low) * 0.1, Math.abs(high) * 0.005);
+      scale.suggestedMin = low - pad;
+      scale.suggestedMax = high + pad;
+      return;
+    }
     scale.suggestedMin = plot.y.log ? low / 1.25 : Math.min(0, low);
     scale.suggestedMax = plot.y.log ? high * 1.25 : high;
   }
@@ -193,6 +199,13 @@ const char* const page_script = R"js(
       options.scales = { x: { type: 'category', ticks: labels }, y: y };
       datasets.forEach(function (d) { d.barColor = '#222'; });
       return { type: 'bar', options: options, data: { labels: plot.labels, datasets: datasets },
+               plugins: plugins };
+    }
+    if (plot.chart === 'points') {  // category x, a point and its interval each, no bars
+      var ticks = { autoSkip: false, maxRotation: 60, minRotation: 40 };
+      options.scales = { x: { type: 'category', ticks: ticks }, y: y };
+      datasets.forEach(function (d) { d.barColor = d.borderColor; d.showLine = false; d.pointRadius = 4; });
+      return { type: 'line', options: options, data: { labels: plot.labels, datasets: datasets },
                plugins: plugins };
     }
     if (plot.chart === 'scatter') {

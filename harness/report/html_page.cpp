@@ -105,6 +105,7 @@ std::string report_html(const std::vector<result::RunResult>& runs, const HtmlOp
     // In the order read: the first screen, then how fast, then the curves, then the long tables.
     const std::vector<Section> sections = {
         {"runs", "", html::summary_section(page)},
+        {"ab", "A/B", html::ab_section(page, plots)},
         {"timings", "Timings", html::timings_section(page, plots)},
         {"stress", "Stress series", html::stress_section(page, plots)},
         {"sizes", "Compaction and sizes", html::sizes_section(page)},

@@ -3,6 +3,7 @@
 //   html_summary.cpp  the first screen: run identity, counts by verdict, failed, regressed, warned
 //   html_timings.cpp  the timing table with derived rates, and the timing plots with error bars
 //   html_stress.cpp   stress series as curves, one chart per series and statistic
+//   html_ab.cpp       an A/B run's ratios of B over A: table and plot with intervals
 //   html_sizes.cpp    compaction, update/rebuild and structure sizes, grouped per case
 //   html_tables.cpp   the long tables: all verdicts, coverage, ledger, changes against a baseline
 //   html_assets.cpp   the page's style and script (error bars, filters)
@@ -131,6 +132,8 @@ Json axis_json(const std::string& label, bool log);
 std::string summary_section(const PageRuns& page);
 std::string timings_section(const PageRuns& page, Plots& plots);
 std::string stress_section(const PageRuns& page, Plots& plots);
+// Empty unless a run is an A/B run (`asbench compare`).
+std::string ab_section(const PageRuns& page, Plots& plots);
 std::string sizes_section(const PageRuns& page);
 std::string verdicts_table(const PageRuns& page);
 std::string coverage_table(const PageRuns& page);

@@ -31,7 +31,7 @@ std::vector<RunFigure> simulated_baseline(std::mt19937_64& generator, size_t run
 }
 
 TEST(RunNoise, UnchangedRerunsAreFlaggedAtMostAtHalfAlpha) {
-    // The machine's runs scatter by 8%, less than the prior assumes (10%); the baseline holds 3 runs.
+    // The machine's runs scatter by 8%, less than the prior assumes (15%); the baseline holds 3 runs.
     std::mt19937_64 generator(1);
     RunNoiseOptions options = run_noise_options_for(true);
     const int trials = 20000;
@@ -49,16 +49,22 @@ TEST(RunNoise, UnchangedRerunsAreFlaggedAtMostAtHalfAlpha) {
 }
 
 TEST(RunNoise, ATwofoldSlowdownIsFlaggedOnANoisyMachine) {
-    // The same machine, 2x slower: flagged in every one of 1000 trials.
+    // The same machine (runs scatter by 8%, as blas_build did here: 7.2% over 20 reruns), 2x and 3x
+    // slower. With the CPU prior (15%) a doubling is flagged in nearly every trial, a tripling in all.
     std::mt19937_64 generator(2);
     const RunNoiseOptions options = run_noise_options_for(true);
-    int flagged = 0;
-    for (int trial = 0; trial < 1000; ++trial) {
-        const auto baseline = simulated_baseline(generator, 3, 0.08);
-        const RunChange change = compare_with_runs(baseline, simulated_run(generator, 2e-3, 0.08, 0.01), options);
-        flagged += change.verdict == ChangeVerdict::regression;
-    }
-    EXPECT_EQ(flagged, 1000);
+    auto flagged_of = [&](double slowdown) {
+        int flagged = 0;
+        for (int trial = 0; trial < 1000; ++trial) {
+            const auto baseline = simulated_baseline(generator, 3, 0.08);
+            const RunChange change =
+                compare_with_runs(baseline, simulated_run(generator, slowdown * 1e-3, 0.08, 0.01), options);
+            flagged += change.verdict == ChangeVerdict::regression;
+        }
+        return flagged;
+    };
+    EXPECT_GE(flagged_of(2.0), 950);
+    EXPECT_EQ(flagged_of(3.0), 1000);
 }
 
 TEST(RunNoise, TheModelByHand) {
@@ -180,10 +186,59 @@ TEST(Interleaved, ThreePercentSlowerIsFoundWhereTheRoundsAreQuiet) {
     EXPECT_GE(slower, 99);
 }
 
+// Each pair of processes carries its own effect (sd 2%, as two lavapipe processes' BLAS builds do
+// here), the rounds within it little noise (0.5%).
+std::vector<std::vector<double>> simulated_blocks(std::mt19937_64& generator, double shift, size_t blocks,
+                                                  size_t rounds) {
+    std::normal_distribution<double> process(0, 0.02), round(0, 0.005);
+    std::vector<std::vector<double>> out(blocks);
+    for (auto& block : out) {
+        const double effect = process(generator);
+        for (size_t r = 0; r < rounds; ++r) block.push_back(shift + effect + round(generator));
+    }
+    return out;
+}
+
+TEST(Interleaved, BlocksOfFreshProcessesKeepTheStatedCoverage) {
+    std::mt19937_64 generator(5);
+    const int trials = 4000;
+    int excluded_blocked = 0, excluded_one_pair = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+        const auto blocks = simulated_blocks(generator, 0.0, 6, 8);
+        const RatioEstimate blocked = estimate_blocked_ratio(blocks);
+        excluded_blocked += blocked.ci_low > 1 || blocked.ci_high < 1;
+        // The same rounds as if from one pair of processes: its interval knows nothing of the
+        // process effect, and excludes 1 far more often than 1%.
+        const RatioEstimate one_pair = estimate_ratio(blocks.front());
+        excluded_one_pair += one_pair.ci_low > 1 || one_pair.ci_high < 1;
+    }
+    EXPECT_LE(excluded_blocked, trials * 0.01 + 3 * std::sqrt(trials * 0.01));
+    EXPECT_GT(excluded_one_pair, trials / 2);
+    const auto blocks = simulated_blocks(generator, 0.0, 6, 8);
+    const RatioEstimate e = estimate_blocked_ratio(blocks);
+    EXPECT_EQ(e.rounds, 48u);
+    EXPECT_DOUBLE_EQ(e.coverage, 0.99);
+    EXPECT_EQ(estimate_blocked_ratio({{0.1, 0.1}}).verdict, estimate_ratio({0.1, 0.1}).verdict);
+    EXPECT_EQ(estimate_blocked_ratio({{0.1}, {}}).verdict, RatioVerdict::insufficient_data);
+}
+
+TEST(Interleaved, BlocksFindATenPercentSlowdownThroughTheProcessEffect) {
+    std::mt19937_64 generator(6);
+    int slower = 0;
+    for (int trial = 0; trial < 200; ++trial)
+        slower += estimate_blocked_ratio(simulated_blocks(generator, std::log(1.10), 6, 8)).verdict == RatioVerdict::slower;
+    EXPECT_GE(slower, 198);
+    // By hand: blocks centred at 0.01, 0.03, 0.02: mean 0.02, sd 0.01, t(0.995, 2) = 9.925.
+    const RatioEstimate e = estimate_blocked_ratio({{0.01, 0.01}, {0.03, 0.03}, {0.02, 0.02}});
+    EXPECT_NEAR(e.ratio, std::exp(0.02), 1e-12);
+    EXPECT_NEAR(e.ci_high, std::exp(0.02 + 9.925 * 0.01 / std::sqrt(3.0)), 1e-4);
+}
+
 TEST(Interleaved, MoreRoundsUntilTheTargetOrTheLimit) {
     InterleavedOptions options;
     options.target_half_width = 0.01;
     options.max_rounds = 30;
+    options.blocks = 1;
     std::vector<double> wide = {0.1, -0.1, 0.12, -0.08, 0.09, -0.11, 0.1, -0.1};
     EXPECT_TRUE(wants_more_rounds(estimate_ratio(wide, options), options));
     std::vector<double> narrow(10, 0.001);

@@ -447,6 +447,34 @@ TEST_F(HtmlReport, BaselineChangesListTheInformativeAndCountTheRest) {
                          "listed, 3 uninformative counted"));
 }
 
+TEST_F(HtmlReport, AnAbRunShowsBOverAWithIntervalsAsTableAndPlot) {
+    auto run = make_full_run();
+    result::AbComparison ab;
+    ab.a_label = "lavapipe";
+    ab.b_label = "lavapipe LP_NUM_THREADS=1";
+    ab.a_device = run.device;
+    ab.metrics = {{"basic_triangles", "trace:b0", "slower", 1.85, 1.71, 1.99, 0.9912, 48, 0.010, 0.0185},
+                  {"basic_triangles", "blas_build:mesh", "same", 1.002, 0.991, 1.013, 0.9905, 48, 0.002, 0.002}};
+    run.ab = ab;
+    const auto html = report_html({run}, options_);
+    const auto ab_html = section(html, "ab");
+    ASSERT_FALSE(ab_html.empty());
+    EXPECT_TRUE(contains(ab_html, "A: <b>lavapipe</b>"));
+    EXPECT_TRUE(contains(ab_html, "B: <b>lavapipe LP_NUM_THREADS=1</b>"));
+    EXPECT_TRUE(contains(ab_html, "<tr class=\"regression\"><td>basic_triangles</td><td>trace:b0</td>"));
+    EXPECT_TRUE(contains(ab_html, "1.7100 \xE2\x80\x93 1.9900"));
+    EXPECT_EQ(occurrences(ab_html, "<tr class=\"regression\">"), 1u);
+    const auto plots = plots_by_id(html);
+    ASSERT_TRUE(plots.count("plot-ab-0"));
+    const auto& points = plots.at("plot-ab-0")["datasets"][0]["points"];
+    ASSERT_EQ(points.size(), 2u);
+    EXPECT_DOUBLE_EQ(points[0]["low"].get<double>(), 1.71);
+    EXPECT_DOUBLE_EQ(points[0]["high"].get<double>(), 1.99);
+    EXPECT_TRUE(plots.at("plot-ab-0")["y"]["fit"].get<bool>());
+    // Not an A/B run: no section.
+    EXPECT_TRUE(section(report_html({make_full_run()}, options_), "ab").empty());
+}
+
 TEST_F(HtmlReport, InlinesChartJsAndLoadsNothingFromOutside) {
     const auto html = report_html(two_runs(), options_);
     EXPECT_TRUE(contains(html, "/* fake chart.js for asbench tests */ window.Chart = function () {};"));
