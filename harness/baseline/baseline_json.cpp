@@ -7,6 +7,7 @@
 
 #include "baseline/baseline.hpp"
 #include "io/atomic_file.hpp"
+#include "io/bounded_read.hpp"
 #include "io/json_double.hpp"
 
 namespace asb::baseline {
@@ -286,14 +287,10 @@ void write_baseline(const Baseline& baseline, const std::filesystem::path& path)
 }
 
 Baseline read_baseline(const std::filesystem::path& path) {
-    std::error_code status;
-    if (std::filesystem::is_directory(path, status)) throw BaselineError(path.string() + ": is a directory");
-    std::ifstream file(path, std::ios::binary);
-    if (!file) throw BaselineError(path.string() + ": cannot open baseline file");
-    std::ostringstream text;
-    text << file.rdbuf();
-    if (file.bad()) throw BaselineError(path.string() + ": cannot read baseline file");
-    return parse_baseline(text.str(), path.string());
+    std::string text;
+    if (const auto problem = io::read_input_file(path, text); !problem.empty())
+        throw BaselineError(path.string() + ": cannot read the baseline: " + problem);
+    return parse_baseline(text, path.string());
 }
 
 }  // namespace asb::baseline

@@ -17,6 +17,18 @@ std::string format_number(double value, int significant_digits) {
     return out.str();
 }
 
+std::string format_bytes(uint64_t bytes) {
+    if (bytes < 1024) return std::to_string(bytes) + " B";
+    static constexpr const char* units[] = {"KiB", "MiB", "GiB", "TiB"};
+    double scaled = static_cast<double>(bytes) / 1024.0;
+    std::size_t unit = 0;
+    while (scaled >= 1024.0 && unit + 1 < std::size(units)) {
+        scaled /= 1024.0;
+        ++unit;
+    }
+    return format_number(scaled, 3) + " " + units[unit];
+}
+
 std::string hex_digits(uint64_t value, int min_digits) {
     static constexpr char digits[] = "0123456789abcdef";
     std::string reversed;

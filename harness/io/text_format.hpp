@@ -14,6 +14,9 @@ namespace asb::io {
 // infinities are "nan", "inf" and "-inf" (the spellings of io/json_double.hpp, never "-nan").
 std::string format_number(double value, int significant_digits = 9);
 
+// A byte count for people: "512 B", "1.5 KiB", "20 MiB", "61.2 GiB" (three significant digits).
+std::string format_bytes(uint64_t bytes);
+
 // `value` in lower-case hexadecimal, zero-padded to at least `min_digits` digits.
 std::string hex_digits(uint64_t value, int min_digits = 1);
 

@@ -33,6 +33,8 @@
 // Barycentrics: hit attribute (u, v) with p = (1-u-v) V0 + u V1 + v V2 (V0 = first index).
 #pragma once
 
+#include "io/digest.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -169,8 +171,8 @@ struct ExpectedBlas {
 
 struct ExpectedBatch {
     // The cached binary format (to_bytes); part of content_key, so a new version never reads old files.
-    static constexpr uint32_t format_version = 3;
-    uint64_t content_key = 0;
+    static constexpr uint32_t format_version = 4;
+    io::Digest content_key;
     std::string batch;
     uint64_t ray_count = 0;
     uint32_t flags = 0, cull_mask = 0, pipeline_flags = 0, launch_width = 0, launch_height = 1;
@@ -189,8 +191,9 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b);
 // Throws std::runtime_error on a wrong magic, version or truncated input.
 ExpectedBatch from_bytes(std::span<const std::byte> bytes);
 
-// A 64-bit key of every input of a trace (geometry bytes, instances, SBT, rays, options), for caching.
-uint64_t content_key(const SceneState& state, const scene::RayBatch& batch, const TraceOptions& options);
+// A 128-bit key of every input of a trace (geometry bytes, instances, SBT, rays, options and the
+// format version), for caching.
+io::Digest content_key(const SceneState& state, const scene::RayBatch& batch, const TraceOptions& options);
 
 struct ObjectRay {
     double origin[3], direction[3];

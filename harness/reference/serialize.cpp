@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "reference/memory.hpp"
+#include "io/digest.hpp"
 #include "reference/reference.hpp"
 
 namespace asb::reference {
@@ -183,7 +184,7 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
     Writer w(bound);
     w.put(magic);
     w.put(ExpectedBatch::format_version);
-    w.put(b.content_key);
+    w.put(b.content_key.low), w.put(b.content_key.high);
     w.put_string(b.batch);
     w.put(b.ray_count);
     w.put(b.flags), w.put(b.cull_mask), w.put(b.pipeline_flags), w.put(b.launch_width),
@@ -221,7 +222,8 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
     if (r.get<uint32_t>() != ExpectedBatch::format_version)
         throw std::runtime_error("ExpectedBatch: format version");
     ExpectedBatch b;
-    b.content_key = r.get<uint64_t>();
+    b.content_key.low = r.get<uint64_t>();
+    b.content_key.high = r.get<uint64_t>();
     b.batch = r.get_string();
     b.ray_count = r.get<uint64_t>();
     b.flags = r.get<uint32_t>(), b.cull_mask = r.get<uint32_t>(), b.pipeline_flags = r.get<uint32_t>();
@@ -269,53 +271,24 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
 namespace {
 // A 64-bit content hash (not cryptographic: a cache key). Large blobs go through four independent
 // xxHash64-style lanes of 8-byte words, so hashing a million rays costs a few milliseconds.
+// The trace's inputs into one digest (io::Digester): each value's bytes, little-endian words.
 class Hasher {
   public:
-    void bytes(const void* p, size_t n) {
-        const auto* c = static_cast<const unsigned char*>(p);
-        size_t i = 0;
-        for (; i + 32 <= n; i += 32)
-            for (int k = 0; k < 4; ++k) lane_[k] = round(lane_[k], load64(c + i + 8 * k));
-        for (; i + 8 <= n; i += 8) lane_[0] = round(lane_[0], load64(c + i));
-        uint64_t rest = 0;
-        if (i < n) std::memcpy(&rest, c + i, n - i);
-        lane_[1] = round(lane_[1], rest ^ (uint64_t{n} << 56));
-    }
     template <typename T>
     void value(const T& v) {
         static_assert(std::is_trivially_copyable_v<T>);
         bytes(&v, sizeof v);
     }
-    void blob(const std::vector<std::byte>& v) {
-        value(v.size());
-        bytes(v.data(), v.size());
-    }
-    uint64_t digest() const {
-        uint64_t h = 0;
-        for (int k = 0; k < 4; ++k) h = finalize(h ^ lane_[k] ^ (uint64_t(k) << 32));
-        return h;
-    }
+    void bytes(const void* data, size_t n) { digester_.add_bytes({static_cast<const std::byte*>(data), n}); }
+    void blob(const std::vector<std::byte>& v) { digester_.add_bytes(v); }
+    io::Digest digest() const { return digester_.finish(); }
 
   private:
-    static constexpr uint64_t prime1 = 0x9E3779B185EBCA87ull, prime2 = 0xC2B2AE3D27D4EB4Full;
-    static uint64_t load64(const unsigned char* p) {
-        uint64_t w;
-        std::memcpy(&w, p, 8);
-        return w;
-    }
-    static uint64_t round(uint64_t acc, uint64_t word) { return std::rotl(acc + word * prime2, 31) * prime1; }
-    static uint64_t finalize(uint64_t z) {  // splitmix64
-        z += 0x9E3779B97F4A7C15ull;
-        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-        return z ^ (z >> 31);
-    }
-    uint64_t lane_[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull,
-                         0x082EFA98EC4E6C89ull};
+    io::Digester digester_;
 };
 }  // namespace
 
-uint64_t content_key(const SceneState& state, const scene::RayBatch& batch, const TraceOptions& options) {
+io::Digest content_key(const SceneState& state, const scene::RayBatch& batch, const TraceOptions& options) {
     Hasher f;
     f.value(ExpectedBatch::format_version);
     f.value(state.blas_states.size());

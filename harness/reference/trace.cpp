@@ -142,7 +142,7 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
     out.candidates.clear();
     out.instances.clear();
     out.blases.clear();
-    out.content_key = 0;
+    out.content_key = {};
     out.batch = batch.name;
     out.ray_count = batch.rays.size();
     out.flags = batch.flags;

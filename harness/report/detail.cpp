@@ -173,19 +173,6 @@ std::string format_si(double value) {
     return format_double("%.3g", value);
 }
 
-std::string format_bytes(uint64_t bytes) {
-    if (bytes < 1024) return std::to_string(bytes) + " B";
-    static constexpr const char* units[] = {"KiB", "MiB", "GiB", "TiB"};
-    double scaled = static_cast<double>(bytes);
-    std::size_t unit = 0;
-    scaled /= 1024.0;
-    while (scaled >= 1024.0 && unit + 1 < std::size(units)) {
-        scaled /= 1024.0;
-        ++unit;
-    }
-    return format_double("%.3g", scaled) + " " + units[unit];
-}
-
 std::string format_range(const ValueRange& range, std::string (*format)(double)) {
     if (range.count <= 1 || range.min == range.max) return format(range.min);
     return format(range.min) + ".." + format(range.max);

@@ -56,8 +56,6 @@ std::optional<ValueRange> bytes_per_primitive(const result::CaseResult& case_res
 
 // "1.23 M", "456 k", "12.3"; "nan", "inf" for non-finite values.
 std::string format_si(double value);
-// "812 B", "1.5 KiB", "3.25 MiB".
-std::string format_bytes(uint64_t bytes);
 // A range as "a" or "a..b" with the given formatter.
 std::string format_range(const ValueRange& range, std::string (*format)(double));
 std::string format_ratio(double value);       // "0.625"

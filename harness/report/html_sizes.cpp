@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <set>
 
+#include "io/text_format.hpp"
 #include "report/detail.hpp"
 #include "report/html_parts.hpp"
 
@@ -54,8 +55,8 @@ std::string compacted_sizes(const CaseResult* case_result, const std::vector<std
         ++found;
     }
     if (found == 0) return "<td class=\"absent\">-</td>";
-    return "<td class=\"num\">" + escape(detail::format_bytes(original)) + " \xE2\x86\x92 " +
-           escape(detail::format_bytes(compacted)) + (found > 1 ? " <span class=\"dim\">in all</span>" : "") +
+    return "<td class=\"num\">" + escape(io::format_bytes(original)) + " \xE2\x86\x92 " +
+           escape(io::format_bytes(compacted)) + (found > 1 ? " <span class=\"dim\">in all</span>" : "") +
            "</td>";
 }
 
@@ -175,7 +176,7 @@ std::optional<double> bytes_per_primitive(const CaseResult& case_result, const s
 }
 
 std::string bytes_or_dash(const std::optional<uint64_t>& bytes) {
-    return bytes ? escape(detail::format_bytes(*bytes)) : std::string("-");
+    return bytes ? escape(io::format_bytes(*bytes)) : std::string("-");
 }
 
 std::string size_cells_of(const CaseResult* case_result, const std::string& structure,
@@ -184,9 +185,9 @@ std::string size_cells_of(const CaseResult* case_result, const std::string& stru
     if (!build) return "<td class=\"absent\" colspan=\"" + std::to_string(size_cells) + "\">-</td>";
     const auto per_primitive = bytes_per_primitive(*case_result, structure, operation);
     return "<td class=\"num\">" + std::to_string(build->primitive_count) + "</td><td class=\"num\">" +
-           escape(detail::format_bytes(build->acceleration_structure_size)) + "</td><td class=\"num\">" +
+           escape(io::format_bytes(build->acceleration_structure_size)) + "</td><td class=\"num\">" +
            (per_primitive ? detail::format_double("%.4g", *per_primitive) : std::string("-")) +
-           "</td><td class=\"num\">" + escape(detail::format_bytes(build->build_scratch_size)) +
+           "</td><td class=\"num\">" + escape(io::format_bytes(build->build_scratch_size)) +
            "</td><td class=\"num\">" + bytes_or_dash(build->compacted_size) + "</td><td class=\"num\">" +
            bytes_or_dash(build->serialized_size) + "</td>";
 }
@@ -209,7 +210,7 @@ std::string family_size_cells(const CaseResult* case_result, const Family& famil
         const auto [low, high] = std::minmax_element(values.begin(), values.end());
         return *low == *high ? format(*low) : format(*low) + " \xE2\x80\x93 " + format(*high);
     };
-    auto bytes = [](double v) { return detail::format_bytes(static_cast<uint64_t>(v)); };
+    auto bytes = [](double v) { return io::format_bytes(static_cast<uint64_t>(v)); };
     auto count = [](double v) { return detail::format_double("%.0f", v); };
     auto plain = [](double v) { return detail::format_double("%.4g", v); };
     return "<td class=\"num\">" + escape(range(primitives, count)) + "</td><td class=\"num\">" +

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <set>
 
+#include "io/text_format.hpp"
 #include "report/detail.hpp"
 #include "report/html_parts.hpp"
 
@@ -36,7 +37,7 @@ std::string ledger_cells(const CaseResult& c) {
     return cell(std::to_string(l.structures_built) + " / " + std::to_string(l.structures_reused)) +
            cell(std::to_string(l.shaders_compiled)) +
            cell(std::to_string(l.pipelines_created) + " / " + std::to_string(l.pipelines_reused)) +
-           cell(detail::format_bytes(l.bytes_allocated)) + cell(std::to_string(l.queries_issued)) +
+           cell(io::format_bytes(l.bytes_allocated)) + cell(std::to_string(l.queries_issued)) +
            cell(std::to_string(l.reference_computed) + " / " + std::to_string(l.reference_cache_hits)) +
            cell(format_duration(l.pipeline_seconds)) + cell(format_duration(l.reference_seconds)) +
            cell(format_duration(c.wall_seconds)) + cell(format_duration(c.device_seconds)) +

@@ -1,5 +1,7 @@
 // The reference result of one trace, from the disk cache when the same inputs were traced before,
-// else computed (and the reference scene's BVHs rebuilt when the traced state changed).
+// else computed (and the reference scene's BVHs rebuilt when the traced state changed). Entries are
+// checked files (io/checked_file.hpp) named by the XXH3-128 key of every input of the trace: one
+// that is damaged, edited, misplaced or not a file is reported by path, recomputed and replaced.
 #pragma once
 
 #include <filesystem>
@@ -10,6 +12,9 @@
 #include "result/run_result.hpp"
 
 namespace asb::runner {
+
+// The format name of the entries (it carries the reference's format version).
+std::string reference_cache_format();
 
 class ReferenceCache {
   public:

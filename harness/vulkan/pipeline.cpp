@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "io/atomic_file.hpp"
+#include "io/checked_file.hpp"
 
 namespace asb::vk {
 namespace {
@@ -45,12 +46,29 @@ ShaderModule::~ShaderModule() {
     if (module_) device_.fn().vkDestroyShaderModule(device_.handle(), module_, nullptr);
 }
 
+namespace {
+
+// The key of a pipeline-cache file: its own name, which names the device, driver and features.
+io::Digest pipeline_cache_key(const std::filesystem::path& file) {
+    const std::string name = file.filename().string();
+    return io::digest_of(std::as_bytes(std::span(name.data(), name.size())));
+}
+
+constexpr const char* pipeline_cache_format = "asbench-pipeline-cache-v1";
+
+}  // namespace
+
 PipelineCache::PipelineCache(Device& device, std::filesystem::path file)
     : device_(device), file_(std::move(file)) {
-    std::vector<char> data;
+    std::string data;
     if (!file_.empty()) {
-        std::ifstream in(file_, std::ios::binary);
-        if (in) data.assign(std::istreambuf_iterator<char>(in), {});
+        // Checked before the driver sees it: damaged pipeline-cache data can crash a driver.
+        io::CheckedRead read = io::read_checked_file(file_, pipeline_cache_format, pipeline_cache_key(file_));
+        if (read.payload) data = std::move(*read.payload);
+        if (!read.problem.empty()) {
+            problem_ = read.problem;
+            std::fprintf(stderr, "asbench: pipeline cache rejected, starting empty: %s\n", read.problem.c_str());
+        }
     }
     VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
     info.initialDataSize = data.size();
@@ -76,7 +94,7 @@ PipelineCache::~PipelineCache() {
             if (fn.vkGetPipelineCacheData(device_.handle(), cache_, &size, data.data()) == VK_SUCCESS) {
                 data.resize(size);
                 try {
-                    io::write_file_atomically(file_, data);
+                    io::write_checked_file(file_, pipeline_cache_format, pipeline_cache_key(file_), data);
                 } catch (const std::exception& e) {
                     std::fprintf(stderr, "asbench: warning: pipeline cache not saved: %s\n", e.what());
                 }

@@ -35,10 +35,13 @@ class PipelineCache {
     PipelineCache& operator=(const PipelineCache&) = delete;
     VkPipelineCache handle() const { return cache_; }
     size_t loaded_bytes() const { return loaded_bytes_; }
+    // What was wrong with the file found, when it was rejected (empty otherwise).
+    const std::string& problem() const { return problem_; }
 
   private:
     Device& device_;
     std::filesystem::path file_;
+    std::string problem_;
     VkPipelineCache cache_ = VK_NULL_HANDLE;
     size_t loaded_bytes_ = 0;
 };

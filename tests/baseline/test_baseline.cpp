@@ -462,7 +462,7 @@ TEST_F(BaselineFiles, WritingOntoADirectoryFailsAndLeavesItAlone) {
     EXPECT_TRUE(fs::is_directory(path));
     EXPECT_EQ(file_text(path / "keep.txt"), "precious");
     EXPECT_EQ(entries(), std::vector<std::string>{"test-gpu-1.2.3.json"});
-    EXPECT_NE(error_reading(path).find("is a directory"), std::string::npos);
+    EXPECT_NE(error_reading(path).find("is a folder"), std::string::npos);
 }
 
 TEST_F(BaselineFiles, MalformedFilesGiveClearErrors) {
@@ -498,7 +498,7 @@ TEST_F(BaselineFiles, MalformedFilesGiveClearErrors) {
     std::string size_error = error_for(replaced(good, "\"build:blas0:acceleration_structure_size\": 65536",
                                                 "\"build:blas0:acceleration_structure_size\": -65536"));
     EXPECT_NE(size_error.find("negative"), std::string::npos) << size_error;
-    EXPECT_NE(error_reading(folder_ / "absent.json").find("cannot open"), std::string::npos);
+    EXPECT_NE(error_reading(folder_ / "absent.json").find("no such file"), std::string::npos);
 }
 
 // ---- comparing ----

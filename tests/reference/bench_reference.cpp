@@ -103,7 +103,7 @@ void runner_path(benchmark::State& state, uint32_t quads, uint32_t sample) {
     const reference::SceneState scene_state = reference::initial_state(s);
     size_t bytes = 0;
     for (auto _ : state) {
-        const uint64_t key = reference::content_key(scene_state, rays, opt);
+        const io::Digest key = reference::content_key(scene_state, rays, opt);
         const reference::ReferenceScene ref(scene_state);
         auto expected = ref.trace(rays, opt);
         expected.content_key = key;
