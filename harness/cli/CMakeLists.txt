@@ -5,6 +5,7 @@ add_library(asb_cli STATIC
   case_selection.cpp
   cmd_run.cpp
   cmd_compare.cpp
+  cmd_cache.cpp
   cmd_baseline.cpp
   cmd_results.cpp)
 target_include_directories(asb_cli PUBLIC ${CMAKE_SOURCE_DIR}/harness)
@@ -40,9 +41,11 @@ target_compile_definitions(asbench_testing PRIVATE ASBENCH_VERSION="${PROJECT_VE
 add_dependencies(asbench_testing asb_spirv asb_git_commit)
 set_target_properties(asbench_testing PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-add_executable(asbench_benchmark benchmark_main.cpp)
+add_executable(asbench_benchmark benchmark_main.cpp version.cpp)
 target_link_libraries(asbench_benchmark PRIVATE asb_cli asb_test_hooks_none benchmark::benchmark)
-add_dependencies(asbench_benchmark asb_spirv)
+target_include_directories(asbench_benchmark PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(asbench_benchmark PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}" ASBENCH_BUILD_TYPE="$<CONFIG>")
+add_dependencies(asbench_benchmark asb_spirv asb_git_commit)
 set_target_properties(asbench_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 install(TARGETS asbench asbench_benchmark RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

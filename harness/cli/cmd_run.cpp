@@ -10,6 +10,7 @@
 
 #include "baseline/baseline.hpp"
 #include "cli/cmd_run.hpp"
+#include "cli/version.hpp"
 #include "isolation/case_worker.hpp"
 #include "isolation/test_hooks.hpp"
 #include "report/progress.hpp"
@@ -144,7 +145,8 @@ std::string command_line(const RunArgs& a) {
 
 int cmd_run(const RunArgs& a) {
     std::vector<std::string> errors;
-    LoadedCases selected = select_cases({a.cases, a.tier, a.filters, a.shard}, errors);
+    Selected selection = select_cases({a.cases, a.tier, a.filters, a.shard}, errors, true);
+    LoadedCases& selected = selection.cases;
     if (!errors.empty()) {
         for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
         std::fprintf(stderr, "asbench: %zu error(s); nothing was run\n", errors.size());
@@ -161,6 +163,8 @@ int cmd_run(const RunArgs& a) {
     options.target_relative_error = a.target_error;
     options.time_budget_seconds = a.time_budget;
     options.strict = a.strict;
+    options.require_all = a.require_all;
+    options.memory_limit_bytes = static_cast<uint64_t>(a.memory_limit_mib * 1024 * 1024);
     options.cache_dir = cache;
     const isolation::TestHooks hooks = isolation::test_hooks();
     options.tamper_device_instances = hooks.tamper_device_instances;
@@ -200,6 +204,8 @@ int cmd_run(const RunArgs& a) {
     run.started_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
     run.run_id = run_id_base(run.device, a.shard);
     run.asbench_version = ASBENCH_VERSION;
+    run.asbench_commit = build_commit();
+    run.shard = selection.shard;
     run.command_line = command_line(a);
     std::optional<report::RunFolder> folder;
     try {
@@ -212,6 +218,23 @@ int cmd_run(const RunArgs& a) {
     const auto verbosity = a.quiet ? report::Verbosity::quiet : a.verbose ? report::Verbosity::verbose
                                                                           : report::Verbosity::normal;
     report::ProgressReporter progress(stdout, ::isatty(STDOUT_FILENO) != 0, verbosity);
+    // A file under a case folder that cannot be read is an error of its own, in every output;
+    // the other cases run.
+    for (const auto& file : selection.unreadable) {
+        result::CaseResult unreadable;
+        unreadable.name = file.path.string();
+        unreadable.file = file.path.string();
+        unreadable.tier = a.tier;
+        unreadable.verdict = result::Verdict::error;
+        unreadable.reason = "the case file cannot be read: " + file.problem;
+        run.cases.push_back(unreadable);
+        try {
+            folder->append(unreadable);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "asbench: warning: %s (the case stays in this run's report)\n", e.what());
+        }
+        progress.case_finished(unreadable);
+    }
     for (size_t i = 0; i < selected.size() && !interrupted; ++i) {
         const auto& [path, c] = selected[i];
         progress.case_started(c.name, i, selected.size());
@@ -233,10 +256,11 @@ int cmd_run(const RunArgs& a) {
     }
     if (case_worker)
         if (auto teardown_problem = case_worker->finish()) std::fprintf(stderr, "asbench: %s\n", teardown_problem->c_str());
-    run.complete = !interrupted && run.cases.size() == selected.size();
+    run.complete = !interrupted && run.cases.size() == selected.size() + selection.unreadable.size();
     if (interrupted)
         std::fprintf(stderr, "asbench: interrupted by %s: %zu of %zu case(s) recorded; the report is marked incomplete\n",
-                     isolation::describe_signal(interrupted).c_str(), run.cases.size(), selected.size());
+                     isolation::describe_signal(interrupted).c_str(), run.cases.size(),
+                     selected.size() + selection.unreadable.size());
     run.duration_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     compare_with(baseline, selected, device_is_cpu, run);

@@ -27,7 +27,9 @@ struct RunArgs {
     bool quiet = false, verbose = false;
     std::string shard;
     bool no_isolation = false;
+    bool require_all = false;
     double case_timeout = 0;  // seconds; 0: scaled to each case
+    double memory_limit_mib = 0;  // 0: none beyond the device's heap and the host's memory
 };
 int cmd_run(const RunArgs& args);
 
@@ -43,7 +45,9 @@ struct CompareArgs {
     double threshold = 0.01;
     double target_error = 0.01;  // half width of the ratio's interval, in logs
     uint32_t max_rounds = 200;
-    double time_budget = 4.0;    // seconds of rounds per metric and side
+    uint32_t blocks = 6;             // fresh pairs of processes
+    uint32_t rounds_per_block = 8;   // rounds of each metric in each block (with several blocks)
+    double time_budget = 4.0;    // seconds of rounds per metric and side (one block)
     int rewarm = -1;
     bool strict = false;
     std::string reports_dir, cache_dir, spirv_dir;
@@ -58,6 +62,9 @@ struct BaselineUpdateArgs {
     std::vector<std::string> expect_failures;  // CASE=REASON
 };
 int cmd_baseline_update(const BaselineUpdateArgs& args);
+
+// verify: every entry of the caches checked (exit 1 when one is bad); clear: every entry removed.
+int cmd_cache(const std::string& action, const std::string& cache_option);
 
 int cmd_devices();
 int cmd_validate(const std::vector<std::string>& files);

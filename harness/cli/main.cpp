@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "cli/cmd_run.hpp"
+#include "io/bounded_read.hpp"
 #include "cli/version.hpp"
 #include "vulkan/vk.hpp"
 
@@ -49,11 +50,17 @@ void add_run_options(CLI::App& run, RunArgs& ra) {
         ->check(finite_range(0.0, 3600.0))
         ->capture_default_str();
     run.add_flag("--strict", ra.strict, "SHOULD rules (watertightness) fail instead of warn");
+    run.add_flag("--require-all", ra.require_all,
+                 "an optional input that is absent (a mesh another package installs) fails its case instead of skipping it");
     run.add_flag("-q,--quiet", ra.quiet, "only what did not pass, or warned");
     run.add_flag("-v,--verbose", ra.verbose, "every change against the baseline");
     run.add_option("--shard", ra.shard, "run shard K of N (K/N, 0-based) of the selected cases");
     run.add_flag("--no-isolation", ra.no_isolation,
                  "run every case in this process (for debugging: gdb; a crash or hang stops the run)");
+    run.add_option("--memory-limit-mib", ra.memory_limit_mib,
+                   "skip a case whose estimated device and host memory together exceed this (default: the device's "
+                   "heap and the host's available memory)")
+        ->check(finite_range(1.0, 1e9));
     run.add_option("--case-timeout", ra.case_timeout,
                    "seconds a case's worker may run before it is killed (default: scaled to the case)")
         ->check(finite_range(0.1, 1e6));
@@ -115,8 +122,16 @@ int main(int argc, char** argv) {
     compare->add_option("--target-error", ca.target_error, "half width of the ratio's interval (in logs) to stop at")
         ->check(finite_range(1e-4, 1.0))
         ->capture_default_str();
-    compare->add_option("--max-rounds", ca.max_rounds, "rounds per metric at most")
+    compare->add_option("--max-rounds", ca.max_rounds, "rounds per metric at most (one block)")
         ->check(CLI::Range(8u, 100000u))
+        ->capture_default_str();
+    compare->add_option("--blocks", ca.blocks,
+                        "blocks of rounds, each on a fresh pair of processes (two processes of one driver differ: "
+                        "the interval is over blocks); 1: one pair, rounds until the target")
+        ->check(CLI::Range(1u, 1000u))
+        ->capture_default_str();
+    compare->add_option("--rounds-per-block", ca.rounds_per_block, "rounds of each metric in each block")
+        ->check(CLI::Range(1u, 100000u))
         ->capture_default_str();
     compare->add_option("--time-budget", ca.time_budget, "seconds of rounds per metric and side")
         ->check(finite_range(0.0, 3600.0))
@@ -142,6 +157,13 @@ int main(int argc, char** argv) {
     update->add_option("--expect-failure", ba.expect_failures,
                        "CASE=REASON: record CASE as an expected failure with its reason (repeatable)");
 
+    std::string cache_action, cache_option;
+    auto* cache = app.add_subcommand("cache", "Check or clear the caches of reference results and pipelines");
+    cache->add_option("action", cache_action, "verify (every entry checked) or clear (every entry removed)")
+        ->required()
+        ->check(CLI::IsMember({"verify", "clear"}));
+    cache->add_option("--cache-dir", cache_option, "the cache (default: .cache/asbench, or ASBENCH_CACHE_DIR)");
+
     std::string curve_input, curve_case;
     auto* curve = app.add_subcommand(
         "curve",
@@ -150,8 +172,14 @@ int main(int argc, char** argv) {
     curve->add_option("results", curve_input, "results.json or run folder")->required();
     curve->add_option("--case", curve_case, "the case")->required();
 
+    double max_input_mib = static_cast<double>(io::max_input_bytes()) / (1 << 20);
+    app.add_option("--max-input-mib", max_input_mib, "the largest case, included or mesh file read, in MiB")
+        ->check(finite_range(1e-3, 1 << 20))
+        ->capture_default_str();
+
     try {
         app.parse(argc, argv);
+        io::set_max_input_bytes(static_cast<size_t>(max_input_mib * (1 << 20)));
     } catch (const CLI::ParseError& e) {
         const int rc = app.exit(e);
         return rc == 0 ? exit_ok : exit_input;
@@ -166,6 +194,7 @@ int main(int argc, char** argv) {
         if (*merge) return cmd_merge(merge_inputs, merge_reports);
         if (*update) return cmd_baseline_update(ba);
         if (*curve) return cmd_curve(curve_input, curve_case);
+        if (*cache) return cmd_cache(cache_action, cache_option);
     } catch (const vk::VulkanError& e) {
         std::fprintf(stderr, "asbench: %s\n", e.what());
         return exit_device;

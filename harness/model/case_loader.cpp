@@ -3,6 +3,8 @@
 // themselves are read in load_*.cpp (see load_context.hpp).
 #include "model/case_loader.hpp"
 
+#include "io/bounded_read.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <set>
@@ -193,16 +195,7 @@ class Loader {
 }  // namespace
 
 std::string read_file_text(const fs::path& path, std::string& text) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) return "no such file";
-    if (fs::is_directory(path, ec)) return "it is a directory";
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return "cannot open it";
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    if (in.bad()) return "read error";
-    text = buffer.str();
-    return "";
+    return io::read_input_file(path, text);
 }
 
 std::string format_diagnostic(const Diagnostic& d) {

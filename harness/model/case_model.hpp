@@ -109,6 +109,9 @@ struct InlineTriangles {
 struct MeshFile {
     std::string path;  // as written; relative paths are resolved against the case file's folder
     std::optional<std::string> mesh_name;  // pick one mesh/shape of the file; all of them otherwise
+    // A file another package installs (assimp-testmodels): absent, the case is skipped with the
+    // reason (--require-all makes that a failure); otherwise absence fails the case.
+    bool optional = false;
 
     bool operator==(const MeshFile&) const = default;
 };

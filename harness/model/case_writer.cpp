@@ -236,6 +236,10 @@ void write_geometry(Writer& w, const Geometry& g) {
             w.begin_object();
             w.member("path", mesh.path);
             if (mesh.mesh_name) w.member("mesh", *mesh.mesh_name);
+            if (mesh.optional) {
+                w.key("optional");
+                w.boolean(true);
+            }
             w.end_object();
         }
         w.member("vertex_format", name_of(vertex_format_names, static_cast<uint32_t>(t->vertex_format)));

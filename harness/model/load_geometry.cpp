@@ -74,6 +74,11 @@ std::optional<MeshFile> read_mesh(const CaseBuilder& b, const Source& s, const V
         if (!name) return std::nullopt;
         mesh.mesh_name = *name;
     }
+    if (v.has("optional")) {
+        auto optional = v["optional"].boolean("optional");
+        if (!optional) return std::nullopt;
+        mesh.optional = *optional;
+    }
     return mesh;
 }
 

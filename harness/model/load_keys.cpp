@@ -22,7 +22,7 @@ constexpr std::string_view triangle_geometry_keys[] = {
     "vertex_stride", "index_type", "transform", "flags",   "order",     "order_seed", "range"};
 constexpr std::string_view aabb_geometry_keys[] = {"name",  "type",   "boxes", "generator",
                                                    "shape", "stride", "flags", "range"};
-constexpr std::string_view mesh_keys[] = {"path", "mesh"};
+constexpr std::string_view mesh_keys[] = {"path", "mesh", "optional"};
 constexpr std::string_view triangle_range_keys[] = {"primitive_count", "primitive_offset", "first_vertex",
                                                     "transform_offset"};
 constexpr std::string_view aabb_range_keys[] = {"primitive_count", "primitive_offset"};

@@ -4,6 +4,7 @@ add_library(asb_runner STATIC
   case_runner.cpp
   metric_timing.cpp
   reference_cache.cpp
+  memory_estimate.cpp
   step_structures.cpp
   step_trace.cpp
   step_updates.cpp

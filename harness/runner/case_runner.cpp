@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "runner/case_steps.hpp"
+#include "runner/memory_estimate.hpp"
 #include "scene/scene.hpp"
 
 namespace asb::runner {
@@ -19,28 +20,21 @@ bool contains(const std::vector<T>& v, const T& x) {
     return std::find(v.begin(), v.end(), x) != v.end();
 }
 
-// Whether `file` lies inside `folder` (both made absolute).
-bool is_within(const std::filesystem::path& file, const std::filesystem::path& folder) {
-    auto rel = std::filesystem::absolute(file).lexically_normal().lexically_relative(
-        std::filesystem::absolute(folder).lexically_normal());
-    return !rel.empty() && *rel.begin() != "..";
-}
-
-// The scene of the case, or the verdict that stops it: a file installed by a package (an absolute
-// path, e.g. assimp-testmodels) may be absent on a machine: the case cannot run there, which is a
-// skip. A missing file of the suite's own (relative to the case) is an error.
+// The scene of the case, or the verdict that stops it: an input the case marks optional (a file
+// another package installs, e.g. assimp-testmodels) may be absent on a machine: the case cannot run
+// there, which is a skip, or with require_all a failure. Any other unreadable input is an error.
 std::optional<scene::Scene> scene_of(const model::Case& c, const std::filesystem::path& case_path,
-                                     result::CaseResult& r) {
+                                     const RunOptions& options, result::CaseResult& r) {
     try {
         return scene::build_scene(c, case_path.parent_path());
     } catch (const scene::SceneError& e) {
-        const bool installed_file_absent = !e.missing_file.empty() &&
-                                           std::filesystem::path(e.missing_file).is_absolute() &&
-                                           !is_within(e.missing_file, case_path.parent_path());
-        r.verdict = installed_file_absent ? result::Verdict::skipped : result::Verdict::error;
-        r.reason = installed_file_absent
-                       ? "input file " + e.missing_file + " is not installed on this machine (" + e.pointer + ")"
-                       : case_path.string() + ": " + e.pointer + ": " + e.message;
+        const bool optional_absent = !e.missing_file.empty() && e.optional;
+        r.verdict = !optional_absent ? result::Verdict::error
+                    : options.require_all ? result::Verdict::failed
+                                          : result::Verdict::skipped;
+        r.reason = !optional_absent ? case_path.string() + ": " + e.pointer + ": " + e.message
+                                    : "optional input " + e.missing_file + " is not installed on this machine (" +
+                                          e.pointer + ")" + (options.require_all ? "; --require-all needs it" : "");
         return std::nullopt;
     }
 }
@@ -148,7 +142,17 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
         r.reason = missing;
         return stop();
     }
-    std::optional<scene::Scene> s = scene_of(c, case_path, r);
+    const MemoryEstimate estimate = estimate_memory(c, case_path.parent_path());
+    r.ledger.estimated_device_bytes = estimate.device_bytes;
+    r.ledger.estimated_host_bytes = estimate.host_bytes;
+    const auto& caps = pool.physical().caps;
+    if (auto refusal = memory_refusal(estimate, {caps.largest_device_local_heap, host_available_bytes(), caps.is_cpu,
+                                                 options.memory_limit_bytes})) {
+        r.verdict = result::Verdict::skipped;
+        r.reason = *refusal;
+        return stop();
+    }
+    std::optional<scene::Scene> s = scene_of(c, case_path, options, r);
     if (!s) return stop();
     if (scene_built) scene_built(*s);
 

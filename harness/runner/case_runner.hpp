@@ -33,7 +33,13 @@ struct RunOptions {
     // check.isolated_timings: the device idles this long before each isolated repetition.
     double isolation_idle_seconds = 0.2;
     bool strict = false;
+    // An optional input (model::MeshFile::optional) that is absent fails its case instead of
+    // skipping it (CI machines that must run everything).
+    bool require_all = false;
     uint32_t max_mismatches = 20;
+    // --memory-limit-mib: a case whose memory estimate (device and host together) is larger is
+    // skipped with the estimate; 0: only the device's heap and the host's available memory limit.
+    uint64_t memory_limit_bytes = 0;
     std::filesystem::path cache_dir;  // reference results and pipeline cache; empty: no disk cache
     // Changes the instances the device is given, never the reference's (the test binary's hook
     // shifts instance 0 so that the comparison must fail; isolation/test_hooks.hpp). Empty: none.

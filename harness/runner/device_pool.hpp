@@ -33,7 +33,7 @@ class DeviceSession {
     probes::SpirvLibrary spirv;
     // BLASes built from identical inputs (content hash) in this run, for cases that do not
     // measure the build.
-    std::map<uint64_t, std::shared_ptr<vk::AccelerationStructure>> blas_by_content;
+    std::map<io::Digest, std::shared_ptr<vk::AccelerationStructure>> blas_by_content;
     // Pipelines by canonical key (ray_tracing_pipeline_key, compute_pipeline_key), created by the
     // first case that needs one and bound by later ones. Sharing is safe because every trace
     // rewrites the pipeline's descriptor set before it records (probes::BatchTracer::trace) and

@@ -9,6 +9,7 @@ add_library(asb_scene STATIC
   ray_generators.cpp
   encoding.cpp
   content_hash.cpp
+  counts.cpp
   mesh_file.cpp
   gltf_reader.cpp
 )

@@ -1,5 +1,7 @@
 #include "scene/mesh_file.hpp"
 
+#include "io/bounded_read.hpp"
+
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -75,19 +77,40 @@ Mesh load_obj(const std::filesystem::path& path, const std::optional<std::string
 }
 
 std::string read_file(const std::filesystem::path& path, const std::string& pointer) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw SceneError{pointer + "/path", "cannot open mesh file '" + path.string() + "'"};
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    std::string bytes;
+    if (std::string why = io::read_input_file(path, bytes); !why.empty())
+        throw SceneError{pointer + "/path", "cannot read mesh file '" + path.string() + "': " + why};
+    return bytes;
 }
 
 }  // namespace
 
+std::filesystem::path mesh_file_path(const model::MeshFile& file, const std::filesystem::path& case_dir) {
+    std::filesystem::path path(file.path);
+    return path.is_relative() ? case_dir / path : path;
+}
+
+bool is_mesh_file_format(const std::filesystem::path& path) {
+    std::string extension = path.extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return extension == ".obj" || extension == ".gltf" || extension == ".glb";
+}
+
+std::string mesh_file_formats() {
+    return ".obj (tinyobjloader), .gltf and .glb (tinygltf)";
+}
+
 Mesh load_mesh_file(const std::filesystem::path& path, const std::optional<std::string>& mesh_name,
-                    const std::string& pointer) {
-    std::error_code error;
-    if (!std::filesystem::is_regular_file(path, error))
-        throw SceneError{pointer + "/path",
-                         "mesh file '" + path.string() + "' does not exist or is not a file", path.string()};
+                    const std::string& pointer, bool optional) {
+    // Only a regular file of bounded size is read (a folder, a FIFO, /dev/zero or a symlink loop is
+    // a mistake to report, never a file to wait on); absence is told apart, for optional meshes.
+    if (std::string why = io::input_file_problem(path); !why.empty()) {
+        if (io::is_absent(why))
+            throw SceneError{pointer + "/path", "mesh file '" + path.string() + "' does not exist", path.string(),
+                             optional};
+        throw SceneError{pointer + "/path", "mesh file '" + path.string() + "': " + why};
+    }
     std::string extension = path.extension().string();
     std::transform(extension.begin(), extension.end(), extension.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });

@@ -13,9 +13,17 @@
 namespace asb::scene {
 
 // `mesh_name` picks OBJ shapes / glTF meshes of that name (all of them otherwise). Throws
-// SceneError at `pointer + "/path"` for a missing or unparsable file, `pointer + "/mesh"` (the mesh-name key)
-// for a name the file does not have.
+// SceneError at `pointer + "/path"` for a missing, non-regular, too large or unparsable file
+// (missing_file and `optional` set when it is absent), `pointer + "/mesh"` (the mesh-name key) for a
+// name the file does not have.
 Mesh load_mesh_file(const std::filesystem::path& path, const std::optional<std::string>& mesh_name,
-                    const std::string& pointer);
+                    const std::string& pointer, bool optional = false);
+
+// Where a case's mesh file is: its path as written, relative paths against the case file's folder.
+std::filesystem::path mesh_file_path(const model::MeshFile& file, const std::filesystem::path& case_dir);
+
+// Whether load_mesh_file reads files of this name's extension, and the list of those it reads.
+bool is_mesh_file_format(const std::filesystem::path& path);
+std::string mesh_file_formats();
 
 }  // namespace asb::scene

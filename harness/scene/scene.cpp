@@ -122,12 +122,11 @@ class SceneBuilder {
         if (const auto* call = std::get_if<model::GeneratorCall>(&triangles.source))
             return generate_triangles(*call, pointer + "/generator");
         const auto& file = std::get<model::MeshFile>(triangles.source);
-        fs::path path(file.path);
-        if (path.is_relative()) path = case_dir_ / path;
+        const fs::path path = mesh_file_path(file, case_dir_);
         const std::string key = path.lexically_normal().string() + '\n' + file.mesh_name.value_or("");
         auto cached = mesh_files_.find(key);
         if (cached == mesh_files_.end())
-            cached = mesh_files_.emplace(key, load_mesh_file(path, file.mesh_name, pointer + "/mesh")).first;
+            cached = mesh_files_.emplace(key, load_mesh_file(path, file.mesh_name, pointer + "/mesh", file.optional)).first;
         return cached->second;
     }
 

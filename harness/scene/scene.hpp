@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/digest.hpp"
 #include "model/case_model.hpp"
 
 namespace asb::scene {
@@ -65,7 +66,7 @@ struct Blas {
     bool serialize = false;
     BlasState built;                 // as first built
     std::vector<BlasState> updates;  // after each MODE_UPDATE step, in order
-    uint64_t content_hash = 0;       // of `built` and build flags: identical inputs share one build
+    io::Digest content_hash;         // of `built` and build flags: identical inputs share one build
 };
 
 // VkAccelerationStructureInstanceKHR, with the BLAS as an index (-1: null reference).
@@ -104,7 +105,7 @@ struct RayBatch {
     uint32_t sbt_stride = 1;
     uint32_t miss_index = 0;
     uint32_t pipeline_flags = 0;
-    uint64_t content_hash = 0;  // of the rays and the trace parameters
+    io::Digest content_hash;  // of the rays and the trace parameters
 };
 
 struct Scene {
@@ -123,13 +124,15 @@ struct Scene {
 // is missing, a generator parameter out of range, ...). `pointer` is the JSON pointer of the
 // case entry at fault.
 struct SceneError {
-    SceneError(std::string pointer_, std::string message_, std::string missing_file_ = {})
+    SceneError(std::string pointer_, std::string message_, std::string missing_file_ = {}, bool optional_ = false)
         : pointer(std::move(pointer_)),
           message(std::move(message_)),
-          missing_file(std::move(missing_file_)) {}
+          missing_file(std::move(missing_file_)),
+          optional(optional_) {}
     std::string pointer;
     std::string message;
     std::string missing_file;  // set when the error is an input file that does not exist
+    bool optional = false;     // that file is one the case marks optional (model::MeshFile::optional)
 };
 
 // Expands generators, reads mesh files (relative to case_dir), encodes vertex formats and

@@ -1,5 +1,6 @@
 #include "vulkan/context.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <set>
@@ -100,6 +101,11 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     std::memcpy(c.device_uuid, ids.deviceUUID, VK_UUID_SIZE);
     c.is_cpu = props.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     c.timestamp_period = props.properties.limits.timestampPeriod;
+    VkPhysicalDeviceMemoryProperties memory{};
+    vkGetPhysicalDeviceMemoryProperties(pd, &memory);
+    for (uint32_t h = 0; h < memory.memoryHeapCount; ++h)
+        if (memory.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+            c.largest_device_local_heap = std::max<uint64_t>(c.largest_device_local_heap, memory.memoryHeaps[h].size);
 
     c.acceleration_structure = has_extension(exts, VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME) &&
                                has_extension(exts, VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME);

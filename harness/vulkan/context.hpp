@@ -46,6 +46,7 @@ struct Capabilities {
     uint64_t max_geometry_count = 0;
     float timestamp_period = 0;
     uint32_t timestamp_valid_bits = 0;
+    uint64_t largest_device_local_heap = 0;  // bytes of the largest VK_MEMORY_HEAP_DEVICE_LOCAL_BIT heap
 };
 
 // Collects validation-layer messages; every message counts as a failure of the case that

@@ -594,7 +594,7 @@ TEST(ContentHash, StableAndSensitive) {
     c.ray_batches.push_back(batch);
     const Scene a = build_scene(c, ".");
     const Scene b = build_scene(c, ".");
-    EXPECT_NE(a.blases[0].content_hash, 0u);
+    EXPECT_NE(a.blases[0].content_hash, io::Digest{});
     EXPECT_EQ(a.blases[0].content_hash, b.blases[0].content_hash);
     EXPECT_EQ(a.batches[0].content_hash, b.batches[0].content_hash);
 
