@@ -9,15 +9,19 @@
 #include <ctime>
 #include <fstream>
 #include <iterator>
+#include <span>
 #include <tuple>
 
 #include "cli/cli.hpp"
+#include "io/bounded_read.hpp"
+#include "io/digest.hpp"
 #include "model/case_loader.hpp"
 
 namespace asb::cli {
 namespace fs = std::filesystem;
 
-std::vector<fs::path> collect_cases(const std::vector<std::string>& args, std::vector<std::string>& errors) {
+std::vector<fs::path> collect_cases(const std::vector<std::string>& args, std::vector<std::string>& errors,
+                                    std::vector<UnreadableFile>* unreadable) {
     std::vector<fs::path> out;
     std::vector<std::string> inputs = args;
     if (inputs.empty()) inputs.push_back(default_cases_dir().string());
@@ -39,8 +43,12 @@ std::vector<fs::path> collect_cases(const std::vector<std::string>& args, std::v
                 if (it->is_regular_file(entry_error)) {
                     found.push_back(it->path());
                 } else if (entry_error || it->is_symlink(entry_error)) {
-                    errors.push_back(it->path().string() + ": not a readable regular file" +
-                                     (entry_error ? " (" + entry_error.message() + ")" : std::string()));
+                    std::string problem = io::input_file_problem(it->path());
+                    if (problem.empty()) problem = "not a readable regular file";
+                    if (unreadable)
+                        unreadable->push_back({it->path(), problem});
+                    else
+                        errors.push_back(it->path().string() + ": " + problem);
                 }
             }
             if (ec) errors.push_back(a + ": cannot list the folder: " + ec.message());
@@ -81,8 +89,25 @@ std::optional<std::pair<uint32_t, uint32_t>> parse_shard(const std::string& text
     return std::pair{*k, *n};
 }
 
-LoadedCases select_cases(const Selection& selection, std::vector<std::string>& errors) {
-    const auto files = collect_cases(selection.cases, errors);
+namespace {
+
+// The whole selection's identity: every case's name and file, in the order shards split it.
+std::string selection_digest(const LoadedCases& selected) {
+    io::Digester digester;
+    for (const auto& [path, c] : selected) {
+        std::string text;
+        if (const auto problem = io::read_input_file(path, text); !problem.empty()) text = "unreadable: " + problem;
+        digester.add_bytes(std::as_bytes(std::span(c.name)));
+        digester.add_bytes(std::as_bytes(std::span(text)));
+    }
+    return digester.finish().hex();
+}
+
+}  // namespace
+
+Selected select_cases(const Selection& selection, std::vector<std::string>& errors, bool keep_going) {
+    Selected out;
+    const auto files = collect_cases(selection.cases, errors, keep_going ? &out.unreadable : nullptr);
     uint32_t shard_k = 0, shard_n = 1;
     if (!selection.shard.empty()) {
         if (auto shard = parse_shard(selection.shard))
@@ -119,18 +144,21 @@ LoadedCases select_cases(const Selection& selection, std::vector<std::string>& e
         if (selected[i].second.name == selected[i - 1].second.name)
             errors.push_back(selected[i].first.string() + ": case name \"" + selected[i].second.name +
                              "\" is also used by " + selected[i - 1].first.string());
-    if (errors.empty() && selected.empty()) {
+    if (errors.empty() && selected.empty() && out.unreadable.empty()) {
         std::string what = std::to_string(loaded) + " case file(s) loaded, none of tier " + selection.tier;
         for (const auto& g : selection.filters) what += (&g == &selection.filters.front() ? " matching " : " or ") + g;
         errors.push_back("no case selected: " + what);
     }
     if (shard_n > 1) {  // deterministic: by position in the name-sorted list
+        out.shard = result::ShardManifest{shard_k, shard_n, static_cast<uint32_t>(selected.size()),
+                                          selection_digest(selected)};
         LoadedCases mine;
         for (size_t i = 0; i < selected.size(); ++i)
             if (i % shard_n == shard_k) mine.push_back(std::move(selected[i]));
         selected = std::move(mine);
     }
-    return selected;
+    out.cases = std::move(selected);
+    return out;
 }
 
 std::string utc_now(const char* format) {
@@ -140,12 +168,6 @@ std::string utc_now(const char* format) {
     char buf[64];
     std::strftime(buf, sizeof buf, format, &tm);
     return buf;
-}
-
-std::string read_text(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    if (!in) throw std::runtime_error(p.string() + ": cannot read");
-    return {std::istreambuf_iterator<char>(in), {}};
 }
 
 }  // namespace asb::cli

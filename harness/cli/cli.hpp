@@ -28,8 +28,17 @@ std::filesystem::path spirv_dir(const std::string& option);
 std::filesystem::path baselines_dir(const std::string& option);
 std::filesystem::path cache_dir(const std::string& option);
 
-// Case files named or found under named folders; `scenes/` folders hold included pieces.
-std::vector<std::filesystem::path> collect_cases(const std::vector<std::string>& args, std::vector<std::string>& errors);
+// A file under a named folder that cannot be read (a loop of symbolic links, no permission), and why.
+struct UnreadableFile {
+    std::filesystem::path path;
+    std::string problem;
+};
+
+// Case files named or found under named folders; `scenes/` folders hold included pieces. Files
+// under a folder that cannot be read go to `unreadable` where given (the other cases still run),
+// else to `errors`.
+std::vector<std::filesystem::path> collect_cases(const std::vector<std::string>& args, std::vector<std::string>& errors,
+                                                 std::vector<UnreadableFile>* unreadable = nullptr);
 
 using LoadedCases = std::vector<std::pair<std::filesystem::path, model::Case>>;
 
@@ -42,7 +51,14 @@ struct Selection {
 
 // Loads every case (bad input stops everything before any device work) and keeps those the
 // selection names, sorted by name; errors are appended (file:line:column and JSON pointer).
-LoadedCases select_cases(const Selection& selection, std::vector<std::string>& errors);
+struct Selected {
+    LoadedCases cases;
+    std::optional<result::ShardManifest> shard;  // with --shard: which part of the whole selection
+    std::vector<UnreadableFile> unreadable;      // files under the folders that could not be read
+};
+// With `keep_going`, files under a folder that cannot be read are returned in `unreadable` (a run
+// records each as an error and runs the others); otherwise they are errors.
+Selected select_cases(const Selection& selection, std::vector<std::string>& errors, bool keep_going = false);
 
 // "1.5" -> 1.5; anything else (trailing text, nan, inf, out of range) is nullopt.
 std::optional<double> parse_number(const std::string& text);
@@ -50,6 +66,5 @@ std::optional<double> parse_number(const std::string& text);
 std::optional<std::pair<uint32_t, uint32_t>> parse_shard(const std::string& text);
 
 std::string utc_now(const char* format);
-std::string read_text(const std::filesystem::path& path);
 
 }  // namespace asb::cli

@@ -4,10 +4,12 @@
 
 #include "cli/cmd_run.hpp"
 #include "io/atomic_file.hpp"
+#include "io/bounded_read.hpp"
 #include "model/case_loader.hpp"
 #include "report/report.hpp"
 #include "report/run_folder.hpp"
 #include "runner/device_pool.hpp"
+#include "scene/mesh_file.hpp"
 
 namespace asb::cli {
 namespace fs = std::filesystem;
@@ -62,6 +64,36 @@ int cmd_devices() {
     return exit_ok;
 }
 
+namespace {
+
+// The mesh files a valid case names: readable regular files of a format the scene reads, or
+// (optional ones) absent. Problems are printed; the count of errors is returned.
+size_t check_mesh_files(const fs::path& case_file, const model::Case& c) {
+    size_t bad = 0;
+    for (size_t g = 0; g < c.geometries.size(); ++g) {
+        const auto* triangles = std::get_if<model::TriangleGeometry>(&c.geometries[g].data);
+        const auto* mesh = triangles ? std::get_if<model::MeshFile>(&triangles->source) : nullptr;
+        if (!mesh) continue;
+        const fs::path path = scene::mesh_file_path(*mesh, case_file.parent_path());
+        const std::string where = case_file.string() + ": /geometries/" + std::to_string(g) + "/mesh/path";
+        const std::string problem = io::input_file_problem(path);
+        if (!problem.empty() && io::is_absent(problem) && mesh->optional) {
+            std::printf("%s: optional mesh file %s is not installed here: the case will be skipped\n", where.c_str(),
+                        path.c_str());
+        } else if (!problem.empty()) {
+            std::fprintf(stderr, "%s: error: mesh file %s: %s\n", where.c_str(), path.c_str(), problem.c_str());
+            ++bad;
+        } else if (!scene::is_mesh_file_format(path)) {
+            std::fprintf(stderr, "%s: error: mesh file %s: unknown format (%s)\n", where.c_str(), path.c_str(),
+                         scene::mesh_file_formats().c_str());
+            ++bad;
+        }
+    }
+    return bad;
+}
+
+}  // namespace
+
 int cmd_validate(const std::vector<std::string>& args) {
     std::vector<std::string> errors;
     auto files = collect_cases(args, errors);
@@ -69,7 +101,9 @@ int cmd_validate(const std::vector<std::string>& args) {
     size_t bad = 0;
     for (const auto& f : files) {
         auto result = model::load_case_file(f);
-        if (result.errors.empty()) {
+        if (result.errors.empty() && check_mesh_files(f, *result.value) > 0) {
+            ++bad;
+        } else if (result.errors.empty()) {
             std::printf("%s: ok (%s)\n", f.string().c_str(), result.value->name.c_str());
         } else {
             ++bad;
@@ -87,9 +121,12 @@ int cmd_report(const std::vector<std::string>& inputs, const std::string& output
 }
 
 int cmd_merge(const std::vector<std::string>& inputs, const std::string& reports_dir) {
-    auto merged = report::merge_runs(read_runs(inputs));
+    std::vector<std::string> notes;
+    auto merged = report::merge_runs(read_runs(inputs), &notes);
     auto folder = report::write_report_folder(reports_dir, merged);
-    std::printf("merged %zu shard(s) into %s\n", inputs.size(), folder.string().c_str());
+    for (const auto& note : notes) std::fprintf(stderr, "asbench: %s\n", note.c_str());
+    std::printf("merged %zu shard(s) into %s%s\n", inputs.size(), folder.string().c_str(),
+                merged.complete ? "" : " (incomplete)");
     return merged.complete ? exit_ok : exit_failed;
 }
 

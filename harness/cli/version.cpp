@@ -15,6 +15,10 @@
 
 namespace asb::cli {
 
+std::string build_commit() {
+    return ASBENCH_GIT_COMMIT;
+}
+
 std::string version_text() {
     const std::string build_type = ASBENCH_BUILD_TYPE;
     return std::string("asbench ") + ASBENCH_VERSION + "\ncommit: " + ASBENCH_GIT_COMMIT +

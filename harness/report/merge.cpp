@@ -16,10 +16,7 @@ using result::DeviceIdentity;
 using result::RunResult;
 
 bool same_device(const DeviceIdentity& a, const DeviceIdentity& b) {
-    return a.name == b.name && a.driver_name == b.driver_name && a.driver_info == b.driver_info &&
-           a.driver_version == b.driver_version && a.vendor_id == b.vendor_id && a.device_id == b.device_id &&
-           a.api_version == b.api_version && a.driver_uuid == b.driver_uuid &&
-           a.baseline_key == b.baseline_key;
+    return a == b;
 }
 
 std::string describe(const DeviceIdentity& device) {
@@ -62,9 +59,69 @@ std::optional<double> parse_utc(const std::string& text) {
     return static_cast<double>(timegm(&calendar)) + fraction;
 }
 
+std::string part_name(const RunResult& shard) {
+    return "shard " + std::to_string(shard.shard->index) + "/" + std::to_string(shard.shard->count) + " (" +
+           shard.run_id + ")";
+}
+
+// Whether the shards are the parts of one selection, each once: differing selections or builds
+// throw; missing parts are returned (as indices).
+std::vector<uint32_t> check_manifests(const std::vector<RunResult>& shards, std::vector<std::string>& notes) {
+    const RunResult* first = nullptr;
+    std::size_t without = 0;
+    for (const auto& shard : shards) {
+        if (!shard.shard) {
+            ++without;
+            continue;
+        }
+        if (!first) {
+            first = &shard;
+            continue;
+        }
+        const auto& a = *first->shard;
+        const auto& b = *shard.shard;
+        if (a.count != b.count)
+            throw std::invalid_argument("merge: " + part_name(shard) + " splits its selection into " +
+                                        std::to_string(b.count) + " shards, " + part_name(*first) + " into " +
+                                        std::to_string(a.count));
+        if (a.selected_cases != b.selected_cases || a.selection_digest != b.selection_digest)
+            throw std::invalid_argument("merge: " + part_name(shard) + " and " + part_name(*first) +
+                                        " are shards of different selections (" + std::to_string(b.selected_cases) +
+                                        " and " + std::to_string(a.selected_cases) +
+                                        " cases, or other case files: other --tier, --filter or cases)");
+        if (!first->asbench_commit.empty() && !shard.asbench_commit.empty() &&
+            first->asbench_commit != shard.asbench_commit)
+            throw std::invalid_argument("merge: " + part_name(shard) + " was run by the build of commit " +
+                                        shard.asbench_commit + ", " + part_name(*first) + " by " +
+                                        first->asbench_commit);
+    }
+    if (!first) return {};
+    if (without > 0)
+        throw std::invalid_argument("merge: " + std::to_string(without) + " of the runs are not shards (no --shard), " +
+                                    part_name(*first) + " is");
+    std::vector<int> seen(first->shard->count, -1);
+    for (std::size_t i = 0; i < shards.size(); ++i) {
+        const auto index = shards[i].shard->index;
+        if (seen[index] >= 0)
+            throw std::invalid_argument("merge: " + part_name(shards[i]) + " is given twice (also " +
+                                        shards[static_cast<std::size_t>(seen[index])].run_id + ")");
+        seen[index] = static_cast<int>(i);
+    }
+    std::vector<uint32_t> missing;
+    for (uint32_t k = 0; k < seen.size(); ++k)
+        if (seen[k] < 0) missing.push_back(k);
+    if (!missing.empty()) {
+        std::string list;
+        for (const auto k : missing) list += (list.empty() ? "" : ", ") + std::to_string(k);
+        notes.push_back("merge: " + std::to_string(shards.size()) + " of " + std::to_string(first->shard->count) +
+                        " shards: shard(s) " + list + " missing; the merged run is incomplete");
+    }
+    return missing;
+}
+
 }  // namespace
 
-RunResult merge_runs(const std::vector<RunResult>& shards) {
+RunResult merge_runs(const std::vector<RunResult>& shards, std::vector<std::string>* notes) {
     if (shards.empty()) throw std::invalid_argument("merge: no shard results to merge");
 
     // The earliest shard (by start time when all read, else the first) gives the run identity.
@@ -123,6 +180,11 @@ RunResult merge_runs(const std::vector<RunResult>& shards) {
         }
     }
     merged.duration_seconds = all_times ? end - *starts[earliest] : duration_sum;
+    merged.asbench_commit = first.asbench_commit;
+    if (shards.size() == 1) merged.shard = first.shard;  // still the one part
+    std::vector<std::string> manifest_notes;
+    if (!check_manifests(shards, manifest_notes).empty()) merged.complete = false;
+    if (notes) notes->insert(notes->end(), manifest_notes.begin(), manifest_notes.end());
     std::sort(merged.cases.begin(), merged.cases.end(),
               [](const result::CaseResult& a, const result::CaseResult& b) { return a.name < b.name; });
     return merged;

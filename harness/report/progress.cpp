@@ -4,6 +4,7 @@
 #include <chrono>
 #include <map>
 
+#include "io/text_format.hpp"
 #include "report/detail.hpp"
 
 namespace asb::report {
@@ -142,7 +143,7 @@ void ProgressReporter::finish(const result::RunResult& run, const std::filesyste
             rows.push_back({one_line(case_result.name), std::string(result::to_string(case_result.verdict)),
                             range(metrics.build_rate, detail::format_si), range(metrics.trace_rate, detail::format_si),
                             range(detail::bytes_per_primitive(case_result), detail::format_si),
-                            metrics.structure_bytes ? detail::format_bytes(*metrics.structure_bytes) : "-",
+                            metrics.structure_bytes ? io::format_bytes(*metrics.structure_bytes) : "-",
                             range(metrics.compaction_ratio, detail::format_ratio), timing,
                             std::to_string(metrics.mismatches), warnings.empty() ? "-" : one_line(warnings)});
         }

@@ -87,6 +87,9 @@ void write_report_files(const std::filesystem::path& folder, const result::RunRe
 // of the shards' durations; distinct command lines are joined by newlines. Throws
 // std::invalid_argument when there are no shards, two shards hold a case of the same name, the
 // device identities differ, or the asbench versions differ.
-result::RunResult merge_runs(const std::vector<result::RunResult>& shards);
+// Shards that carry a manifest (`--shard K/N`) must be parts of one selection (the same N, case
+// count and selection digest) made by one build (the same commit), each part once: a missing part
+// makes the merge incomplete, and `notes` (when given) says which parts are missing or unchecked.
+result::RunResult merge_runs(const std::vector<result::RunResult>& shards, std::vector<std::string>* notes = nullptr);
 
 }  // namespace asb::report

@@ -161,13 +161,16 @@ Json ledger_to_json(const WorkLedger& ledger) {
                 {"pipelines_reused", ledger.pipelines_reused},
                 {"pipeline_cache_hits", ledger.pipeline_cache_hits},
                 {"bytes_allocated", ledger.bytes_allocated},
+                {"estimated_device_bytes", ledger.estimated_device_bytes},
+                {"estimated_host_bytes", ledger.estimated_host_bytes},
                 {"queries_issued", ledger.queries_issued},
                 {"queries_by_type", std::move(queries)},
                 {"reference_cache_hits", ledger.reference_cache_hits},
                 {"reference_computed", ledger.reference_computed},
                 {"pipeline_seconds", double_to_json(ledger.pipeline_seconds)},
                 {"reference_seconds", double_to_json(ledger.reference_seconds)},
-                {"skipped", ledger.skipped}};
+                {"skipped", ledger.skipped},
+                {"cache_problems", ledger.cache_problems}};
 }
 
 Json change_to_json(const result::MetricChange& change) {
@@ -529,6 +532,10 @@ WorkLedger ledger_from_json(const Reader& reader, const Json& object, const std:
         reader.optional_at<uint64_t>(object, pointer, "pipelines_reused", u64).value_or(0);
     ledger.pipeline_cache_hits = reader.u64_at(object, pointer, "pipeline_cache_hits");
     ledger.bytes_allocated = reader.u64_at(object, pointer, "bytes_allocated");
+    ledger.estimated_device_bytes =
+        reader.optional_at<uint64_t>(object, pointer, "estimated_device_bytes", u64).value_or(0);
+    ledger.estimated_host_bytes =
+        reader.optional_at<uint64_t>(object, pointer, "estimated_host_bytes", u64).value_or(0);
     ledger.queries_issued = reader.u64_at(object, pointer, "queries_issued");
     reader.for_each_member(object, pointer, "queries_by_type",
                            [&](const std::string& type, const Json& value, const std::string& here) {
@@ -543,6 +550,7 @@ WorkLedger ledger_from_json(const Reader& reader, const Json& object, const std:
     ledger.reference_seconds =
         reader.optional_at<double>(object, pointer, "reference_seconds", real).value_or(0);
     ledger.skipped = reader.strings_at(object, pointer, "skipped");
+    if (object.contains("cache_problems")) ledger.cache_problems = reader.strings_at(object, pointer, "cache_problems");
     return ledger;
 }
 
@@ -629,6 +637,29 @@ std::optional<result::AbComparison> ab_from_json(const Reader& reader, const Jso
     return ab;
 }
 
+Json shard_to_json(const std::optional<result::ShardManifest>& shard) {
+    if (!shard) return nullptr;
+    return Json{{"index", shard->index},
+                {"count", shard->count},
+                {"selected_cases", shard->selected_cases},
+                {"selection_digest", shard->selection_digest}};
+}
+
+std::optional<result::ShardManifest> shard_from_json(const Reader& reader, const Json& document) {
+    if (!document.contains("shard") || document["shard"].is_null()) return std::nullopt;
+    const Json& object = document["shard"];
+    const std::string pointer = "/shard";
+    result::ShardManifest shard;
+    shard.index = reader.u32_at(object, pointer, "index");
+    shard.count = reader.u32_at(object, pointer, "count");
+    shard.selected_cases = reader.u32_at(object, pointer, "selected_cases");
+    shard.selection_digest = reader.string_at(object, pointer, "selection_digest");
+    if (shard.count == 0 || shard.index >= shard.count)
+        reader.fail(pointer, "shard index " + std::to_string(shard.index) + " of " + std::to_string(shard.count) +
+                                 ": expected 0 <= index < count");
+    return shard;
+}
+
 std::optional<result::BaselineComparison> baseline_from_json(const Reader& reader, const Json& document) {
     if (!document.contains("baseline") || document["baseline"].is_null()) return std::nullopt;
     const Json& object = document["baseline"];
@@ -661,6 +692,8 @@ std::string results_to_json(const RunResult& run) {
                   {"complete", run.complete},
                   {"command_line", run.command_line},
                   {"asbench_version", run.asbench_version},
+                  {"asbench_commit", run.asbench_commit},
+                  {"shard", shard_to_json(run.shard)},
                   {"device", device_to_json(run.device)},
                   {"cases", std::move(cases)},
                   {"baseline", baseline_to_json(run.baseline)},
@@ -698,6 +731,8 @@ RunResult results_from_json(std::string_view text, const std::string& file_label
     run.complete = reader.bool_at(document, root, "complete");
     run.command_line = reader.string_at(document, root, "command_line");
     run.asbench_version = reader.string_at(document, root, "asbench_version");
+    if (document.contains("asbench_commit")) run.asbench_commit = reader.string_at(document, root, "asbench_commit");
+    run.shard = shard_from_json(reader, document);
     run.device = device_from_json(reader, reader.member(document, root, "device"), "/device");
     reader.for_each_element(document, root, "cases", [&](const Json& value, const std::string& here) {
         run.cases.push_back(case_from_json(reader, value, here));

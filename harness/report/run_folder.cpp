@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "io/atomic_file.hpp"
+#include "io/bounded_read.hpp"
 
 namespace asb::report {
 namespace fs = std::filesystem;
@@ -19,9 +20,10 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string read_whole(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path.string() + ": cannot read");
-    return {std::istreambuf_iterator<char>(in), {}};
+    std::string text;
+    if (const auto problem = io::read_input_file(path, text); !problem.empty())
+        throw std::runtime_error(path.string() + ": cannot read: " + problem);
+    return text;
 }
 
 // One line of the journal: the case as a one-case run, on one line.

@@ -2,6 +2,7 @@
 
 #include <map>
 
+#include "io/text_format.hpp"
 #include "report/detail.hpp"
 #include "report/report.hpp"
 
@@ -112,7 +113,7 @@ std::string cases_table(const RunResult& run) {
                (warnings.empty() ? std::string("-") : cell(warnings)) + " | " + range(metrics.build_rate, detail::format_si) +
                " | " + range(metrics.trace_rate, detail::format_si) + " | " +
                range(detail::bytes_per_primitive(case_result), detail::format_si) + " | " +
-               (metrics.structure_bytes ? detail::format_bytes(*metrics.structure_bytes) : std::string("-")) + " | " +
+               (metrics.structure_bytes ? io::format_bytes(*metrics.structure_bytes) : std::string("-")) + " | " +
                range(metrics.compaction_ratio, detail::format_ratio) + " | " + timing + " | " +
                std::to_string(metrics.mismatches) + " |";
         if (changes) out += std::string(" ") + cell(change_cell(*changes, case_result.name)) + " |";
@@ -185,7 +186,12 @@ std::string summary_markdown(const RunResult& run) {
     out += "- Baseline key: " + inline_text(run.device.baseline_key) + "\n";
     out += "- Started: " + inline_text(run.started_utc) + ", duration " + detail::format_seconds(run.duration_seconds) +
            "\n";
-    out += "- asbench " + inline_text(run.asbench_version) + ": `" + inline_text(run.command_line) + "`\n";
+    out += "- asbench " + inline_text(run.asbench_version) +
+           (run.asbench_commit.empty() ? "" : " (commit " + inline_text(run.asbench_commit) + ")") + ": `" +
+           inline_text(run.command_line) + "`\n";
+    if (run.shard)
+        out += "- Shard " + std::to_string(run.shard->index) + " of " + std::to_string(run.shard->count) + " (0-based) of " +
+               std::to_string(run.shard->selected_cases) + " selected case(s)\n";
     const std::string counts = detail::verdict_counts(run.cases);
     out += "- Cases: " + std::to_string(run.cases.size()) + (counts.empty() ? "" : ": " + counts) + "\n\n";
     out += attention_section(run);

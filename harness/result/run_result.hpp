@@ -29,6 +29,7 @@ struct DeviceIdentity {
     std::string driver_uuid;  // hex
     // The key baselines are filed under: "<device>-<driver-version>", lower case, [a-z0-9._-].
     std::string baseline_key;
+    bool operator==(const DeviceIdentity&) const = default;
 };
 
 // A case's verdict. The one set every output uses (console, summary.md, junit.xml, results.json,
@@ -112,6 +113,10 @@ struct WorkLedger {
     uint64_t pipelines_reused = 0;   // created by an earlier case on the same device in the process
     uint64_t pipeline_cache_hits = 0;
     uint64_t bytes_allocated = 0;
+    // The memory estimate made before the case ran (runner/memory_estimate.hpp), to hold beside
+    // bytes_allocated; 0 in results written before it.
+    uint64_t estimated_device_bytes = 0;
+    uint64_t estimated_host_bytes = 0;
     uint64_t queries_issued = 0;  // by type name below
     std::map<std::string, uint64_t> queries_by_type;
     uint64_t reference_cache_hits = 0;
@@ -123,6 +128,8 @@ struct WorkLedger {
     double pipeline_seconds = 0;
     double reference_seconds = 0;
     std::vector<std::string> skipped;  // "compaction: not asked for", ...
+    // Cache entries found damaged (path and what is wrong), recomputed and replaced.
+    std::vector<std::string> cache_problems;
 };
 
 struct CaseResult {
@@ -197,6 +204,15 @@ struct AbComparison {
     bool operator==(const AbComparison&) const = default;
 };
 
+// Which part of a split selection a run holds (`--shard K/N`); merge checks that its shards are
+// parts of one selection, made by one build, and says which are missing.
+struct ShardManifest {
+    uint32_t index = 0, count = 1;
+    uint32_t selected_cases = 0;   // in the whole selection, before it was split
+    std::string selection_digest;  // of the whole selection: each case's name and file bytes
+    bool operator==(const ShardManifest&) const = default;
+};
+
 struct RunResult {
     int schema_version = results_schema_version;
     std::string run_id;       // "YYYYmmdd-HHMMSS-<device>"
@@ -205,10 +221,12 @@ struct RunResult {
     bool complete = true;  // false when interrupted
     std::string command_line;
     std::string asbench_version;
+    std::string asbench_commit;  // the git commit of the build ("unknown", "-dirty"); empty in old files
     DeviceIdentity device;
     std::vector<CaseResult> cases;
     std::optional<BaselineComparison> baseline;  // when the run was compared with one
     std::optional<AbComparison> ab;              // an A/B run: this run is side B
+    std::optional<ShardManifest> shard;          // a run of one shard of a selection
 };
 
 std::string_view to_string(Verdict);

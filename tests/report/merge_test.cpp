@@ -84,6 +84,46 @@ TEST(MergeRuns, DeviceIdentityMustMatch) {
               std::string::npos);
 }
 
+result::RunResult part(uint32_t index, uint32_t count, std::vector<std::string> case_names) {
+    auto run = shard("p" + std::to_string(index), "2024-05-01T12:00:0" + std::to_string(index) + "Z", 1,
+                     std::move(case_names));
+    run.asbench_commit = "0123abc";
+    run.shard = result::ShardManifest{index, count, 5, "digest-of-five-cases"};
+    return run;
+}
+
+TEST(MergeRuns, ManifestsMakeOneWhole) {
+    std::vector<std::string> notes;
+    const auto whole = merge_runs({part(1, 2, {"b", "d"}), part(0, 2, {"a", "c", "e"})}, &notes);
+    EXPECT_TRUE(whole.complete);
+    EXPECT_TRUE(notes.empty());
+    EXPECT_EQ(whole.cases.size(), 5u);
+    EXPECT_EQ(whole.asbench_commit, "0123abc");
+}
+
+TEST(MergeRuns, AMissingShardMakesTheMergeIncompleteAndIsNamed) {
+    std::vector<std::string> notes;
+    const auto merged = merge_runs({part(0, 3, {"a", "d"}), part(2, 3, {"c"})}, &notes);
+    EXPECT_FALSE(merged.complete);
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_NE(notes[0].find("2 of 3 shards: shard(s) 1 missing"), std::string::npos) << notes[0];
+}
+
+TEST(MergeRuns, ShardsOfOtherSelectionsBuildsOrSplitsAreRefused) {
+    auto other_selection = part(1, 2, {"b"});
+    other_selection.shard->selection_digest = "another";
+    EXPECT_NE(error_of({part(0, 2, {"a"}), other_selection}).find("shards of different selections"),
+              std::string::npos);
+    auto other_build = part(1, 2, {"b"});
+    other_build.asbench_commit = "fedcba9";
+    EXPECT_NE(error_of({part(0, 2, {"a"}), other_build}).find("commit fedcba9"), std::string::npos);
+    auto other_split = part(1, 3, {"b"});
+    EXPECT_NE(error_of({part(0, 2, {"a"}), other_split}).find("into 3 shards"), std::string::npos);
+    EXPECT_NE(error_of({part(0, 2, {"a"}), part(0, 2, {"b"})}).find("given twice"), std::string::npos);
+    auto whole_run = shard("w", "2024-05-01T12:00:05Z", 1, {"z"});
+    EXPECT_NE(error_of({part(0, 2, {"a"}), whole_run}).find("not shards"), std::string::npos);
+}
+
 TEST(MergeRuns, NoShardsIsAnError) {
     EXPECT_THROW(merge_runs({}), std::invalid_argument);
 }

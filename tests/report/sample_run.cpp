@@ -74,6 +74,8 @@ RunResult make_full_run() {
     run.complete = false;
     run.command_line = "asbench run --tier smoke --repeat 'a|b'";
     run.asbench_version = "0.1.0-test";
+    run.asbench_commit = "0123456789ab-dirty";
+    run.shard = result::ShardManifest{1, 3, 47, "00112233445566778899aabbccddeeff"};
     run.device.name = "llvmpipe (LLVM 15.0.6, 256 bits)";
     run.device.driver_name = "llvmpipe";
     run.device.driver_info = "Mesa 25.0.1 \xE2\x80\x94 info";  // an em dash: UTF-8 survives
@@ -343,6 +345,10 @@ void expect_same_run(const RunResult& expected, const RunResult& actual) {
     EXPECT_EQ(expected.device.api_version, actual.device.api_version);
     EXPECT_EQ(expected.device.driver_uuid, actual.device.driver_uuid);
     EXPECT_EQ(expected.device.baseline_key, actual.device.baseline_key);
+    EXPECT_EQ(expected.asbench_commit, actual.asbench_commit);
+    EXPECT_EQ(expected.shard, actual.shard);
+    EXPECT_EQ(expected.baseline, actual.baseline);
+    EXPECT_EQ(expected.ab, actual.ab);
     ASSERT_EQ(expected.cases.size(), actual.cases.size());
     for (std::size_t i = 0; i < expected.cases.size(); ++i)
         expect_same_case(expected.cases[i], actual.cases[i]);
