@@ -159,6 +159,75 @@ failures = xml.dom.minidom.parse(sys.argv[1] + "/junit.xml").getElementsByTagNam
 if not failures or failures[0].getAttribute("type") != "regression": sys.exit("no regression failure in junit.xml")
 EOF_PY
     ;;
+  reference_cache_corruption_is_caught)
+    # Every reference-cache entry damaged four ways (bits flipped, truncated, values edited at the
+    # same length, replaced by a folder): each is named by path, recomputed and replaced, and the
+    # verdicts equal the clean run's; a known lavapipe failure (api.range_first_vertex) stays a failure.
+    mkdir -p "$work/cases"
+    cp "$src/cases/quick/smoke.json" "$src/cases/quick/api_range_first_vertex.json" "$work/cases/"
+    run run "$work/cases" --tier all --no-baseline --reports "$work/r0" --cache-dir "$work/c0"
+    [ "$rc" -eq 1 ] || fail "the clean run must fail api.range_first_vertex (exit 1), got $rc: $out"
+    for kind in flip truncate edit folder; do
+      rm -rf "$work/c"; cp -r "$work/c0" "$work/c"
+      python3 - "$work/c/reference" "$kind" <<'EOF_PY' || fail "cannot damage the cache ($kind)"
+import os, random, shutil, sys
+folder, kind = sys.argv[1], sys.argv[2]
+entries = sorted(os.listdir(folder))
+if not entries: sys.exit("no cache entry to damage")
+random.seed(7)
+for name in entries:
+    path = os.path.join(folder, name)
+    data = bytearray(open(path, "rb").read())
+    if kind == "flip":
+        for _ in range(4):
+            i = random.randrange(len(data)); data[i] ^= 1 << random.randrange(8)
+    elif kind == "truncate":
+        data = data[: len(data) * 2 // 3]
+    elif kind == "edit":  # the same length, a value changed well inside the payload
+        i = len(data) * 3 // 4; data[i] = (data[i] + 1) % 256
+    if kind == "folder":
+        os.remove(path); os.makedirs(os.path.join(path, "inside"))
+    else:
+        open(path, "wb").write(bytes(data))
+EOF_PY
+      run run "$work/cases" --tier all --no-baseline --reports "$work/r-$kind" --cache-dir "$work/c"
+      [ "$rc" -eq 1 ] || fail "$kind: exit $rc (want 1, as the clean run): $out"
+      grep -q "reference cache entry rejected, recomputed: $work/c/reference/" <<<"$out" || fail "$kind: no path named: $out"
+      "$src/scripts/same-verdicts" "$work/r0/latest" "$work/r-$kind/latest" >/dev/null ||
+        fail "$kind: the verdicts differ from the clean run's"
+      python3 - "$work/r-$kind/latest/results.json" <<'EOF_PY' || fail "$kind: the ledger does not say it"
+import json, sys
+cases = json.load(open(sys.argv[1]))["cases"]
+if not all(c["ledger"]["cache_problems"] and c["ledger"]["reference_computed"] for c in cases): sys.exit(1)
+EOF_PY
+      "$asbench" cache verify --cache-dir "$work/c" >/dev/null || fail "$kind: the replaced entries do not verify"
+    done
+    ;;
+  oversized_case_is_skipped_with_its_estimate)
+    # A 16k x 16k grid (537 million triangles) cannot fit here: it is skipped from its estimate
+    # before anything is generated (the run takes seconds, not the tens of GiB generating needs),
+    # and so is a small grid under --memory-limit-mib; the smoke case beside them still runs.
+    mkdir -p "$work/cases"
+    printf '{"name": "huge_grid", "tier": "stress", "geometries": [{"name": "g", "generator": {"kind": "grid", "nx": 16384, "ny": 16384}}], "blases": [{"name": "b", "geometries": ["g"]}], "ray_batches": [{"name": "r", "generator": {"kind": "ortho_grid", "width": 64, "height": 64}}]}\n' >"$work/cases/huge.json"
+    cp "$src/cases/quick/smoke.json" "$work/cases/"
+    run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "a skipped case and a passing one must exit 0, got $rc: $out"
+    python3 - "$work/r/latest/results.json" <<'EOF_PY' || fail "the oversized case is not skipped with its estimate: $out"
+import json, sys
+by = {c["name"]: c for c in json.load(open(sys.argv[1]))["cases"]}
+huge = by["huge_grid"]
+assert huge["verdict"] == "skipped", huge["verdict"]
+assert "too large for this machine" in huge["reason"] and "536870912 triangles" in huge["reason"], huge["reason"]
+assert huge["ledger"]["estimated_device_bytes"] > 50 * 2**30, huge["ledger"]
+assert huge["wall_seconds"] < 5, huge["wall_seconds"]
+assert by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"]
+assert 0 < by["smoke"]["ledger"]["estimated_device_bytes"] < 2**20, by["smoke"]["ledger"]
+EOF_PY
+    run run "$src/cases/perf/grid_200k.json" --no-baseline --memory-limit-mib 16 --reports "$work/r2" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "--memory-limit-mib run exited $rc: $out"
+    grep -q '"reason": "too large for this machine: .* > the limit of 16 MiB' "$work/r2/latest/results.json" ||
+      fail "--memory-limit-mib 16 did not skip perf.grid_200k: $(grep reason "$work/r2/latest/results.json")"
+    ;;
   *)
     fail "unknown test $name"
     ;;

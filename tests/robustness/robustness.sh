@@ -85,9 +85,10 @@ assert c["reason"].startswith("out of memory"), c["reason"]
 assert by["b_passes"]["verdict"] == "passed", by["b_passes"]
 '
     ;;
-  interrupt_writes_incomplete_report | terminate_writes_incomplete_report)
+  interrupt_writes_incomplete_report | terminate_writes_incomplete_report | hangup_writes_incomplete_report)
     signal=INT
     [ "$name" = terminate_writes_incomplete_report ] && signal=TERM
+    [ "$name" = hangup_writes_incomplete_report ] && signal=HUP
     copies_of_smoke a_passes b_hangs c_never_starts
     ASBENCH_TEST_HANG_CASE=b_hangs "$asbench" run "$work/cases" --tier all --no-baseline -v \
       --reports "$work/r" --cache-dir "$work/c" >"$work/log" 2>&1 &
