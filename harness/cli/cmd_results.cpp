@@ -127,7 +127,8 @@ int cmd_merge(const std::vector<std::string>& inputs, const std::string& reports
     for (const auto& note : notes) std::fprintf(stderr, "asbench: %s\n", note.c_str());
     std::printf("merged %zu shard(s) into %s%s\n", inputs.size(), folder.string().c_str(),
                 merged.complete ? "" : " (incomplete)");
-    return merged.complete ? exit_ok : exit_failed;
+    // Like the run it stands for: 1 when incomplete or when a case failed or regressed.
+    return result::fails_run(merged) ? exit_failed : exit_ok;
 }
 
 int cmd_curve(const std::string& input, const std::string& case_name) {

@@ -274,9 +274,7 @@ int cmd_run(const RunArgs& a) {
     }
     progress.finish(run, written);
     print_changes(run, verbosity == report::Verbosity::verbose);
-    bool failed = !run.complete;
-    for (const auto& c : run.cases) failed = failed || result::fails_run(c.verdict);
-    return failed ? exit_failed : exit_ok;
+    return result::fails_run(run) ? exit_failed : exit_ok;
 }
 
 }  // namespace asb::cli

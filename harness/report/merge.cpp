@@ -146,6 +146,10 @@ RunResult merge_runs(const std::vector<RunResult>& shards, std::vector<std::stri
     merged.asbench_version = first.asbench_version;
     merged.device = first.device;
     merged.complete = true;
+    // The manifests first: a shard given twice or of another selection is named as such, not as
+    // the duplicate cases it implies.
+    std::vector<std::string> manifest_notes;
+    const auto missing_shards = check_manifests(shards, manifest_notes);
 
     std::map<std::string, std::size_t> shard_of_case;
     double duration_sum = 0, end = 0;
@@ -165,9 +169,9 @@ RunResult merge_runs(const std::vector<RunResult>& shards, std::vector<std::stri
         for (const auto& case_result : shard.cases) {
             auto [where, inserted] = shard_of_case.emplace(case_result.name, i);
             if (!inserted) {
-                throw std::invalid_argument("merge: case \"" + case_result.name + "\" is in shard " +
-                                            std::to_string(where->second) + " and in shard " +
-                                            std::to_string(i));
+                throw std::invalid_argument("merge: case \"" + case_result.name + "\" is in input " +
+                                            std::to_string(where->second + 1) + " (" + shards[where->second].run_id +
+                                            ") and in input " + std::to_string(i + 1) + " (" + shard.run_id + ")");
             }
             merged.cases.push_back(case_result);
         }
@@ -182,8 +186,7 @@ RunResult merge_runs(const std::vector<RunResult>& shards, std::vector<std::stri
     merged.duration_seconds = all_times ? end - *starts[earliest] : duration_sum;
     merged.asbench_commit = first.asbench_commit;
     if (shards.size() == 1) merged.shard = first.shard;  // still the one part
-    std::vector<std::string> manifest_notes;
-    if (!check_manifests(shards, manifest_notes).empty()) merged.complete = false;
+    if (!missing_shards.empty()) merged.complete = false;
     if (notes) notes->insert(notes->end(), manifest_notes.begin(), manifest_notes.end());
     std::sort(merged.cases.begin(), merged.cases.end(),
               [](const result::CaseResult& a, const result::CaseResult& b) { return a.name < b.name; });

@@ -55,6 +55,13 @@ bool fails_run(Verdict verdict) {
     return verdict_info(verdict).fails_run;
 }
 
+bool fails_run(const RunResult& run) {
+    if (!run.complete) return true;
+    for (const auto& c : run.cases)
+        if (fails_run(c.verdict)) return true;
+    return false;
+}
+
 std::map<std::string, uint64_t> warnings_by_rule(const CaseResult& case_result) {
     std::map<std::string, uint64_t> counts;
     for (const auto& batch : case_result.batches)

@@ -232,5 +232,7 @@ struct RunResult {
 std::string_view to_string(Verdict);
 std::optional<Verdict> verdict_from_string(std::string_view);
 bool fails_run(Verdict verdict);
+// The run exits 1: it is incomplete, or one of its cases has a verdict that fails a run.
+bool fails_run(const RunResult& run);
 
 }  // namespace asb::result

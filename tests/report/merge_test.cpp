@@ -70,7 +70,7 @@ TEST(MergeRuns, CompleteOnlyIfEveryShardIs) {
 TEST(MergeRuns, DuplicateCaseIsAnError) {
     const auto message = error_of({shard("s1", "2024-05-01T12:00:00Z", 1, {"a", "dup"}),
                                    shard("s2", "2024-05-01T12:00:01Z", 1, {"dup"})});
-    EXPECT_NE(message.find("case \"dup\" is in shard 0 and in shard 1"), std::string::npos) << message;
+    EXPECT_NE(message.find("case \"dup\" is in input 1 (s1) and in input 2 (s2)"), std::string::npos) << message;
 }
 
 TEST(MergeRuns, DeviceIdentityMustMatch) {

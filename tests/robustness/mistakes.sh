@@ -32,7 +32,7 @@ case "$name" in
       expect 1 "run $path" "$path"
       grep -q '"verdict": "error"' "$work/r$i/latest/results.json" || fail "run $path: the case is not an error"
     done
-    grep -q 'no such file' <<<"$(cat "$work"/r1/latest/summary.md)" || fail "the summary does not say the file is missing"
+    grep -q 'does not exist' "$work"/r1/latest/summary.md || fail "the summary does not say the file is missing"
     ;;
   optional_mesh_skips_unless_required)
     # A case that marks its mesh optional (another package installs it) is skipped where the mesh

@@ -149,13 +149,16 @@ assert not bad, bad
 '
     ;;
   shards_merge_to_every_case_once)
+    worst=0
     for k in 0 1; do
       run run "$src/cases" --tier quick --no-baseline --shard "$k/2" --reports "$work/shard$k" --cache-dir "$work/c"
       # Whether the cases pass is quick_tier_validates_clean's business; here the split is.
       [ "$rc" -eq 0 ] || [ "$rc" -eq 1 ] || fail "shard $k/2 exited $rc: $out"
+      [ "$rc" -gt "$worst" ] && worst=$rc
     done
     run merge "$work/shard0/latest" "$work/shard1/latest" --reports "$work/merged"
-    [ "$rc" -eq 0 ] || fail "merge exited $rc: $out"
+    # The merge exits as the whole run would have: 1 when a shard had a case that failed.
+    [ "$rc" -eq "$worst" ] || fail "merge exited $rc where its shards' worst was $worst: $out"
     report_complete "$work/merged/latest"
     python3 - "$src/cases" "$work/shard0/latest/results.json" "$work/shard1/latest/results.json" \
       "$work/merged/latest/results.json" <<'EOF' || fail "the merged run does not hold every quick case exactly once"
