@@ -25,8 +25,12 @@ inline constexpr uint64_t scratch_bytes_per_primitive = 64;
 inline constexpr uint64_t tlas_bytes_per_instance = 192 + 64;  // the structure and the instance record
 inline constexpr uint64_t tlas_scratch_bytes_per_instance = 96;
 // The worker's own memory per primitive: the generated mesh (12 B per vertex, 12 per triangle),
-// its device bytes, the reference's BVH (nodes and leaf copies) and the build's inputs.
-inline constexpr uint64_t host_bytes_per_primitive = 160;
+// its encoded copy and staging buffers, the reference's double-precision triangles and BVH, and
+// the build's inputs. Calibrated on lavapipe (README, "Memory estimate"): the worker's peak
+// resident memory grew by 890 B per triangle between perf.grid_200k and perf.grid_1m, device
+// memory included (lavapipe's device memory is the host's); this is that, less the device's part,
+// with room to spare, so that the estimate errs towards refusing.
+inline constexpr uint64_t host_bytes_per_primitive = 600;
 inline constexpr uint64_t host_bytes_per_ray = 32 + 96;  // the ray and its expected result
 
 struct MemoryEstimate {
