@@ -20,6 +20,27 @@ const char* yes(bool b) {
     return b ? "yes" : "no";
 }
 
+// The spec's required limits for ray tracing (vulkan/required_limits.hpp), one line each, and
+// every violation named. A violation is the device's, not an input error: devices still exits 0.
+void print_limit_checks(const vk::RayTracingLimits& limits) {
+    const auto checks = vk::check_required_limits(limits);
+    size_t violations = 0;
+    std::printf("    required limits (Vulkan specification, Required Limits table):\n");
+    for (const auto& l : checks) {
+        const bool relation = l.kind.starts_with("at least") || l.kind == "power of two";
+        if (relation)
+            std::printf("      %-60s %-12llu %s: %s\n", l.name.c_str(),
+                        static_cast<unsigned long long>(l.reported), l.kind.c_str(),
+                        l.ok ? "ok" : "VIOLATION");
+        else
+            std::printf("      %-60s %-12llu %s %llu: %s\n", l.name.c_str(),
+                        static_cast<unsigned long long>(l.reported), l.kind.c_str(),
+                        static_cast<unsigned long long>(l.required), l.ok ? "ok" : "VIOLATION");
+        if (!l.ok) ++violations;
+    }
+    std::printf("    limit violations: %zu of %zu checks\n", violations, checks.size());
+}
+
 }  // namespace
 
 std::vector<result::RunResult> read_runs(const std::vector<std::string>& inputs) {
@@ -60,6 +81,13 @@ int cmd_devices() {
                     static_cast<unsigned long long>(c.max_geometry_count));
         std::printf("    timestamp period %g ns, valid bits %u\n", static_cast<double>(c.timestamp_period),
                     c.timestamp_valid_bits);
+        std::printf("    accelerationStructureHostCommands: %s, accelerationStructureIndirectBuild: %s\n",
+                    yes(c.host_commands), yes(c.indirect_build));
+        std::printf(
+            "    rayTracingPipelineTraceRaysIndirect: %s, rayTracingPipelineTraceRaysIndirect2: %s, "
+            "nullDescriptor (VK_EXT_robustness2): %s\n",
+            yes(c.trace_rays_indirect), yes(c.trace_rays_indirect2), yes(c.null_descriptor));
+        if (c.acceleration_structure && c.ray_tracing_pipeline) print_limit_checks(c.limits);
     }
     return exit_ok;
 }

@@ -113,6 +113,7 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     bool ray_query_ext = has_extension(exts, VK_KHR_RAY_QUERY_EXTENSION_NAME);
     bool maintenance1_ext = has_extension(exts, VK_KHR_RAY_TRACING_MAINTENANCE_1_EXTENSION_NAME);
     bool position_fetch_ext = has_extension(exts, position_fetch_extension);
+    bool robustness2_ext = has_extension(exts, VK_EXT_ROBUSTNESS_2_EXTENSION_NAME);
 
     VkPhysicalDeviceAccelerationStructureFeaturesKHR as_f{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR};
@@ -122,6 +123,7 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     VkPhysicalDeviceRayTracingMaintenance1FeaturesKHR m1_f{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_MAINTENANCE_1_FEATURES_KHR};
     PositionFetchFeatures pf_f{position_fetch_features_stype, nullptr, VK_FALSE};
+    VkPhysicalDeviceRobustness2FeaturesEXT r2_f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ROBUSTNESS_2_FEATURES_EXT};
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     void** tail = &features.pNext;
     auto chain = [&](auto& s, bool present) {
@@ -134,10 +136,16 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     chain(rq_f, ray_query_ext);
     chain(m1_f, maintenance1_ext);
     chain(pf_f, position_fetch_ext);
+    chain(r2_f, robustness2_ext);
     vkGetPhysicalDeviceFeatures2(pd, &features);
 
     c.acceleration_structure = c.acceleration_structure && as_f.accelerationStructure;
     c.host_commands = c.acceleration_structure && as_f.accelerationStructureHostCommands;
+    c.indirect_build = c.acceleration_structure && as_f.accelerationStructureIndirectBuild;
+    c.null_descriptor = robustness2_ext && r2_f.nullDescriptor;
+    c.trace_rays_indirect = c.ray_tracing_pipeline && rt_f.rayTracingPipelineTraceRaysIndirect;
+    c.trace_rays_indirect2 =
+        maintenance1_ext && m1_f.rayTracingMaintenance1 && m1_f.rayTracingPipelineTraceRaysIndirect2;
     c.ray_tracing_pipeline = c.ray_tracing_pipeline && rt_f.rayTracingPipeline;
     c.primitive_culling = c.ray_tracing_pipeline && rt_f.rayTraversalPrimitiveCulling;
     c.ray_query = ray_query_ext && rq_f.rayQuery;
@@ -153,6 +161,26 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     c.max_primitive_count = as_props.maxPrimitiveCount;
     c.max_instance_count = as_props.maxInstanceCount;
     c.max_geometry_count = as_props.maxGeometryCount;
+    auto& l = c.limits;
+    l.max_geometry_count = as_props.maxGeometryCount;
+    l.max_instance_count = as_props.maxInstanceCount;
+    l.max_primitive_count = as_props.maxPrimitiveCount;
+    l.max_per_stage_descriptor_acceleration_structures = as_props.maxPerStageDescriptorAccelerationStructures;
+    l.max_per_stage_descriptor_update_after_bind_acceleration_structures =
+        as_props.maxPerStageDescriptorUpdateAfterBindAccelerationStructures;
+    l.max_descriptor_set_acceleration_structures = as_props.maxDescriptorSetAccelerationStructures;
+    l.max_descriptor_set_update_after_bind_acceleration_structures =
+        as_props.maxDescriptorSetUpdateAfterBindAccelerationStructures;
+    l.min_acceleration_structure_scratch_offset_alignment =
+        as_props.minAccelerationStructureScratchOffsetAlignment;
+    l.shader_group_handle_size = rt_props.shaderGroupHandleSize;
+    l.max_ray_recursion_depth = rt_props.maxRayRecursionDepth;
+    l.max_shader_group_stride = rt_props.maxShaderGroupStride;
+    l.shader_group_base_alignment = rt_props.shaderGroupBaseAlignment;
+    l.shader_group_handle_capture_replay_size = rt_props.shaderGroupHandleCaptureReplaySize;
+    l.max_ray_dispatch_invocation_count = rt_props.maxRayDispatchInvocationCount;
+    l.shader_group_handle_alignment = rt_props.shaderGroupHandleAlignment;
+    l.max_ray_hit_attribute_size = rt_props.maxRayHitAttributeSize;
 
     uint32_t nq = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, nullptr);
@@ -278,12 +306,16 @@ Device::Device(const Instance& instance, const Instance::PhysicalDevice& physica
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
     rt_f.rayTracingPipeline = VK_TRUE;
     rt_f.rayTraversalPrimitiveCulling = features.primitive_culling ? VK_TRUE : VK_FALSE;
+    rt_f.rayTracingPipelineTraceRaysIndirect = features.trace_rays_indirect ? VK_TRUE : VK_FALSE;
     VkPhysicalDeviceRayQueryFeaturesKHR rq_f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
     rq_f.rayQuery = VK_TRUE;
     VkPhysicalDeviceRayTracingMaintenance1FeaturesKHR m1_f{
         VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_MAINTENANCE_1_FEATURES_KHR};
     m1_f.rayTracingMaintenance1 = VK_TRUE;
+    m1_f.rayTracingPipelineTraceRaysIndirect2 = features.trace_rays_indirect2 ? VK_TRUE : VK_FALSE;
     PositionFetchFeatures pf_f{position_fetch_features_stype, nullptr, VK_TRUE};
+    VkPhysicalDeviceRobustness2FeaturesEXT r2_f{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ROBUSTNESS_2_FEATURES_EXT};
+    r2_f.nullDescriptor = VK_TRUE;
 
     VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
     void** tail = &f2.pNext;
@@ -311,6 +343,16 @@ Device::Device(const Instance& instance, const Instance::PhysicalDevice& physica
         chain(pf_f);
     }
     require(features.primitive_culling, caps_.primitive_culling, "rayTraversalPrimitiveCulling");
+    if (require(features.null_descriptor, caps_.null_descriptor, "VK_EXT_robustness2 nullDescriptor")) {
+        exts.push_back(VK_EXT_ROBUSTNESS_2_EXTENSION_NAME);
+        chain(r2_f);
+    }
+    require(features.trace_rays_indirect, caps_.trace_rays_indirect, "rayTracingPipelineTraceRaysIndirect");
+    if (require(features.trace_rays_indirect2, caps_.trace_rays_indirect2,
+                "rayTracingPipelineTraceRaysIndirect2") &&
+        !features.maintenance1)
+        throw std::logic_error(
+            "rayTracingPipelineTraceRaysIndirect2 is a VK_KHR_ray_tracing_maintenance1 feature");
 
     float priority = 1.0f;
     VkDeviceQueueCreateInfo q{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

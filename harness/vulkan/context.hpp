@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "vulkan/required_limits.hpp"
 #include "vulkan/vk.hpp"
 
 namespace asb::vk {
@@ -34,6 +35,10 @@ struct Capabilities {
     bool maintenance1 = false;
     bool primitive_culling = false;
     bool host_commands = false;
+    bool indirect_build = false;        // accelerationStructureIndirectBuild
+    bool trace_rays_indirect = false;   // rayTracingPipelineTraceRaysIndirect
+    bool trace_rays_indirect2 = false;  // maintenance1's rayTracingPipelineTraceRaysIndirect2
+    bool null_descriptor = false;       // VK_EXT_robustness2's nullDescriptor
 
     uint32_t shader_group_handle_size = 0;
     uint32_t shader_group_handle_alignment = 0;
@@ -46,7 +51,9 @@ struct Capabilities {
     uint64_t max_geometry_count = 0;
     float timestamp_period = 0;
     uint32_t timestamp_valid_bits = 0;
-    uint64_t largest_device_local_heap = 0;  // bytes of the largest VK_MEMORY_HEAP_DEVICE_LOCAL_BIT heap
+    uint64_t largest_device_local_heap = 0;
+    RayTracingLimits limits;  // every limit of the spec's Required Limits table for ray tracing  // bytes of
+                              // the largest VK_MEMORY_HEAP_DEVICE_LOCAL_BIT heap
 };
 
 // Collects validation-layer messages; every message counts as a failure of the case that
@@ -95,6 +102,9 @@ struct DeviceFeatures {
     bool maintenance1 = false;
     bool primitive_culling = false;
     bool position_fetch = false;
+    bool trace_rays_indirect = false;   // rayTracingPipelineTraceRaysIndirect
+    bool trace_rays_indirect2 = false;  // rayTracingPipelineTraceRaysIndirect2 (with maintenance1)
+    bool null_descriptor = false;       // VK_EXT_robustness2 with nullDescriptor
     auto operator<=>(const DeviceFeatures&) const = default;
 };
 

@@ -1,5 +1,5 @@
 # The runner's pieces that need no device: the memory estimate and its refusal.
-add_executable(test_runner test_memory_estimate.cpp)
+add_executable(test_runner test_memory_estimate.cpp test_required_limits.cpp)
 target_link_libraries(test_runner PRIVATE asb_runner GTest::gtest_main)
 target_include_directories(test_runner PRIVATE ${CMAKE_SOURCE_DIR}/tests/scene)
 gtest_discover_tests(test_runner PROPERTIES LABELS unit)
