@@ -68,7 +68,10 @@ layout(std430, set = 0, binding = 4) buffer InvocationLogs { uint logWords[]; };
 #define LOG_RAY_WORDS (4u + 4u * LOG_CAPACITY)
 #endif
 
-uint rayIndex() { return gl_LaunchIDEXT.x + gl_LaunchIDEXT.y * gl_LaunchSizeEXT.x; }
+// x + y * width + z * width * height: the batch's rays in launch order (3D launches included).
+uint rayIndex() {
+    return gl_LaunchIDEXT.x + gl_LaunchSizeEXT.x * (gl_LaunchIDEXT.y + gl_LaunchSizeEXT.y * gl_LaunchIDEXT.z);
+}
 
 #if PROBE_BUILTINS
 // Word offsets inside a StageBuiltins block.

@@ -221,9 +221,9 @@ struct Judge {
     }
 
     void check_launch(const std::string& stage, const probes::StageBuiltins& b) {
-        const uint32_t w = std::max(batch.launch_width, 1u);
-        const uint32_t id[3] = {ray->ray % w, ray->ray / w, 0};
-        const uint32_t size[3] = {batch.launch_width, batch.launch_height, 1};
+        const uint32_t w = std::max(batch.launch_width, 1u), h = std::max(batch.launch_height, 1u);
+        const uint32_t id[3] = {ray->ray % w, (ray->ray / w) % h, ray->ray / w / h};
+        const uint32_t size[3] = {batch.launch_width, batch.launch_height, batch.launch_depth};
         for (int a = 0; a < 3; ++a) {
             check_exact(stage, "launch_id", "R6 LaunchId", b.launch_id[a], id[a]);
             check_exact(stage, "launch_size", "R6 LaunchSize", b.launch_size[a], size[a]);
@@ -517,6 +517,32 @@ struct Judge {
         (void)r;
     }
 
+    void keep_mismatches() {
+        if (ray_mismatches.empty() || mismatching_rays >= opt.max_mismatching_rays) return;
+        ++mismatching_rays;
+        const std::string repro = reproduce_string(batch, ray->ray);
+        for (auto& m : ray_mismatches) {
+            m.reproduce = repro;
+            v.first_mismatches.push_back(std::move(m));
+        }
+    }
+
+    // R6.3: a launch with a zero dimension has no work items, so no shader writes any record;
+    // each stays as the tracer cleared it (zero bytes).
+    void check_untouched() {
+        auto zero = [](const auto& record) {
+            const auto* p = reinterpret_cast<const unsigned char*>(&record);
+            return std::all_of(p, p + sizeof record, [](unsigned char b) { return b == 0; });
+        };
+        auto check = [&](const char* what, const auto& records) {
+            if (ray->ray < records.size() && !zero(records[ray->ray]))
+                report("record", what, "R6 zero-sized launch", "untouched (all zero, as cleared)", "written");
+        };
+        check("hit_record", rec.hits);
+        check("builtins", rec.builtins);
+        check("invocation_log", rec.logs);
+    }
+
     void run() {
         v.batch = ex.batch;
         v.rays = ex.ray_count;
@@ -531,6 +557,11 @@ struct Judge {
             }
             if (er.ray >= batch.rays.size()) continue;
             ++v.rays_checked;
+            if (batch.zero_sized()) {
+                check_untouched();
+                keep_mismatches();
+                continue;
+            }
             if (er.acceptable_count + (er.miss_allowed ? 1u : 0u) > 1) ++v.rays_ambiguous;
             if (!er.miss_allowed) ++v.hits_expected;
             const scene::Ray& r = batch.rays[er.ray];
@@ -539,14 +570,7 @@ struct Judge {
             if (er.ray < rec.hits.size()) std::tie(committed, terminated) = check_hit_record(r);
             if (er.ray < rec.builtins.size()) check_builtins(r);
             if (er.ray < rec.logs.size()) check_log(r, committed, terminated);
-            if (!ray_mismatches.empty() && mismatching_rays < opt.max_mismatching_rays) {
-                ++mismatching_rays;
-                const std::string repro = reproduce_string(batch, er.ray);
-                for (auto& m : ray_mismatches) {
-                    m.reproduce = repro;
-                    v.first_mismatches.push_back(std::move(m));
-                }
-            }
+            keep_mismatches();
         }
         for (auto& [field, samples] : ulp_samples) {
             ErrorStats& s = v.errors[field];

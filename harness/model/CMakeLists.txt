@@ -7,6 +7,7 @@ add_library(asb_model STATIC
   load_geometry.cpp
   load_structures.cpp
   load_rays.cpp
+  load_launch.cpp
   load_sbt_check.cpp
   load_cross_checks.cpp
   case_writer.cpp

@@ -10,6 +10,8 @@
 #include <variant>
 #include <vector>
 
+#include "model/launch.hpp"
+
 namespace asb::model {
 
 enum class Tier { quick, full, stress, perf };
@@ -248,6 +250,7 @@ struct RayBatch {
     uint32_t sbt_stride = 1;
     uint32_t miss_index = 0;
     uint32_t pipeline_flags = 0;  // pipeline_flag bits of the pipeline this batch is traced with
+    Launch launch;                // model/launch.hpp
 
     bool operator==(const RayBatch&) const = default;
 };

@@ -380,6 +380,20 @@ void write_ray_batch(Writer& w, const RayBatch& b) {
     w.member_u("sbt_stride", b.sbt_stride);
     w.member_u("miss_index", b.miss_index);
     write_name_list(w, "pipeline_flags", pipeline_flag_names, b.pipeline_flags);
+    if (b.launch != Launch{}) {
+        w.key("launch");
+        w.begin_object();
+        w.member("command", io::name_of(launch_command_names, static_cast<uint32_t>(b.launch.command)));
+        if (b.launch.null_acceleration_structure)
+            w.member("acceleration_structure", std::string_view("null"));
+        if (b.launch.size) {
+            w.key("size");
+            w.begin_array(true);
+            for (uint32_t d : *b.launch.size) w.unsigned_number(d);
+            w.end_array();
+        }
+        w.end_object();
+    }
     w.end_object();
 }
 

@@ -90,6 +90,8 @@ void read_instance(CaseBuilder& b, const Source& s, const Value& v);
 // The TLAS members besides "instances" (the case file's TLAS only).
 void read_tlas_rest(CaseBuilder& b, const Source& s, const Value& v);
 void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v);
+// The batch's "launch" (load_launch.cpp); read after its rays.
+void read_launch(const Value& v, Origin& origin, RayBatch& batch);
 void read_sbt(CaseBuilder& b, const Value& v);
 void read_check(CaseBuilder& b, const Value& v);
 void read_stress(CaseBuilder& b, const Value& v);

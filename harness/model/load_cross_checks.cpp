@@ -166,6 +166,12 @@ void check_ray_batches(const CaseBuilder& b, const Names& names) {
             b.batch_origins[bi].fail("/miss_index",
                                      "miss_index " + std::to_string(batch.miss_index) + " is beyond the " +
                                          std::to_string(c.sbt.miss_shaders) + " miss shader(s) of the sbt");
+        // A launch is a pipeline's: ray queries are dispatched one invocation a ray.
+        const bool pipeline_only = c.check.apis.size() == 1 && c.check.apis[0] == Api::pipeline;
+        if (batch.launch != Launch{} && !pipeline_only)
+            b.batch_origins[bi].fail("/launch",
+                                     "a launch (trace command and size) applies to ray-tracing "
+                                     "pipelines only: check.apis must be [\"pipeline\"]");
     }
 }
 

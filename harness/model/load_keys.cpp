@@ -37,9 +37,10 @@ constexpr std::string_view instance_generator_keys[] = {"generator",  "transform
                                                         "sbt_offset", "flags",     "blas"};
 constexpr std::string_view transform_parts_keys[] = {"translate", "rotate_degrees", "scale"};
 constexpr std::string_view frame_keys[] = {"motion"};
-constexpr std::string_view ray_batch_keys[] = {"name",       "rays",       "generator",     "tmin",
-                                               "tmax",       "flags",      "cull_mask",     "sbt_offset",
-                                               "sbt_stride", "miss_index", "pipeline_flags"};
+constexpr std::string_view ray_batch_keys[] = {"name",       "rays",       "generator",      "tmin",
+                                               "tmax",       "flags",      "cull_mask",      "sbt_offset",
+                                               "sbt_stride", "miss_index", "pipeline_flags", "launch"};
+constexpr std::string_view launch_keys[] = {"command", "size", "acceleration_structure"};
 constexpr std::string_view ray_keys[] = {"origin", "direction", "tmin", "tmax"};
 constexpr std::string_view sbt_keys[] = {"hit_groups", "miss_shaders"};
 constexpr std::string_view hit_group_keys[] = {"closest_hit", "any_hit", "any_hit_action", "intersection"};
@@ -66,6 +67,7 @@ constexpr ObjectKeys key_table[] = {
     {"transform_parts", transform_parts_keys},
     {"frame", frame_keys},
     {"ray_batch", ray_batch_keys},
+    {"launch", launch_keys},
     {"ray", ray_keys},
     {"sbt", sbt_keys},
     {"hit_group", hit_group_keys},

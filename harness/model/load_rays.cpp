@@ -183,6 +183,7 @@ void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v) {
         if (auto bits = v["pipeline_flags"].flag_bits("pipeline flag", pipeline_flag_names))
             batch.pipeline_flags = *bits;
     }
+    if (v.has("launch")) read_launch(v["launch"], origin, batch);
     check_ray_flags(origin, batch);
     b.result.ray_batches.push_back(std::move(batch));
     b.batch_origins.push_back(origin);

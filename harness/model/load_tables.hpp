@@ -77,6 +77,10 @@ inline constexpr NamedValue any_hit_action_names[] = {
     {"ignore", static_cast<uint32_t>(AnyHitAction::ignore)},
     {"terminate", static_cast<uint32_t>(AnyHitAction::terminate)},
     {"ignore_even_primitives", static_cast<uint32_t>(AnyHitAction::ignore_even_primitives)}};
+inline constexpr NamedValue launch_command_names[] = {
+    {"trace_rays", static_cast<uint32_t>(LaunchCommand::trace_rays)},
+    {"indirect", static_cast<uint32_t>(LaunchCommand::indirect)},
+    {"indirect2", static_cast<uint32_t>(LaunchCommand::indirect2)}};
 inline constexpr NamedValue probe_names[] = {{"hit", static_cast<uint32_t>(ProbeSet::hit)},
                                              {"builtins", static_cast<uint32_t>(ProbeSet::builtins)},
                                              {"any_hit_log", static_cast<uint32_t>(ProbeSet::any_hit_log)}};

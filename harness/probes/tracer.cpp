@@ -137,7 +137,8 @@ void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
 vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32_t ray_limit, bool clear_records) {
     // Descriptors are written per trace: the pipeline may be shared with other batches.
     const auto& descriptors = pipeline_ ? pipeline_->descriptors() : query_pipeline_->descriptors();
-    descriptors.write(tlas, bindings_);
+    // A batch traced against a null descriptor binds VK_NULL_HANDLE (VK_EXT_robustness2's nullDescriptor).
+    descriptors.write(batch_.null_tlas ? VK_NULL_HANDLE : tlas, bindings_);
     const VkPipelineStageFlags stage =
         pipeline_ ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     vk::RepeatedCommand command;
@@ -156,10 +157,22 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
     const auto batch_rays = static_cast<uint32_t>(batch_.rays.size());
     const bool limited = ray_limit < batch_rays;
     const uint32_t rays = limited ? ray_limit : batch_rays;
-    const uint32_t launch_width = limited ? rays : batch_.launch_width;
-    const uint32_t launch_height = limited ? 1 : batch_.launch_height;
+    const Launch launch =
+        limited ? Launch{rays, 1, 1} : Launch{batch_.launch_width, batch_.launch_height, batch_.launch_depth};
+    // A zero-sized launch is issued (nothing may run); an empty batch is not traced at all.
+    const bool issue = rays > 0 || (batch_.zero_sized() && batch_rays > 0);
+    if (pipeline_ && batch_.launch_command != model::LaunchCommand::trace_rays) {
+        write_indirect(launch);
+        // The indirect parameters, uploaded by an earlier submission, are read in DRAW_INDIRECT.
+        auto earlier = command.prepare;
+        command.prepare = [this, earlier](VkCommandBuffer cmd) {
+            earlier(cmd);
+            vk::barrier(device_, cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT, VK_ACCESS_INDIRECT_COMMAND_READ_BIT);
+        };
+    }
     VkDescriptorSet set = descriptors.handle();
-    command.record = [this, rays, launch_width, launch_height, set](VkCommandBuffer cmd) {
+    command.record = [this, rays, launch, issue, set](VkCommandBuffer cmd) {
         const auto& fn = device_.fn();
         uint32_t push[7] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
                             batch_.sbt_stride, batch_.miss_index, rays,
@@ -173,10 +186,7 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
                                       VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR |
                                       VK_SHADER_STAGE_INTERSECTION_BIT_KHR,
                                   0, 6 * sizeof(uint32_t), push);
-            if (rays > 0)
-                fn.vkCmdTraceRaysKHR(cmd, &pipeline_->raygen_region(), &pipeline_->miss_region(),
-                                     &pipeline_->hit_region(), &pipeline_->callable_region(), launch_width,
-                                     launch_height, 1);
+            if (issue) trace_rays(cmd, launch);
         } else {
             fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->handle());
             fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->layout(), 0, 1,
@@ -195,6 +205,49 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
     command.stage = stage;
     command.what = "vkQueueSubmit (trace rays)";
     return command;
+}
+
+void BatchTracer::write_indirect(const Launch& launch) {
+    std::vector<std::byte> bytes;
+    auto append = [&](const auto& parameters) {
+        const auto* p = reinterpret_cast<const std::byte*>(&parameters);
+        bytes.assign(p, p + sizeof parameters);
+    };
+    if (batch_.launch_command == model::LaunchCommand::indirect) {
+        append(VkTraceRaysIndirectCommandKHR{launch.width, launch.height, launch.depth});
+    } else {
+        const auto& rg = pipeline_->raygen_region();
+        const auto& ms = pipeline_->miss_region();
+        const auto& ht = pipeline_->hit_region();
+        const auto& cl = pipeline_->callable_region();
+        append(VkTraceRaysIndirectCommand2KHR{rg.deviceAddress, rg.size, ms.deviceAddress, ms.size, ms.stride,
+                                              ht.deviceAddress, ht.size, ht.stride, cl.deviceAddress, cl.size,
+                                              cl.stride, launch.width, launch.height, launch.depth});
+    }
+    // VUID-vkCmdTraceRaysIndirectKHR-indirectDeviceAddress-03634/03633: an INDIRECT_BUFFER usage
+    // buffer, address a multiple of 4 (buffer addresses are at least that aligned).
+    indirect_ =
+        vk::make_buffer_with(device_, commands_, bytes,
+                             VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT);
+}
+
+void BatchTracer::trace_rays(VkCommandBuffer cmd, const Launch& launch) const {
+    const auto& fn = device_.fn();
+    switch (batch_.launch_command) {
+        case model::LaunchCommand::trace_rays:
+            fn.vkCmdTraceRaysKHR(cmd, &pipeline_->raygen_region(), &pipeline_->miss_region(),
+                                 &pipeline_->hit_region(), &pipeline_->callable_region(), launch.width,
+                                 launch.height, launch.depth);
+            return;
+        case model::LaunchCommand::indirect:
+            fn.vkCmdTraceRaysIndirectKHR(cmd, &pipeline_->raygen_region(), &pipeline_->miss_region(),
+                                         &pipeline_->hit_region(), &pipeline_->callable_region(),
+                                         indirect_.address());
+            return;
+        case model::LaunchCommand::indirect2:
+            fn.vkCmdTraceRaysIndirect2KHR(cmd, indirect_.address());
+            return;
+    }
 }
 
 BatchTracer::Timing BatchTracer::trace(VkAccelerationStructureKHR tlas, uint32_t ray_limit) {

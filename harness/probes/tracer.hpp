@@ -73,7 +73,14 @@ class BatchTracer {
     uint64_t timestamps_issued() const { return timestamps_issued_; }
 
   private:
+    struct Launch {
+        uint32_t width = 0, height = 1, depth = 1;
+    };
     void bind_records(const vk::Buffer* aabb_table);
+    // The parameters of an indirect launch (the batch's launch command) into indirect_.
+    void write_indirect(const Launch& launch);
+    // The batch's trace command over `launch`.
+    void trace_rays(VkCommandBuffer cmd, const Launch& launch) const;
     // One trace as a repeatable command (vulkan/repeated.hpp).
     vk::RepeatedCommand command(VkAccelerationStructureKHR tlas, uint32_t ray_limit, bool clear_records);
 
@@ -85,6 +92,7 @@ class BatchTracer {
     const scene::RayBatch& batch_;
     ProbeNeeds needs_;
     vk::Buffer rays_, hits_, builtins_, logs_;
+    vk::Buffer indirect_;  // VkTraceRaysIndirectCommand(2)KHR of the launch being recorded
     const vk::Buffer* aabb_table_;
     uint64_t timestamps_issued_ = 0;
     std::vector<std::pair<uint32_t, const vk::Buffer*>> bindings_;

@@ -74,6 +74,16 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
         }
     }
     for (const auto& b : c.ray_batches) {
+        if (b.launch.null_acceleration_structure)
+            f.null_descriptor = require(caps.null_descriptor, "VK_EXT_robustness2 nullDescriptor");
+        if (b.launch.command == model::LaunchCommand::indirect)
+            f.trace_rays_indirect = require(caps.trace_rays_indirect, "rayTracingPipelineTraceRaysIndirect");
+        if (b.launch.command == model::LaunchCommand::indirect2) {
+            f.trace_rays_indirect2 =
+                require(caps.trace_rays_indirect2,
+                        "rayTracingPipelineTraceRaysIndirect2 (VK_KHR_ray_tracing_maintenance1)");
+            f.maintenance1 = f.maintenance1 || f.trace_rays_indirect2;
+        }
         if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
             f.primitive_culling =
                 require(caps.primitive_culling, "rayTraversalPrimitiveCulling (Skip* ray flags)");

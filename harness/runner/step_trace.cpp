@@ -180,6 +180,14 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
     ctx_.ledger.queries_by_type["timestamp"] += tracer->timestamps_issued();
 
     const uint64_t computed_before = ctx_.ledger.reference_computed;
+    if (!expected && batch.null_tlas) {
+        // "A null acceleration structure descriptor results in the miss shader being invoked"
+        // (docs/oracle.md R3): the reference traces the batch against no instance at all.
+        static const std::vector<scene::Instance> no_instances;
+        reference::SceneState none = state;
+        none.instances = &no_instances;
+        expected = reference::ReferenceScene(none).trace(batch, trace_options_);
+    }
     if (!expected) expected = reference_cache_.get(state, batch, trace_options_);
     // The reference's cost (BVH build and trace) beside the device's trace of the same batch, per
     // checked ray: the reference must never dominate a run.

@@ -60,6 +60,13 @@ io::Digest hash_ray_batch(const RayBatch& batch) {
     hasher.add_u32(batch.sbt_stride);
     hasher.add_u32(batch.miss_index);
     hasher.add_u32(batch.pipeline_flags);
+    // Only where they differ from the defaults, so that earlier batches keep their digests.
+    if (batch.launch_depth != 1 || batch.launch_command != model::LaunchCommand::trace_rays ||
+        batch.null_tlas) {
+        hasher.add_u32(batch.launch_depth);
+        hasher.add_u32(static_cast<uint32_t>(batch.launch_command));
+        hasher.add_u32(batch.null_tlas ? 1 : 0);
+    }
     return hasher.finish();
 }
 

@@ -366,6 +366,23 @@ class SceneBuilder {
         return world;
     }
 
+    // The case's launch size, where it gives one, replaces the batch's own layout.
+    static void apply_launch(const model::Launch& launch, const std::string& pointer, RayBatch& batch) {
+        batch.launch_command = launch.command;
+        batch.null_tlas = launch.null_acceleration_structure;
+        if (!launch.size) return;
+        const auto [w, h, d] = *launch.size;
+        const uint64_t product = uint64_t{w} * h * d;
+        if (product != 0 && product != batch.rays.size())
+            throw SceneError{pointer, "the launch size " + std::to_string(w) + " x " + std::to_string(h) +
+                                          " x " + std::to_string(d) + " = " + std::to_string(product) +
+                                          " work items, but the batch has " +
+                                          std::to_string(batch.rays.size()) + " rays"};
+        batch.launch_width = w;
+        batch.launch_height = h;
+        batch.launch_depth = d;
+    }
+
     RayBatch build_batch(size_t r, const Scene& scene, const Bounds& world) {
         const model::RayBatch& model_batch = case_.ray_batches[r];
         const std::string pointer = "/ray_batches/" + std::to_string(r);
@@ -408,6 +425,7 @@ class SceneBuilder {
             batch.launch_width = generated.width;
             batch.launch_height = generated.height;
         }
+        apply_launch(model_batch.launch, pointer + "/launch/size", batch);
         batch.content_hash = hash_ray_batch(batch);
         return batch;
     }

@@ -97,8 +97,13 @@ static_assert(sizeof(Ray) == 32, "Ray is uploaded as-is (std430 vec4 pairs)");
 struct RayBatch {
     std::string name;
     std::vector<Ray> rays;
-    uint32_t launch_width = 0;  // launch size; width * height == rays.size()
+    uint32_t launch_width = 0;  // launch size; width * height * depth == rays.size(), or one is 0
     uint32_t launch_height = 1;
+    uint32_t launch_depth = 1;
+    model::LaunchCommand launch_command = model::LaunchCommand::trace_rays;
+    bool null_tlas = false;  // traced against a null acceleration-structure descriptor
+    // A launch with a zero dimension traces nothing (its records stay as cleared).
+    bool zero_sized() const { return launch_width == 0 || launch_height == 0 || launch_depth == 0; }
     uint32_t flags = 0;
     uint32_t cull_mask = 0xFF;
     uint32_t sbt_offset = 0;

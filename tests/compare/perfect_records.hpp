@@ -42,10 +42,10 @@ inline void fill_instance_builtins(probes::StageBuiltins& s, const reference::Ex
 
 inline void fill_ray_builtins(probes::StageBuiltins& s, const scene::RayBatch& b, uint32_t ray) {
     const scene::Ray& r = b.rays[ray];
-    const uint32_t w = std::max(b.launch_width, 1u);
+    const uint32_t w = std::max(b.launch_width, 1u), h = std::max(b.launch_height, 1u);
     s.invocations = 1;
-    s.launch_id[0] = ray % w, s.launch_id[1] = ray / w, s.launch_id[2] = 0;
-    s.launch_size[0] = b.launch_width, s.launch_size[1] = b.launch_height, s.launch_size[2] = 1;
+    s.launch_id[0] = ray % w, s.launch_id[1] = (ray / w) % h, s.launch_id[2] = ray / w / h;
+    s.launch_size[0] = b.launch_width, s.launch_size[1] = b.launch_height, s.launch_size[2] = b.launch_depth;
     for (int a = 0; a < 3; ++a) s.world_origin[a] = r.origin[a], s.world_direction[a] = r.direction[a];
     s.tmin = r.tmin;
     s.incoming_flags = b.flags;

@@ -287,6 +287,50 @@ TEST(Compare, BuiltinAndLogMutationsAreCaught) {
     EXPECT_GT(judge(f, rec).failures_by_rule["R5.4 any-hit MUST"], 0u);
 }
 
+// A 3D launch (R6.3): ray x + y * width + z * width * height sees that launch id in every stage.
+TEST(Compare, ThreeDimensionalLaunch) {
+    Fixture f = mutation_fixture(0, 0x0F);
+    ASSERT_EQ(f.batch.rays.size(), 402u);
+    f.batch.launch_width = 67, f.batch.launch_height = 3, f.batch.launch_depth = 2;
+    const auto clean = perfect_records(f.expected, f.batch);
+    ASSERT_EQ(clean.builtins[300].stage[0].launch_id[2], 1u);  // 300 = 66 + 1 * 67 + 1 * 201
+    ASSERT_EQ(clean.builtins[300].stage[0].launch_id[1], 1u);
+    EXPECT_EQ(judge(f, clean).failures, 0u) << summary(judge(f, clean));
+    auto rec = clean;
+    rec.builtins[300].stage[0].launch_id[2] = 0;  // the 2D index of the same ray
+    EXPECT_GT(judge(f, rec).failures_by_rule["R6 LaunchId"], 0u);
+    rec = clean;
+    rec.builtins[5].stage[0].launch_size[2] = 1;
+    EXPECT_GT(judge(f, rec).failures_by_rule["R6 LaunchSize"], 0u);
+}
+
+// A zero-sized launch (R6.3) writes nothing: records left as cleared pass, any written one fails.
+TEST(Compare, ZeroSizedLaunchWritesNothing) {
+    Fixture f = mutation_fixture(0, 0x0F);
+    f.batch.launch_width = 0, f.batch.launch_height = 6, f.batch.launch_depth = 67;
+    probes::BatchRecords untouched;
+    untouched.hits.assign(f.batch.rays.size(), probes::HitRecord{});
+    untouched.builtins.assign(f.batch.rays.size(), probes::BuiltinsRecord{});
+    untouched.logs.assign(f.batch.rays.size(), probes::InvocationLog{});
+    auto v = judge(f, untouched);
+    EXPECT_EQ(v.failures, 0u) << summary(v);
+    EXPECT_EQ(v.rays_checked, f.batch.rays.size());
+    // What a driver that traced the rays anyway would have written.
+    // (every hit record and raygen block is written; logs only of rays with any-hit or intersection).
+    EXPECT_GE(judge(f, perfect_records(f.expected, f.batch)).failures_by_rule["R6 zero-sized launch"],
+              2 * f.batch.rays.size());
+    for (int part = 0; part < 3; ++part) {
+        auto rec = untouched;
+        if (part == 0) rec.hits[7].miss_invocations = 1;
+        if (part == 1) rec.builtins[7].stage[0].invocations = 1;
+        if (part == 2) rec.logs[7].count = 1;
+        v = judge(f, rec);
+        EXPECT_EQ(v.failures_by_rule["R6 zero-sized launch"], 1u) << part;
+        ASSERT_FALSE(v.first_mismatches.empty());
+        EXPECT_EQ(v.first_mismatches[0].ray, 7u);
+    }
+}
+
 TEST(Compare, SkipClosestHitAndUndefinedRays) {
     Fixture f = mutation_fixture(model::ray_flag::skip_closest_hit_shader, 0x0F);
     auto rec = perfect_records(f.expected, f.batch);
