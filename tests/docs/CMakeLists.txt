@@ -15,3 +15,18 @@ if(Python3_Interpreter_FOUND)
     set_tests_properties(docs.${test_name} PROPERTIES TIMEOUT 60 LABELS unit)
   endforeach()
 endif()
+
+# docs.cts_coverage_current: the case lists of docs/cts-coverage.md are those the cases' tags give
+#   now, and every tag its table names has a case (scripts/cts-coverage --check).
+# docs.cts_coverage_check_detects_problems: the same check fails a table tag with no case and a
+#   stale case list (--self-check).
+if(Python3_Interpreter_FOUND)
+  foreach(test_and_mode IN ITEMS cts_coverage_current:--check cts_coverage_check_detects_problems:--self-check)
+    string(REPLACE ":" ";" parts "${test_and_mode}")
+    list(GET parts 0 test_name)
+    list(GET parts 1 mode)
+    add_test(NAME docs.${test_name}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/cts-coverage ${mode} ${CMAKE_SOURCE_DIR})
+    set_tests_properties(docs.${test_name} PROPERTIES TIMEOUT 60 LABELS unit)
+  endforeach()
+endif()
