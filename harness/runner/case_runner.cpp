@@ -83,6 +83,10 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
                 require(caps.trace_rays_indirect2,
                         "rayTracingPipelineTraceRaysIndirect2 (VK_KHR_ray_tracing_maintenance1)");
             f.maintenance1 = f.maintenance1 || f.trace_rays_indirect2;
+            // VUID-vkCmdTraceRaysIndirect2KHR-rayTracingPipelineTraceRaysIndirect2-03637 asks only for
+            // the indirect2 feature, but the validation layer here checks rayTracingPipelineTraceRaysIndirect
+            // for it: enabled too where present, so that --validate judges the driver, not the layer.
+            f.trace_rays_indirect = f.trace_rays_indirect || caps.trace_rays_indirect;
         }
         if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
             f.primitive_culling =
