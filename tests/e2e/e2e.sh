@@ -15,6 +15,8 @@ case "$name" in
     [ "$rc" -eq 0 ] || fail "devices exited $rc: $out"
     grep -q 'acceleration structure: yes, ray tracing pipeline: yes' <<<"$out" || fail "no ray-tracing device listed: $out"
     grep -q 'timestamp period' <<<"$out" || fail "no timestamp properties: $out"
+    grep -q 'accelerationStructureIndirectBuild: ' <<<"$out" || fail "no indirect-build feature: $out"
+    grep -Eq 'limit violations: [0-9]+ of 19 checks' <<<"$out" || fail "no required-limit checks: $out"
     ;;
   smoke_passes)
     run run "$src/cases/quick/smoke.json" --tier all --no-baseline --validate --reports "$work/r" --cache-dir "$work/c"
