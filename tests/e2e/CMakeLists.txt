@@ -3,13 +3,13 @@
 # slow where the test takes over 5 s on lavapipe.
 set(e2e_without_device bad_case_is_rejected missing_case_file)
 set(e2e_slow ledger_second_run_uses_caches stress_ci_subset_matches_lavapipe_baseline compare_same_device_contains_one
-             compare_throttled_b_is_slower)
+             compare_throttled_b_is_slower benchmark_smoke)
 foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rejected missing_case_file
                      ledger_skips_unneeded_work ledger_second_run_uses_caches identical_blas_is_built_once
                      identical_pipeline_is_created_once
                      stress_ci_subset_matches_lavapipe_baseline compare_same_device_contains_one
                      compare_throttled_b_is_slower reference_cache_corruption_is_caught
-                     oversized_case_is_skipped_with_its_estimate)
+                     oversized_case_is_skipped_with_its_estimate benchmark_smoke)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
   set(labels e2e)
@@ -20,5 +20,6 @@ foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rej
     list(APPEND labels slow)
   endif()
   set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "${labels}"
-                       ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>" SKIP_RETURN_CODE 77)
+                       ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>;ASBENCH_BENCHMARK=$<TARGET_FILE:asbench_benchmark>"
+                       SKIP_RETURN_CODE 77)
 endforeach()

@@ -21,9 +21,15 @@ case "$name" in
     [ "$rc" -eq 0 ] || fail "smoke run exited $rc: $out"
     results="$work/r/latest/results.json"
     [ -f "$results" ] || fail "no $results"
-    grep -q '"verdict": "passed"' "$results" || fail "smoke did not pass: $(head -c 2000 "$results")"
-    grep -q '"driver_name": "llvmpipe"' "$results" || fail "no device identity in results"
-    grep -q '"tlas_build\|"operation": "build"' "$results" || fail "no build records"
+    pycheck "$results" <<'EOF_PY' || fail "smoke did not pass as it should: $(head -c 2000 "$results")"
+import json
+r = json.load(open(sys.argv[1]))
+check([c["name"] for c in r["cases"]] == ["smoke"], [c["name"] for c in r["cases"]])
+check(r["cases"][0]["verdict"] == "passed", r["cases"][0]["verdict"], r["cases"][0].get("reason"))
+check(r["complete"] is True, r["complete"])
+check(r["device"]["driver_name"] == "llvmpipe", r["device"])
+check(any(b["operation"] == "build" for b in r["cases"][0]["builds"]), "no build records")
+EOF_PY
     ;;
   smoke_corrupted_fails)
     # The shipped binary has no such hook: the test binary's environment hook shifts instance 0.
@@ -32,8 +38,12 @@ case "$name" in
     rc=$?
     [ "$rc" -eq 1 ] || fail "a corrupted instance transform must fail the case (exit 1), got $rc: $out"
     results="$work/r/latest/results.json"
-    grep -q '"verdict": "failed"' "$results" || fail "verdict is not failed"
-    grep -q '"reproduce"' "$results" || fail "no per-ray diff with a reproducer in results.json"
+    pycheck "$results" <<'EOF_PY' || fail "the corrupted smoke case is not a failure with reproducers"
+import json
+cases = json.load(open(sys.argv[1]))["cases"]
+check(len(cases) == 1 and cases[0]["verdict"] == "failed", [(c["name"], c["verdict"]) for c in cases])
+check("reproduce" in json.dumps(cases[0]), "no per-ray diff with a reproducer in results.json")
+EOF_PY
     ;;
   bad_case_is_rejected)
     mkdir -p "$work/cases"
@@ -74,7 +84,21 @@ case "$name" in
     grep -q '"reference_computed": 0,' "$r2" || fail "the second run recomputed the reference"
     grep -q '"reference_cache_hits": 1,' "$r2" || fail "the second run did not read the reference cache"
     ls "$work/c"/pipelines-*.bin >/dev/null 2>&1 || fail "no pipeline cache file was written"
-    grep -q '"pipeline_cache_hits": 1,' "$r2" || echo "note: the driver reported no pipeline-cache hit (creation feedback is optional)"
+    # The pipelines come from the caches: where the driver reports creation feedback hits (NVIDIA
+    # does), every pipeline of the second run is a hit. lavapipe 25.0 reports none (measured: its
+    # VkPipelineCache data is a 113-byte header; it keeps compiled shaders in Mesa's disk cache,
+    # under XDG_CACHE_HOME), so there the second run's pipeline time must show the cache: 20.4 s
+    # cold against 0.50 s warm here (lavapipe, loaded 2-core VM); a quarter is asked.
+    pycheck "$work/r1/latest/results.json" "$r2" <<'EOF_PY' || fail "the second run's pipelines did not come from the caches"
+import json
+first, second = (json.load(open(p))["cases"][0]["ledger"] for p in sys.argv[1:3])
+check(second["pipelines_created"] >= 1, second)
+check(not second["cache_problems"], second["cache_problems"])
+if second["pipeline_cache_hits"] > 0 or json.load(open(sys.argv[2]))["device"]["driver_name"] != "llvmpipe":
+    check(second["pipeline_cache_hits"] == second["pipelines_created"], second)
+else:
+    check(second["pipeline_seconds"] < first["pipeline_seconds"] / 4, first["pipeline_seconds"], second["pipeline_seconds"])
+EOF_PY
     ;;
   identical_blas_is_built_once)
     # Two cases with the same BLAS content in one run: the second reuses the first's build.
@@ -96,25 +120,26 @@ case "$name" in
     printf '{"name": "c_aabbs", "geometries": [{"name": "boxes", "type": "aabbs", "boxes": [[-1, -1, 0, 1, 1, 1]]}], "ray_batches": [{"generator": {"kind": "ortho_grid", "width": 4, "height": 4}}], "sbt": {"hit_groups": [{"intersection": true}]}}\n' >"$work/cases/c_aabbs.json"
     run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "exited $rc: $out"
-    python3 - "$work/r/latest/results.json" <<'EOF_PY' || fail "pipelines were not shared as they should be"
+    pycheck "$work/r/latest/results.json" <<'EOF_PY' || fail "pipelines were not shared as they should be"
 import json, sys
 by = {c["name"]: c["ledger"] for c in json.load(open(sys.argv[1]))["cases"]}
 first, same, aabbs = by["a_first"], by["b_same_needs"], by["c_aabbs"]
-assert first["pipelines_created"] >= 1 and first["pipelines_reused"] == 0, first
-assert same["pipelines_created"] == 0 and same["pipelines_reused"] >= 1, same
-assert same["pipelines_reused"] == first["pipelines_created"], (first, same)
-assert aabbs["pipelines_created"] >= 1, aabbs
+check(first["pipelines_created"] >= 1 and first["pipelines_reused"] == 0, first)
+check(same["pipelines_created"] == 0 and same["pipelines_reused"] >= 1, same)
+check(same["pipelines_reused"] == first["pipelines_created"], (first, same))
+check(aabbs["pipelines_created"] >= 1, aabbs)
 # A new pipeline's first dispatch is one ray of its own (where a driver may compile, outside the
 # batch's timed trace); a shared pipeline has had it: the first case traces twice, the second once.
 stamps = lambda ledger: ledger["queries_by_type"]["timestamp"]
-assert stamps(first) == 2 * stamps(same), (first, same)
+check(stamps(first) == 2 * stamps(same), (first, same))
 EOF_PY
     ;;
   stress_ci_subset_matches_lavapipe_baseline)
     # The reduced stress set (issue: it must run inside CI's budget) against the committed
-    # lavapipe baseline: lavapipe's NaN-AABB bug is an expected failure there.
-    run run "$src/cases" --tier stress --filter 'stress.ci.*' --baseline "$src/baselines/lavapipe-25.0.7.json" \
+    # baseline of this driver version: lavapipe's NaN-AABB bug is an expected failure there.
+    run run "$src/cases" --tier stress --filter 'stress.ci.*' --baselines "$src/baselines" \
       --reports "$work/r" --cache-dir "$work/c" -q
+    require_own_baseline "$work/r/latest/results.json"
     [ "$rc" -eq 0 ] || fail "the CI stress subset does not match the lavapipe baseline (exit $rc): $out"
     grep -q '"stress:' "$work/r/latest/results.json" || fail "no stress metrics were recorded"
     ;;
@@ -125,7 +150,7 @@ EOF_PY
     run compare "$work/cases/ab.json" --tier all --threshold 0.5 --time-budget 1 --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "compare of a device with itself exited $rc: $out"
     [ -f "$work/r/latest/a/results.json" ] || fail "no side A results"
-    python3 - "$work/r/latest/results.json" <<'EOF_PY' || fail "the A/B comparison is not as it should be: $out"
+    pycheck "$work/r/latest/results.json" <<'EOF_PY' || fail "the A/B comparison is not as it should be: $out"
 import json, sys
 r = json.load(open(sys.argv[1]))
 ab = r["ab"]
@@ -147,7 +172,7 @@ EOF_PY
     timed_case "$work/cases/ab.json"
     run compare "$work/cases/ab.json" --tier all --b-cgroup "$group" --time-budget 1 --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 1 ] || fail "a throttled B must regress (exit 1), got $rc: $out"
-    python3 - "$work/r/latest" <<'EOF_PY' || fail "the regression does not show: $out"
+    pycheck "$work/r/latest" <<'EOF_PY' || fail "the regression does not show: $out"
 import json, sys, xml.dom.minidom
 r = json.load(open(sys.argv[1] + "/results.json"))
 trace = [m for m in r["ab"]["metrics"] if m["metric"] == "trace:rays"][0]
@@ -169,7 +194,7 @@ EOF_PY
     [ "$rc" -eq 1 ] || fail "the clean run must fail api.range_first_vertex (exit 1), got $rc: $out"
     for kind in flip truncate edit folder; do
       rm -rf "$work/c"; cp -r "$work/c0" "$work/c"
-      python3 - "$work/c/reference" "$kind" <<'EOF_PY' || fail "cannot damage the cache ($kind)"
+      pycheck "$work/c/reference" "$kind" <<'EOF_PY' || fail "cannot damage the cache ($kind)"
 import os, random, shutil, sys
 folder, kind = sys.argv[1], sys.argv[2]
 entries = sorted(os.listdir(folder))
@@ -195,7 +220,7 @@ EOF_PY
       grep -q "reference cache entry rejected, recomputed: $work/c/reference/" <<<"$out" || fail "$kind: no path named: $out"
       "$src/scripts/same-verdicts" "$work/r0/latest" "$work/r-$kind/latest" >/dev/null ||
         fail "$kind: the verdicts differ from the clean run's"
-      python3 - "$work/r-$kind/latest/results.json" <<'EOF_PY' || fail "$kind: the ledger does not say it"
+      pycheck "$work/r-$kind/latest/results.json" <<'EOF_PY' || fail "$kind: the ledger does not say it"
 import json, sys
 cases = json.load(open(sys.argv[1]))["cases"]
 if not all(c["ledger"]["cache_problems"] and c["ledger"]["reference_computed"] for c in cases): sys.exit(1)
@@ -212,21 +237,52 @@ EOF_PY
     cp "$src/cases/quick/smoke.json" "$work/cases/"
     run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "a skipped case and a passing one must exit 0, got $rc: $out"
-    python3 - "$work/r/latest/results.json" <<'EOF_PY' || fail "the oversized case is not skipped with its estimate: $out"
+    pycheck "$work/r/latest/results.json" <<'EOF_PY' || fail "the oversized case is not skipped with its estimate: $out"
 import json, sys
 by = {c["name"]: c for c in json.load(open(sys.argv[1]))["cases"]}
 huge = by["huge_grid"]
-assert huge["verdict"] == "skipped", huge["verdict"]
-assert "too large for this machine" in huge["reason"] and "536870912 triangles" in huge["reason"], huge["reason"]
-assert huge["ledger"]["estimated_device_bytes"] > 50 * 2**30, huge["ledger"]
-assert huge["wall_seconds"] < 5, huge["wall_seconds"]
-assert by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"]
-assert 0 < by["smoke"]["ledger"]["estimated_device_bytes"] < 2**20, by["smoke"]["ledger"]
+check(huge["verdict"] == "skipped", huge["verdict"])
+check("too large for this machine" in huge["reason"] and "536870912 triangles" in huge["reason"], huge["reason"])
+check(huge["ledger"]["estimated_device_bytes"] > 50 * 2**30, huge["ledger"])
+check(huge["wall_seconds"] < 30, huge["wall_seconds"])  # generating would take minutes
+check(by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"])
+check(0 < by["smoke"]["ledger"]["estimated_device_bytes"] < 2**20, by["smoke"]["ledger"])
 EOF_PY
     run run "$src/cases/perf/grid_200k.json" --no-baseline --memory-limit-mib 16 --reports "$work/r2" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "--memory-limit-mib run exited $rc: $out"
     grep -q '"reason": "too large for this machine: .* > the limit of 16 MiB' "$work/r2/latest/results.json" ||
       fail "--memory-limit-mib 16 did not skip perf.grid_200k: $(grep reason "$work/r2/latest/results.json")"
+    ;;
+  benchmark_smoke)
+    # asbench_benchmark on one tiny perf case: one Google Benchmark per timed metric, with manual
+    # (GPU timestamp) times, parsed from its JSON output; a filter that matches none exits 2.
+    # Its caches go to a scratch XDG_CACHE_HOME; Mesa's shader cache stays where it was (warm).
+    export MESA_SHADER_CACHE_DIR="${MESA_SHADER_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}}"
+    export XDG_CACHE_HOME="$work/xdg"
+    mkdir -p "$work/cases"
+    printf '{"name": "tiny", "tier": "perf", "geometries": [{"name": "grid", "generator": {"kind": "grid", "nx": 8, "ny": 8}}], "blases": [{"name": "grid", "geometries": ["grid"]}], "ray_batches": [{"name": "rays", "generator": {"kind": "ortho_grid", "width": 16, "height": 16}}], "check": {"timed": ["blas_build", "trace"]}}\n' >"$work/cases/tiny.json"
+    bench=${ASBENCH_BENCHMARK:?ASBENCH_BENCHMARK names the asbench_benchmark binary}
+    "$bench" --cases "$work/cases" --benchmark_min_time=0.01 --benchmark_format=json >"$work/bench.json" 2>"$work/bench.err" ||
+      fail "asbench_benchmark exited $?: $(cat "$work/bench.err")"
+    pycheck "$work/bench.json" <<'EOF_PY' || fail "the benchmark output is not as it should be: $(head -c 3000 "$work/bench.json")"
+import json
+out = json.load(open(sys.argv[1]))
+by = {b["name"]: b for b in out["benchmarks"]}
+check(sorted(by) == ["tiny/blas_build:grid/manual_time", "tiny/trace:rays/manual_time"], sorted(by))
+for name, b in by.items():
+    check("error_occurred" not in b, name, b.get("error_message"))
+    check(b["iterations"] >= 1, name, b["iterations"])
+    check(0 < b["real_time"] < 1000 and b["time_unit"] == "ms", name, b["real_time"], b["time_unit"])
+    check(b["items_per_second"] > 0, name, b.get("items_per_second"))
+# Items: 128 triangles per build, 256 rays per trace, so items per second = items / time.
+build, trace = by["tiny/blas_build:grid/manual_time"], by["tiny/trace:rays/manual_time"]
+check(abs(build["items_per_second"] * build["real_time"] / 1e3 - 128) < 1, build)
+check(abs(trace["items_per_second"] * trace["real_time"] / 1e3 - 256) < 1, trace)
+EOF_PY
+    "$bench" --cases "$work/cases" --benchmark_filter=nothing_matches >/dev/null 2>"$work/none.err"
+    rc=$?
+    [ "$rc" -eq 2 ] || fail "a filter that matches nothing must exit 2, got $rc"
+    grep -q 'matched none of the 2 benchmark' "$work/none.err" || fail "no message: $(cat "$work/none.err")"
     ;;
   *)
     fail "unknown test $name"

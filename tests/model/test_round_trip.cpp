@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -40,7 +41,19 @@ void expect_round_trip(const fs::path& file) {
 }
 
 TEST(RoundTrip, EveryCaseInTheCasesFolder) {
-    for (const auto& file : case_files(ASBENCH_CASES_DIR)) expect_round_trip(file);
+    const auto files = case_files(ASBENCH_CASES_DIR);
+    // Every tier's folder is there (README, "Tiers and cases": 47 quick, 93 stress, 4 full and
+    // 11 perf cases when this was written): an empty or half-found folder must not pass.
+    std::map<std::string, size_t> by_tier;
+    for (const auto& file : files) {
+        expect_round_trip(file);
+        ++by_tier[fs::relative(file, ASBENCH_CASES_DIR).begin()->string()];
+    }
+    EXPECT_GE(files.size(), 150u);
+    EXPECT_GE(by_tier["quick"], 40u);
+    EXPECT_GE(by_tier["stress"], 90u);
+    EXPECT_GE(by_tier["full"], 4u);
+    EXPECT_GE(by_tier["perf"], 10u);
 }
 
 TEST(RoundTrip, EveryGoodTestCase) {

@@ -6,7 +6,7 @@ foreach(name IN ITEMS crash_and_hang_are_recorded out_of_memory_is_named interru
                       quick_tier_validates_clean shards_merge_to_every_case_once)
   add_test(NAME robustness.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/robustness.sh $<TARGET_FILE:asbench_testing> ${CMAKE_SOURCE_DIR} ${name})
-  set_tests_properties(robustness.${name} PROPERTIES TIMEOUT 600 LABELS "e2e;device;slow")
+  set_tests_properties(robustness.${name} PROPERTIES TIMEOUT 600 LABELS "e2e;device;slow" SKIP_RETURN_CODE 77)
 endforeach()
 
 # Faults around a run (a killed parent, concurrent runs, a damaged baseline, an unusable reports

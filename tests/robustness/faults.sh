@@ -41,16 +41,16 @@ case "$name" in
       run merge "$reports/latest" --reports "$work/m$trial"
       [ "$rc" -le 1 ] || fail "trial $trial: the killed run does not read back (exit $rc): $out"
       finished=$(finished_names "$work/log$trial")
-      python3 - "$work/m$trial/latest/results.json" "$reports/latest" $finished <<'EOF_PY' || fail "trial $trial: $(cat "$work/log$trial")"
+      pycheck "$work/m$trial/latest/results.json" "$reports/latest" $finished <<'EOF_PY' || fail "trial $trial: $(cat "$work/log$trial")"
 import json, os, sys
 merged = json.load(open(sys.argv[1]))
 finished = set(sys.argv[3:])
 names = [c["name"] for c in merged["cases"]]
-assert len(names) == len(set(names)), ("a case twice", names)
-assert finished <= set(names), ("finished cases lost", sorted(finished - set(names)))
-assert len(names) <= len(finished) + 1, ("cases that never finished", names, sorted(finished))
+check(len(names) == len(set(names)), ("a case twice", names))
+check(finished <= set(names), ("finished cases lost", sorted(finished - set(names))))
+check(len(names) <= len(finished) + 1, ("cases that never finished", names, sorted(finished)))
 if len(names) < 6:
-    assert merged["complete"] is False, "an unfinished run reads as complete"
+    check(merged["complete"] is False, "an unfinished run reads as complete")
 os.path.isdir(sys.argv[2]) or sys.exit("latest names no folder")
 EOF_PY
     done
@@ -70,16 +70,16 @@ EOF_PY
       wait "$a"; rc_a=$?
       wait "$b"; rc_b=$?
       [ "$rc_a" -eq 0 ] && [ "$rc_b" -eq 0 ] || fail "trial $trial: exits $rc_a and $rc_b: $(cat "$work/a$trial" "$work/b$trial")"
-      python3 - "$reports" <<'EOF_PY' || fail "trial $trial: a report was lost"
+      pycheck "$reports" <<'EOF_PY' || fail "trial $trial: a report was lost"
 import json, os, sys
 folders = [f for f in os.listdir(sys.argv[1]) if f != "latest"]
-assert len(folders) == 2, folders
+check(len(folders) == 2, folders)
 ids = set()
 for f in folders:
     r = json.load(open(os.path.join(sys.argv[1], f, "results.json")))
-    assert r["complete"] is True and [c["name"] for c in r["cases"]] == ["only"], (f, r["complete"])
+    check(r["complete"] is True and [c["name"] for c in r["cases"]] == ["only"], (f, r["complete"]))
     ids.add(r["run_id"])
-assert len(ids) == 2, ids
+check(len(ids) == 2, ids)
 EOF_PY
     done
     ;;

@@ -110,7 +110,7 @@ case "$name" in
       out=$(timeout 60 "$asbench" run "$input" --no-baseline --reports "$work/r" 2>&1); rc=$?
       took_ms=$(( ($(date +%s%N) - start) / 1000000 ))
       expect 2 "$input" "not a regular file\|is a device\|is a FIFO"
-      [ "$took_ms" -lt 5000 ] || fail "$input: took $took_ms ms"
+      [ "$took_ms" -lt 30000 ] || fail "$input: took $took_ms ms (a blocking read stops only at the 60 s timeout)"
       echo "$input: exit $rc in $took_ms ms"
     done
     run --max-input-mib 1 validate "$work/big.json"
@@ -126,14 +126,14 @@ case "$name" in
     ln -s loop.json "$work/cases/loop.json"
     run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     expect 1 "a symlink loop among the cases" "loop.json"
-    python3 - "$work/r/latest" "$work/cases/loop.json" <<'EOF_PY' || fail "the loop is not an error in every output"
+    pycheck "$work/r/latest" "$work/cases/loop.json" <<'EOF_PY' || fail "the loop is not an error in every output"
 import json, sys
 folder, loop = sys.argv[1:3]
 by = {c["name"]: c for c in json.load(open(folder + "/results.json"))["cases"]}
-assert by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"]
-assert by[loop]["verdict"] == "error" and "loop of symbolic links" in by[loop]["reason"], by[loop]
+check(by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"])
+check(by[loop]["verdict"] == "error" and "loop of symbolic links" in by[loop]["reason"], by[loop])
 for f in ("summary.md", "junit.xml", "report.html"):
-    assert "loop.json" in open(folder + "/" + f).read(), f
+    check("loop.json" in open(folder + "/" + f).read(), f)
 EOF_PY
     ;;
   *)

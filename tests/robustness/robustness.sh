@@ -9,7 +9,7 @@ source "$(dirname "$0")/../asbench_script.sh"
 copies_of_smoke() {
   mkdir -p "$work/cases"
   for n in "$@"; do
-    python3 - "$src/cases/quick/smoke.json" "$work/cases/$n.json" "$n" <<'EOF'
+    pycheck "$src/cases/quick/smoke.json" "$work/cases/$n.json" "$n" <<'EOF'
 import json, sys
 case = json.load(open(sys.argv[1]))
 case["name"] = sys.argv[3]
@@ -20,7 +20,7 @@ EOF
 
 # check_results FILE PYTHON: runs PYTHON with `r` the parsed results.json and `by` its cases by name.
 check_results() {
-  python3 - "$1" "$2" <<'EOF' || fail "results check failed: $2"
+  pycheck "$1" "$2" <<'EOF' || fail "results check failed: $2"
 import json, sys
 r = json.load(open(sys.argv[1]))
 by = {c["name"]: c for c in r["cases"]}
@@ -45,9 +45,11 @@ case "$name" in
     [ "$rc" -eq 0 ] || fail "the run without hooks exited $rc: $out"
     run baseline update "$work/r0/latest" --output "$work/baseline.json"
     [ "$rc" -eq 0 ] || fail "baseline update exited $rc: $out"
+    # --case-timeout 20: the passing cases finish well inside it on a loaded 2-core machine (their
+    # cold pipeline compile took seconds there); the hanging one is killed at it.
     start=$(date +%s)
     out=$(ASBENCH_TEST_CRASH_CASE=b_crashes ASBENCH_TEST_HANG_CASE=c_hangs \
-      "$asbench" run "$work/cases" --tier all --baseline "$work/baseline.json" --case-timeout 3 \
+      "$asbench" run "$work/cases" --tier all --baseline "$work/baseline.json" --case-timeout 20 \
       --reports "$work/r" --cache-dir "$work/c" 2>&1)
     rc=$?
     grep -q '^REGRESSION .*b_crashes' <<<"$out" || fail "the crash is not a regression against the baseline: $out"
@@ -57,19 +59,19 @@ case "$name" in
     [ "$rc" -eq 1 ] || fail "a crashed and a timed-out case must exit 1, got $rc: $out"
     report_complete "$work/r/latest"
     check_results "$work/r/latest/results.json" '
-assert r["complete"] is True, r["complete"]
-assert sorted(by) == ["a_passes", "b_crashes", "c_hangs", "d_passes"], sorted(by)
-assert by["a_passes"]["verdict"] == "passed" and by["d_passes"]["verdict"] == "passed"
-assert by["a_passes"]["batches"] and by["d_passes"]["builds"], "results of passing cases are not complete"
-assert by["b_crashes"]["verdict"] == "crashed", by["b_crashes"]
-assert "SIGSEGV" in by["b_crashes"]["reason"], by["b_crashes"]["reason"]
-assert by["c_hangs"]["verdict"] == "timed_out", by["c_hangs"]
-assert "timed out" in by["c_hangs"]["reason"] and "SIGKILL" in by["c_hangs"]["reason"], by["c_hangs"]["reason"]
-assert 2.9 <= by["c_hangs"]["wall_seconds"] < 30, by["c_hangs"]["wall_seconds"]
+check(r["complete"] is True, r["complete"])
+check(sorted(by) == ["a_passes", "b_crashes", "c_hangs", "d_passes"], sorted(by))
+check(by["a_passes"]["verdict"] == "passed" and by["d_passes"]["verdict"] == "passed")
+check(by["a_passes"]["batches"] and by["d_passes"]["builds"], "results of passing cases are not complete")
+check(by["b_crashes"]["verdict"] == "crashed", by["b_crashes"])
+check("SIGSEGV" in by["b_crashes"]["reason"], by["b_crashes"]["reason"])
+check(by["c_hangs"]["verdict"] == "timed_out", by["c_hangs"])
+check("timed out" in by["c_hangs"]["reason"] and "SIGKILL" in by["c_hangs"]["reason"], by["c_hangs"]["reason"])
+check(19.9 <= by["c_hangs"]["wall_seconds"] < 120, by["c_hangs"]["wall_seconds"])
 '
     grep -q 'SIGSEGV' "$work/r/latest/junit.xml" || fail "junit.xml does not carry the crash reason"
     grep -q 'timed out' "$work/r/latest/summary.md" || fail "summary.md does not carry the timeout reason"
-    [ "$took" -lt 120 ] || fail "the run took ${took}s: the hanging worker was not killed in time"
+    [ "$took" -lt 300 ] || fail "the run took ${took}s: the hanging worker was not killed in time"
     ;;
   out_of_memory_is_named)
     copies_of_smoke a_exhausts_memory b_passes
@@ -80,9 +82,9 @@ assert 2.9 <= by["c_hangs"]["wall_seconds"] < 30, by["c_hangs"]["wall_seconds"]
     [ "$rc" -eq 1 ] || fail "an out-of-memory case must exit 1, got $rc: $out"
     check_results "$work/r/latest/results.json" '
 c = by["a_exhausts_memory"]
-assert c["verdict"] == "error", c
-assert c["reason"].startswith("out of memory"), c["reason"]
-assert by["b_passes"]["verdict"] == "passed", by["b_passes"]
+check(c["verdict"] == "error", c)
+check(c["reason"].startswith("out of memory"), c["reason"])
+check(by["b_passes"]["verdict"] == "passed", by["b_passes"])
 '
     ;;
   interrupt_writes_incomplete_report | terminate_writes_incomplete_report | hangup_writes_incomplete_report)
@@ -106,11 +108,11 @@ assert by["b_passes"]["verdict"] == "passed", by["b_passes"]
     grep -q "interrupted by SIG$signal" "$work/log" || fail "no interruption message: $(cat "$work/log")"
     report_complete "$work/r/latest"
     check_results "$work/r/latest/results.json" '
-assert r["complete"] is False, r["complete"]
-assert sorted(by) == ["a_passes", "b_hangs"], sorted(by)
-assert by["a_passes"]["verdict"] == "passed", by["a_passes"]
-assert by["b_hangs"]["verdict"] == "skipped", by["b_hangs"]
-assert "interrupted by SIG'"$signal"'" in by["b_hangs"]["reason"], by["b_hangs"]["reason"]
+check(r["complete"] is False, r["complete"])
+check(sorted(by) == ["a_passes", "b_hangs"], sorted(by))
+check(by["a_passes"]["verdict"] == "passed", by["a_passes"])
+check(by["b_hangs"]["verdict"] == "skipped", by["b_hangs"])
+check("interrupted by SIG'"$signal"'" in by["b_hangs"]["reason"], by["b_hangs"]["reason"])
 '
     grep -q 'run_complete' "$work/r/latest/junit.xml" || fail "junit.xml has no incomplete-run marker"
     ls "$work/r"/*/*.tmp* >/dev/null 2>&1 && fail "temporary files were left behind"
@@ -121,31 +123,33 @@ assert "interrupted by SIG'"$signal"'" in by["b_hangs"]["reason"], by["b_hangs"]
     [ "$rc" -eq 0 ] || fail "--no-isolation exited $rc: $out"
     run run "$work/cases" --tier all --no-baseline --reports "$work/iso" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "isolated run exited $rc: $out"
-    python3 - "$work/in/latest/results.json" "$work/iso/latest/results.json" <<'EOF' || fail "the two modes disagree"
+    pycheck "$work/in/latest/results.json" "$work/iso/latest/results.json" <<'EOF' || fail "the two modes disagree"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
-assert a["device"] == b["device"], (a["device"], b["device"])
+check(a["device"] == b["device"], (a["device"], b["device"]))
 for x, y in zip(a["cases"], b["cases"]):
-    assert x["name"] == y["name"] and x["verdict"] == y["verdict"], (x["name"], x["verdict"], y["verdict"])
-    assert [v["rays_checked"] for v in x["batches"]] == [v["rays_checked"] for v in y["batches"]]
-    assert x["ledger"]["structures_built"] + x["ledger"]["structures_reused"] == \
-           y["ledger"]["structures_built"] + y["ledger"]["structures_reused"]
-assert len(a["cases"]) == len(b["cases"]) == 2
+    check(x["name"] == y["name"] and x["verdict"] == y["verdict"], (x["name"], x["verdict"], y["verdict"]))
+    check([v["rays_checked"] for v in x["batches"]] == [v["rays_checked"] for v in y["batches"]])
+    check(x["ledger"]["structures_built"] + x["ledger"]["structures_reused"] ==
+          y["ledger"]["structures_built"] + y["ledger"]["structures_reused"])
+check(len(a["cases"]) == len(b["cases"]) == 2)
 EOF
     ;;
   quick_tier_validates_clean)
-    # CI's gate: under the validation layer and against the committed lavapipe baseline, whose
-    # expected failures are lavapipe's known bugs; any other failure or any size change fails.
-    run run "$src/cases" --tier quick --validate --baseline "$src/baselines/lavapipe-25.0.7.json" \
+    # CI's gate: under the validation layer and against the committed baseline of this device and
+    # driver version (lavapipe 25.0.7 in CI), whose expected failures are its known bugs; any other
+    # failure or any size change fails. Without one for this driver version: skipped.
+    run run "$src/cases" --tier quick --validate --baselines "$src/baselines" \
       --reports "$work/r" --cache-dir "$work/c"
+    require_own_baseline "$work/r/latest/results.json"
     [ "$rc" -eq 0 ] || fail "the quick tier under --validate exited $rc: $out"
     check_results "$work/r/latest/results.json" '
-assert r["cases"], "no quick case ran"
-assert "--validate" in r["command_line"], r["command_line"]
+check(r["cases"], "no quick case ran")
+check("--validate" in r["command_line"], r["command_line"])
 noisy = {c["name"]: c["validation_messages"] for c in r["cases"] if c["validation_messages"]}
-assert not noisy, noisy
+check(not noisy, noisy)
 bad = {c["name"]: c["verdict"] for c in r["cases"] if c["verdict"] not in ("passed", "skipped", "expected_failure")}
-assert not bad, bad
+check(not bad, bad)
 '
     ;;
   shards_merge_to_every_case_once)
@@ -160,7 +164,7 @@ assert not bad, bad
     # The merge exits as the whole run would have: 1 when a shard had a case that failed.
     [ "$rc" -eq "$worst" ] || fail "merge exited $rc where its shards' worst was $worst: $out"
     report_complete "$work/merged/latest"
-    python3 - "$src/cases" "$work/shard0/latest/results.json" "$work/shard1/latest/results.json" \
+    pycheck "$src/cases" "$work/shard0/latest/results.json" "$work/shard1/latest/results.json" \
       "$work/merged/latest/results.json" <<'EOF' || fail "the merged run does not hold every quick case exactly once"
 import json, os, sys
 quick = set()
@@ -172,12 +176,12 @@ for root, dirs, files in os.walk(sys.argv[1]):
             if case.get("tier", "quick") == "quick":
                 quick.add(case["name"])
 s0, s1, merged = ([c["name"] for c in json.load(open(p))["cases"]] for p in sys.argv[2:5])
-assert s0 and s1, ("a shard is empty", s0, s1)
-assert not set(s0) & set(s1), ("shards overlap", set(s0) & set(s1))
-assert len(merged) == len(set(merged)), ("a case appears twice", merged)
-assert set(merged) == quick, (sorted(merged), sorted(quick))
-assert merged == sorted(merged), merged
-assert json.load(open(sys.argv[4]))["complete"] is True
+check(s0 and s1, ("a shard is empty", s0, s1))
+check(not set(s0) & set(s1), ("shards overlap", set(s0) & set(s1)))
+check(len(merged) == len(set(merged)), ("a case appears twice", merged))
+check(set(merged) == quick, (sorted(merged), sorted(quick)))
+check(merged == sorted(merged), merged)
+check(json.load(open(sys.argv[4]))["complete"] is True)
 EOF
     ;;
   *)
