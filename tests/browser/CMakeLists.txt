@@ -2,7 +2,7 @@
 # protocol: plots drawn with error bars that match results.json, stress series as curves, the
 # first screen, collapsed and filterable tables, the page's height, no script errors, nothing
 # fetched; leaves first-screen screenshots in this build folder. Skipped (exit 77) when Chromium is
-# not installed.
+# not installed, except where CI=1 or ASBENCH_REQUIRE_BROWSER=1 (.ci/run): there it fails.
 #   browser.report_renders: pages of two runs on the machine's Vulkan device (lavapipe in CI), one
 #     with made-up failures, and the side-by-side page of the committed reference runs.
 #   browser.detects_broken_pages: the checks fail broken copies of the reference page (script

@@ -30,7 +30,9 @@ module needed). The checks:
   - document.body.scrollHeight is at most MAX_HEIGHT_PX.
 Screenshots of each page's first screen (1400 x 900) are left in OUTPUT_DIR.
 
-Exits 77 (ctest SKIP) when Chromium is not installed; ASBENCH_CHROMIUM may name its executable.
+Exits 77 (ctest SKIP) when Chromium is not installed, and fails instead where CI or
+ASBENCH_REQUIRE_BROWSER is 1 (or true): CI must not silently stop rendering reports.
+ASBENCH_CHROMIUM may name its executable.
 Every check exits non-zero on failure (no assert, which python -O removes).
 """
 
@@ -92,6 +94,13 @@ class Checks:
     def done(self):
         if self.failures:
             raise Failure("\n".join(self.failures))
+
+
+def browser_required():
+    """CI (CI=1 or true, as CI services set it) or ASBENCH_REQUIRE_BROWSER=1: a missing Chromium fails."""
+    def on(name):
+        return os.environ.get(name, "").strip().lower() in ("1", "true", "yes")
+    return on("CI") or on("ASBENCH_REQUIRE_BROWSER")
 
 
 def find_chromium():
@@ -763,8 +772,11 @@ def main():
                       "       browser_report.py check-page PAGE OUTPUT_DIR RESULTS_JSON...")
     chromium = find_chromium()
     if not chromium:
-        print("SKIP: Chromium is not installed (Debian package chromium; scripts/setup installs it), "
-              "or ASBENCH_CHROMIUM does not name an executable")
+        why = ("Chromium is not installed (Debian package chromium; scripts/setup installs it), "
+               "or ASBENCH_CHROMIUM does not name an executable")
+        if browser_required():
+            raise Failure(why + "; required here (CI or ASBENCH_REQUIRE_BROWSER is set), so not skipped")
+        print("SKIP: " + why)
         return SKIP
     started = time.monotonic()
     output = argv[3] if argv[1] == "check-page" else argv[4]
