@@ -27,6 +27,17 @@ def check(ok, *why):
 $program" "$@"
 }
 
+# check_results FILE PYTHON: runs PYTHON (pycheck's check() at hand) with `r` the parsed
+# results.json FILE and `by` its cases by name; fails the test with PYTHON when a check fails.
+check_results() {
+  pycheck "$1" "$2" <<'EOF_PY' || fail "results check failed: $2"
+import json
+r = json.load(open(sys.argv[1]))
+by = {c["name"]: c for c in r["cases"]}
+exec(sys.argv[2])
+EOF_PY
+}
+
 # require_own_baseline RESULTS: exits 77 (ctest SKIP) unless baselines/ in the source holds the
 # baseline of the run's own device and driver version (its baseline_key). Exact structure sizes
 # and known driver bugs are judged only against the baseline of the same driver version: another

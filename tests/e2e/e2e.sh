@@ -65,24 +65,29 @@ EOF_PY
     run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "smoke exited $rc: $out"
     results="$work/r/latest/results.json"
-    grep -q '"shaders_compiled": 4,' "$results" ||
-      fail "smoke must compile exactly raygen, miss, closest-hit and the ray-query module"
-    grep -q '"compacted_size"' "$results" && grep -q '"compacted_size": [0-9]' "$results" && fail "a compaction query ran"
-    grep -q 'compaction of mesh: not asked for' "$results" || fail "the skipped compaction is not in the ledger"
-    grep -q 'intersection shader: no AABB geometry reached' "$results" || fail "the skipped intersection shader is not in the ledger"
-    grep -q 'built-in probes: not asked for' "$results" || fail "the skipped built-in probes are not in the ledger"
+    check_results "$results" '
+check(list(by) == ["smoke"], list(by))
+ledger = by["smoke"]["ledger"]
+check(ledger["shaders_compiled"] == 4, "smoke compiles exactly raygen, miss, closest-hit and the ray-query module", ledger)
+check(all(b["compacted_size"] is None for b in by["smoke"]["builds"]), "a compaction query ran", by["smoke"]["builds"])
+for skipped in ("compaction of mesh: not asked for", "intersection shader: no AABB geometry reached",
+                "built-in probes: not asked for"):
+    check(skipped in ledger["skipped"], "not in the ledger:", skipped, ledger["skipped"])
+'
     ;;
   ledger_second_run_uses_caches)
     # The reference result and the pipeline come from the disk caches on the second run.
     export XDG_CACHE_HOME="$work/xdg"
     run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r1" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "first run exited $rc: $out"
-    grep -q '"reference_computed": 1,' "$work/r1/latest/results.json" || fail "the first run did not compute the reference"
+    check_results "$work/r1/latest/results.json" 'check(by["smoke"]["ledger"]["reference_computed"] == 1, "the first run did not compute the reference")'
     run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r2" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "second run exited $rc: $out"
     r2="$work/r2/latest/results.json"
-    grep -q '"reference_computed": 0,' "$r2" || fail "the second run recomputed the reference"
-    grep -q '"reference_cache_hits": 1,' "$r2" || fail "the second run did not read the reference cache"
+    check_results "$r2" '
+check(by["smoke"]["ledger"]["reference_computed"] == 0, "the second run recomputed the reference")
+check(by["smoke"]["ledger"]["reference_cache_hits"] == 1, "the second run did not read the reference cache")
+'
     ls "$work/c"/pipelines-*.bin >/dev/null 2>&1 || fail "no pipeline cache file was written"
     # The pipelines come from the caches: where the driver reports creation feedback hits (NVIDIA
     # does), every pipeline of the second run is a hit. lavapipe 25.0 reports none (measured: its
@@ -108,7 +113,11 @@ EOF_PY
     done
     run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "exited $rc: $out"
-    grep -q '"structures_reused": 1,' "$work/r/latest/results.json" || fail "the identical BLAS was built twice"
+    check_results "$work/r/latest/results.json" '
+check(sorted(by) == ["one", "two"] and all(c["verdict"] == "passed" for c in r["cases"]), [(c["name"], c["verdict"]) for c in r["cases"]])
+check(by["one"]["ledger"]["structures_reused"] == 0 and by["two"]["ledger"]["structures_reused"] == 1,
+      "the identical BLAS was built twice", by["one"]["ledger"], by["two"]["ledger"])
+'
     ;;
   identical_pipeline_is_created_once)
     # Two cases with the same pipeline needs in one run: the second binds the first's pipelines.
@@ -141,7 +150,12 @@ EOF_PY
       --reports "$work/r" --cache-dir "$work/c" -q
     require_own_baseline "$work/r/latest/results.json"
     [ "$rc" -eq 0 ] || fail "the CI stress subset does not match the lavapipe baseline (exit $rc): $out"
-    grep -q '"stress:' "$work/r/latest/results.json" || fail "no stress metrics were recorded"
+    check_results "$work/r/latest/results.json" '
+check(len(r["cases"]) >= 30, "the CI stress subset is 33 cases", len(r["cases"]))
+check(all(c["name"].startswith("stress.ci.") for c in r["cases"]), [c["name"] for c in r["cases"]])
+check(all(any(m.startswith("stress:") for m in c["metrics"]) for c in r["cases"] if c["verdict"] == "passed"),
+      "a passing stress case recorded no stress metric")
+'
     ;;
   compare_same_device_contains_one)
     # A against itself: every timed metric gets a ratio from at least 8 interleaved rounds, whose
@@ -250,8 +264,11 @@ check(0 < by["smoke"]["ledger"]["estimated_device_bytes"] < 2**20, by["smoke"]["
 EOF_PY
     run run "$src/cases/perf/grid_200k.json" --no-baseline --memory-limit-mib 16 --reports "$work/r2" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "--memory-limit-mib run exited $rc: $out"
-    grep -q '"reason": "too large for this machine: .* > the limit of 16 MiB' "$work/r2/latest/results.json" ||
-      fail "--memory-limit-mib 16 did not skip perf.grid_200k: $(grep reason "$work/r2/latest/results.json")"
+    check_results "$work/r2/latest/results.json" '
+case = by["perf.grid_200k"]
+check(case["verdict"] == "skipped", case["verdict"], case["reason"])
+check(case["reason"].startswith("too large for this machine: ") and "> the limit of 16 MiB" in case["reason"], case["reason"])
+'
     ;;
   benchmark_smoke)
     # asbench_benchmark on one tiny perf case: one Google Benchmark per timed metric, with manual

@@ -30,7 +30,7 @@ case "$name" in
       expect 2 "validate $path" "$path"
       run run "$work/c$i/mesh$i.json" --no-baseline --reports "$work/r$i" --cache-dir "$work/c"
       expect 1 "run $path" "$path"
-      grep -q '"verdict": "error"' "$work/r$i/latest/results.json" || fail "run $path: the case is not an error"
+      check_results "$work/r$i/latest/results.json" 'check([c["verdict"] for c in r["cases"]] == ["error"], "the one case is not an error", [c["verdict"] for c in r["cases"]])'
     done
     grep -q 'does not exist' "$work"/r1/latest/summary.md || fail "the summary does not say the file is missing"
     ;;
@@ -40,7 +40,10 @@ case "$name" in
     mesh_case "$work/cases/opt.json" "/no/such/package/model.obj" optional
     run run "$work/cases/opt.json" --no-baseline --reports "$work/r" --cache-dir "$work/c"
     expect 0 "optional absent mesh" "skipped"
-    grep -q 'is not installed on this machine' "$work/r/latest/results.json" || fail "no reason for the skip"
+    check_results "$work/r/latest/results.json" '
+check([c["verdict"] for c in r["cases"]] == ["skipped"], [c["verdict"] for c in r["cases"]])
+check("is not installed on this machine" in r["cases"][0]["reason"], "no reason for the skip", r["cases"][0]["reason"])
+'
     run run "$work/cases/opt.json" --no-baseline --require-all --reports "$work/r2" --cache-dir "$work/c"
     expect 1 "--require-all" "failed"
     ;;
@@ -74,7 +77,7 @@ case "$name" in
     done
     run merge "$work/s0/latest" --reports "$work/m"
     expect 1 "merge of shard 0 alone" "1 of 2 shards: shard(s) 1 missing"
-    grep -q '"complete": false' "$work/m/latest/results.json" || fail "the merge of one shard of two reads as complete"
+    check_results "$work/m/latest/results.json" 'check(r["complete"] is False, "the merge of one shard of two reads as complete")'
     grep -q 'INCOMPLETE RUN' "$work/m/latest/summary.md" || fail "summary.md does not say the run is incomplete"
     run merge "$work/s0/latest" "$work/s0/latest" --reports "$work/m2"
     expect 2 "the same shard twice" "given twice"
@@ -83,7 +86,10 @@ case "$name" in
     expect 2 "shards of different selections" "different selections"
     run merge "$work/s0/latest" "$work/s1/latest" --reports "$work/m4"
     expect 1 "both shards (api.range_first_vertex fails on lavapipe)" "merged 2 shard"
-    grep -q '"complete": true' "$work/m4/latest/results.json" || fail "both shards do not make a complete run"
+    check_results "$work/m4/latest/results.json" '
+check(r["complete"] is True, "both shards do not make a complete run")
+check(sorted(by) == ["api.range_first_vertex", "smoke"], "each case once", [c["name"] for c in r["cases"]])
+'
     ;;
   incomplete_run_makes_no_baseline)
     run run "$src/cases/quick/smoke.json" --no-baseline --reports "$work/r" --cache-dir "$work/c"

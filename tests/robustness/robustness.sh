@@ -18,16 +18,6 @@ EOF
   done
 }
 
-# check_results FILE PYTHON: runs PYTHON with `r` the parsed results.json and `by` its cases by name.
-check_results() {
-  pycheck "$1" "$2" <<'EOF' || fail "results check failed: $2"
-import json, sys
-r = json.load(open(sys.argv[1]))
-by = {c["name"]: c for c in r["cases"]}
-exec(sys.argv[2])
-EOF
-}
-
 # report_complete DIR: every file of a report folder exists and junit.xml / results.json parse.
 report_complete() {
   for f in results.json summary.md junit.xml report.html; do
