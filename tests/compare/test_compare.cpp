@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -408,6 +410,311 @@ TEST(Compare, InactiveAndSampledRays) {
     rec.hits[ray].primitive_id = 1;
     rec.hits[ray].instance_id = 1;
     EXPECT_EQ(compare::compare_batch(e, b, rec, {}).failures_by_rule["R3 inactive instance"], 1u);
+}
+
+}  // namespace
+}  // namespace asb
+
+// ---- Each tolerance at its bound (scripts/mutation-test: a tolerance scaled up or down) ----
+namespace asb {
+namespace {
+
+using testing::perfect_records;
+
+// One value the comparator judges with a tolerance: where it is in the records of a ray, the
+// value the reference expects and its tolerance (nullptr: the ray has no such value).
+struct Toleranced {
+    float* value = nullptr;
+    float* alias = nullptr;  // RayTmax, kept bit-equal to a perturbed HitT
+    double expected = 0, tol = 0;
+};
+struct ToleranceField {
+    const char* stage;
+    const char* field;
+    std::function<Toleranced(const Fixture&, probes::BatchRecords&, const reference::ExpectedRay&)> at;
+};
+
+// The candidate a record's ids name, when no other candidate of the ray has the same ids.
+const reference::Candidate* sole_candidate(const Fixture& f, const reference::ExpectedRay& er, uint32_t inst,
+                                           uint32_t geo, uint32_t prim) {
+    const reference::Candidate* found = nullptr;
+    for (uint32_t k = 0; k < er.candidate_count; ++k) {
+        const auto& c = f.expected.candidates[er.first_candidate + k];
+        if (c.instance_id != inst || c.geometry_index != geo || c.primitive_id != prim) continue;
+        if (found) return nullptr;
+        found = &c;
+    }
+    return found;
+}
+
+probes::StageBuiltins& stage_of(probes::BatchRecords& r, uint32_t ray, probes::Stage s) {
+    return r.builtins[ray].stage[static_cast<int>(s)];
+}
+
+std::vector<ToleranceField> toleranced_fields() {
+    using S = probes::Stage;
+    auto hit_t = [](S stage) {
+        return [stage](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
+            auto& s = stage_of(r, er.ray, stage);
+            const auto* c = s.invocations == 1
+                                ? sole_candidate(f, er, s.instance_id, s.geometry_index, s.primitive_id)
+                                : nullptr;
+            return c ? Toleranced{&s.hit_t, &s.tmax, c->t, c->t_tol} : Toleranced{};
+        };
+    };
+    auto matrix = [](S stage, bool o2w, bool three_by_four) {
+        return [=](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
+            auto& s = stage_of(r, er.ray, stage);
+            if (s.invocations != 1 || s.instance_id >= f.expected.instances.size()) return Toleranced{};
+            const auto& ei = f.expected.instances[s.instance_id];
+            // Row 0, column 3 (the translation) and row 1, column 1 (the linear part), alternately.
+            const int row = er.ray % 2 ? 0 : 1, col = er.ray % 2 ? 3 : 1;
+            float* m = o2w ? (three_by_four ? s.object_to_world_3x4 : s.object_to_world)
+                           : (three_by_four ? s.world_to_object_3x4 : s.world_to_object);
+            float* v = three_by_four ? &m[row * 4 + col] : &m[col * 3 + row];
+            return o2w ? Toleranced{v, nullptr, ei.o2w[4 * row + col], ei.o2w_tol}
+                       : Toleranced{v, nullptr, ei.w2o[4 * row + col], ei.w2o_tol[4 * row + col]};
+        };
+    };
+    auto object_ray = [](bool origin) {
+        return [=](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
+            auto& s = stage_of(r, er.ray, S::closest_hit);
+            if (s.invocations != 1 || s.instance_id >= f.expected.instances.size()) return Toleranced{};
+            const auto o = reference::object_ray(f.expected.instances[s.instance_id], f.batch.rays[er.ray]);
+            const int a = static_cast<int>(er.ray % 3);
+            return origin ? Toleranced{&s.object_origin[a], nullptr, o.origin[a], o.origin_tol}
+                          : Toleranced{&s.object_direction[a], nullptr, o.direction[a], o.direction_tol};
+        };
+    };
+    return {
+        {"closest_hit", "t",
+         [](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
+             auto& h = r.hits[er.ray];
+             const auto* c = is_hit(h) ? sole_candidate(f, er, h.instance_id, h.geometry_index, h.primitive_id)
+                                       : nullptr;
+             return c ? Toleranced{&h.t, nullptr, c->t, c->t_tol} : Toleranced{};
+         }},
+        {"closest_hit", "hit_t", hit_t(S::closest_hit)},
+        {"any_hit", "hit_t", hit_t(S::any_hit)},
+        {"any_hit", "log_t",
+         [](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
+             auto& log = r.logs[er.ray];
+             for (uint32_t i = 0; i < std::min(log.count, probes::log_capacity); ++i) {
+                 auto& e = log.entries[i];
+                 if (e.kind_and_geometry >> 24 != probes::log_kind_any_hit) continue;
+                 const auto* c = sole_candidate(f, er, e.instance_id, e.kind_and_geometry & 0xFFFFFF, e.primitive_id);
+                 return c ? Toleranced{&e.t, nullptr, c->t, c->t_tol} : Toleranced{};
+             }
+             return Toleranced{};
+         }},
+        {"closest_hit", "barycentrics",
+         [](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
+             auto& h = r.hits[er.ray];
+             const auto* c = is_hit(h) ? sole_candidate(f, er, h.instance_id, h.geometry_index, h.primitive_id)
+                                       : nullptr;
+             if (!c || c->is_aabb) return Toleranced{};
+             const int a = static_cast<int>(er.ray % 2);  // u and v alternately
+             return Toleranced{&h.barycentrics[a], nullptr, c->attr[a], c->attr_tol};
+         }},
+        {"closest_hit", "attributes",
+         [](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
+             auto& h = r.hits[er.ray];
+             const auto* c = is_hit(h) ? sole_candidate(f, er, h.instance_id, h.geometry_index, h.primitive_id)
+                                       : nullptr;
+             if (!c || !c->is_aabb || c->attr_tol >= 1) return Toleranced{};  // tied box faces: unchecked
+             const int a = static_cast<int>(er.ray % 2);
+             return Toleranced{&h.barycentrics[a], nullptr, c->attr[a], c->attr_tol};
+         }},
+        {"closest_hit", "object_origin", object_ray(true)},
+        {"closest_hit", "object_direction", object_ray(false)},
+        {"closest_hit", "object_to_world", matrix(S::closest_hit, true, false)},
+        {"closest_hit", "object_to_world_3x4", matrix(S::closest_hit, true, true)},
+        {"closest_hit", "world_to_object", matrix(S::closest_hit, false, false)},
+        {"closest_hit", "world_to_object_3x4", matrix(S::closest_hit, false, true)},
+        {"any_hit", "world_to_object", matrix(S::any_hit, false, false)},
+    };
+}
+
+// Moves every applicable value of the field to expected + sign * factor * tol (the sign towards
+// the interior of [0, 1] for attributes); keeps the rays where the fp32 value lands clearly on the
+// intended side of the bound (within 0.9 tol, or beyond 1.1 tol). Returns those rays.
+std::set<uint32_t> perturb(const Fixture& f, probes::BatchRecords& rec, const ToleranceField& field,
+                           double factor, bool relative_1e4 = false) {
+    std::set<uint32_t> applied;
+    for (const auto& er : f.expected.rays) {
+        const Toleranced at = field.at(f, rec, er);
+        if (!at.value || !(at.tol > 0)) continue;
+        const double sign = at.expected > 0.5 ? -1 : 1;
+        const double offset = relative_1e4 ? 1e-4 * std::abs(at.expected) : factor * at.tol;
+        const float moved = static_cast<float>(at.expected + sign * offset);
+        const double error = std::abs(double{moved} - at.expected);
+        const bool inside = error <= 0.9 * at.tol, outside = error >= 1.1 * at.tol;
+        if ((relative_1e4 || factor > 1) ? !outside : !inside) continue;
+        *at.value = moved;
+        if (at.alias) *at.alias = moved;
+        applied.insert(er.ray);
+    }
+    return applied;
+}
+
+TEST(CompareTolerances, EveryToleranceHoldsAtHalfAndFailsAtTwice) {
+    const Fixture f = mutation_fixture(0, 0x0F);
+    const auto clean = perfect_records(f.expected, f.batch);
+    ASSERT_EQ(judge(f, clean).failures, 0u);
+    const compare::CompareOptions all{.max_mismatching_rays = 100000, .strict = std::nullopt};
+    for (const auto& field : toleranced_fields()) {
+        const std::string name = std::string(field.stage) + " " + field.field;
+        auto within = clean;
+        const auto inside = perturb(f, within, field, 0.5);
+        EXPECT_GE(inside.size(), 10u) << name;
+        const auto v_inside = judge(f, within, all);
+        EXPECT_EQ(v_inside.failures, 0u) << name << " at 0.5 T\n" << summary(v_inside);
+
+        auto beyond = clean;
+        const auto outside = perturb(f, beyond, field, 2.0);
+        EXPECT_GE(outside.size(), 10u) << name;
+        std::set<uint32_t> failing;
+        for (const auto& m : judge(f, beyond, all).first_mismatches)
+            if (m.severity == compare::Severity::failure && m.stage == field.stage && m.field == field.field)
+                failing.insert(m.ray);
+        EXPECT_EQ(failing, outside) << name << " at 2 T: " << outside.size() << " moved, " << failing.size()
+                                    << " failed";
+    }
+}
+
+// The example: a hit t off by 1e-4 relative fails in every closest-hit field that carries
+// one, where T_t is below 1e-4 t. (The fixture's any-hits are all on its spheres, whose T_t exceeds
+// 1e-4 t by design; the test above moves those by 2 T_t.)
+TEST(CompareTolerances, HitTOffBy1e4RelativeFailsInEveryField) {
+    const Fixture f = mutation_fixture(0, 0x0F);
+    const auto clean = perfect_records(f.expected, f.batch);
+    const compare::CompareOptions all{.max_mismatching_rays = 100000, .strict = std::nullopt};
+    for (const auto& field : toleranced_fields()) {
+        const std::string fname = field.field;
+        if (std::string(field.stage) != "closest_hit" || (fname != "t" && fname != "hit_t")) continue;
+        auto rec = clean;
+        const auto moved = perturb(f, rec, field, 0, true);
+        EXPECT_GE(moved.size(), 10u) << field.stage << " " << fname;
+        std::set<uint32_t> failing;
+        for (const auto& m : judge(f, rec, all).first_mismatches)
+            if (m.severity == compare::Severity::failure && m.field == fname &&
+                (m.rule == "R1.2 hit t" || m.rule == "R4 procedural hitT"))
+                failing.insert(m.ray);
+        EXPECT_EQ(failing, moved) << field.stage << " " << fname;
+    }
+}
+
+// The barycentric range (u, v >= -T_bary, u + v <= 1 + T_bary) on a hit just outside an edge,
+// where the value check alone (|u - u_ref| <= T_bary) would pass.
+TEST(CompareTolerances, BarycentricRangeBeyondAnEdge) {
+    scene::Scene s = testing::make_scene(
+        {{testing::triangles({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 2})}}, {testing::instance(0)});
+    // Just outside the edge u = 0 (x = -2e-5) and just outside the hypotenuse u + v = 1.
+    auto b = testing::batch({testing::ray({-2e-5f, 0.3f, 1}, {0, 0, -1}), testing::ray({0.50001f, 0.5f, 1}, {0, 0, -1})});
+    reference::ReferenceScene ref(reference::initial_state(s));
+    const auto e = ref.trace(b, {});
+    auto rec = perfect_records(e, b, false, false);
+    ASSERT_EQ(compare::compare_batch(e, b, rec, {}).failures, 0u);
+    for (uint32_t ray = 0; ray < 2; ++ray) ASSERT_TRUE(is_hit(rec.hits[ray])) << "the edge rays hit (MAY)";
+    const auto& c0 = e.candidates[reference::acceptable(e, e.rays[0])[0]];
+    const auto& c1 = e.candidates[reference::acceptable(e, e.rays[1])[0]];
+    ASSERT_LT(c0.attr[0], 0);
+    ASSERT_GT(c1.attr[0] + c1.attr[1], 1);
+    // u 0.99 T below the reference's (negative) u: within the value tolerance, below -T_bary.
+    rec.hits[0].barycentrics[0] = static_cast<float>(c0.attr[0] - 0.99 * c0.attr_tol);
+    // u and v each 0.6 T above: within the value tolerance, u + v above 1 + T_bary.
+    rec.hits[1].barycentrics[0] = static_cast<float>(c1.attr[0] + 0.6 * c1.attr_tol);
+    rec.hits[1].barycentrics[1] = static_cast<float>(c1.attr[1] + 0.6 * c1.attr_tol);
+    const auto v = compare::compare_batch(e, b, rec, {});
+    ASSERT_EQ(v.failures, 2u) << summary(v);
+    ASSERT_EQ(v.failures_by_rule.at("R2.5 barycentrics"), 2u) << summary(v);
+    for (const auto& m : v.first_mismatches) EXPECT_EQ(m.expected, "u, v >= -T_bary and u + v <= 1 + T_bary");
+}
+
+// Bit-exact fields (R1.4 WorldRayOrigin / WorldRayDirection, R6 RayTmin, the miss RayTmax and the
+// hit stages' RayTmax alias of HitT): one ulp off fails, however small the value's magnitude.
+TEST(CompareTolerances, BitExactFieldsFailOneUlpOff) {
+    const Fixture f = mutation_fixture(0, 0x0F);
+    const auto clean = perfect_records(f.expected, f.batch);
+    const int chit = static_cast<int>(probes::Stage::closest_hit), miss = static_cast<int>(probes::Stage::miss);
+    auto up = [](float& v) { v = std::nextafter(v, std::numeric_limits<float>::infinity()); };
+    struct Field {
+        const char* rule;
+        std::function<bool(probes::BuiltinsRecord&)> apply;
+    };
+    const std::vector<Field> fields = {
+        {"R1.4 WorldRayOrigin", [&](auto& b) { return b.stage[chit].invocations && (up(b.stage[chit].world_origin[0]), true); }},
+        {"R1.4 WorldRayDirection", [&](auto& b) { return b.stage[chit].invocations && (up(b.stage[chit].world_direction[2]), true); }},
+        {"R6 RayTmin", [&](auto& b) { return b.stage[chit].invocations && (up(b.stage[chit].tmin), true); }},
+        {"R6 RayTmax (alias of HitT)", [&](auto& b) { return b.stage[chit].invocations && (up(b.stage[chit].tmax), true); }},
+        {"R6 miss RayTmax", [&](auto& b) { return b.stage[miss].invocations && (up(b.stage[miss].tmax), true); }},
+    };
+    for (const auto& field : fields) {
+        auto rec = clean;
+        std::set<uint32_t> applied, failing;
+        for (uint32_t i = 0; i < rec.builtins.size(); ++i)
+            if (field.apply(rec.builtins[i])) applied.insert(i);
+        ASSERT_GT(applied.size(), 0u) << field.rule;
+        for (const auto& m : judge(f, rec, {.max_mismatching_rays = 100000, .strict = std::nullopt}).first_mismatches)
+            if (m.rule == field.rule) failing.insert(m.ray);
+        EXPECT_EQ(failing, applied) << field.rule;
+    }
+}
+
+// Invocation counts at their bounds: one any-hit or intersection fewer than the MUST set, one
+// any-hit more than the MAY set where every candidate is listed and none may repeat, an
+// intersection shader's RayTmax above the ray's tmax.
+TEST(CompareTolerances, InvocationCountsAtTheirBounds) {
+    const Fixture f = mutation_fixture(0, 0x0F);
+    const auto clean = perfect_records(f.expected, f.batch);
+    const compare::CompareOptions all{.max_mismatching_rays = 100000, .strict = std::nullopt};
+    auto rays_failing = [&](const probes::BatchRecords& rec, const std::string& rule, const std::string& field) {
+        std::set<uint32_t> rays;
+        for (const auto& m : judge(f, rec, all).first_mismatches)
+            if (m.rule == rule && m.field == field) rays.insert(m.ray);
+        return rays;
+    };
+    auto fewer_any = clean, fewer_isec = clean, more_any = clean, high_tmax = clean;
+    std::set<uint32_t> any_applied, isec_applied, high_applied;
+    for (const auto& er : f.expected.rays) {
+        auto& h = clean.hits[er.ray];
+        uint32_t must_any = 0, must_isec = 0;
+        const double committed = is_hit(h) ? h.t : std::numeric_limits<double>::infinity();
+        for (uint32_t k = 0; k < er.candidate_count; ++k) {
+            const auto& c = f.expected.candidates[er.first_candidate + k];
+            must_any += reference::any_hit_obligation(er, f.expected, c, committed, false) == reference::Obligation::must;
+            must_isec += reference::intersection_required(er, c, committed, false);
+        }
+        if (must_any > 0 && h.any_hit_invocations == must_any)
+            --fewer_any.hits[er.ray].any_hit_invocations, any_applied.insert(er.ray);
+        if (must_isec > 0 && h.intersection_invocations == must_isec)
+            --fewer_isec.hits[er.ray].intersection_invocations, isec_applied.insert(er.ray);
+        auto& is = high_tmax.builtins[er.ray].stage[static_cast<int>(probes::Stage::intersection)];
+        if (is.invocations > 0)
+            is.tmax = std::nextafter(f.batch.rays[er.ray].tmax, std::numeric_limits<float>::infinity()),
+            high_applied.insert(er.ray);
+    }
+    ASSERT_GT(any_applied.size(), 10u);
+    ASSERT_GT(isec_applied.size(), 10u);
+    ASSERT_GT(high_applied.size(), 10u);
+    EXPECT_EQ(rays_failing(fewer_any, "R5.4 any-hit MUST", "any_hit_invocations"), any_applied);
+    EXPECT_EQ(rays_failing(fewer_isec, "R4 intersection MUST", "intersection_invocations"), isec_applied);
+    EXPECT_EQ(rays_failing(high_tmax, "R6 RayTmax (intersection)", "tmax"), high_applied);
+    // One any-hit more than may run, on a quad whose primitives may not repeat (NO_DUPLICATE).
+    auto quad = testing::triangles({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {0, 1, 2, 0, 2, 3},
+                                   model::geometry_flag::no_duplicate_any_hit);
+    scene::Scene s = testing::make_scene({{quad}}, {testing::instance(0)});
+    s.sbt.hit_groups = {model::HitGroup{true, true, model::AnyHitAction::accept, false}};
+    // tmax just past the hit: every candidate is listed (candidates_complete_to >= tmax).
+    auto b = testing::batch({testing::ray({0.25f, 0.75f, 1}, {0, 0, -1}, 0.0f, 1.001f)});
+    reference::ReferenceScene ref(reference::initial_state(s));
+    const auto e = ref.trace(b, {});
+    auto rec = perfect_records(e, b, false, false);
+    ASSERT_EQ(compare::compare_batch(e, b, rec, {}).failures, 0u);
+    ASSERT_EQ(rec.hits[0].any_hit_invocations, 1u);
+    rec.hits[0].any_hit_invocations = 2;
+    const auto v = compare::compare_batch(e, b, rec, {});
+    EXPECT_EQ(v.failures_by_rule.count("R5.3 NO_DUPLICATE_ANY_HIT"), 1u) << summary(v);
 }
 
 }  // namespace
