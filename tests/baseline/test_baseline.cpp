@@ -353,6 +353,7 @@ TEST(UpdateBaseline, PreservesExpectedFailuresAndReasons) {
 TEST(ExpectedFailures, MapVerdicts) {
     EXPECT_EQ(apply_expectation(Verdict::failed, true), Verdict::expected_failure);
     EXPECT_EQ(apply_expectation(Verdict::passed, true), Verdict::unexpected_pass);
+    EXPECT_EQ(apply_expectation(Verdict::warned, true), Verdict::unexpected_pass);  // passed, with warnings
     EXPECT_EQ(apply_expectation(Verdict::crashed, true), Verdict::crashed);
     EXPECT_EQ(apply_expectation(Verdict::skipped, true), Verdict::skipped);
     EXPECT_EQ(apply_expectation(Verdict::failed, false), Verdict::failed);

@@ -93,6 +93,63 @@ TEST(MedianInterval, MatchesPublishedTableAndApproximation) {
     EXPECT_NEAR(binomial_cdf(2, 20, 0.1), 0.6769268, 1e-7);  // 0.9^20 + 20 .1 .9^19 + 190 .01 .9^18
 }
 
+// The normal approximation's rank by hand: k = floor(n/2 + 1/2 - z sqrt(n)/2), z = 1.959964 (the
+// 97.5% normal quantile), and the interval [x_(k), x_(n-k+1)].
+//   n = 1001: floor(501 - 1.959964 * 15.8193) = floor(469.995) = 469
+//   n = 5000: floor(2500.5 - 1.959964 * 35.3553) = floor(2431.205) = 2431
+//   n = 200:  floor(100.5 - 1.959964 * 7.07107) = floor(86.641) = 86
+TEST(MedianInterval, NormalApproximationRanksByHand) {
+    const auto normal = [](size_t n) {
+        return median_interval_ranks(n, confidence_95, IntervalMethod::normal_approximation);
+    };
+    EXPECT_EQ(normal(1001).lower_rank, 469u);
+    EXPECT_EQ(normal(1001).upper_rank, 533u);
+    EXPECT_EQ(normal(5000).lower_rank, 2431u);
+    EXPECT_EQ(normal(5000).upper_rank, 2570u);
+    EXPECT_EQ(normal(200).lower_rank, 86u);
+    EXPECT_EQ(normal(200).upper_rank, 115u);
+    // Coverage of [x_(2431), x_(2570)]: 1 - 2 P(Z > (2500 - 2430.5) / 35.3553) = 1 - 2 P(Z > 1.96576).
+    EXPECT_NEAR(normal(5000).coverage, 0.950674, 1e-5);
+    // The documented switch (statistics.hpp): exact up to exact_binomial_limit = 1000, normal above.
+    EXPECT_EQ(exact_binomial_limit, 1000u);
+    for (size_t n = 6; n <= 1000; ++n) {
+        const auto automatic = median_interval_ranks(n);
+        const auto exact = median_interval_ranks(n, confidence_95, IntervalMethod::exact_binomial);
+        ASSERT_EQ(automatic.lower_rank, exact.lower_rank) << n;
+        ASSERT_EQ(automatic.coverage, exact.coverage) << n;
+    }
+    for (size_t n : {1001u, 1500u}) EXPECT_EQ(median_interval_ranks(n).coverage, normal(n).coverage) << n;
+}
+
+// The exact ranks by hand: the largest k with P(B <= k - 1) <= 2.5%, B ~ Bin(n, 1/2).
+//   n = 6:  P(B <= 0) = 1/64 = 1.6%: k = 1, coverage 1 - 2/64 = 0.96875
+//   n = 9:  P(B <= 1) = 10/512 = 2.0%: k = 2, coverage 1 - 20/512 = 0.9609375
+//   n = 20: P(B <= 5) = 21700/2^20 = 2.07%, P(B <= 6) = 5.8%: k = 6, coverage 1 - 43400/2^20
+TEST(MedianInterval, ExactRanksByHand) {
+    EXPECT_EQ(median_interval_ranks(6).lower_rank, 1u);
+    EXPECT_EQ(median_interval_ranks(6).upper_rank, 6u);
+    EXPECT_NEAR(median_interval_ranks(6).coverage, 0.96875, 1e-12);
+    EXPECT_EQ(median_interval_ranks(9).lower_rank, 2u);
+    EXPECT_EQ(median_interval_ranks(9).upper_rank, 8u);
+    EXPECT_NEAR(median_interval_ranks(9).coverage, 0.9609375, 1e-12);
+    EXPECT_EQ(median_interval_ranks(20).lower_rank, 6u);
+    EXPECT_EQ(median_interval_ranks(20).upper_rank, 15u);
+    EXPECT_NEAR(median_interval_ranks(20).coverage, 1 - 43400.0 / 1048576, 1e-12);
+    // The documented confidence and the fewest samples for it.
+    EXPECT_EQ(confidence_95, 0.95);
+    EXPECT_EQ(min_samples_for_95_interval, 6u);
+    EXPECT_EQ(RegressionOptions{}.min_samples, 6u);
+}
+
+// The documented regression defaults (README, "Using it" and statistics.hpp): p < 0.01, a shift
+// beyond 5% on CPU devices and 2% on GPUs.
+TEST(CompareTimings, DefaultsArePinnedToTheirDocumentedValues) {
+    EXPECT_EQ(RegressionOptions{}.alpha, 0.01);
+    EXPECT_EQ(regression_options_for(true).relative_threshold, 0.05);
+    EXPECT_EQ(regression_options_for(false).relative_threshold, 0.02);
+    EXPECT_EQ(regression_options_for(true).alpha, 0.01);
+}
+
 // The true median exp(mu) of a lognormal lies inside the interval in (coverage) of the trials;
 // the count must fall inside the central 99.9% of Bin(trials, coverage).
 TEST(Summarize, IntervalCoversTheTrueMedianAtTheStatedRate) {
@@ -244,7 +301,8 @@ TEST(CompareTimings, FalsePositiveRateOfUnchangedRunsIsBoundedByAlpha) {
                 ChangeVerdict::unchanged)
                 ++flagged;
         }
-        EXPECT_LE(rejected, binomial_quantile(0.999, trials, test_only.alpha)) << "n = " << n;
+        // The documented alpha (README: p < 0.01), not the options': a loosened default fails.
+        EXPECT_LE(rejected, binomial_quantile(0.999, trials, 0.01)) << "n = " << n;
         EXPECT_LE(flagged, rejected) << "n = " << n;
     }
 }

@@ -42,8 +42,12 @@ TEST(RunNoise, UnchangedRerunsAreFlaggedAtMostAtHalfAlpha) {
         regressions += change.verdict == ChangeVerdict::regression;
         improvements += change.verdict == ChangeVerdict::improvement;
     }
-    // alpha / 2 = 0.5% of the trials, with room for the simulation's own scatter (3 sd).
-    const double bound = trials * options.alpha / 2 + 3 * std::sqrt(trials * options.alpha / 2);
+    // alpha / 2 = 0.5% of the trials, with room for the simulation's own scatter (3 sd). The bound
+    // comes from the documented alpha (README: p < 0.01), not the options', so that a loosened
+    // default fails here.
+    const double documented_alpha = 0.01;
+    ASSERT_EQ(options.alpha, documented_alpha);
+    const double bound = trials * documented_alpha / 2 + 3 * std::sqrt(trials * documented_alpha / 2);
     EXPECT_LE(regressions, bound);
     EXPECT_LE(improvements, bound);
 }
@@ -251,6 +255,105 @@ TEST(Interleaved, MoreRoundsUntilTheTargetOrTheLimit) {
     std::vector<double> same(12, 0.0);
     same[0] = 0.001;
     EXPECT_EQ(estimate_ratio(same, options).verdict, RatioVerdict::same);
+}
+
+// Hodges-Lehmann centre by hand: the median of the Walsh averages (x_i + x_j) / 2, i <= j, the
+// values themselves included. {0, 1, 5}: averages 0, 0.5, 1, 2.5, 3, 5 -> median (1 + 2.5) / 2 = 1.75;
+// without the values themselves (0.5, 2.5, 3) it would be 2.5.
+TEST(Interleaved, HodgesLehmannCentreAndRoundRatioByHand) {
+    EXPECT_DOUBLE_EQ(hodges_lehmann_centre({0, 1, 5}), 1.75);
+    EXPECT_DOUBLE_EQ(hodges_lehmann_centre({2}), 2);
+    // B / A: B's median over A's, in logs.
+    EXPECT_NEAR(round_log_ratio({1, 1, 1}, {2, 2, 2}), std::log(2.0), 1e-15);
+    EXPECT_EQ(round_log_ratio({}, {1}), 0);
+}
+
+// The verdict rules by hand, on rounds whose interval is known: 12 rounds whose log ratios are
+// all d have the interval [exp(d), exp(d)].
+TEST(Interleaved, VerdictRulesAtTheirBounds) {
+    const InterleavedOptions options;  // threshold 1%
+    auto verdict_of = [&](double ratio) {
+        return estimate_ratio(std::vector<double>(12, std::log(ratio)), options).verdict;
+    };
+    EXPECT_EQ(verdict_of(1.05), RatioVerdict::slower);
+    EXPECT_EQ(verdict_of(0.95), RatioVerdict::faster);
+    EXPECT_EQ(verdict_of(1.005), RatioVerdict::same);  // within the threshold: the same
+    EXPECT_EQ(verdict_of(1.015), RatioVerdict::slower);
+    EXPECT_EQ(verdict_of(1.0199), RatioVerdict::slower);
+    // An interval reaching below 1 is not "slower", however far the estimate: rounds 0.98 .. 1.06
+    // give ratio 1.0198 in [0.9945, 1.0454] (Walsh averages 8 and 71 of 78; n = 12 has
+    // P(W+ <= 7) <= 0.5%), its low end above 1 - threshold.
+    std::vector<double> wide;
+    for (int i = 0; i < 12; ++i) wide.push_back(std::log(0.98 + 0.08 * i / 11.0));
+    const RatioEstimate e = estimate_ratio(wide, options);
+    ASSERT_NEAR(e.ci_low, 0.99452, 1e-4);
+    ASSERT_NEAR(e.ratio, 1.01976, 1e-4);
+    EXPECT_EQ(e.verdict, RatioVerdict::unresolved);
+    // Within [1 - 2 threshold, 1 + 2 threshold] but not [1 - threshold, 1 + threshold]: not "same".
+    // Rounds 0.983 .. 1.017: [0.98918, 1.01081].
+    std::vector<double> near;
+    for (int i = 0; i < 12; ++i) near.push_back(std::log(0.983 + 0.034 * i / 11.0));
+    const RatioEstimate n = estimate_ratio(near, options);
+    ASSERT_NEAR(n.ci_low, 0.98918, 1e-4);
+    ASSERT_NEAR(n.ci_high, 1.01081, 1e-4);
+    EXPECT_EQ(n.verdict, RatioVerdict::unresolved);
+}
+
+// The documented defaults (run_noise.hpp, interleaved.hpp, README): alpha 0.01; the priors tau0 15%
+// (CPU) and 3% (GPU) over nu0 = 8; thresholds 5% / 2%; A/B at 99% with a 1% threshold, 8 rounds
+// at least (2 / 2^8 < 1%).
+TEST(RunNoise, DefaultsArePinnedToTheirDocumentedValues) {
+    const RunNoiseOptions plain;
+    EXPECT_EQ(plain.alpha, 0.01);
+    EXPECT_EQ(plain.prior.relative_sd, gpu_run_noise.relative_sd);
+    EXPECT_EQ(plain.prior.degrees_of_freedom, gpu_run_noise.degrees_of_freedom);
+    EXPECT_EQ(cpu_run_noise.relative_sd, 0.15);
+    EXPECT_EQ(cpu_run_noise.degrees_of_freedom, 8);
+    EXPECT_EQ(gpu_run_noise.relative_sd, 0.03);
+    EXPECT_EQ(gpu_run_noise.degrees_of_freedom, 8);
+    const RunNoiseOptions cpu = run_noise_options_for(true), gpu = run_noise_options_for(false);
+    EXPECT_EQ(cpu.prior.relative_sd, 0.15);
+    EXPECT_EQ(cpu.relative_threshold, 0.05);
+    EXPECT_EQ(gpu.prior.relative_sd, 0.03);
+    EXPECT_EQ(gpu.relative_threshold, 0.02);
+    EXPECT_EQ(cpu.alpha, 0.01);
+    const InterleavedOptions ab;
+    EXPECT_EQ(ab.confidence, 0.99);
+    EXPECT_EQ(ab.relative_threshold, 0.01);
+    EXPECT_EQ(ab.min_rounds, 8u);
+    // 8 rounds is the fewest with a 99% signed-rank interval: P(W+ = 0) = 2^-n <= 0.5%.
+    EXPECT_GT(signed_rank_cdf(7)[0], (1 - ab.confidence) / 2);
+    EXPECT_LE(signed_rank_cdf(8)[0], (1 - ab.confidence) / 2);
+    EXPECT_EQ(estimate_ratio(std::vector<double>(7, 0.1), ab).verdict, RatioVerdict::insufficient_data);
+}
+
+// The predictive standard deviation's within-run term and the interval by hand: a current run
+// whose 95% interval is wider than the baseline runs' widens sigma by the excess.
+TEST(RunNoise, WithinRunExcessAndIntervalByHand) {
+    std::vector<RunFigure> baseline;
+    for (double median : {1.0e-3, 1.1e-3, 0.9e-3}) baseline.push_back({median, median, median, 30});
+    RunNoiseOptions options;
+    options.prior = {0.10, 8};
+    // Interval exp(+-1.96 * 0.05) around 1.2 ms: a log standard error of 0.05 (z = 1.959964).
+    const double w = 0.05, z = 1.959963984540054;
+    const RunFigure current{1.2e-3, 1.2e-3 * std::exp(-z * w), 1.2e-3 * std::exp(z * w), 30};
+    EXPECT_NEAR(log_standard_error(current), w, 1e-9);
+    const RunChange change = compare_with_runs(baseline, current, options);
+    double mean = 0, squares = 0;
+    for (double m : {1.0e-3, 1.1e-3, 0.9e-3}) mean += std::log(m) / 3;
+    for (double m : {1.0e-3, 1.1e-3, 0.9e-3}) squares += std::pow(std::log(m) - mean, 2);
+    const double tau_squared = (8 * 0.01 + squares) / 10;
+    const double sigma = std::sqrt(tau_squared * (1 + 1.0 / 3) + w * w);
+    EXPECT_NEAR(change.sigma, sigma, 1e-10);
+    // t(0.995, 10) = 3.169273 (tables): the 99% interval of exp(d) - 1.
+    const double d = std::log(1.2e-3) - mean;
+    EXPECT_NEAR(change.ci_low, std::expm1(d - 3.169273 * sigma), 1e-5);
+    EXPECT_NEAR(change.ci_high, std::expm1(d + 3.169273 * sigma), 1e-5);
+    // Two-sided p of t = d / sigma = 0.185672 / 0.125911 = 1.47463 over 10 degrees of freedom:
+    // 2 P(T > 1.47463) = 0.17109 (the t density integrated numerically).
+    EXPECT_NEAR(d / sigma, 1.47463, 1e-5);
+    EXPECT_NEAR(change.p_value, 0.17109, 1e-4);
+    EXPECT_EQ(change.verdict, ChangeVerdict::unchanged);
 }
 
 }  // namespace
