@@ -280,20 +280,22 @@ TEST(Interleaved, VerdictRulesAtTheirBounds) {
     EXPECT_EQ(verdict_of(1.005), RatioVerdict::same);  // within the threshold: the same
     EXPECT_EQ(verdict_of(1.015), RatioVerdict::slower);
     EXPECT_EQ(verdict_of(1.0199), RatioVerdict::slower);
+    // 12 rounds with ratios evenly from `low` to `high`.
+    auto rounds_from = [&](double low, double high) {
+        std::vector<double> rounds;
+        for (int i = 0; i < 12; ++i) rounds.push_back(std::log(low + (high - low) * i / 11.0));
+        return estimate_ratio(rounds, options);
+    };
     // An interval reaching below 1 is not "slower", however far the estimate: rounds 0.98 .. 1.06
     // give ratio 1.0198 in [0.9945, 1.0454] (Walsh averages 8 and 71 of 78; n = 12 has
     // P(W+ <= 7) <= 0.5%), its low end above 1 - threshold.
-    std::vector<double> wide;
-    for (int i = 0; i < 12; ++i) wide.push_back(std::log(0.98 + 0.08 * i / 11.0));
-    const RatioEstimate e = estimate_ratio(wide, options);
+    const RatioEstimate e = rounds_from(0.98, 1.06);
     ASSERT_NEAR(e.ci_low, 0.99452, 1e-4);
     ASSERT_NEAR(e.ratio, 1.01976, 1e-4);
     EXPECT_EQ(e.verdict, RatioVerdict::unresolved);
     // Within [1 - 2 threshold, 1 + 2 threshold] but not [1 - threshold, 1 + threshold]: not "same".
     // Rounds 0.983 .. 1.017: [0.98918, 1.01081].
-    std::vector<double> near;
-    for (int i = 0; i < 12; ++i) near.push_back(std::log(0.983 + 0.034 * i / 11.0));
-    const RatioEstimate n = estimate_ratio(near, options);
+    const RatioEstimate n = rounds_from(0.983, 1.017);
     ASSERT_NEAR(n.ci_low, 0.98918, 1e-4);
     ASSERT_NEAR(n.ci_high, 1.01081, 1e-4);
     EXPECT_EQ(n.verdict, RatioVerdict::unresolved);
