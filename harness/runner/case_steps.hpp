@@ -53,6 +53,10 @@ struct MissCount {
     uint64_t missed = 0;
 };
 
+// A stress case's error statistics and violation counts over all its batches (r.batches), as
+// metrics "stress:<series>/<what>:<x>" that the report plots against x (conclude() calls it).
+void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, result::CaseResult& r);
+
 // Traces every batch through every API the case checks, and compares with the reference.
 class CaseTracer {
   public:

@@ -5,10 +5,7 @@
 #include "runner/case_steps.hpp"
 
 namespace asb::runner {
-namespace {
 
-// A stress case's error statistics and violation counts over all its batches, as metrics
-// "stress:<series>/<what>:<x>" that the report plots against x.
 void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, result::CaseResult& r) {
     const std::string x = io::format_number(point.x);  // finite: the loader checks
     auto key = [&](const char* what) { return "stress:" + point.series + "/" + what + ":" + x; };
@@ -33,8 +30,6 @@ void emit_stress_metrics(const model::StressPoint& point, const MissCount& misse
         r.metrics[key("miss_rate")] =
             static_cast<double>(misses.missed) / static_cast<double>(misses.rays_with_candidates);
 }
-
-}  // namespace
 
 void conclude(CaseContext& ctx, const MissCount& misses) {
     auto& r = ctx.result;
