@@ -8,6 +8,7 @@
 #   browser  opens the HTML report in headless Chromium
 #   device   needs the machine's Vulkan device (lavapipe in CI)
 #   slow     takes over 5 s here
+#   integration  a library on the machine's Vulkan device, not through the binary (tests/vulkan)
 file(GLOB stage_test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(dir IN LISTS stage_test_dirs)
   if(IS_DIRECTORY "${dir}" AND EXISTS "${dir}/CMakeLists.txt")

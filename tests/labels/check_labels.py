@@ -4,7 +4,7 @@
     check_labels.py CTEST BUILD_DIR
 
 Lists the tests with `ctest --show-only=json-v1` (gtest_discover_tests' tests included) and checks:
-  - each has at least one of the kind labels unit, e2e, browser;
+  - each has at least one of the kind labels unit, e2e, browser, integration;
   - unit tests are neither device, browser nor slow, so `ctest -L unit` needs no Vulkan device;
   - browser tests are also device tests (they run cases before opening the report).
 ctest -N rewrites Testing/Temporary/LastTest.log in the folder it runs in, which would clobber
@@ -17,7 +17,7 @@ import subprocess
 import sys
 import tempfile
 
-KINDS = {"unit", "e2e", "browser"}
+KINDS = {"unit", "e2e", "browser", "integration"}
 NOT_IN_UNIT = {"device", "browser", "slow"}
 
 
