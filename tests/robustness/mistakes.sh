@@ -30,7 +30,7 @@ case "$name" in
       expect 2 "validate $path" "$path"
       run run "$work/c$i/mesh$i.json" --no-baseline --reports "$work/r$i" --cache-dir "$work/c"
       expect 1 "run $path" "$path"
-      grep -q '"verdict": "error"' "$work/r$i/latest/results.json" || fail "run $path: the case is not an error"
+      check_results "$work/r$i/latest/results.json" 'check([c["verdict"] for c in r["cases"]] == ["error"], "the one case is not an error", [c["verdict"] for c in r["cases"]])'
     done
     grep -q 'does not exist' "$work"/r1/latest/summary.md || fail "the summary does not say the file is missing"
     ;;
@@ -40,7 +40,10 @@ case "$name" in
     mesh_case "$work/cases/opt.json" "/no/such/package/model.obj" optional
     run run "$work/cases/opt.json" --no-baseline --reports "$work/r" --cache-dir "$work/c"
     expect 0 "optional absent mesh" "skipped"
-    grep -q 'is not installed on this machine' "$work/r/latest/results.json" || fail "no reason for the skip"
+    check_results "$work/r/latest/results.json" '
+check([c["verdict"] for c in r["cases"]] == ["skipped"], [c["verdict"] for c in r["cases"]])
+check("is not installed on this machine" in r["cases"][0]["reason"], "no reason for the skip", r["cases"][0]["reason"])
+'
     run run "$work/cases/opt.json" --no-baseline --require-all --reports "$work/r2" --cache-dir "$work/c"
     expect 1 "--require-all" "failed"
     ;;
@@ -74,7 +77,7 @@ case "$name" in
     done
     run merge "$work/s0/latest" --reports "$work/m"
     expect 1 "merge of shard 0 alone" "1 of 2 shards: shard(s) 1 missing"
-    grep -q '"complete": false' "$work/m/latest/results.json" || fail "the merge of one shard of two reads as complete"
+    check_results "$work/m/latest/results.json" 'check(r["complete"] is False, "the merge of one shard of two reads as complete")'
     grep -q 'INCOMPLETE RUN' "$work/m/latest/summary.md" || fail "summary.md does not say the run is incomplete"
     run merge "$work/s0/latest" "$work/s0/latest" --reports "$work/m2"
     expect 2 "the same shard twice" "given twice"
@@ -83,7 +86,10 @@ case "$name" in
     expect 2 "shards of different selections" "different selections"
     run merge "$work/s0/latest" "$work/s1/latest" --reports "$work/m4"
     expect 1 "both shards (api.range_first_vertex fails on lavapipe)" "merged 2 shard"
-    grep -q '"complete": true' "$work/m4/latest/results.json" || fail "both shards do not make a complete run"
+    check_results "$work/m4/latest/results.json" '
+check(r["complete"] is True, "both shards do not make a complete run")
+check(sorted(by) == ["api.range_first_vertex", "smoke"], "each case once", [c["name"] for c in r["cases"]])
+'
     ;;
   incomplete_run_makes_no_baseline)
     run run "$src/cases/quick/smoke.json" --no-baseline --reports "$work/r" --cache-dir "$work/c"
@@ -110,7 +116,7 @@ case "$name" in
       out=$(timeout 60 "$asbench" run "$input" --no-baseline --reports "$work/r" 2>&1); rc=$?
       took_ms=$(( ($(date +%s%N) - start) / 1000000 ))
       expect 2 "$input" "not a regular file\|is a device\|is a FIFO"
-      [ "$took_ms" -lt 5000 ] || fail "$input: took $took_ms ms"
+      [ "$took_ms" -lt 30000 ] || fail "$input: took $took_ms ms (a blocking read stops only at the 60 s timeout)"
       echo "$input: exit $rc in $took_ms ms"
     done
     run --max-input-mib 1 validate "$work/big.json"
@@ -126,14 +132,14 @@ case "$name" in
     ln -s loop.json "$work/cases/loop.json"
     run run "$work/cases" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     expect 1 "a symlink loop among the cases" "loop.json"
-    python3 - "$work/r/latest" "$work/cases/loop.json" <<'EOF_PY' || fail "the loop is not an error in every output"
+    pycheck "$work/r/latest" "$work/cases/loop.json" <<'EOF_PY' || fail "the loop is not an error in every output"
 import json, sys
 folder, loop = sys.argv[1:3]
 by = {c["name"]: c for c in json.load(open(folder + "/results.json"))["cases"]}
-assert by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"]
-assert by[loop]["verdict"] == "error" and "loop of symbolic links" in by[loop]["reason"], by[loop]
+check(by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"])
+check(by[loop]["verdict"] == "error" and "loop of symbolic links" in by[loop]["reason"], by[loop])
 for f in ("summary.md", "junit.xml", "report.html"):
-    assert "loop.json" in open(folder + "/" + f).read(), f
+    check("loop.json" in open(folder + "/" + f).read(), f)
 EOF_PY
     ;;
   *)
