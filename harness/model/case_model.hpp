@@ -24,6 +24,7 @@ enum class Feature {
     ray_tracing_maintenance1,
     primitive_culling,
     host_commands,
+    indirect_build,  // accelerationStructureIndirectBuild
 };
 
 // Numeric values equal the Vulkan enums' so no table is needed at the device seam,
@@ -173,8 +174,11 @@ struct Geometry {
 // One MODE_UPDATE step of a BLAS: every listed geometry gets new positions.
 struct GeometryUpdate {
     std::string geometry;  // a geometry of the BLAS
-    // Either new inline positions (same count) or a deformation of the built positions.
+    // Either new inline positions (same count; none: unchanged, with a transform) or a deformation of
+    // the built positions.
     std::variant<std::vector<Vec3>, GeneratorCall> change;
+    // New values of the geometry transform (transformData), for a geometry that has one.
+    std::optional<Matrix3x4> transform;
 
     bool operator==(const GeometryUpdate&) const = default;
 };
@@ -184,6 +188,20 @@ struct UpdateStep {
     bool operator==(const UpdateStep&) const = default;
 };
 
+// Operations and build-input layouts of one structure beyond its build and compaction.
+struct StructureOps {
+    bool clone = false;           // a CLONE copy into a new structure, traced in its place
+    bool create_generic = false;  // created as VK_ACCELERATION_STRUCTURE_TYPE_GENERIC_KHR
+    // BLAS: geometries through ppGeometries; TLAS: instances through arrayOfPointers
+    bool pointer_layout = false;
+    bool update_out_of_place = false;  // BLAS updates into a second structure (source kept, traced)
+    // placed at a non-zero, 256-aligned offset of one buffer that the case's structures share,
+    // filled with garbage before any is created
+    bool shared_buffer = false;
+
+    bool operator==(const StructureOps&) const = default;
+};
+
 struct Blas {
     std::string name;
     std::vector<std::string> geometries;  // names of Geometry entries, in build order
@@ -191,6 +209,7 @@ struct Blas {
     bool compact = false;
     std::vector<UpdateStep> updates;
     bool serialize = false;  // serialization round trip where supported
+    StructureOps ops;
 
     bool operator==(const Blas&) const = default;
 };
@@ -214,9 +233,24 @@ struct InstanceGenerator {
     bool operator==(const InstanceGenerator&) const = default;
 };
 
-// One TLAS frame after the first: new instance transforms, applied as an update or a rebuild.
+// A frame's change of one instance: the fields given replace the previous frame's.
+struct InstanceChange {
+    uint32_t instance = 0;  // index into the TLAS's instances, generated ones counted
+    std::optional<Matrix3x4> transform;
+    std::optional<uint32_t> custom_index;
+    std::optional<uint32_t> mask;
+    std::optional<uint32_t> sbt_offset;
+    std::optional<uint32_t> flags;
+    std::optional<std::string> blas;  // another BLAS (an active instance stays active)
+
+    bool operator==(const InstanceChange&) const = default;
+};
+
+// One TLAS frame after the first, applied as an update or a rebuild: a motion of every instance's
+// transform, changes of single instances' fields (kept by later frames), or both.
 struct TlasFrame {
-    GeneratorCall motion;  // "orbit", "jitter", ... applied to every instance
+    std::optional<GeneratorCall> motion;  // "orbit", "jitter", ... applied to every instance
+    std::vector<InstanceChange> changes;  // after the motion
 
     bool operator==(const TlasFrame&) const = default;
 };
@@ -226,6 +260,15 @@ struct Tlas {
     uint32_t build_flags = build_flag::prefer_fast_trace;
     std::vector<TlasFrame> frames;
     bool frames_as_update = false;  // MODE_UPDATE (needs allow_update) rather than rebuilds
+    bool compact = false;           // a compaction copy, traced beside the original
+    // a serialization round trip, its header's BLAS handles checked; deserialized over BLASes that
+    // were deserialized themselves, the handles patched, and traced
+    bool serialize = false;
+    StructureOps ops;
+    uint32_t primitive_offset = 0;  // bytes before the instances (a multiple of 16), filled with zeros
+    // The instance data written (host memcpy into mapped memory) after the first build was recorded,
+    // before it was submitted; zeros (every instance inactive) when it was recorded.
+    bool instances_written_late = false;
 
     bool operator==(const Tlas&) const = default;
 };
@@ -288,7 +331,7 @@ enum class ProbeSet {
 
 enum class Api { pipeline, ray_query };
 
-enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization, reference };
+enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization, reference, copy };
 
 struct Tolerances {
     std::optional<double> k_pos;     // T_pos multiplier (64 strict .. 256 lenient)

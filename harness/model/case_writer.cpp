@@ -283,6 +283,11 @@ void write_blas(Writer& w, const Blas& b) {
     write_name_list(w, "build_flags", build_flag_names, b.build_flags);
     w.member("compact", b.compact);
     w.member("serialize", b.serialize);
+    w.member("clone", b.ops.clone);
+    w.member("create_generic", b.ops.create_generic);
+    w.member("geometry_pointers", b.ops.pointer_layout);
+    w.member("update_out_of_place", b.ops.update_out_of_place);
+    w.member("shared_buffer", b.ops.shared_buffer);
     if (!b.updates.empty()) {
         w.key("updates");
         w.begin_array(false);
@@ -293,10 +298,12 @@ void write_blas(Writer& w, const Blas& b) {
             for (const auto& update : step.geometries) {
                 w.begin_object();
                 w.member("geometry", update.geometry);
-                if (const auto* positions = std::get_if<std::vector<Vec3>>(&update.change))
-                    write_positions(w, "positions", *positions);
-                else
+                if (const auto* positions = std::get_if<std::vector<Vec3>>(&update.change)) {
+                    if (!positions->empty()) write_positions(w, "positions", *positions);
+                } else {
                     write_generator(w, "deform", std::get<GeneratorCall>(update.change));
+                }
+                if (update.transform) write_matrix(w, "transform", *update.transform);
                 w.end_object();
             }
             w.end_array();
@@ -318,6 +325,18 @@ void write_instance_fields(Writer& w, const Instance& instance) {
         w.string(*instance.blas);
     else
         w.null();
+}
+
+void write_instance_change(Writer& w, const InstanceChange& change) {
+    w.begin_object();
+    w.member_u("instance", change.instance);
+    if (change.transform) write_matrix(w, "transform", *change.transform);
+    if (change.custom_index) w.member_u("custom_index", *change.custom_index);
+    if (change.mask) w.member_u("mask", *change.mask);
+    if (change.sbt_offset) w.member_u("sbt_offset", *change.sbt_offset);
+    if (change.flags) write_name_list(w, "flags", instance_flag_names, *change.flags);
+    if (change.blas) w.member("blas", *change.blas);
+    w.end_object();
 }
 
 void write_tlas(Writer& w, const Tlas& tlas) {
@@ -343,12 +362,26 @@ void write_tlas(Writer& w, const Tlas& tlas) {
         w.begin_array(false);
         for (const auto& frame : tlas.frames) {
             w.begin_object();
-            write_generator(w, "motion", frame.motion);
+            if (frame.motion) write_generator(w, "motion", *frame.motion);
+            if (!frame.changes.empty()) {
+                w.key("instances");
+                w.begin_array(false);
+                for (const auto& change : frame.changes) write_instance_change(w, change);
+                w.end_array();
+            }
             w.end_object();
         }
         w.end_array();
     }
     w.member("frames_as_update", tlas.frames_as_update);
+    w.member("compact", tlas.compact);
+    w.member("serialize", tlas.serialize);
+    w.member("clone", tlas.ops.clone);
+    w.member("create_generic", tlas.ops.create_generic);
+    w.member("instance_pointers", tlas.ops.pointer_layout);
+    w.member_u("primitive_offset", tlas.primitive_offset);
+    w.member("shared_buffer", tlas.ops.shared_buffer);
+    w.member("instances_written_late", tlas.instances_written_late);
     w.end_object();
 }
 

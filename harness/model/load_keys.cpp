@@ -26,17 +26,22 @@ constexpr std::string_view mesh_keys[] = {"path", "mesh", "optional"};
 constexpr std::string_view triangle_range_keys[] = {"primitive_count", "primitive_offset", "first_vertex",
                                                     "transform_offset"};
 constexpr std::string_view aabb_range_keys[] = {"primitive_count", "primitive_offset"};
-constexpr std::string_view blas_keys[] = {"name",    "geometries", "build_flags",
-                                          "compact", "serialize",  "updates"};
+constexpr std::string_view blas_keys[] = {"name",      "geometries", "build_flags",    "compact",
+                                          "serialize", "updates",    "clone",          "create_generic",
+                                          "geometry_pointers", "update_out_of_place", "shared_buffer"};
 constexpr std::string_view update_step_keys[] = {"geometries"};
-constexpr std::string_view geometry_update_keys[] = {"geometry", "positions", "deform"};
-constexpr std::string_view tlas_keys[] = {"instances", "build_flags", "frames", "frames_as_update"};
+constexpr std::string_view geometry_update_keys[] = {"geometry", "positions", "deform", "transform"};
+constexpr std::string_view tlas_keys[] = {"instances",        "build_flags",      "frames",         "frames_as_update",
+                                          "compact",          "serialize",        "clone",          "create_generic",
+                                          "instance_pointers", "primitive_offset", "shared_buffer",  "instances_written_late"};
 constexpr std::string_view instance_keys[] = {"transform",  "custom_index", "mask",
                                               "sbt_offset", "flags",        "blas"};
 constexpr std::string_view instance_generator_keys[] = {"generator",  "transform", "custom_index", "mask",
                                                         "sbt_offset", "flags",     "blas"};
 constexpr std::string_view transform_parts_keys[] = {"translate", "rotate_degrees", "scale"};
-constexpr std::string_view frame_keys[] = {"motion"};
+constexpr std::string_view frame_keys[] = {"motion", "instances"};
+constexpr std::string_view instance_change_keys[] = {"instance", "transform", "custom_index", "mask",
+                                                     "sbt_offset", "flags",     "blas"};
 constexpr std::string_view ray_batch_keys[] = {"name",       "rays",       "generator",      "tmin",
                                                "tmax",       "flags",      "cull_mask",      "sbt_offset",
                                                "sbt_stride", "miss_index", "pipeline_flags", "launch"};
@@ -66,6 +71,7 @@ constexpr ObjectKeys key_table[] = {
     {"instance_generator", instance_generator_keys},
     {"transform_parts", transform_parts_keys},
     {"frame", frame_keys},
+    {"instance_change", instance_change_keys},
     {"ray_batch", ray_batch_keys},
     {"launch", launch_keys},
     {"ray", ray_keys},

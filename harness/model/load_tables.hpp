@@ -28,7 +28,8 @@ inline constexpr NamedValue feature_names[] = {
     {"position_fetch", static_cast<uint32_t>(Feature::position_fetch)},
     {"ray_tracing_maintenance1", static_cast<uint32_t>(Feature::ray_tracing_maintenance1)},
     {"primitive_culling", static_cast<uint32_t>(Feature::primitive_culling)},
-    {"host_commands", static_cast<uint32_t>(Feature::host_commands)}};
+    {"host_commands", static_cast<uint32_t>(Feature::host_commands)},
+    {"indirect_build", static_cast<uint32_t>(Feature::indirect_build)}};
 inline constexpr NamedValue geometry_type_names[] = {{"triangles", 0}, {"aabbs", 1}};
 inline constexpr NamedValue vertex_format_names[] = {
     {"r32g32b32_sfloat", static_cast<uint32_t>(VertexFormat::r32g32b32_sfloat)},
@@ -92,7 +93,8 @@ inline constexpr NamedValue metric_names[] = {{"blas_build", static_cast<uint32_
                                               {"update", static_cast<uint32_t>(Metric::update)},
                                               {"trace", static_cast<uint32_t>(Metric::trace)},
                                               {"serialization", static_cast<uint32_t>(Metric::serialization)},
-                                              {"reference", static_cast<uint32_t>(Metric::reference)}};
+                                              {"reference", static_cast<uint32_t>(Metric::reference)},
+                                              {"copy", static_cast<uint32_t>(Metric::copy)}};
 
 struct VertexFormatInfo {
     VertexFormat format;

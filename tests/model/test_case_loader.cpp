@@ -203,6 +203,47 @@ TEST(Loader, IncludedItemsComeFirstAndMeshPathsStayRelativeToTheCase) {
     EXPECT_EQ(c.blases[0].name, "shared_floor_blas");
 }
 
+TEST(Loader, StructureOperationsAndLayoutsReachTheModel) {
+    const auto result = load_case_file(test_dir / "good_cases" / "structure_operations.json");
+    ASSERT_TRUE(result.value) << all_messages(result);
+    const Case& c = *result.value;
+    ASSERT_EQ(c.blases.size(), 1u);
+    const StructureOps& b = c.blases[0].ops;
+    EXPECT_TRUE(b.clone && b.create_generic && b.pointer_layout && b.update_out_of_place);
+    EXPECT_TRUE(c.tlas.compact && c.tlas.serialize);
+    EXPECT_TRUE(c.tlas.ops.clone && c.tlas.ops.create_generic && c.tlas.ops.pointer_layout);
+    EXPECT_FALSE(c.tlas.ops.update_out_of_place);
+    EXPECT_TRUE(b.shared_buffer && c.tlas.ops.shared_buffer);
+    EXPECT_EQ(c.tlas.primitive_offset, 32u);
+    EXPECT_TRUE(c.tlas.instances_written_late);
+    // A transform-only update step: no positions, the new transform.
+    ASSERT_EQ(c.blases[0].updates.size(), 2u);
+    const GeometryUpdate& moved = c.blases[0].updates[1].geometries.at(0);
+    EXPECT_TRUE(std::get<std::vector<Vec3>>(moved.change).empty());
+    ASSERT_TRUE(moved.transform);
+    EXPECT_FLOAT_EQ((*moved.transform)[11], -0.5f);
+    // Frames: instance changes with only the given fields, after an optional motion.
+    ASSERT_EQ(c.tlas.frames.size(), 2u);
+    EXPECT_FALSE(c.tlas.frames[0].motion);
+    const InstanceChange& change = c.tlas.frames[0].changes.at(0);
+    EXPECT_EQ(change.custom_index, 5u);
+    EXPECT_EQ(change.mask, 3u);
+    EXPECT_EQ(change.blas, "animated");
+    ASSERT_TRUE(change.transform);
+    EXPECT_FLOAT_EQ((*change.transform)[3], 1.0f);
+    EXPECT_TRUE(c.tlas.frames[1].motion);
+    EXPECT_EQ(c.tlas.frames[1].changes.at(0).mask, 255u);
+    EXPECT_FALSE(c.tlas.frames[1].changes.at(0).custom_index);
+    EXPECT_EQ(c.check.timed, (std::vector<Metric>{Metric::compaction, Metric::copy, Metric::serialization}));
+    // The defaults: nothing beyond the build.
+    const auto plain = load_case_text(R"({"name": "p", "geometries": [{"name": "t", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}]})",
+                                      "p.json", ".");
+    ASSERT_TRUE(plain.value) << all_messages(plain);
+    EXPECT_EQ(plain.value->blases.at(0).ops, StructureOps{});
+    EXPECT_FALSE(plain.value->tlas.compact || plain.value->tlas.serialize);
+    EXPECT_EQ(plain.value->tlas.ops, StructureOps{});
+}
+
 TEST(Loader, IncludeCycleIsReported) {
     const auto result = load_case_file(test_dir / "good_cases" / "parts" / "cycle_a.json.txt");
     // cycle_a includes cycle_b which includes cycle_a again.

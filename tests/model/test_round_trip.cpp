@@ -56,7 +56,7 @@ TEST(RoundTrip, ModelsDifferingInOneFieldAreNotEqual) {
     Case changed = *loaded.value;
     EXPECT_TRUE(changed == *loaded.value);
     ASSERT_FALSE(changed.tlas.frames.empty());
-    changed.tlas.frames[0].motion.params["degrees"] += 1;
+    changed.tlas.frames[0].motion->params["degrees"] += 1;
     EXPECT_FALSE(changed == *loaded.value);
     const LoadResult reloaded = load_case_text(case_to_json_text(changed), changed.file, ".");
     ASSERT_TRUE(reloaded.value) << all_messages(reloaded);
