@@ -43,6 +43,8 @@ io::Digest hash_blas(const Blas& blas) {
     hasher.add_u32(blas.build_flags);
     hasher.add_u32(blas.compact ? 1 : 0);
     hasher.add_u32(blas.serialize ? 1 : 0);
+    hasher.add_u32((blas.ops.clone ? 1u : 0u) | (blas.ops.create_generic ? 2u : 0u) | (blas.ops.pointer_layout ? 4u : 0u) |
+                   (blas.ops.update_out_of_place ? 8u : 0u) | (blas.ops.shared_buffer ? 16u : 0u));
     hash_state(hasher, blas.built);
     hasher.add_u64(blas.updates.size());
     for (const BlasState& state : blas.updates) hash_state(hasher, state);

@@ -131,7 +131,7 @@ CaseCounts count_case(const model::Case& c, const std::filesystem::path& case_di
             const auto found = geometries.find(name);
             if (found != geometries.end()) counts.blas_primitives += found->second.triangles + found->second.aabbs;
         }
-        counts.structure_copies += (b.compact ? 1 : 0) + (b.serialize ? 1 : 0);
+        counts.structure_copies += (b.compact ? 1 : 0) + (b.serialize ? 1 : 0) + (b.ops.clone ? 1 : 0);
         counts.updated_blases += b.updates.empty() ? 0 : 1;
     }
     for (const auto& entry : c.tlas.instances) {

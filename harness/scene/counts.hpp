@@ -23,7 +23,7 @@ struct CaseCounts {
     uint64_t instances = 0;            // of the TLAS
     uint64_t rays = 0;                 // over every batch
     uint64_t mesh_file_bytes = 0;      // of the mesh files counted from their sizes
-    uint64_t structure_copies = 0;     // BLASes compacted or serialized (each a second structure)
+    uint64_t structure_copies = 0;     // BLASes compacted or serialized (each a second structure), or cloned
     uint64_t updated_blases = 0;       // BLASes with update steps (a rebuild beside each update)
 };
 

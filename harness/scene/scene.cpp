@@ -169,6 +169,7 @@ class SceneBuilder {
         blas.build_flags = model_blas.build_flags;
         blas.compact = model_blas.compact;
         blas.serialize = model_blas.serialize;
+        blas.ops = model_blas.ops;
         std::vector<size_t> members;
         Bounds bounds;
         for (size_t g = 0; g < model_blas.geometries.size(); ++g) {
@@ -188,9 +189,11 @@ class SceneBuilder {
         // Positions (or boxes) of every updated member as of the previous step.
         std::vector<std::vector<Vec3>> positions(members.size());
         std::vector<std::vector<model::Aabb>> boxes(members.size());
+        std::vector<TriangleEncoding> encodings(members.size());  // with the geometry transform as of the step
         for (size_t m = 0; m < members.size() && !model_blas.updates.empty(); ++m) {
             positions[m] = sources_[members[m]]->mesh.positions;
             boxes[m] = sources_[members[m]]->aabbs;
+            encodings[m] = sources_[members[m]]->encoding;
         }
         for (size_t k = 0; k < model_blas.updates.size(); ++k) {
             BlasState state = k == 0 ? blas.built : blas.updates.back();
@@ -207,13 +210,25 @@ class SceneBuilder {
                         "geometry '" + changes[u].geometry + "' is not part of BLAS '" + blas.name + "'"};
                 const SourceGeometry& src = *sources_[members[member]];
                 const auto step = static_cast<uint32_t>(k + 1);
+                if (changes[u].transform) {
+                    // VUID-vkCmdBuildAccelerationStructuresKHR-pInfos-03766/03767: an update keeps
+                    // transformData null or non-null; its values may change.
+                    if (!src.is_triangles || !src.encoding.transform)
+                        throw SceneError{change_pointer + "/transform",
+                                         "geometry '" + changes[u].geometry +
+                                             "' has no geometry transform; an update can change its values, not "
+                                             "add one"};
+                    encodings[member].transform = *changes[u].transform;
+                }
+                const auto* listed = std::get_if<std::vector<Vec3>>(&changes[u].change);
+                const bool moves = !listed || !listed->empty();  // none listed: a transform-only update
                 if (src.is_triangles) {
-                    update_positions(src, changes[u].change, step, change_pointer, positions[member]);
+                    if (moves) update_positions(src, changes[u].change, step, change_pointer, positions[member]);
                     state.geometries[member] =
-                        encode_triangles(Mesh{positions[member], src.mesh.indices}, src.encoding,
+                        encode_triangles(Mesh{positions[member], src.mesh.indices}, encodings[member],
                                          geometry_pointer(members[member]));
                 } else {
-                    update_boxes(changes[u].change, step, change_pointer, boxes[member]);
+                    if (moves) update_boxes(changes[u].change, step, change_pointer, boxes[member]);
                     const model::Geometry& geometry = case_.geometries[members[member]];
                     const auto& aabbs = std::get<model::AabbGeometry>(geometry.data);
                     state.geometries[member] =
@@ -323,6 +338,11 @@ class SceneBuilder {
         const model::Tlas& tlas = case_.tlas;
         scene.tlas.build_flags = tlas.build_flags;
         scene.tlas.frames_as_update = tlas.frames_as_update;
+        scene.tlas.compact = tlas.compact;
+        scene.tlas.serialize = tlas.serialize;
+        scene.tlas.ops = tlas.ops;
+        scene.tlas.primitive_offset = tlas.primitive_offset;
+        scene.tlas.instances_written_late = tlas.instances_written_late;
         for (size_t i = 0; i < tlas.instances.size(); ++i) {
             const std::string pointer = "/tlas/instances/" + std::to_string(i);
             if (const auto* single = std::get_if<model::Instance>(&tlas.instances[i])) {
@@ -342,12 +362,39 @@ class SceneBuilder {
         std::vector<model::Matrix3x4> transforms;
         transforms.reserve(scene.tlas.instances.size());
         for (const auto& instance : scene.tlas.instances) transforms.push_back(instance.transform);
+        std::vector<Instance> current = scene.tlas.instances;  // the fields changes gave, kept by later frames
         for (size_t f = 0; f < tlas.frames.size(); ++f) {
-            apply_motion(tlas.frames[f].motion, static_cast<uint32_t>(f + 1), transforms,
-                         "/tlas/frames/" + std::to_string(f) + "/motion");
-            std::vector<Instance> frame = scene.tlas.instances;
+            const std::string pointer = "/tlas/frames/" + std::to_string(f);
+            if (tlas.frames[f].motion)
+                apply_motion(*tlas.frames[f].motion, static_cast<uint32_t>(f + 1), transforms, pointer + "/motion");
+            for (size_t c = 0; c < tlas.frames[f].changes.size(); ++c)
+                apply_change(tlas.frames[f].changes[c], pointer + "/instances/" + std::to_string(c), current,
+                             transforms);
+            std::vector<Instance> frame = current;
             for (size_t i = 0; i < frame.size(); ++i) frame[i].transform = transforms[i];
             scene.tlas.frames.push_back(std::move(frame));
+        }
+    }
+
+    // One instance change of a frame. A null reference cannot be given one (the loader refuses the
+    // reverse): an update must keep each instance active or inactive.
+    void apply_change(const model::InstanceChange& change, const std::string& pointer, std::vector<Instance>& current,
+                      std::vector<model::Matrix3x4>& transforms) const {
+        if (change.instance >= current.size())
+            throw SceneError{pointer + "/instance", "instance " + std::to_string(change.instance) +
+                                                        " does not exist: the TLAS has " +
+                                                        std::to_string(current.size()) + " instances"};
+        Instance& instance = current[change.instance];
+        if (change.transform) transforms[change.instance] = *change.transform;
+        if (change.custom_index) instance.custom_index = *change.custom_index;
+        if (change.mask) instance.mask = *change.mask;
+        if (change.sbt_offset) instance.sbt_offset = *change.sbt_offset;
+        if (change.flags) instance.flags = *change.flags;
+        if (change.blas) {
+            if (instance.blas < 0)
+                throw SceneError{pointer + "/blas", "instance " + std::to_string(change.instance) +
+                                                        " is inactive (a null reference); a frame keeps it inactive"};
+            instance.blas = find_blas(change.blas, pointer + "/blas");
         }
     }
 

@@ -64,6 +64,7 @@ struct Blas {
     uint32_t build_flags = 0;
     bool compact = false;
     bool serialize = false;
+    model::StructureOps ops;
     BlasState built;                 // as first built
     std::vector<BlasState> updates;  // after each MODE_UPDATE step, in order
     io::Digest content_hash;         // of `built` and build flags: identical inputs share one build
@@ -84,6 +85,11 @@ struct Tlas {
     std::vector<Instance> instances;            // frame 0
     std::vector<std::vector<Instance>> frames;  // later frames, same count
     bool frames_as_update = false;
+    bool compact = false;
+    bool serialize = false;
+    model::StructureOps ops;
+    uint32_t primitive_offset = 0;  // of the instances in their buffer (the build range's primitiveOffset)
+    bool instances_written_late = false;  // after the first build was recorded, before its submission
 };
 
 struct Ray {

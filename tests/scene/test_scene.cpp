@@ -492,9 +492,9 @@ TEST(Instances, GridAndScatterComposeWithThePrototype) {
 TEST(Instances, FramesFollowTheMotion) {
     model::Case c = single_blas_case({triangle_geometry("g", call("closed_fan", {{"valence", 4}}))});
     std::get<model::Instance>(c.tlas.instances[0]).transform = {1, 0, 0, 3, 0, 1, 0, 0, 0, 0, 1, 0};
-    c.tlas.frames.push_back({call("orbit", {{"degrees", 90}})});
-    c.tlas.frames.push_back({call("orbit", {{"degrees", 90}})});
-    c.tlas.frames.push_back({call("jitter", {{"amount", 0.25}})});
+    c.tlas.frames.push_back(model::TlasFrame{call("orbit", {{"degrees", 90}}), {}});
+    c.tlas.frames.push_back(model::TlasFrame{call("orbit", {{"degrees", 90}}), {}});
+    c.tlas.frames.push_back(model::TlasFrame{call("jitter", {{"amount", 0.25}}), {}});
     const Scene scene = build_scene(c, ".");
     ASSERT_EQ(scene.tlas.frames.size(), 3u);
     // R_y(90) takes +x to -z; twice, to -x.
@@ -510,7 +510,7 @@ TEST(Instances, FramesFollowTheMotion) {
 TEST(Updates, DeformationsApplyToThePreviousStep) {
     model::Case c = single_blas_case({triangle_geometry("g", call("grid", {{"nx", 4}, {"ny", 4}}))});
     model::UpdateStep wave_step;
-    wave_step.geometries.push_back({"g", call("wave", {{"amplitude", 0.5}, {"wavelength", 2}})});
+    wave_step.geometries.push_back({"g", call("wave", {{"amplitude", 0.5}, {"wavelength", 2}}), std::nullopt});
     c.blases[0].updates = {wave_step, wave_step};
     c.blases[0].build_flags |= model::build_flag::allow_update;
     const Scene scene = build_scene(c, ".");
@@ -534,7 +534,7 @@ TEST(Updates, InlinePositionsAreCheckedForCountAndActivity) {
     model::InlineTriangles triangle{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 2}};
     model::Case c = single_blas_case({triangle_geometry("t", triangle)});
     model::UpdateStep step;
-    step.geometries.push_back({"t", std::vector<model::Vec3>{{0, 0, 1}, {1, 0, 1}, {0, 1, 1}}});
+    step.geometries.push_back({"t", std::vector<model::Vec3>{{0, 0, 1}, {1, 0, 1}, {0, 1, 1}}, std::nullopt});
     c.blases[0].updates = {step};
     const Scene scene = build_scene(c, ".");
     EXPECT_EQ(decode_triangle_vertices(scene.blases[0].updates[0].geometries[0])[2][2], 1.0f);
@@ -550,6 +550,71 @@ TEST(Updates, InlinePositionsAreCheckedForCountAndActivity) {
     model::Case foreign = c;
     foreign.blases[0].updates[0].geometries[0].geometry = "other";
     EXPECT_EQ(error_pointer([&] { build_scene(foreign, "."); }), "/blases/0/updates/0/geometries/0/geometry");
+}
+
+TEST(Instances, FrameChangesReplaceOnlyTheirFieldsAndLast) {
+    model::Case c = single_blas_case({triangle_geometry("g", call("closed_fan", {{"valence", 4}}))});
+    model::Blas other = c.blases[0];
+    other.name = "other";
+    c.blases.push_back(other);
+    model::Instance inactive;
+    inactive.blas = std::nullopt;
+    c.tlas.instances.push_back(inactive);
+    model::TlasFrame first;
+    model::InstanceChange change;
+    change.instance = 0;
+    change.custom_index = 7;
+    change.blas = "other";
+    first.changes.push_back(change);
+    model::TlasFrame second;
+    model::InstanceChange mask;
+    mask.instance = 0;
+    mask.mask = 0x0F;
+    mask.transform = model::Matrix3x4{1, 0, 0, 2, 0, 1, 0, 0, 0, 0, 1, 0};
+    second.changes.push_back(mask);
+    c.tlas.frames = {first, second};
+    const Scene scene = build_scene(c, ".");
+    ASSERT_EQ(scene.tlas.frames.size(), 2u);
+    EXPECT_EQ(scene.tlas.frames[0][0].custom_index, 7u);
+    EXPECT_EQ(scene.tlas.frames[0][0].blas, 1);
+    EXPECT_EQ(scene.tlas.frames[0][0].mask, 0xFFu);
+    EXPECT_EQ(scene.tlas.frames[1][0].custom_index, 7u);  // kept from frame 1
+    EXPECT_EQ(scene.tlas.frames[1][0].blas, 1);
+    EXPECT_EQ(scene.tlas.frames[1][0].mask, 0x0Fu);
+    EXPECT_EQ(scene.tlas.frames[1][0].transform[3], 2.0f);
+    EXPECT_EQ(scene.tlas.frames[1][1].blas, -1);
+    EXPECT_EQ(scene.tlas.instances[0].custom_index, 0u);  // frame 0 untouched
+
+    model::Case missing = c;
+    missing.tlas.frames[1].changes[0].instance = 2;
+    EXPECT_EQ(error_pointer([&] { build_scene(missing, "."); }), "/tlas/frames/1/instances/0/instance");
+    model::Case activating = c;
+    activating.tlas.frames[0].changes[0].instance = 1;
+    EXPECT_EQ(error_pointer([&] { build_scene(activating, "."); }), "/tlas/frames/0/instances/0/blas");
+}
+
+TEST(Updates, GeometryTransformValuesChangeButNeverAppear) {
+    model::InlineTriangles triangle{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {0, 1, 2}};
+    model::Geometry g = triangle_geometry("t", triangle);
+    testing::triangles_of(g).transform = model::Matrix3x4{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    model::Case c = single_blas_case({g});
+    c.blases[0].build_flags |= model::build_flag::allow_update;
+    model::UpdateStep step;
+    model::GeometryUpdate only_transform{"t", std::vector<model::Vec3>{}, std::nullopt};
+    only_transform.transform = model::Matrix3x4{1, 0, 0, 5, 0, 1, 0, 0, 0, 0, 1, 0};
+    step.geometries.push_back(only_transform);
+    c.blases[0].updates = {step, step};
+    const Scene scene = build_scene(c, ".");
+    const auto& updated = scene.blases[0].updates[0].geometries[0];
+    ASSERT_TRUE(decode_transform(updated));
+    EXPECT_EQ((*decode_transform(updated))[3], 5.0f);
+    EXPECT_EQ(decode_triangle_vertices(updated), decode_triangle_vertices(scene.blases[0].built.geometries[0]));
+    EXPECT_EQ(updated.triangles.index_bytes, scene.blases[0].built.geometries[0].triangles.index_bytes);
+    EXPECT_EQ((*decode_transform(scene.blases[0].built.geometries[0]))[3], 0.0f);
+
+    model::Case untransformed = single_blas_case({triangle_geometry("t", triangle)});
+    untransformed.blases[0].updates = {step};
+    EXPECT_EQ(error_pointer([&] { build_scene(untransformed, "."); }), "/blases/0/updates/0/geometries/0/transform");
 }
 
 TEST(SceneTotals, CountsAndLaunchSizes) {
