@@ -27,12 +27,14 @@ VkAccelerationStructureInstanceKHR to_vk_instance(const scene::Instance& in,
     return out;
 }
 
+// The instance records; `reversed`: instance i in slot n-1-i (the arrayOfPointers layout).
 std::vector<std::byte> instance_bytes(const std::vector<scene::Instance>& instances,
-                                      const std::vector<VkDeviceAddress>& blas_addresses) {
+                                      const std::vector<VkDeviceAddress>& blas_addresses, bool reversed) {
     std::vector<std::byte> bytes(instances.size() * sizeof(VkAccelerationStructureInstanceKHR));
     for (size_t i = 0; i < instances.size(); ++i) {
         auto vi = to_vk_instance(instances[i], blas_addresses);
-        std::memcpy(bytes.data() + i * sizeof vi, &vi, sizeof vi);
+        const size_t slot = reversed ? instances.size() - 1 - i : i;
+        std::memcpy(bytes.data() + slot * sizeof vi, &vi, sizeof vi);
     }
     return bytes;
 }
@@ -52,11 +54,23 @@ AccelerationStructure::AccelerationStructure(Device& device, VkAccelerationStruc
           VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_STORAGE_BIT_KHR | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT),
       type_(type),
       size_(size) {
+    create(device, buffer_.handle(), 0);
+}
+
+AccelerationStructure::AccelerationStructure(Device& device, VkAccelerationStructureTypeKHR type, VkDeviceSize size,
+                                             std::shared_ptr<Buffer> shared, VkDeviceSize offset)
+    : device_(&device), shared_(std::move(shared)), type_(type), size_(size) {
+    if (offset % 256 != 0 || offset + size > shared_->size())
+        throw std::logic_error("a structure outside its shared buffer or at an offset not a multiple of 256");
+    create(device, shared_->handle(), offset);
+}
+
+void AccelerationStructure::create(Device& device, VkBuffer buffer, VkDeviceSize offset) {
     VkAccelerationStructureCreateInfoKHR info{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_CREATE_INFO_KHR};
-    info.buffer = buffer_.handle();
-    info.offset = 0;  // a multiple of 256 (VUID-VkAccelerationStructureCreateInfoKHR-offset-03734)
-    info.size = size;
-    info.type = type;
+    info.buffer = buffer;
+    info.offset = offset;  // a multiple of 256 (VUID-VkAccelerationStructureCreateInfoKHR-offset-03734)
+    info.size = size_;
+    info.type = type_;
     check(device.fn().vkCreateAccelerationStructureKHR(device.handle(), &info, nullptr, &handle_),
           "vkCreateAccelerationStructureKHR");
     VkAccelerationStructureDeviceAddressInfoKHR ai{
@@ -70,6 +84,7 @@ AccelerationStructure& AccelerationStructure::operator=(AccelerationStructure&& 
         this->~AccelerationStructure();
         device_ = std::exchange(o.device_, nullptr);
         buffer_ = std::move(o.buffer_);
+        shared_ = std::move(o.shared_);
         handle_ = std::exchange(o.handle_, VK_NULL_HANDLE);
         type_ = o.type_;
         address_ = std::exchange(o.address_, 0);
@@ -83,6 +98,7 @@ AccelerationStructure::~AccelerationStructure() {
         device_->fn().vkDestroyAccelerationStructureKHR(device_->handle(), handle_, nullptr);
     handle_ = VK_NULL_HANDLE;
     buffer_ = Buffer();
+    shared_.reset();
     device_ = nullptr;
 }
 
@@ -134,19 +150,45 @@ BuildInputs make_blas_inputs(Device& device, Commands& commands, const scene::Bl
 
 BuildInputs make_tlas_inputs(Device& device, Commands& commands,
                              const std::vector<scene::Instance>& instances,
-                             const std::vector<VkDeviceAddress>& blas_addresses, uint32_t build_flags) {
+                             const std::vector<VkDeviceAddress>& blas_addresses, uint32_t build_flags,
+                             bool instance_pointers, uint32_t primitive_offset, bool zeroed_host_instances) {
     BuildInputs in;
     in.type = VK_ACCELERATION_STRUCTURE_TYPE_TOP_LEVEL_KHR;
     in.flags = vk_build_flags(build_flags);
-    auto bytes = instance_bytes(instances, blas_addresses);
-    in.buffers.push_back(make_buffer_with(device, commands, bytes, input_usage));
+    in.instance_pointers = instance_pointers;
+    in.instance_offset = primitive_offset;
+    // primitiveOffset applies to the array the build reads: the records, or the pointers to them.
+    const uint32_t record_offset = instance_pointers ? 0 : primitive_offset;
+    auto bytes = instance_bytes(instances, blas_addresses, instance_pointers);
+    bytes.insert(bytes.begin(), record_offset, std::byte{0});
+    if (zeroed_host_instances) {
+        in.buffers.emplace_back(device, std::max<VkDeviceSize>(bytes.size(), 16), input_usage, true);
+        if (!in.buffers.back().mapped()) throw std::runtime_error("no host-visible, coherent memory for instances");
+        std::memset(in.buffers.back().mapped(), 0, in.buffers.back().size());
+    } else {
+        in.buffers.push_back(make_buffer_with(device, commands, bytes, input_usage));
+    }
     VkAccelerationStructureGeometryKHR vg{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_KHR};
     vg.geometryType = VK_GEOMETRY_TYPE_INSTANCES_KHR;
     vg.geometry.instances.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_INSTANCES_DATA_KHR;
-    vg.geometry.instances.arrayOfPointers = VK_FALSE;
+    vg.geometry.instances.arrayOfPointers = instance_pointers ? VK_TRUE : VK_FALSE;
     vg.geometry.instances.data.deviceAddress = in.buffers.back().address();
+    if (instance_pointers) {
+        // Each pointer names a 16-byte aligned VkAccelerationStructureInstanceKHR
+        // (the specification's valid usage of arrayOfPointers); the records are 64 bytes from
+        // a buffer start, so every one is.
+        const VkDeviceAddress base = in.buffers.back().address();
+        std::vector<VkDeviceAddress> pointers(primitive_offset / sizeof(VkDeviceAddress) + instances.size());
+        for (size_t i = 0; i < instances.size(); ++i)
+            pointers[primitive_offset / sizeof(VkDeviceAddress) + i] =
+                base + (instances.size() - 1 - i) * sizeof(VkAccelerationStructureInstanceKHR);
+        const auto* first = reinterpret_cast<const std::byte*>(pointers.data());
+        in.buffers.push_back(make_buffer_with(device, commands, {first, pointers.size() * sizeof(VkDeviceAddress)},
+                                              input_usage));
+        vg.geometry.instances.data.deviceAddress = in.buffers.back().address();
+    }
     in.geometries.push_back(vg);
-    in.ranges.push_back({static_cast<uint32_t>(instances.size()), 0, 0, 0});
+    in.ranges.push_back({static_cast<uint32_t>(instances.size()), primitive_offset, 0, 0});
     in.primitive_count = instances.size();
     return in;
 }
@@ -154,10 +196,25 @@ BuildInputs make_tlas_inputs(Device& device, Commands& commands,
 void update_tlas_instances(Device& device, Commands& commands, BuildInputs& inputs,
                            const std::vector<scene::Instance>& instances,
                            const std::vector<VkDeviceAddress>& blas_addresses) {
-    auto bytes = instance_bytes(instances, blas_addresses);
+    auto bytes = instance_bytes(instances, blas_addresses, inputs.instance_pointers);
     if (instances.size() != inputs.ranges.at(0).primitiveCount)
         throw std::logic_error("a TLAS frame must keep the instance count");
-    upload(device, commands, inputs.buffers.at(0), bytes);
+    upload(device, commands, inputs.buffers.at(0), bytes, inputs.instance_pointers ? 0 : inputs.instance_offset);
+}
+
+void set_geometries(VkAccelerationStructureBuildGeometryInfoKHR& info, const BuildInputs& inputs,
+                    std::vector<const VkAccelerationStructureGeometryKHR*>& pointers) {
+    info.geometryCount = static_cast<uint32_t>(inputs.geometries.size());
+    info.pGeometries = nullptr;
+    info.ppGeometries = nullptr;
+    if (!inputs.geometry_pointers) {
+        info.pGeometries = inputs.geometries.data();
+        return;
+    }
+    // pointers[i] names geometry i; pGeometries stays NULL (only one of the two may be non-NULL).
+    pointers.clear();
+    for (const auto& g : inputs.geometries) pointers.push_back(&g);
+    info.ppGeometries = pointers.data();
 }
 
 BuildSizes query_build_sizes(Device& device, const BuildInputs& inputs) {
@@ -166,8 +223,8 @@ BuildSizes query_build_sizes(Device& device, const BuildInputs& inputs) {
     info.type = inputs.type;
     info.flags = inputs.flags;
     info.mode = VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR;
-    info.geometryCount = static_cast<uint32_t>(inputs.geometries.size());
-    info.pGeometries = inputs.geometries.data();
+    std::vector<const VkAccelerationStructureGeometryKHR*> pointers;
+    set_geometries(info, inputs, pointers);
     std::vector<uint32_t> max_counts;
     for (const auto& r : inputs.ranges) max_counts.push_back(r.primitiveCount);
     VkAccelerationStructureBuildSizesInfoKHR sizes{

@@ -12,6 +12,8 @@ namespace {
 // compatibility UUID, the serialized size, the deserialized size, the bottom-level handle count.
 constexpr size_t header_total_size_offset = 2 * VK_UUID_SIZE;
 constexpr size_t header_deserialized_size_offset = 2 * VK_UUID_SIZE + 8;
+constexpr size_t header_handle_count_offset = 2 * VK_UUID_SIZE + 16;
+constexpr size_t header_handles_offset = 2 * VK_UUID_SIZE + 24;
 // vkCmdCopyAccelerationStructureToMemoryKHR and ...MemoryToAccelerationStructureKHR need their
 // addresses aligned to 256 bytes (VUID-...-pInfo-03740, -03742).
 constexpr VkDeviceSize serialization_alignment = 256;
@@ -20,7 +22,8 @@ VkAccelerationStructureBuildGeometryInfoKHR geometry_info(const BuildInputs& inp
                                                           VkBuildAccelerationStructureModeKHR mode,
                                                           const AccelerationStructure* src,
                                                           const AccelerationStructure& dst,
-                                                          VkDeviceAddress scratch) {
+                                                          VkDeviceAddress scratch,
+                                                          std::vector<const VkAccelerationStructureGeometryKHR*>& pointers) {
     VkAccelerationStructureBuildGeometryInfoKHR info{
         VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_BUILD_GEOMETRY_INFO_KHR};
     info.type = inputs.type;
@@ -28,8 +31,7 @@ VkAccelerationStructureBuildGeometryInfoKHR geometry_info(const BuildInputs& inp
     info.mode = mode;
     info.srcAccelerationStructure = src ? src->handle() : VK_NULL_HANDLE;
     info.dstAccelerationStructure = dst.handle();
-    info.geometryCount = static_cast<uint32_t>(inputs.geometries.size());
-    info.pGeometries = inputs.geometries.data();
+    set_geometries(info, inputs, pointers);
     info.scratchData.deviceAddress = scratch;
     return info;
 }
@@ -56,7 +58,8 @@ RepeatedCommand AsBuilder::build_command(const BuildInputs& inputs, VkBuildAccel
     // Scratch is reserved as the command is recorded: a reservation that grows the pool happens at
     // the first repetition, before this command buffer refers to the pool.
     command.record = [this, &inputs, mode, src, &dst, scratch_size](VkCommandBuffer cmd) {
-        auto info = geometry_info(inputs, mode, src, dst, scratch_.reserve(scratch_size));
+        std::vector<const VkAccelerationStructureGeometryKHR*> pointers;
+        auto info = geometry_info(inputs, mode, src, dst, scratch_.reserve(scratch_size), pointers);
         const VkAccelerationStructureBuildRangeInfoKHR* ranges = inputs.ranges.data();
         device_.fn().vkCmdBuildAccelerationStructuresKHR(cmd, 1, &info, &ranges);
     };
@@ -65,6 +68,22 @@ RepeatedCommand AsBuilder::build_command(const BuildInputs& inputs, VkBuildAccel
                        ? "vkQueueSubmit (acceleration structure update)"
                        : "vkQueueSubmit (acceleration structure build)";
     return command;
+}
+
+void AsBuilder::build_then_write(const BuildInputs& inputs, AccelerationStructure& dst,
+                                 const std::function<void()>& write) {
+    const VkDeviceSize scratch_size = query_build_sizes(device_, inputs).build_scratch;
+    const VkDeviceAddress scratch = scratch_.reserve(scratch_size);  // before recording: it may grow
+    VkCommandBuffer cmd = commands_.begin();
+    cmd_build_barrier(device_, cmd);
+    std::vector<const VkAccelerationStructureGeometryKHR*> pointers;
+    auto info = geometry_info(inputs, VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr, dst, scratch, pointers);
+    const VkAccelerationStructureBuildRangeInfoKHR* ranges = inputs.ranges.data();
+    device_.fn().vkCmdBuildAccelerationStructuresKHR(cmd, 1, &info, &ranges);
+    // Host writes before vkQueueSubmit are made visible by the submission (the host write
+    // ordering guarantee of vkQueueSubmit); the build reads them when it executes.
+    write();
+    commands_.submit_and_wait("vkQueueSubmit (acceleration structure build, inputs written after recording)");
 }
 
 double AsBuilder::build(const BuildInputs& inputs, VkBuildAccelerationStructureModeKHR mode,
@@ -88,9 +107,10 @@ RepeatedCommand AsBuilder::batched_build_command(const std::vector<const BuildIn
         const VkDeviceAddress base = scratch_.reserve(total);
         std::vector<VkAccelerationStructureBuildGeometryInfoKHR> infos;
         std::vector<const VkAccelerationStructureBuildRangeInfoKHR*> ranges;
+        std::vector<std::vector<const VkAccelerationStructureGeometryKHR*>> pointers(inputs.size());
         for (size_t i = 0; i < inputs.size(); ++i) {
             infos.push_back(geometry_info(*inputs[i], VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr,
-                                          *dsts[i], base + (*offsets)[i]));
+                                          *dsts[i], base + (*offsets)[i], pointers[i]));
             ranges.push_back(inputs[i]->ranges.data());
         }
         if (one_call) {
@@ -143,6 +163,14 @@ CopiedStructure AsBuilder::compact(const AccelerationStructure& src, VkDeviceSiz
     return out;
 }
 
+CopiedStructure AsBuilder::clone(const AccelerationStructure& src, const OperationTimer& timer) {
+    CopiedStructure out;
+    out.structure = AccelerationStructure(device_, src.type(), src.size());
+    out.device_seconds =
+        timed(timer, "clone", copy_command(src, out.structure, VK_COPY_ACCELERATION_STRUCTURE_MODE_CLONE_KHR));
+    return out;
+}
+
 SerializedMemory AsBuilder::serialization_memory(const AccelerationStructure& src) {
     SerializedMemory memory;
     memory.size = query(src, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SERIALIZATION_SIZE_KHR);
@@ -185,30 +213,72 @@ RepeatedCommand AsBuilder::deserialize_command(const SerializedMemory& memory, A
     return command;
 }
 
-SerializationResult AsBuilder::serialize_round_trip(const AccelerationStructure& src, const OperationTimer& timer) {
-    SerializationResult result;
-    SerializedMemory memory = serialization_memory(src);
-    result.serialized_size = memory.size;
-    result.serialize_seconds = timed(timer, "serialize", serialize_command(src, memory));
+SerializedStructure AsBuilder::serialize(const AccelerationStructure& src, const OperationTimer& timer) {
+    SerializedStructure out;
+    out.memory = serialization_memory(src);
+    out.serialize_seconds = timed(timer, "serialize", serialize_command(src, out.memory));
 
-    auto bytes = download(device_, commands_, memory.buffer);
-    const std::byte* header = bytes.data() + memory.offset;
-    std::memcpy(result.header_driver_uuid, header, VK_UUID_SIZE);
-    result.header_driver_uuid_matches = std::memcmp(header, device_.caps().driver_uuid, VK_UUID_SIZE) == 0;
-    uint64_t total_size = 0, deserialized_size = 0;
-    std::memcpy(&total_size, header + header_total_size_offset, sizeof total_size);
-    std::memcpy(&deserialized_size, header + header_deserialized_size_offset, sizeof deserialized_size);
-    result.header_size_matches = total_size == result.serialized_size;
+    const auto bytes = download(device_, commands_, out.memory.buffer);
+    const std::byte* header = bytes.data() + out.memory.offset;
+    const size_t available = bytes.size() - out.memory.offset;
+    if (available < header_handles_offset) throw std::runtime_error("serialized data shorter than its header");
+    std::memcpy(out.header.driver_uuid, header, VK_UUID_SIZE);
+    std::memcpy(&out.header.serialized_size, header + header_total_size_offset, sizeof(uint64_t));
+    std::memcpy(&out.header.deserialized_size, header + header_deserialized_size_offset, sizeof(uint64_t));
+    uint64_t handle_count = 0;
+    std::memcpy(&handle_count, header + header_handle_count_offset, sizeof handle_count);
+    if (handle_count > (available - header_handles_offset) / sizeof(uint64_t))
+        throw std::runtime_error("serialized header lists " + std::to_string(handle_count) +
+                                 " bottom-level handles, more than its " + std::to_string(available) + " bytes hold");
+    out.header.blas_handles.resize(handle_count);
+    if (handle_count > 0)
+        std::memcpy(out.header.blas_handles.data(), header + header_handles_offset, handle_count * sizeof(uint64_t));
 
     VkAccelerationStructureVersionInfoKHR version{VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_VERSION_INFO_KHR};
     version.pVersionData = reinterpret_cast<const uint8_t*>(header);
     VkAccelerationStructureCompatibilityKHR compatibility = VK_ACCELERATION_STRUCTURE_COMPATIBILITY_INCOMPATIBLE_KHR;
     device_.fn().vkGetDeviceAccelerationStructureCompatibilityKHR(device_.handle(), &version, &compatibility);
-    result.compatible = compatibility == VK_ACCELERATION_STRUCTURE_COMPATIBILITY_COMPATIBLE_KHR;
-    if (!result.compatible || deserialized_size == 0) return result;
+    out.compatible = compatibility == VK_ACCELERATION_STRUCTURE_COMPATIBILITY_COMPATIBLE_KHR;
+    return out;
+}
 
-    result.deserialized = AccelerationStructure(device_, src.type(), deserialized_size);
-    result.deserialize_seconds = timed(timer, "deserialize", deserialize_command(memory, result.deserialized));
+bool AsBuilder::patch_blas_handles(SerializedStructure& serialized,
+                                   const std::vector<std::pair<uint64_t, uint64_t>>& patch) {
+    auto& handles = serialized.header.blas_handles;
+    for (auto& handle : handles) {
+        const auto it = std::find_if(patch.begin(), patch.end(), [&](const auto& p) { return p.first == handle; });
+        if (it == patch.end()) return false;
+        handle = it->second;
+    }
+    if (handles.empty()) return true;
+    const auto* first = reinterpret_cast<const std::byte*>(handles.data());
+    upload(device_, commands_, serialized.memory.buffer, {first, handles.size() * sizeof(uint64_t)},
+           serialized.memory.offset + header_handles_offset);
+    return true;
+}
+
+CopiedStructure AsBuilder::deserialize(const SerializedStructure& serialized, VkAccelerationStructureTypeKHR type,
+                                       const OperationTimer& timer) {
+    CopiedStructure out;
+    out.structure = AccelerationStructure(device_, type, serialized.header.deserialized_size);
+    out.device_seconds = timed(timer, "deserialize", deserialize_command(serialized.memory, out.structure));
+    return out;
+}
+
+SerializationResult AsBuilder::serialize_round_trip(const AccelerationStructure& src, const OperationTimer& timer) {
+    SerializationResult result;
+    SerializedStructure serialized = serialize(src, timer);
+    result.serialized_size = serialized.memory.size;
+    result.serialize_seconds = serialized.serialize_seconds;
+    std::memcpy(result.header_driver_uuid, serialized.header.driver_uuid, VK_UUID_SIZE);
+    result.header_driver_uuid_matches =
+        std::memcmp(serialized.header.driver_uuid, device_.caps().driver_uuid, VK_UUID_SIZE) == 0;
+    result.header_size_matches = serialized.header.serialized_size == result.serialized_size;
+    result.compatible = serialized.compatible;
+    if (!result.compatible || serialized.header.deserialized_size == 0) return result;
+    auto copied = deserialize(serialized, src.type(), timer);
+    result.deserialized = std::move(copied.structure);
+    result.deserialize_seconds = copied.device_seconds;
     return result;
 }
 

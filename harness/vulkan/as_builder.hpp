@@ -31,6 +31,16 @@ struct SerializationResult {
     double deserialize_seconds = 0;
 };
 
+// The serialized header (Vulkan spec, vkCmdCopyAccelerationStructureToMemoryKHR): driverUUID, the
+// compatibility UUID, the serialized size, the deserialized size and the bottom-level handles
+// (which a top-level structure lists: their count and order are the implementation's).
+struct SerializedHeader {
+    uint8_t driver_uuid[VK_UUID_SIZE]{};
+    uint64_t serialized_size = 0;
+    uint64_t deserialized_size = 0;
+    std::vector<uint64_t> blas_handles;
+};
+
 // A serialized structure in device memory, at the 256-byte alignment the copies need
 // (VUID-vkCmdCopyAccelerationStructureToMemoryKHR-pInfo-03740).
 struct SerializedMemory {
@@ -38,6 +48,14 @@ struct SerializedMemory {
     VkDeviceAddress address = 0;  // aligned, inside buffer
     VkDeviceSize offset = 0;      // of address in buffer
     VkDeviceSize size = 0;
+};
+
+// A structure serialized into device memory, with its header read back.
+struct SerializedStructure {
+    SerializedMemory memory;
+    SerializedHeader header;
+    bool compatible = false;  // vkGetDeviceAccelerationStructureCompatibilityKHR on the header
+    double serialize_seconds = 0;
 };
 
 // Times one operation of a sequence (compaction, the serialization round trip) and returns its
@@ -56,6 +74,10 @@ class AsBuilder {
     double build(const BuildInputs& inputs, VkBuildAccelerationStructureModeKHR mode,
                  const AccelerationStructure* src, AccelerationStructure& dst);
 
+    // A build recorded, then `write` run on the host (writing the inputs' mapped memory), then
+    // submitted and waited: the inputs are read at execution, not at recording. Not timed.
+    void build_then_write(const BuildInputs& inputs, AccelerationStructure& dst, const std::function<void()>& write);
+
     // Several BLAS builds recorded together: in one vkCmdBuildAccelerationStructuresKHR call
     // (`one_call`) or one call each; each build has its own scratch region, so neither needs a
     // barrier between the builds.
@@ -68,6 +90,8 @@ class AsBuilder {
     // A copy of `src` into `dst` (mode CLONE or COMPACT), after the build barrier.
     RepeatedCommand copy_command(const AccelerationStructure& src, AccelerationStructure& dst,
                                  VkCopyAccelerationStructureModeKHR mode);
+    // Clones `src` into a new structure of its size (VK_COPY_ACCELERATION_STRUCTURE_MODE_CLONE_KHR).
+    CopiedStructure clone(const AccelerationStructure& src, const OperationTimer& timer = {});
     // Compacts `src` into a new structure of exactly `compacted_size` bytes.
     CopiedStructure compact(const AccelerationStructure& src, VkDeviceSize compacted_size,
                             const OperationTimer& timer = {});
@@ -77,6 +101,16 @@ class AsBuilder {
     SerializedMemory serialization_memory(const AccelerationStructure& src);
     RepeatedCommand serialize_command(const AccelerationStructure& src, const SerializedMemory& memory);
     RepeatedCommand deserialize_command(const SerializedMemory& memory, AccelerationStructure& dst);
+    // The serialization copy once (timed as "serialize"), the header read back and checked for
+    // compatibility.
+    SerializedStructure serialize(const AccelerationStructure& src, const OperationTimer& timer = {});
+    // Rewrites the header's bottom-level handles through `patch` (old address -> new) in device
+    // memory, as deserializing a top-level structure over new BLASes requires; false when a
+    // handle has no entry.
+    bool patch_blas_handles(SerializedStructure& serialized, const std::vector<std::pair<uint64_t, uint64_t>>& patch);
+    // The copy back into a new structure of `type` (timed as "deserialize").
+    CopiedStructure deserialize(const SerializedStructure& serialized, VkAccelerationStructureTypeKHR type,
+                                const OperationTimer& timer = {});
     // The round trip once, with the header checks of R7.6.
     SerializationResult serialize_round_trip(const AccelerationStructure& src, const OperationTimer& timer = {});
 
