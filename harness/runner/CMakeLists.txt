@@ -6,6 +6,7 @@ add_library(asb_runner STATIC
   reference_cache.cpp
   memory_estimate.cpp
   step_structures.cpp
+  step_copies.cpp
   step_trace.cpp
   step_updates.cpp
   step_conclude.cpp

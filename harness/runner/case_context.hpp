@@ -4,6 +4,7 @@
 // commands itself (the builder and the tracer do).
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "measure/repeat.hpp"
@@ -37,6 +38,10 @@ struct CaseContext {
     result::WorkLedger& ledger;
     vk::AsBuilder builder;
     double device_seconds = 0;  // timed device work, summed into the result at the end
+    // The buffer the structures with `shared_buffer` lie in, filled with garbage first, and the
+    // offset of the next one (runner/step_structures.cpp).
+    std::shared_ptr<vk::Buffer> shared_structures;
+    VkDeviceSize shared_next = 0;
 
     bool timed(model::Metric metric) const;
 

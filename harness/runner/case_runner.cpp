@@ -71,6 +71,9 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
             case model::Feature::host_commands:
                 require(caps.host_commands, "accelerationStructureHostCommands");
                 break;
+            case model::Feature::indirect_build:
+                require(caps.indirect_build, "accelerationStructureIndirectBuild");
+                break;
         }
     }
     for (const auto& b : c.ray_batches) {
@@ -101,6 +104,9 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
     if (contains(c.check.apis, model::Api::ray_query))
         f.ray_query = contains(c.check.apis, model::Api::pipeline) ? caps.ray_query
                                                                    : require(caps.ray_query, "ray query");
+    // The serialized TLAS header's handle count is checked against the BOTTOM_LEVEL_POINTERS query
+    // wherever the device has it.
+    if (c.tlas.serialize && caps.maintenance1) f.maintenance1 = true;
     // gl_CullMaskEXT is recorded wherever the device can report it.
     if (contains(c.check.probes, model::ProbeSet::builtins) && caps.maintenance1) f.maintenance1 = true;
     missing.clear();
@@ -121,6 +127,13 @@ std::vector<std::string> timed_metric_names(const model::Case& c) {
     if (timed(model::Metric::serialization))
         for (const auto& b : c.blases)
             if (b.serialize) names.insert(names.end(), {"serialize:" + b.name, "deserialize:" + b.name});
+    if (timed(model::Metric::copy))
+        for (const auto& b : c.blases)
+            if (b.ops.clone) names.push_back("clone:" + b.name);
+    if (timed(model::Metric::compaction) && c.tlas.compact) names.push_back("compact:tlas");
+    if (timed(model::Metric::copy) && c.tlas.ops.clone) names.push_back("clone:tlas");
+    if (timed(model::Metric::serialization) && c.tlas.serialize)
+        names.insert(names.end(), {"serialize:tlas", "deserialize:tlas"});
     if (timed(model::Metric::tlas_build)) names.push_back("tlas_build");
     if (timed(model::Metric::trace))
         for (const auto& b : c.ray_batches)
@@ -133,6 +146,18 @@ std::vector<std::string> timed_metric_names(const model::Case& c) {
         for (const auto& b : c.blases)
             for (size_t k = 0; k < b.updates.size(); ++k)
                 for (const char* kind : {"update:", "rebuild:"}) names.push_back(kind + b.name + "#" + std::to_string(k + 1));
+    // Degradation after k updates: every timed trace again after the last update and over a rebuild.
+    if (timed(model::Metric::trace))
+        for (const auto& b : c.blases) {
+            if (b.updates.empty()) continue;
+            const std::string k = std::to_string(b.updates.size());
+            for (const auto& batch : c.ray_batches)
+                for (auto api : c.check.apis)
+                    if (api == model::Api::pipeline || batch.pipeline_flags == 0)
+                        for (const char* state : {"#update", "#rebuilt"})
+                            names.push_back("trace:" + batch.name + (api == model::Api::ray_query ? " [ray_query]" : "") +
+                                            "@" + b.name + state + k);
+        }
     return names;
 }
 
@@ -181,6 +206,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     CaseTracer tracer(ctx, tlas);
     reference::SceneState state = reference::initial_state(*s);
     tracer.trace_and_compare(state, "", true);
+    run_tlas_copies(ctx, blases, tlas, tracer, state);
     run_blas_updates(ctx, blases, tlas, tracer, state);
     run_tlas_frames(ctx, tlas, tracer, state);
 

@@ -4,8 +4,9 @@
 //   time_batched_builds every BLAS in one call against one call each (cases of several BLASes)
 //   build_tlas          the TLAS over the (final) BLASes
 //   CaseTracer          pipelines and reference per batch; trace_and_compare of one scene state
+//   run_tlas_copies     TLAS compaction, clone and serialization round trip, each copy traced
 //   run_blas_updates    MODE_UPDATE steps against rebuilds, each traced
-//   run_tlas_frames     new instance transforms, each traced
+//   run_tlas_frames     new instance definitions, each traced
 //   conclude            the verdict from the batches, stress metrics, the ledger's totals
 // Adding a build mode means editing one step.
 #pragma once
@@ -38,6 +39,12 @@ struct DeviceTlas {
     vk::BuildSizes sizes;
     vk::AccelerationStructure structure;
 };
+
+// The timer of a copy sequence: each operation timed as "<operation>:<structure>" when the case
+// times `metric`, else run once (and counted).
+vk::OperationTimer copy_timer(CaseContext& ctx, model::Metric metric, const std::string& structure);
+// The type a structure is created with: its level, or GENERIC where the case asks.
+VkAccelerationStructureTypeKHR creation_type(const model::StructureOps& ops, VkAccelerationStructureTypeKHR level);
 
 // The record of one structure operation: its inputs' counts and flags, and the queried sizes.
 result::BuildRecord build_record(const std::string& structure, const char* operation, const vk::BuildInputs& inputs,
@@ -87,6 +94,11 @@ class CaseTracer {
     compare::CompareOptions compare_options_;
     MissCount misses_;
 };
+
+// The TLAS's copies (compaction, clone, serialization over deserialized BLASes), each traced and
+// compared with the reference of `state` in place of the original, which is kept and restored.
+void run_tlas_copies(CaseContext& ctx, const std::vector<DeviceBlas>& blases, DeviceTlas& tlas, CaseTracer& tracer,
+                     const reference::SceneState& state);
 
 void run_blas_updates(CaseContext& ctx, std::vector<DeviceBlas>& blases, DeviceTlas& tlas, CaseTracer& tracer,
                       reference::SceneState& state);

@@ -45,8 +45,9 @@ MemoryEstimate estimate_memory(const model::Case& c, const std::filesystem::path
     // Every structure at once (BLASes stay alive for the TLAS), the copies of compaction and
     // serialization, a rebuild beside each updated one, and the scratch of the largest build.
     const uint64_t copies = n.blas_primitives == 0 ? 0 : (n.structure_copies + n.updated_blases) * structures;
+    const uint64_t tlas_copies = (c.tlas.compact ? 1 : 0) + (c.tlas.serialize ? 2 : 0) + (c.tlas.ops.clone ? 1 : 0);
     e.device_bytes = n.geometry_bytes + structures + copies + n.blas_primitives * scratch_bytes_per_primitive +
-                     n.instances * (tlas_bytes_per_instance + tlas_scratch_bytes_per_instance) +
+                     n.instances * ((1 + tlas_copies) * tlas_bytes_per_instance + tlas_scratch_bytes_per_instance) +
                      n.rays * (sizeof(model::Ray) + record_bytes_per_ray(c));
     e.host_bytes = (n.triangles + n.aabbs) * host_bytes_per_primitive + n.geometry_bytes + n.mesh_file_bytes +
                    n.instances * tlas_bytes_per_instance + n.rays * (host_bytes_per_ray + record_bytes_per_ray(c));

@@ -166,12 +166,13 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
     double trace_seconds = once.device_seconds;
     if (timed && ctx_.timed(model::Metric::trace)) {
         const double median = ctx_.time_metric(
-            "trace:" + name,
+            "trace:" + name + suffix,
             [&](uint32_t repetitions) { return submission_of(tracer->repeat(tlas, repetitions)); },
             [&](uint32_t repetitions) { return tracer->plain_loop(tlas, repetitions); });
         if (median > 0) {
             trace_seconds = median;
-            ctx_.result.metrics["trace_rays_per_second:" + name] = static_cast<double>(batch.rays.size()) / median;
+            ctx_.result.metrics["trace_rays_per_second:" + name + suffix] =
+                static_cast<double>(batch.rays.size()) / median;
         }
     } else if (timed) {
         ctx_.record_single("trace:" + name, once.device_seconds, once.cpu_seconds);
