@@ -9,7 +9,7 @@ foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rej
                      identical_pipeline_is_created_once
                      stress_ci_subset_matches_lavapipe_baseline compare_same_device_contains_one
                      compare_throttled_b_is_slower reference_cache_corruption_is_caught
-                     oversized_case_is_skipped_with_its_estimate)
+                     oversized_case_is_skipped_with_its_estimate unsupported_builds_are_skipped)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
   set(labels e2e)

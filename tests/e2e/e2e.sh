@@ -230,6 +230,30 @@ EOF_PY
     grep -q '"reason": "too large for this machine: .* > the limit of 16 MiB' "$work/r2/latest/results.json" ||
       fail "--memory-limit-mib 16 did not skip perf.grid_200k: $(grep reason "$work/r2/latest/results.json")"
     ;;
+  unsupported_builds_are_skipped)
+    # Host and indirect builds: no device here has them and the runner has no such path; a case
+    # that asks for one is skipped with the feature's name, and the case beside it still runs.
+    mkdir -p "$work/cases"
+    for feature in host_commands indirect_build; do
+      printf '{"name": "needs_%s", "requires": ["%s"], "geometries": [{"name": "t", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}], "ray_batches": [{"rays": [{"origin": [0.2, 0.2, 1]}]}]}\n' \
+        "$feature" "$feature" >"$work/cases/$feature.json"
+    done
+    cp "$src/cases/quick/smoke.json" "$work/cases/"
+    run run "$work/cases" --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "skipped cases and a passing one must exit 0, got $rc: $out"
+    python3 - "$work/r/latest/results.json" <<'EOF_PY' || fail "the unsupported builds are not skipped with their reason: $out"
+import json, sys
+doc = json.load(open(sys.argv[1]))
+by = {c["name"]: c for c in doc["cases"]}
+for name, feature in (("needs_host_commands", "accelerationStructureHostCommands"),
+                      ("needs_indirect_build", "accelerationStructureIndirectBuild")):
+    c = by[name]
+    assert c["verdict"] == "skipped", (name, c["verdict"])
+    assert feature in c["reason"], (name, c["reason"])
+    assert not c["builds"], (name, c["builds"])
+assert by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"]
+EOF_PY
+    ;;
   *)
     fail "unknown test $name"
     ;;
