@@ -113,6 +113,7 @@ void check_blas_updates(const CaseBuilder& b, const Names& names, std::size_t bi
             const Geometry& g = b.result.geometries[it->second];
             const auto* positions = std::get_if<std::vector<Vec3>>(&update.change);
             if (positions == nullptr) continue;
+            if (positions->empty() && update.transform) continue;  // a transform-only update
             const auto* t = std::get_if<TriangleGeometry>(&g.data);
             if (t == nullptr) {
                 o.fail(sub + "/positions", "geometry " + quote_text(g.name) +
