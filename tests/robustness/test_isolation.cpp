@@ -45,7 +45,8 @@ TEST(CaseSize, CountsEveryBuildAndEveryTracedState) {
     // BLAS: the build, then the update and its comparison rebuild; TLAS: built once per state.
     EXPECT_EQ(size.primitive_builds, 1u * (1 + 2) + 3u * states);
     EXPECT_EQ(size.ray_traces, (8u + 3u) * states);
-    EXPECT_EQ(size.timed_metrics, 2u);
+    // Each batch's trace is timed in each traced state (the degradation after updates).
+    EXPECT_EQ(size.timed_metrics, 2u * states);
     EXPECT_EQ(size.pipelines, 1u);
 }
 

@@ -114,8 +114,8 @@ TEST(TimedMetricNames, UpdatesAndSeveralBlases) {
     const std::string text = R"({"name": "u", "geometries": [{"name": "g", "generator": {"kind": "grid", "nx": 2, "ny": 2}},
         {"name": "h", "generator": {"kind": "grid", "nx": 2, "ny": 2}}],
       "blases": [{"name": "one", "geometries": ["g"], "build_flags": ["allow_update"],
-                  "updates": [{"geometries": [{"geometry": "g", "deform": {"kind": "wave", "amount": 0.1}}]},
-                              {"geometries": [{"geometry": "g", "deform": {"kind": "wave", "amount": 0.2}}]}]},
+                  "updates": [{"geometries": [{"geometry": "g", "deform": {"kind": "wave", "amplitude": 0.1}}]},
+                              {"geometries": [{"geometry": "g", "deform": {"kind": "wave", "amplitude": 0.2}}]}]},
                  {"name": "two", "geometries": ["h"]}],
       "ray_batches": [{"name": "r", "generator": {"kind": "ortho_grid", "width": 2, "height": 2}}],
       "check": {"timed": ["blas_build", "update"]}})";
@@ -206,7 +206,7 @@ double only_t(const reference::ExpectedBatch& e) {
 // give the old t.
 TEST(ReferenceCache, RebuildsTheSceneWhenTheTracedStateChanges) {
     scene::Scene s = two_levels(0);
-    const auto batch = testing::batch({testing::ray({0.5f, 0.5f, 3}, {0, 0, -1})});
+    const auto batch = testing::batch({testing::ray({0.3f, 0.6f, 3}, {0, 0, -1})});
     result::WorkLedger ledger;
     ReferenceCache cache({}, ledger);
     const reference::SceneState first = reference::initial_state(s);
