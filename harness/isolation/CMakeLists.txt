@@ -1,7 +1,7 @@
 # Worker processes per case (fork, socket, timeouts); results cross the socket as results.json.
 add_library(asb_isolation STATIC frames.cpp process.cpp case_budget.cpp case_worker.cpp interleave.cpp)
 target_include_directories(asb_isolation PUBLIC ${CMAKE_SOURCE_DIR}/harness)
-target_link_libraries(asb_isolation PUBLIC asb_runner asb_report)
+target_link_libraries(asb_isolation PUBLIC asb_runner PRIVATE asb_report)
 
 # The test hooks behind a link seam: the shipped asbench links none; asbench_testing reads them
 # from the environment (isolation/test_hooks.hpp).

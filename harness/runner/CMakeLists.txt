@@ -12,4 +12,4 @@ add_library(asb_runner STATIC
   coverage.cpp)
 target_include_directories(asb_runner PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_link_libraries(asb_runner PUBLIC asb_probes asb_vulkan asb_reference asb_compare asb_measure asb_scene asb_model
-                                        asb_io asb_result Threads::Threads)
+                                        asb_result PRIVATE asb_io Threads::Threads)

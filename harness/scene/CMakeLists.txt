@@ -16,7 +16,7 @@ add_library(asb_scene STATIC
 target_include_directories(asb_scene PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_include_directories(asb_scene SYSTEM PRIVATE ${ASBENCH_TINYGLTF_INCLUDE_DIR})
 target_link_libraries(asb_scene
-  PUBLIC asb_model
-  PRIVATE asb_io tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+  PUBLIC asb_model asb_io
+  PRIVATE tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
 # Generated values must be bit-identical on every machine: no fused multiply-add contraction.
 target_compile_options(asb_scene PRIVATE -ffp-contract=off)

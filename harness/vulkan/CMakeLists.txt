@@ -12,7 +12,7 @@ add_library(asb_vulkan STATIC
   /usr/include/volk.c)
 target_include_directories(asb_vulkan PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_compile_definitions(asb_vulkan PUBLIC VK_NO_PROTOTYPES)
-target_link_libraries(asb_vulkan PUBLIC Vulkan::Headers asb_scene asb_io ${CMAKE_DL_LIBS})
+target_link_libraries(asb_vulkan PUBLIC Vulkan::Headers asb_scene PRIVATE asb_io ${CMAKE_DL_LIBS})
 set_source_files_properties(/usr/include/volk.c PROPERTIES COMPILE_OPTIONS "-w")
 # `VkFoo foo{VK_STRUCTURE_TYPE_FOO}` value-initializes the remaining members by design.
 target_compile_options(asb_vulkan PUBLIC -Wno-missing-field-initializers)
