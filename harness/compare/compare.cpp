@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/text_format.hpp"
+#include "model/spec_widths.hpp"
 
 namespace asb::compare {
 
@@ -22,6 +23,9 @@ using reference::ExpectedRay;
 using reference::Obligation;
 
 constexpr double inf = std::numeric_limits<double>::infinity();
+// probes::LogEntry::kind_and_geometry is kind << 24 | geometry index (shaders/record.glsl).
+constexpr uint32_t log_kind_shift = 24;
+constexpr uint32_t log_geometry_mask = (uint32_t{1} << log_kind_shift) - 1;
 
 std::string fmt(const char* f, double a) {
     char buf[64];
@@ -217,7 +221,7 @@ struct Judge {
         check_bits(stage, "tmin", "R6 RayTmin", b.tmin, r.tmin);
         check_exact(stage, "incoming_flags", "R6 IncomingRayFlags", b.incoming_flags, batch.flags);
         if (b.cull_mask != 0)
-            check_exact(stage, "cull_mask", "R6 CullMask", b.cull_mask, batch.cull_mask & 0xFF);
+            check_exact(stage, "cull_mask", "R6 CullMask", b.cull_mask, batch.cull_mask & model::cull_mask_mask);
     }
 
     void check_launch(const std::string& stage, const probes::StageBuiltins& b) {
@@ -450,7 +454,8 @@ struct Judge {
         std::map<uint32_t, std::vector<uint32_t>> group_hits;  // watertight group -> primitives with any-hit
         for (uint32_t i = 0; i < n; ++i) {
             const probes::LogEntry& e = log.entries[i];
-            const uint32_t kind = e.kind_and_geometry >> 24, geo = e.kind_and_geometry & 0xFFFFFF;
+            const uint32_t kind = e.kind_and_geometry >> log_kind_shift;
+            const uint32_t geo = e.kind_and_geometry & log_geometry_mask;
             const auto key = std::make_tuple(e.instance_id, geo, e.primitive_id);
             if (kind == probes::log_kind_any_hit) {
                 ++any_hit_count[key];

@@ -347,7 +347,8 @@ void check_indices(const Origin& o, const TriangleGeometry& t, const InlineTrian
                    const RangeInfo& r, bool layout_ok) {
     const uint64_t vertex_count = data.positions.size();
     const uint32_t index_size = t.index_type == IndexType::uint16 ? 2 : 4;
-    const uint64_t limit = t.index_type == IndexType::uint16 ? 0xFFFF : 0xFFFFFFFFu;
+    const uint64_t limit = t.index_type == IndexType::uint16 ? std::numeric_limits<uint16_t>::max()
+                                                             : std::numeric_limits<uint32_t>::max();
     for (std::size_t i = 0; i < data.indices.size(); ++i) {
         const uint64_t index = data.indices[i];
         const std::string index_ptr = "/indices/" + std::to_string(i);

@@ -4,6 +4,7 @@
 #include "io/text_format.hpp"
 #include "model/load_context.hpp"
 #include "model/load_tables.hpp"
+#include "model/spec_widths.hpp"
 
 namespace asb::model::load {
 
@@ -148,15 +149,15 @@ void read_batch_rays(const Value& v, Origin& origin, RayBatch& batch) {
 // cull_mask, sbt_offset, sbt_stride and miss_index: the other arguments of traceRayEXT.
 void read_trace_arguments(const Value& v, RayBatch& batch) {
     if (v.has("cull_mask"))
-        if (auto x = v["cull_mask"].u32("cull_mask", 0, 255, "8 bits")) batch.cull_mask = *x;
+        if (auto x = v["cull_mask"].u32("cull_mask", 0, cull_mask_mask, "8 bits")) batch.cull_mask = *x;
     if (v.has("sbt_offset"))
-        if (auto x = v["sbt_offset"].u32("sbt_offset", 0, 15, "GLSL uses only its 4 low bits"))
+        if (auto x = v["sbt_offset"].u32("sbt_offset", 0, sbt_record_offset_mask, "GLSL uses only its 4 low bits"))
             batch.sbt_offset = *x;
     if (v.has("sbt_stride"))
-        if (auto x = v["sbt_stride"].u32("sbt_stride", 0, 15, "GLSL uses only its 4 low bits"))
+        if (auto x = v["sbt_stride"].u32("sbt_stride", 0, sbt_record_stride_mask, "GLSL uses only its 4 low bits"))
             batch.sbt_stride = *x;
     if (v.has("miss_index"))
-        if (auto x = v["miss_index"].u32("miss_index", 0, 0xFFFF, "GLSL uses only its 16 low bits"))
+        if (auto x = v["miss_index"].u32("miss_index", 0, miss_index_mask, "GLSL uses only its 16 low bits"))
             batch.miss_index = *x;
 }
 

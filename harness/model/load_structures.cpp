@@ -1,6 +1,7 @@
 // Acceleration structures: BLASes (with their update steps), instances and the TLAS.
 #include "model/load_context.hpp"
 #include "model/load_tables.hpp"
+#include "model/spec_widths.hpp"
 
 namespace asb::model::load {
 
@@ -94,19 +95,19 @@ bool read_instance_fields(const Value& v, Instance& instance, bool& blas_given) 
             ok = false;
     }
     if (v.has("custom_index")) {
-        if (auto x = v["custom_index"].u32("custom_index", 0, (1u << 24) - 1, "24 bits"))
+        if (auto x = v["custom_index"].u32("custom_index", 0, instance_custom_index_mask, "24 bits"))
             instance.custom_index = *x;
         else
             ok = false;
     }
     if (v.has("mask")) {
-        if (auto x = v["mask"].u32("mask", 0, 255, "8 bits"))
+        if (auto x = v["mask"].u32("mask", 0, instance_mask_mask, "8 bits"))
             instance.mask = *x;
         else
             ok = false;
     }
     if (v.has("sbt_offset")) {
-        if (auto x = v["sbt_offset"].u32("sbt_offset", 0, (1u << 24) - 1, "24 bits"))
+        if (auto x = v["sbt_offset"].u32("sbt_offset", 0, instance_sbt_offset_mask, "24 bits"))
             instance.sbt_offset = *x;
         else
             ok = false;

@@ -1,32 +1,23 @@
 // Named constants of the reference: the bit widths the Vulkan spec gives its fields, and the
-// figures of the tolerance model (section T of /work/shared/docs/oracles.md). Internal to
-// asb_reference.
+// figures of the tolerance model (section T of docs/oracle.md). Internal to asb_reference.
 #pragma once
 
 #include <cstdint>
 #include <limits>
 
+#include "model/spec_widths.hpp"
+
 namespace asb::reference {
 
-// A mask of the low `bits` bits (bits < 32).
-constexpr uint32_t low_bits(int bits) {
-    return (uint32_t{1} << bits) - 1;
-}
-
-// ---- Bit widths of the spec ----------------------------------------------------------------
-// VkAccelerationStructureInstanceKHR (Vulkan spec, "Acceleration Structures", instance
-// bit-fields): instanceCustomIndex:24 (gl_InstanceCustomIndexEXT: the low 24 bits, the upper 8
-// zero; oracles.md section 6), instanceShaderBindingTableRecordOffset:24 and flags:8.
-inline constexpr uint32_t instance_custom_index_mask = low_bits(24);
-inline constexpr uint32_t instance_sbt_offset_mask = low_bits(24);
-inline constexpr uint32_t instance_flags_mask = low_bits(8);
-// traceRayEXT's arguments (Vulkan spec, "Ray Tracing", "Shader Binding Table" > "Hit Shaders" and
-// "Miss Shaders"; GLSL_EXT_ray_tracing; oracles R5.6): only the 8 least-significant bits of
-// cullMask, the 4 of sbtRecordOffset and sbtRecordStride and the 16 of missIndex are used.
-inline constexpr uint32_t cull_mask_mask = low_bits(8);
-inline constexpr uint32_t sbt_record_offset_mask = low_bits(4);
-inline constexpr uint32_t sbt_record_stride_mask = low_bits(4);
-inline constexpr uint32_t miss_index_mask = low_bits(16);
+// ---- Bit widths of the spec (model/spec_widths.hpp) -----------------------------------------
+using model::cull_mask_mask;
+using model::instance_custom_index_mask;
+using model::instance_flags_mask;
+using model::instance_sbt_offset_mask;
+using model::low_bits;
+using model::miss_index_mask;
+using model::sbt_record_offset_mask;
+using model::sbt_record_stride_mask;
 
 // ---- Arithmetic ----------------------------------------------------------------------------
 inline constexpr double eps32 = 1.0 / 8388608.0;  // 2^-23, the fp32 epsilon (section T's ε)

@@ -1,4 +1,4 @@
-// The watertight grouping of the reference (R2.1, oracles.md section T): the candidates of one
+// The watertight grouping of the reference (R2.1, docs/oracle.md section T): the candidates of one
 // ray and instance that are ambiguous only through the edge band, grouped into consistently
 // oriented shared edges and closed fans, which the ray SHOULD hit at least one of. Internal to
 // asb_reference.

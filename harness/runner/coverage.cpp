@@ -4,6 +4,8 @@
 #include <set>
 #include <variant>
 
+#include "model/spec_widths.hpp"
+
 namespace asb::runner {
 namespace {
 
@@ -109,7 +111,7 @@ std::vector<std::string> coverage_items(const model::Case& c, const probes::Prob
         if (b.pipeline_flags & model::pipeline_flag::skip_triangles)
             items.insert("pipeline_flag:skip_triangles");
         if (b.pipeline_flags & model::pipeline_flag::skip_aabbs) items.insert("pipeline_flag:skip_aabbs");
-        if ((b.cull_mask & 0xFF) != 0xFF) items.insert("control:cull_mask");
+        if ((b.cull_mask & model::cull_mask_mask) != model::cull_mask_mask) items.insert("control:cull_mask");
         if (b.sbt_offset != 0) items.insert("control:sbt_record_offset");
         if (b.sbt_stride != 1) items.insert("control:sbt_record_stride");
         if (b.miss_index != 0) items.insert("control:miss_index");
@@ -171,7 +173,7 @@ std::vector<std::string> coverage_items(const model::Case& c, const probes::Prob
                                        ? std::get<model::Instance>(inst)
                                        : std::get<model::InstanceGenerator>(inst).prototype;
         if (!i.blas) items.insert("instance:null_reference");
-        if ((i.mask & 0xFF) != 0xFF) items.insert("instance:mask");
+        if ((i.mask & model::instance_mask_mask) != model::instance_mask_mask) items.insert("instance:mask");
         if (i.sbt_offset) items.insert("instance:sbt_offset");
         if (i.custom_index) items.insert("instance:custom_index");
         if (i.flags & model::instance_flag::triangle_facing_cull_disable)

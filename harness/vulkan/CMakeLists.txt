@@ -9,6 +9,7 @@ add_library(asb_vulkan STATIC
   repeated.cpp
   as_builder.cpp
   required_limits.cpp
+  model_values.cpp
   /usr/include/volk.c)
 target_include_directories(asb_vulkan PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_compile_definitions(asb_vulkan PUBLIC VK_NO_PROTOTYPES)

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "model/spec_widths.hpp"
+
 namespace asb::vk {
 namespace {
 
@@ -19,10 +21,10 @@ VkAccelerationStructureInstanceKHR to_vk_instance(const scene::Instance& in,
                                                   const std::vector<VkDeviceAddress>& blas_addresses) {
     VkAccelerationStructureInstanceKHR out{};
     std::memcpy(out.transform.matrix, in.transform.data(), sizeof(out.transform.matrix));
-    out.instanceCustomIndex = in.custom_index & 0xFFFFFFu;
-    out.mask = in.mask & 0xFFu;
-    out.instanceShaderBindingTableRecordOffset = in.sbt_offset & 0xFFFFFFu;
-    out.flags = in.flags & 0xFFu;
+    out.instanceCustomIndex = in.custom_index & model::instance_custom_index_mask;
+    out.mask = in.mask & model::instance_mask_mask;
+    out.instanceShaderBindingTableRecordOffset = in.sbt_offset & model::instance_sbt_offset_mask;
+    out.flags = in.flags & model::instance_flags_mask;
     out.accelerationStructureReference = in.blas < 0 ? 0 : blas_addresses.at(static_cast<size_t>(in.blas));
     return out;
 }
