@@ -1,5 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
-project(asbench VERSION 0.2.0 LANGUAGES C CXX)
+project(asbench VERSION 0.2.0
+        DESCRIPTION "Tests and benchmarks of Vulkan ray-tracing acceleration structures"
+        LANGUAGES C CXX)
 
 # Release by default: timings are the product.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -52,7 +54,7 @@ set(ASBENCH_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/asbench")
 file(RELATIVE_PATH ASBENCH_INSTALL_DATA_FROM_BIN "${CMAKE_INSTALL_FULL_BINDIR}"
      "${CMAKE_INSTALL_FULL_DATADIR}/asbench")
 install(DIRECTORY cases baselines DESTINATION "${ASBENCH_INSTALL_DATADIR}")
-install(FILES README.md DESTINATION "${CMAKE_INSTALL_DOCDIR}")
+install(FILES README.md LICENSE DESTINATION "${CMAKE_INSTALL_DOCDIR}")
 
 add_subdirectory(shaders)
 add_subdirectory(harness)

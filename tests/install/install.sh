@@ -36,7 +36,7 @@ config_args=()
   fail "cmake --install failed: $(cat "$work/install.log")"
 for f in bin/asbench bin/asbench_benchmark share/asbench/spirv/probe.rgen.spv share/asbench/spirv/probe.comp.log.spv \
          share/asbench/cases/schema.json share/asbench/cases/README.md share/asbench/cases/quick/smoke.json \
-         share/doc/asbench/README.md; do
+         share/doc/asbench/README.md share/doc/asbench/LICENSE; do
   [ -f "$work/installed/$f" ] || fail "not installed: $f (installed: $(cd "$work/installed" && find . -type f | head -40))"
 done
 for exe in asbench asbench_benchmark; do
