@@ -4,6 +4,8 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 
+#include "measure/change_verdict.hpp"
+
 namespace asb::measure {
 namespace {
 
@@ -66,13 +68,8 @@ RunChange compare_with_runs(const std::vector<RunFigure>& baseline, const RunFig
     const double half_width = boost::math::quantile(boost::math::complement(t, options.alpha / 2)) * change.sigma;
     change.ci_low = std::expm1(d - half_width);
     change.ci_high = std::expm1(d + half_width);
-    change.verdict = ChangeVerdict::unchanged;
-    if (change.p_value < options.alpha) {
-        if (change.relative_change > options.relative_threshold)
-            change.verdict = ChangeVerdict::regression;
-        else if (change.relative_change < -options.relative_threshold)
-            change.verdict = ChangeVerdict::improvement;
-    }
+    change.verdict = significant_change(change.p_value, change.relative_change, options.alpha,
+                                        options.relative_threshold);
     return change;
 }
 

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "measure/change_verdict.hpp"
+
 namespace asb::measure {
 namespace {
 
@@ -302,13 +304,8 @@ TimingChange compare_timings(const TimingStats& baseline, const TimingStats& cur
     change.exact_test = test.exact;
     change.shift_seconds = hodges_lehmann_shift(baseline.samples, current.samples);
     change.relative_change = change.shift_seconds / change.baseline_median;
-    change.verdict = ChangeVerdict::unchanged;
-    if (change.p_value < options.alpha) {
-        if (change.relative_change > options.relative_threshold)
-            change.verdict = ChangeVerdict::regression;
-        else if (change.relative_change < -options.relative_threshold)
-            change.verdict = ChangeVerdict::improvement;
-    }
+    change.verdict = significant_change(change.p_value, change.relative_change, options.alpha,
+                                        options.relative_threshold);
     return change;
 }
 

@@ -7,6 +7,7 @@
 
 #include "report/detail.hpp"
 #include "report/html_parts.hpp"
+#include "report/markup.hpp"
 
 namespace asb::report::html {
 
@@ -14,16 +15,8 @@ std::string escape(std::string_view text) {
     std::string out;
     for (char c : detail::sanitize_utf8(text)) {
         const auto byte = static_cast<unsigned char>(c);
+        if (detail::append_markup_reference(c, out)) continue;
         switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
             case '"':
                 out += "&quot;";
                 break;

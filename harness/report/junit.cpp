@@ -4,6 +4,7 @@
 #include <map>
 
 #include "report/detail.hpp"
+#include "report/markup.hpp"
 #include "report/report.hpp"
 
 namespace asb::report {
@@ -23,16 +24,8 @@ std::string xml_escape(std::string_view text, bool attribute) {
     std::string out;
     for (char c : detail::sanitize_utf8(text)) {
         const auto byte = static_cast<unsigned char>(c);
+        if (detail::append_markup_reference(c, out)) continue;
         switch (c) {
-            case '&':
-                out += "&amp;";
-                break;
-            case '<':
-                out += "&lt;";
-                break;
-            case '>':
-                out += "&gt;";
-                break;
             case '"':
                 out += attribute ? "&quot;" : "\"";
                 break;

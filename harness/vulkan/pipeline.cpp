@@ -11,11 +11,24 @@
 namespace asb::vk {
 namespace {
 
-// VkPipelineCreationFeedback (core in Vulkan 1.3): the driver found the pipeline in the cache.
-bool cache_hit_of(const VkPipelineCreationFeedback& f) {
-    return (f.flags & VK_PIPELINE_CREATION_FEEDBACK_VALID_BIT) &&
-           (f.flags & VK_PIPELINE_CREATION_FEEDBACK_APPLICATION_PIPELINE_CACHE_HIT_BIT);
-}
+// VkPipelineCreationFeedback (core in Vulkan 1.3), for a pipeline's pNext where the device has
+// 1.3: whether the driver found the pipeline in the cache. Not copied: info points at feedback.
+struct CreationFeedback {
+    VkPipelineCreationFeedback feedback{};
+    VkPipelineCreationFeedbackCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
+
+    CreationFeedback() { info.pPipelineCreationFeedback = &feedback; }
+    CreationFeedback(const CreationFeedback&) = delete;
+    CreationFeedback& operator=(const CreationFeedback&) = delete;
+
+    const void* next(const Device& device) const {
+        return device.caps().api_version_number >= VK_API_VERSION_1_3 ? &info : nullptr;
+    }
+    bool cache_hit() const {
+        return (feedback.flags & VK_PIPELINE_CREATION_FEEDBACK_VALID_BIT) &&
+               (feedback.flags & VK_PIPELINE_CREATION_FEEDBACK_APPLICATION_PIPELINE_CACHE_HIT_BIT);
+    }
+};
 
 // A layout of one descriptor set and one push-constant block seen by `stages`.
 VkPipelineLayout create_pipeline_layout(Device& device, VkDescriptorSetLayout set_layout,
@@ -175,15 +188,12 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
     info.pGroups = groups.data();
     info.maxPipelineRayRecursionDepth = 1;
     info.layout = layout_;
-    VkPipelineCreationFeedback feedback{};
-    VkPipelineCreationFeedbackCreateInfo feedback_info{
-        VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
-    feedback_info.pPipelineCreationFeedback = &feedback;
-    if (device.caps().api_version_number >= VK_API_VERSION_1_3) info.pNext = &feedback_info;
+    CreationFeedback feedback;  // the driver writes it
+    info.pNext = feedback.next(device);
     check(fn.vkCreateRayTracingPipelinesKHR(device.handle(), VK_NULL_HANDLE, cache, 1, &info, nullptr,
                                             &pipeline_),
           "vkCreateRayTracingPipelinesKHR");
-    cache_hit_ = cache_hit_of(feedback);
+    cache_hit_ = feedback.cache_hit();
 
     // Shader binding table: raygen | miss records (+ miss index) | hit records (+ group index, any-hit
     // action).
@@ -303,14 +313,11 @@ ComputePipeline::ComputePipeline(Device& device, const ShaderModule& shader,
     info.stage.module = shader.handle();
     info.stage.pName = "main";
     info.layout = layout_;
-    VkPipelineCreationFeedback feedback{};
-    VkPipelineCreationFeedbackCreateInfo feedback_info{
-        VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
-    feedback_info.pPipelineCreationFeedback = &feedback;
-    if (device.caps().api_version_number >= VK_API_VERSION_1_3) info.pNext = &feedback_info;
+    CreationFeedback feedback;  // the driver writes it
+    info.pNext = feedback.next(device);
     check(fn.vkCreateComputePipelines(device.handle(), cache, 1, &info, nullptr, &pipeline_),
           "vkCreateComputePipelines");
-    cache_hit_ = cache_hit_of(feedback);
+    cache_hit_ = feedback.cache_hit();
 }
 
 ComputePipeline::~ComputePipeline() {
