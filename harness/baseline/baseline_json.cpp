@@ -9,6 +9,7 @@
 #include "io/atomic_file.hpp"
 #include "io/bounded_read.hpp"
 #include "io/json_double.hpp"
+#include "result/device_json.hpp"
 
 namespace asb::baseline {
 namespace {
@@ -195,15 +196,7 @@ std::string to_json_text(const Baseline& baseline) {
     Json document{{"schema_version", baseline_schema_version},
                   {"format", format_name},
                   {"baseline_key", baseline.baseline_key},
-                  {"device",
-                   {{"name", device.name},
-                    {"driver_name", device.driver_name},
-                    {"driver_info", device.driver_info},
-                    {"driver_version", device.driver_version},
-                    {"vendor_id", device.vendor_id},
-                    {"device_id", device.device_id},
-                    {"api_version", device.api_version},
-                    {"driver_uuid", device.driver_uuid}}},
+                  {"device", result::device_identity_to_json<Json>(device)},
                   {"runs", std::move(runs)},
                   {"expected_failures", std::move(expected)},
                   {"cases", std::move(cases)}};

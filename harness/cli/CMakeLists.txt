@@ -25,27 +25,20 @@ set(git_commit_command ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPU
 execute_process(COMMAND ${git_commit_command})
 add_custom_target(asb_git_commit COMMAND ${git_commit_command} BYPRODUCTS ${ASBENCH_GIT_COMMIT_HEADER} VERBATIM)
 
-add_executable(asbench main.cpp version.cpp)
-target_link_libraries(asbench PRIVATE asb_cli asb_test_hooks_none)
-target_include_directories(asbench PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_compile_definitions(asbench PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}" ASBENCH_BUILD_TYPE="$<CONFIG>")
-add_dependencies(asbench asb_spirv asb_git_commit)
-set_target_properties(asbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# asb_cli_executable(NAME MAIN LIBRARY...): an executable of the build folder's top, with --version.
+function(asb_cli_executable name main)
+  add_executable(${name} ${main} version.cpp)
+  target_link_libraries(${name} PRIVATE asb_cli ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_definitions(${name} PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}" ASBENCH_BUILD_TYPE="$<CONFIG>")
+  add_dependencies(${name} asb_spirv asb_git_commit)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endfunction()
 
+asb_cli_executable(asbench main.cpp asb_test_hooks_none)
 # The same command line with the fault-injection hooks the tests drive (isolation/test_hooks.hpp):
 # never installed, never shipped.
-add_executable(asbench_testing main.cpp version.cpp)
-target_link_libraries(asbench_testing PRIVATE asb_cli asb_test_hooks_environment)
-target_include_directories(asbench_testing PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_compile_definitions(asbench_testing PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}" ASBENCH_BUILD_TYPE="$<CONFIG>")
-add_dependencies(asbench_testing asb_spirv asb_git_commit)
-set_target_properties(asbench_testing PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-
-add_executable(asbench_benchmark benchmark_main.cpp version.cpp)
-target_link_libraries(asbench_benchmark PRIVATE asb_cli asb_test_hooks_none benchmark::benchmark)
-target_include_directories(asbench_benchmark PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_compile_definitions(asbench_benchmark PRIVATE ASBENCH_VERSION="${PROJECT_VERSION}" ASBENCH_BUILD_TYPE="$<CONFIG>")
-add_dependencies(asbench_benchmark asb_spirv asb_git_commit)
-set_target_properties(asbench_benchmark PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+asb_cli_executable(asbench_testing main.cpp asb_test_hooks_environment)
+asb_cli_executable(asbench_benchmark benchmark_main.cpp asb_test_hooks_none benchmark::benchmark)
 
 install(TARGETS asbench asbench_benchmark RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

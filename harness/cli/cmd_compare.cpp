@@ -14,10 +14,6 @@
 #include "io/atomic_file.hpp"
 #include "report/run_folder.hpp"
 
-#ifndef ASBENCH_VERSION
-#define ASBENCH_VERSION "0"
-#endif
-
 namespace asb::cli {
 namespace fs = std::filesystem;
 

@@ -17,10 +17,6 @@
 #include "report/run_folder.hpp"
 #include "runner/device_pool.hpp"
 
-#ifndef ASBENCH_VERSION
-#define ASBENCH_VERSION "0"
-#endif
-
 namespace asb::cli {
 namespace fs = std::filesystem;
 

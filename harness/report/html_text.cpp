@@ -12,10 +12,8 @@
 namespace asb::report::html {
 
 std::string escape(std::string_view text) {
-    std::string out;
-    for (char c : detail::sanitize_utf8(text)) {
+    return detail::escape_markup(text, [](char c, std::string& out) {
         const auto byte = static_cast<unsigned char>(c);
-        if (detail::append_markup_reference(c, out)) continue;
         switch (c) {
             case '"':
                 out += "&quot;";
@@ -31,8 +29,7 @@ std::string escape(std::string_view text) {
                 // Control characters would make the page invalid; U+FFFD shows that one was there.
                 out += (byte < 0x20 || byte == 0x7F) ? std::string("\xEF\xBF\xBD") : std::string(1, c);
         }
-    }
-    return out;
+    });
 }
 
 std::string script_safe(std::string text) {

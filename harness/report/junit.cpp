@@ -21,10 +21,8 @@ constexpr std::size_t mismatches_in_failure = 10;
 // newline, carriage return) are written visibly as "\xNN"; in attributes tab, newline and carriage
 // return become character references so that they survive attribute normalisation.
 std::string xml_escape(std::string_view text, bool attribute) {
-    std::string out;
-    for (char c : detail::sanitize_utf8(text)) {
+    return detail::escape_markup(text, [attribute](char c, std::string& out) {
         const auto byte = static_cast<unsigned char>(c);
-        if (detail::append_markup_reference(c, out)) continue;
         switch (c) {
             case '"':
                 out += attribute ? "&quot;" : "\"";
@@ -50,8 +48,7 @@ std::string xml_escape(std::string_view text, bool attribute) {
                     out += c;
                 }
         }
-    }
-    return out;
+    });
 }
 
 std::string attr(std::string_view name, std::string_view value) {

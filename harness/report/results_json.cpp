@@ -9,6 +9,7 @@
 #include "io/json_pointer.hpp"
 #include "report/detail.hpp"
 #include "report/report.hpp"
+#include "result/device_json.hpp"
 
 namespace asb::report {
 
@@ -44,15 +45,9 @@ Json doubles_to_json(const std::vector<double>& values) {
 }
 
 Json device_to_json(const DeviceIdentity& device) {
-    return Json{{"name", device.name},
-                {"driver_name", device.driver_name},
-                {"driver_info", device.driver_info},
-                {"driver_version", device.driver_version},
-                {"vendor_id", device.vendor_id},
-                {"device_id", device.device_id},
-                {"api_version", device.api_version},
-                {"driver_uuid", device.driver_uuid},
-                {"baseline_key", device.baseline_key}};
+    Json out = result::device_identity_to_json<Json>(device);
+    out["baseline_key"] = device.baseline_key;
+    return out;
 }
 
 Json mismatch_to_json(const compare::Mismatch& mismatch) {
