@@ -1,5 +1,6 @@
 #include "scene/gltf_reader.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -259,9 +260,6 @@ Mesh load_gltf2(const Failure& fail, const std::filesystem::path& path, const st
                            : loader.LoadASCIIFromString(&model, &error, &warning, bytes.data(),
                                                         static_cast<unsigned>(bytes.size()), base_dir);
     if (!ok) fail(error.empty() ? std::string("cannot be parsed") : error);
-    for (const auto& extension : model.extensionsRequired)
-        if (extension == "KHR_draco_mesh_compression" || extension == "EXT_meshopt_compression")
-            fail("needs the unsupported extension " + extension);
 
     auto view_of = [&](int accessor_index, int expected_components) {
         if (accessor_index < 0 || static_cast<size_t>(accessor_index) >= model.accessors.size())
@@ -469,26 +467,54 @@ Mesh load_gltf1(const Failure& fail, const std::filesystem::path& path, const nl
     return mesh;
 }
 
+// The document of a .gltf file, or the JSON chunk of a .glb file (checked: magic, version 2).
+nlohmann::json gltf_document(const Failure& fail, const std::string& bytes, bool binary) {
+    std::string_view text = bytes;
+    if (binary) {
+        if (bytes.size() < 12 || bytes.compare(0, 4, "glTF") != 0)
+            fail("not a binary glTF file (no 'glTF' magic)");
+        uint32_t version = 0, chunk_length = 0, chunk_type = 0;
+        std::memcpy(&version, bytes.data() + 4, 4);
+        if (version != 2) fail("binary glTF version " + std::to_string(version) + " is not supported (2 is)");
+        if (bytes.size() < 20) fail("the file ends before its JSON chunk");
+        std::memcpy(&chunk_length, bytes.data() + 12, 4);
+        std::memcpy(&chunk_type, bytes.data() + 16, 4);
+        if (chunk_type != 0x4E4F534Au || chunk_length > bytes.size() - 20)
+            fail("the first chunk is not a JSON chunk within the file");
+        text = std::string_view(bytes).substr(20, chunk_length);
+    }
+    nlohmann::json document;
+    try {
+        document = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& error) {
+        fail(std::string("invalid JSON: ") + error.what());
+    }
+    if (!document.is_object()) fail("the document is not a JSON object");
+    return document;
+}
+
+// Compressed geometry (Draco, meshopt) is not decoded: such a file is refused by the extension's
+// name before tinygltf reads its (compressed, so to tinygltf invalid) buffer views.
+void refuse_compressed_geometry(const Failure& fail, const nlohmann::json& document) {
+    for (const char* list : {"extensionsRequired", "extensionsUsed"}) {
+        const auto found = document.find(list);
+        if (found == document.end() || !found->is_array()) continue;
+        for (const auto& extension : *found)
+            if (extension == "KHR_draco_mesh_compression" || extension == "EXT_meshopt_compression" ||
+                extension == "KHR_meshopt_compression")
+                fail("uses the unsupported extension " + extension.get<std::string>() + " (in " + list +
+                     "): compressed geometry is not decoded; store the file uncompressed");
+    }
+}
+
 }  // namespace
 
 Mesh load_gltf(const std::filesystem::path& path, const std::string& bytes, bool binary,
                const std::optional<std::string>& mesh_name, const std::string& pointer) {
     const Failure fail(pointer, path);
-    if (binary) {
-        if (bytes.size() < 12 || bytes.compare(0, 4, "glTF") != 0)
-            fail("not a binary glTF file (no 'glTF' magic)");
-        uint32_t version = 0;
-        std::memcpy(&version, bytes.data() + 4, 4);
-        if (version != 2) fail("binary glTF version " + std::to_string(version) + " is not supported (2 is)");
-        return load_gltf2(fail, path, bytes, true, mesh_name);
-    }
-    nlohmann::json document;
-    try {
-        document = nlohmann::json::parse(bytes);
-    } catch (const nlohmann::json::exception& error) {
-        fail(std::string("invalid JSON: ") + error.what());
-    }
-    if (!document.is_object()) fail("the document is not a JSON object");
+    const nlohmann::json document = gltf_document(fail, bytes, binary);
+    refuse_compressed_geometry(fail, document);
+    if (binary) return load_gltf2(fail, path, bytes, true, mesh_name);
     try {
         // glTF 1.0 files write the version as a string or a number, and key objects by id.
         std::string version = "2.0";
@@ -503,6 +529,22 @@ Mesh load_gltf(const std::filesystem::path& path, const std::string& bytes, bool
     } catch (const nlohmann::json::exception& error) {
         fail(std::string("unexpected content: ") + error.what());
     }
+}
+
+std::vector<std::string> gltf_mesh_names(const std::filesystem::path& path, const std::string& bytes, bool binary,
+                                         const std::string& pointer) {
+    const Failure fail(pointer, path);
+    const nlohmann::json document = gltf_document(fail, bytes, binary);
+    std::vector<std::string> names;
+    const auto meshes = document.find("meshes");
+    if (meshes == document.end()) return names;
+    // glTF 1.0 keys meshes by id (a mesh without a name is picked by its id), 2.0 lists them.
+    for (const auto& [id, mesh] : meshes->items()) {
+        if (!mesh.is_object()) continue;
+        std::string name = mesh.value("name", meshes->is_object() ? id : std::string());
+        if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(std::move(name));
+    }
+    return names;
 }
 
 }  // namespace asb::scene

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "scene/assimp_reader.hpp"
 #include "scene/gltf_reader.hpp"
 
 namespace asb::scene {
@@ -32,16 +33,21 @@ class MeshBuilder {
     Mesh mesh_;
 };
 
-Mesh load_obj(const std::filesystem::path& path, const std::optional<std::string>& mesh_name,
-              const std::string& pointer) {
+// Parses an OBJ file, polygons triangulated; throws SceneError at `pointer + "/path"`.
+void parse_obj(tinyobj::ObjReader& reader, const std::filesystem::path& path, const std::string& pointer) {
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.vertex_color = false;
     config.mtl_search_path = path.parent_path().string();
-    tinyobj::ObjReader reader;
     if (!reader.ParseFromFile(path.string(), config))
         throw SceneError{pointer + "/path",
                          "cannot parse OBJ file '" + path.string() + "': " + reader.Error()};
+}
+
+Mesh load_obj(const std::filesystem::path& path, const std::optional<std::string>& mesh_name,
+              const std::string& pointer) {
+    tinyobj::ObjReader reader;
+    parse_obj(reader, path, pointer);
     const auto& vertices = reader.GetAttrib().vertices;
     const size_t vertex_count = vertices.size() / 3;
     MeshBuilder builder(vertex_count);
@@ -76,6 +82,24 @@ Mesh load_obj(const std::filesystem::path& path, const std::optional<std::string
     return builder.take();
 }
 
+std::string lower_extension(const std::filesystem::path& path) {
+    std::string extension = path.extension().string();
+    std::transform(extension.begin(), extension.end(), extension.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return extension;
+}
+
+// Only a regular file of bounded size is read (a folder, a FIFO, /dev/zero or a symlink loop is
+// a mistake to report, never a file to wait on); absence is told apart, for optional meshes.
+void check_input(const std::filesystem::path& path, const std::string& pointer, bool optional) {
+    if (std::string why = io::input_file_problem(path); !why.empty()) {
+        if (io::is_absent(why))
+            throw SceneError{pointer + "/path", "mesh file '" + path.string() + "' does not exist", path.string(),
+                             optional};
+        throw SceneError{pointer + "/path", "mesh file '" + path.string() + "': " + why};
+    }
+}
+
 std::string read_file(const std::filesystem::path& path, const std::string& pointer) {
     std::string bytes;
     if (std::string why = io::read_input_file(path, bytes); !why.empty())
@@ -91,43 +115,54 @@ std::filesystem::path mesh_file_path(const model::MeshFile& file, const std::fil
 }
 
 bool is_mesh_file_format(const std::filesystem::path& path) {
-    std::string extension = path.extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return extension == ".obj" || extension == ".gltf" || extension == ".glb";
+    const std::string extension = lower_extension(path);
+    return extension == ".obj" || extension == ".gltf" || extension == ".glb" || assimp_reads(extension);
 }
 
 std::string mesh_file_formats() {
-    return ".obj (tinyobjloader), .gltf and .glb (tinygltf)";
+    return ".obj (tinyobjloader), .gltf and .glb (tinygltf), and through assimp every other format it reads "
+           "(.ply, .stl, .fbx, .dae, .3ds, ...)";
 }
 
 Mesh load_mesh_file(const std::filesystem::path& path, const std::optional<std::string>& mesh_name,
                     const std::string& pointer, bool optional) {
-    // Only a regular file of bounded size is read (a folder, a FIFO, /dev/zero or a symlink loop is
-    // a mistake to report, never a file to wait on); absence is told apart, for optional meshes.
-    if (std::string why = io::input_file_problem(path); !why.empty()) {
-        if (io::is_absent(why))
-            throw SceneError{pointer + "/path", "mesh file '" + path.string() + "' does not exist", path.string(),
-                             optional};
-        throw SceneError{pointer + "/path", "mesh file '" + path.string() + "': " + why};
-    }
-    std::string extension = path.extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    check_input(path, pointer, optional);
+    const std::string extension = lower_extension(path);
     Mesh mesh;
     if (extension == ".obj") {
         mesh = load_obj(path, mesh_name, pointer);
     } else if (extension == ".gltf" || extension == ".glb") {
         const std::string bytes = read_file(path, pointer);
         mesh = load_gltf(path, bytes, extension == ".glb", mesh_name, pointer);
+    } else if (assimp_reads(extension)) {
+        mesh = load_assimp(path, mesh_name, pointer);
     } else {
-        throw SceneError{pointer + "/path", "mesh file '" + path.string() +
-                                                "': unknown extension (expected .obj, .gltf or .glb)"};
+        throw SceneError{pointer + "/path", "mesh file '" + path.string() + "': unknown extension (expected " +
+                                                mesh_file_formats() + ")"};
     }
     if (mesh.indices.empty())
         throw SceneError{pointer + "/path", "mesh file '" + path.string() + "' has no triangles" +
                                                 (mesh_name ? " in '" + *mesh_name + "'" : std::string())};
     return mesh;
+}
+
+std::vector<std::string> mesh_file_part_names(const std::filesystem::path& path, const std::string& pointer) {
+    check_input(path, pointer, false);
+    const std::string extension = lower_extension(path);
+    if (extension == ".gltf" || extension == ".glb")
+        return gltf_mesh_names(path, read_file(path, pointer), extension == ".glb", pointer);
+    if (extension != ".obj") {
+        if (!assimp_reads(extension))
+            throw SceneError{pointer + "/path", "mesh file '" + path.string() + "': unknown extension (expected " +
+                                                    mesh_file_formats() + ")"};
+        return assimp_mesh_names(path, pointer);
+    }
+    tinyobj::ObjReader reader;
+    parse_obj(reader, path, pointer);
+    std::vector<std::string> names;
+    for (const auto& shape : reader.GetShapes())
+        if (std::find(names.begin(), names.end(), shape.name) == names.end()) names.push_back(shape.name);
+    return names;
 }
 
 }  // namespace asb::scene

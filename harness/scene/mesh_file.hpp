@@ -1,12 +1,17 @@
 // Triangle meshes from files: Wavefront OBJ (tinyobjloader, polygons triangulated), glTF 2.0
-// .gltf/.glb (tinygltf) and glTF 1.0 .gltf (read directly). glTF node transforms of the
-// default scene are baked into the positions; triangle strips and fans become lists; points and
-// lines are skipped. Vertices are renumbered in first-use order, so unused ones are dropped.
+// .gltf/.glb (tinygltf) and glTF 1.0 .gltf (read directly), and every other format Debian's assimp
+// reads (PLY, STL, FBX, DAE, 3DS, ...: scene/assimp_reader.hpp). OBJ and glTF: node transforms of
+// the default glTF scene are baked into the positions; triangle strips and fans become lists;
+// points and lines are skipped; vertices are renumbered in first-use order, so unused ones are
+// dropped. assimp: the importer's vertices and indices as it stores them (no welding, no
+// reordering, unused vertices kept), polygons triangulated, non-identity node transforms applied.
+// cases/README.md says the same for case authors.
 #pragma once
 
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "scene/generators.hpp"
 
@@ -25,5 +30,9 @@ std::filesystem::path mesh_file_path(const model::MeshFile& file, const std::fil
 // Whether load_mesh_file reads files of this name's extension, and the list of those it reads.
 bool is_mesh_file_format(const std::filesystem::path& path);
 std::string mesh_file_formats();
+
+// The names of the file's meshes (OBJ shapes, glTF meshes, assimp meshes), each once, in file
+// order; "" for a part without a name. Throws SceneError as load_mesh_file.
+std::vector<std::string> mesh_file_part_names(const std::filesystem::path& path, const std::string& pointer);
 
 }  // namespace asb::scene
