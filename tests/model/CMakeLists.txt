@@ -9,3 +9,9 @@ target_compile_definitions(test_model PRIVATE
   ASBENCH_CASES_DIR="${CMAKE_SOURCE_DIR}/cases"
   ASBENCH_MODEL_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(test_model PROPERTIES LABELS unit)
+
+# cases/schema.json against the loader with Debian's python3-jsonschema: the shipped cases, and
+# single-mistake mutants of a case that both must reject (or that only the loader can).
+add_test(NAME model.schema_mutants
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_schema_mutants.py $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR})
+set_tests_properties(model.schema_mutants PROPERTIES LABELS unit)

@@ -154,7 +154,94 @@ defs={
    "bary_abs":{"type":"number","minimum":0,"maximum":1},"strict":{"type":"boolean"}}),
 }
 defs.update(gen)
+
+# The loader's rules beyond the shapes above, every one JSON Schema can express, applied by path
+# into $defs ("def/properties/key") so that the definitions above stay one line a key and new keys
+# merge without touching this table. Plain keywords are set on the target; conditions (oneOf,
+# not, if/then) are appended to its allOf. The rules only the loader checks are listed in
+# cases/README.md ("Rules only the loader checks"); tests/model/test_schema_mutants.py holds the
+# schema and the loader to both lists.
+from itertools import combinations
+def contains(value): return {"contains":{"const":value}}
+def at_most_one(values):
+    return {"not":{"anyOf":[{"allOf":[contains(a),contains(b)]} for a,b in combinations(values,2)]}}
+def exactly_one_key(keys):
+    return {"oneOf":[{"required":[k]} for k in keys]}
+def needs_flag(key, when, flag):
+    return {"if":dict(when,required=[key]),"then":{"required":["build_flags"],"properties":{"build_flags":contains(flag)}}}
+def forbid_pair(key1, value1, key2, value2):
+    return {"not":{"required":[key1,key2],"properties":{key1:contains(value1),key2:contains(value2)}}}
+non_negative={"minimum":0,"not":{"enum":["nan","-inf"]}}
+defs=json.loads(json.dumps(defs))  # the definitions above share dicts (vec3s, ...): a rule changes one place
+conditions={"oneOf","anyOf","not","if"}
+# (name, bytes, component bytes) of each vertex format, as harness/model/load_tables.hpp; the first is the default.
+vertex_formats=[("r32g32b32_sfloat",12,4),("r32g32_sfloat",8,4),("r16g16b16a16_sfloat",8,2),
+                ("r16g16b16a16_snorm",8,2),("r16g16_sfloat",4,2),("r16g16_snorm",4,2)]
+def stride_fits(format_name, size, component, default):
+    given={"required":["vertex_format"],"properties":{"vertex_format":{"const":format_name}}}
+    when={"anyOf":[given,{"not":{"required":["vertex_format"]}}]} if default else given
+    return {"if":when,"then":{"properties":{"vertex_stride":{"anyOf":[{"const":0},{"minimum":size,"multipleOf":component}]}}}}
+rules=[
+ ("name",{"pattern":"^[A-Za-z0-9_.-]{1,128}$","minLength":1,"maxLength":128}),
+ ("case/properties/tags",{"uniqueItems":True}),
+ ("case/properties/include/items",{"minLength":1}),
+ ("include_file/properties/include/items",{"minLength":1}),
+ ("mesh/properties/path",{"minLength":1}),
+ ("triangle_geometry",exactly_one_key(["positions","generator","mesh"])),
+ ("triangle_geometry/properties/vertex_stride",{"multipleOf":2}),
+]+[("triangle_geometry",stride_fits(n,b,c,i==0)) for i,(n,b,c) in enumerate(vertex_formats)]+[
+ ("triangle_geometry/properties/positions/items",
+  {"if":{"prefixItems":[{"not":{"const":"nan"}}]},"then":{"prefixItems":[{},{"not":{"const":"nan"}},{"not":{"const":"nan"}}]}}),
+ ("triangle_range/properties/transform_offset",{"multipleOf":16}),
+ ("aabb_geometry",exactly_one_key(["boxes","generator"])),
+ ("aabb_geometry/properties/stride",{"multipleOf":8}),
+ ("blas/properties/build_flags",at_most_one(["prefer_fast_trace","prefer_fast_build"])),
+ ("tlas/properties/build_flags",at_most_one(["prefer_fast_trace","prefer_fast_build"])),
+ ("blas",needs_flag("compact",{"properties":{"compact":{"const":True}}},"allow_compaction")),
+ ("blas",needs_flag("updates",{"properties":{"updates":{"minItems":1}}},"allow_update")),
+ ("tlas",needs_flag("frames_as_update",{"properties":{"frames_as_update":{"const":True}}},"allow_update")),
+ ("instance/properties/flags",at_most_one(["force_opaque","force_no_opaque"])),
+ ("instance_generator/properties/flags",at_most_one(["force_opaque","force_no_opaque"])),
+ ("geometry_update",exactly_one_key(["positions","deform"])),
+ ("ray_batch",exactly_one_key(["rays","generator"])),
+ ("ray_batch/properties/flags",at_most_one(["opaque","no_opaque","cull_opaque","cull_no_opaque"])),
+ ("ray_batch/properties/flags",at_most_one(["skip_triangles","skip_aabbs"])),
+ ("ray_batch/properties/flags",at_most_one(["skip_triangles","cull_back_facing_triangles","cull_front_facing_triangles"])),
+ ("ray_batch",forbid_pair("flags","skip_triangles","pipeline_flags","skip_aabbs")),
+ ("ray_batch",forbid_pair("flags","skip_aabbs","pipeline_flags","skip_triangles")),
+ ("ray_batch/properties/tmin",non_negative),
+ ("ray_batch/properties/tmax",non_negative),
+ ("ray/properties/tmin",non_negative),
+ ("ray/properties/tmax",non_negative),
+ ("ray/properties/origin",{"not":{"contains":{"type":"string"}}}),
+ ("ray/properties/direction",{"not":{"anyOf":[{"items":{"const":0}},{"contains":{"type":"string"}}]}}),
+ ("hit_group",{"if":{"required":["any_hit_action"]},"then":{"required":["any_hit"],"properties":{"any_hit":{"const":True}}}}),
+ ("check/properties/probes",{"minItems":1}),
+ ("check/properties/apis",{"minItems":1}),
+]
+for path, extra in rules:
+    target=defs
+    for part in path.split('/'): target=target[part]
+    for key, value in extra.items():
+        if key in conditions or key in ("then","else"):
+            continue
+        assert key not in target, path+": "+key+" is set twice"
+        target[key]=value
+    condition={k:v for k,v in extra.items() if k in conditions or k in ("then","else")}
+    if condition:
+        target.setdefault("allOf",[]).append(condition)
+
+# A geometry is AABBs when it says so ("type": "aabbs") or has "boxes", else triangles; an instance
+# entry with "generator" is an instance generator, else an instance; a file with
+# a key only cases have is a case, else it may be an included file. Deciding by a property first,
+# instead of an anyOf of the alternatives, makes a validator report a mistake where it is.
+defs["instance_entry"]={"if":{"required":["generator"]},"then":ref("instance_generator"),"else":ref("instance")}
+defs["geometry"]={"if":{"anyOf":[{"required":["type"],"properties":{"type":{"const":"aabbs"}}},{"required":["boxes"]}]},
+                  "then":ref("aabb_geometry"),"else":ref("triangle_geometry")}
+include_keys=set(defs["include_file"]["properties"])
+case_only=[k for k in defs["case"]["properties"] if k not in include_keys]
 schema={"$schema":"https://json-schema.org/draft/2020-12/schema","$id":"https://asbench.invalid/cases/schema.json",
  "title":"asbench case","description":"An asbench case file (see cases/README.md). Files named by \"include\" follow $defs/include_file.",
- "anyOf":[ref("case"),ref("include_file")],"$defs":defs}
+ "if":{"anyOf":[{"required":[k]} for k in case_only]},"then":ref("case"),
+ "else":{"anyOf":[ref("case"),ref("include_file")]},"$defs":defs}
 open(os.path.join(root, 'cases/schema.json'),'w').write(json.dumps(schema,indent=2)+"\n")
