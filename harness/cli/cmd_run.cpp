@@ -146,12 +146,17 @@ std::string command_line(const RunArgs& a) {
 int cmd_run(const RunArgs& a) {
     std::vector<std::string> errors;
     Selected selection = select_cases({a.cases, a.tier, a.filters, a.shard}, errors, true);
-    LoadedCases& selected = selection.cases;
     if (!errors.empty()) {
         for (const auto& e : errors) std::fprintf(stderr, "%s\n", e.c_str());
         std::fprintf(stderr, "asbench: %zu error(s); nothing was run\n", errors.size());
         return exit_input;
     }
+    return run_selected(a, selection, command_line(a), nullptr);
+}
+
+int run_selected(const RunArgs& a, const Selected& selection, const std::string& command_line,
+                 result::RunResult* finished) {
+    const LoadedCases& selected = selection.cases;
     const fs::path spirv = spirv_dir(a.spirv_dir), cache = cache_dir(a.cache_dir);
     std::error_code error;
     if (!fs::is_directory(spirv, error)) {
@@ -206,7 +211,7 @@ int cmd_run(const RunArgs& a) {
     run.asbench_version = ASBENCH_VERSION;
     run.asbench_commit = build_commit();
     run.shard = selection.shard;
-    run.command_line = command_line(a);
+    run.command_line = command_line;
     std::optional<report::RunFolder> folder;
     try {
         folder = report::RunFolder::open(a.reports_dir.empty() ? fs::path("reports") : fs::path(a.reports_dir), run);
@@ -274,6 +279,7 @@ int cmd_run(const RunArgs& a) {
     }
     progress.finish(run, written);
     print_changes(run, verbosity == report::Verbosity::verbose);
+    if (finished) *finished = run;
     return result::fails_run(run) ? exit_failed : exit_ok;
 }
 

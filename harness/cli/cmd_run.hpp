@@ -33,6 +33,25 @@ struct RunArgs {
 };
 int cmd_run(const RunArgs& args);
 
+// The part of cmd_run after the selection: runs `selection` (which outlives the call) into a new
+// run folder under the options of `args` (its cases, tier, filters and shard are not read),
+// recording `command_line` in results.json; the finished run is copied to `finished` where given.
+// Returns cmd_run's exit code.
+int run_selected(const RunArgs& args, const Selected& selection, const std::string& command_line,
+                 result::RunResult* finished);
+
+// asbench measure: build (and optionally trace) mesh files under each build preference, through
+// ordinary cases run by run_selected, and print their sizes and timings (cmd_measure.cpp).
+struct MeasureArgs {
+    RunArgs run;  // device, reports, baseline, timing and isolation options
+    std::vector<std::string> meshes;
+    std::vector<std::string> preferences;  // each build flag names joined by '+'; empty: the default five
+    std::string trace;                     // "WIDTHxHEIGHT": a camera batch framed on the mesh; empty: none
+    std::string emit_case;                 // file (one case) or folder (several) to write the cases to
+    std::string parts = "one-blas";        // or "blas-per-part"
+};
+int cmd_measure(const MeasureArgs& args);
+
 struct CompareArgs {
     std::vector<std::string> cases;
     std::string tier = "quick";

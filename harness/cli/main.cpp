@@ -1,4 +1,4 @@
-// asbench: the command line. Subcommands devices, validate, run, report, baseline, merge, curve;
+// asbench: the command line. Subcommands devices, validate, run, measure, report, baseline, merge, curve;
 // each is a function of its own file (cmd_*.cpp), this file only wires them to CLI11.
 // Exit codes: 0 all passed; 1 a case failed or regressed, or the run is incomplete; 2 usage or
 // input error; 3 device or environment error.
@@ -28,35 +28,40 @@ CLI::Validator finite_range(double low, double high) {
         "NUMBER in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
 }
 
+// The options run and measure share: the device, the run folder, the caches and the timing.
+void add_device_and_timing_options(CLI::App& app, RunArgs& ra) {
+    app.add_option("--device", ra.device, "device index or name substring (default: lavapipe when present)");
+    app.add_flag("--validate", ra.validate, "run under VK_LAYER_KHRONOS_validation; every message fails its case");
+    app.add_flag("--force-baseline", ra.force_baseline, "compare with a baseline of another device or driver");
+    app.add_option("--reports", ra.reports_dir, "reports folder (default: reports)");
+    app.add_option("--cache-dir", ra.cache_dir, "reference-result and pipeline cache (default: .cache/asbench)");
+    app.add_option("--spirv-dir", ra.spirv_dir, "compiled probes");
+    app.add_option("--target-error", ra.target_error, "relative error of the median to reach per timing")
+        ->check(finite_range(1e-5, 1.0))
+        ->capture_default_str();
+    app.add_option("--time-budget", ra.time_budget, "seconds per timed metric")
+        ->check(finite_range(0.0, 3600.0))
+        ->capture_default_str();
+    app.add_flag("-q,--quiet", ra.quiet, "only what did not pass, or warned");
+    app.add_flag("--no-isolation", ra.no_isolation,
+                 "run every case in this process (for debugging: gdb; a crash or hang stops the run)");
+}
+
 void add_run_options(CLI::App& run, RunArgs& ra) {
     run.add_option("cases", ra.cases, "case files or folders (default: the cases folder); a file named runs whatever its tier");
     run.add_option("--tier", ra.tier, "quick, full, stress, perf or all")
         ->check(CLI::IsMember({"quick", "full", "stress", "perf", "all"}))
         ->capture_default_str();
     run.add_option("--filter", ra.filters, "run only cases whose name matches this glob (repeatable)");
-    run.add_option("--device", ra.device, "device index or name substring (default: lavapipe when present)");
-    run.add_flag("--validate", ra.validate, "run under VK_LAYER_KHRONOS_validation; every message fails its case");
+    add_device_and_timing_options(run, ra);
     run.add_option("--baseline", ra.baseline, "baseline file (default: baselines/<device>-<driver>.json if present)");
     run.add_flag("--no-baseline", ra.no_baseline, "do not compare with a baseline");
-    run.add_flag("--force-baseline", ra.force_baseline, "compare with a baseline of another device or driver");
-    run.add_option("--reports", ra.reports_dir, "reports folder (default: reports)");
     run.add_option("--baselines", ra.baselines_dir, "baselines folder");
-    run.add_option("--cache-dir", ra.cache_dir, "reference-result and pipeline cache (default: .cache/asbench)");
-    run.add_option("--spirv-dir", ra.spirv_dir, "compiled probes");
-    run.add_option("--target-error", ra.target_error, "relative error of the median to reach per timing")
-        ->check(finite_range(1e-5, 1.0))
-        ->capture_default_str();
-    run.add_option("--time-budget", ra.time_budget, "seconds per timed metric")
-        ->check(finite_range(0.0, 3600.0))
-        ->capture_default_str();
     run.add_flag("--strict", ra.strict, "SHOULD rules (watertightness) fail instead of warn");
     run.add_flag("--require-all", ra.require_all,
                  "an optional input that is absent (a mesh another package installs) fails its case instead of skipping it");
-    run.add_flag("-q,--quiet", ra.quiet, "only what did not pass, or warned");
     run.add_flag("-v,--verbose", ra.verbose, "every change against the baseline");
     run.add_option("--shard", ra.shard, "run shard K of N (K/N, 0-based) of the selected cases");
-    run.add_flag("--no-isolation", ra.no_isolation,
-                 "run every case in this process (for debugging: gdb; a crash or hang stops the run)");
     run.add_option("--memory-limit-mib", ra.memory_limit_mib,
                    "skip a case whose estimated device and host memory together exceed this (default: the device's "
                    "heap and the host's available memory)")
@@ -64,6 +69,24 @@ void add_run_options(CLI::App& run, RunArgs& ra) {
     run.add_option("--case-timeout", ra.case_timeout,
                    "seconds a case's worker may run before it is killed (default: scaled to the case)")
         ->check(finite_range(0.1, 1e6));
+}
+
+void add_measure_options(CLI::App& measure, MeasureArgs& ma) {
+    RunArgs& ra = ma.run;
+    measure.add_option("meshes", ma.meshes, "mesh files (OBJ, glTF, and what assimp reads: PLY, STL, FBX, DAE, ...)")
+        ->required();
+    measure.add_option("--build-flags", ma.preferences,
+                       "build preferences, each build flag names joined by '+' (repeatable; default: prefer_fast_trace, "
+                       "prefer_fast_trace+allow_compaction, prefer_fast_build, prefer_fast_build+allow_compaction, "
+                       "low_memory); allow_compaction also compacts");
+    measure.add_option("--trace", ma.trace, "WIDTHxHEIGHT: also time a camera batch framed on the mesh's bounds");
+    measure.add_option("--emit-case", ma.emit_case,
+                       "write the equivalent case file: this file for one case, else a folder of them");
+    measure.add_option("--parts", ma.parts, "a mesh of several parts as one BLAS of one geometry per part, or one BLAS per part")
+        ->check(CLI::IsMember({"one-blas", "blas-per-part"}))
+        ->capture_default_str();
+    measure.add_option("--baseline", ra.baseline, "compare with this baseline (default: none)");
+    add_device_and_timing_options(measure, ra);
 }
 
 }  // namespace
@@ -83,6 +106,11 @@ int main(int argc, char** argv) {
     RunArgs ra;
     auto* run = app.add_subcommand("run", "Run cases on a device and write a report");
     add_run_options(*run, ra);
+
+    MeasureArgs ma;
+    auto* measure = app.add_subcommand(
+        "measure", "Build mesh files under each build preference: sizes, bytes per triangle, compaction, timings");
+    add_measure_options(*measure, ma);
 
     std::vector<std::string> report_inputs;
     std::string report_out = "report.html";
@@ -189,6 +217,7 @@ int main(int argc, char** argv) {
         if (*devices) return cmd_devices();
         if (*validate) return cmd_validate(validate_files);
         if (*run) return cmd_run(ra);
+        if (*measure) return cmd_measure(ma);
         if (*compare) return cmd_compare(ca);
         if (*rep) return cmd_report(report_inputs, report_out);
         if (*merge) return cmd_merge(merge_inputs, merge_reports);

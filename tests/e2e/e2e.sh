@@ -9,7 +9,64 @@ timed_case() {
   printf '{"name": "ab", "tier": "perf", "tags": ["perf", "order.as_generated"], "geometries": [{"name": "grid", "generator": {"kind": "grid", "nx": 40, "ny": 40}}], "blases": [{"name": "grid", "geometries": ["grid"]}], "ray_batches": [{"name": "rays", "generator": {"kind": "ortho_grid", "width": 256, "height": 256}}], "check": {"timed": ["blas_build", "trace"], "reference_sample": 1024}}\n' >"$1"
 }
 
+# small_ply FILE: six vertices (one unused, one repeated) and a triangle and a quad, as PLY.
+small_ply() {
+  printf 'ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\nproperty float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.1 0.2 0.3\n1 0 0\n3 0 5 3\n4 0 1 2 3\n' >"$1"
+}
+
 case "$name" in
+  measure_mesh_table)
+    # Two build preferences of a PLY mesh through assimp, traced: the table, a normal run folder,
+    # and emitted cases that the loader accepts and that run again as they are.
+    small_ply "$work/quad.ply"
+    run measure "$work/quad.ply" --build-flags prefer_fast_trace+allow_compaction --build-flags low_memory \
+      --trace 16x16 --time-budget 0.05 --reports "$work/r" --cache-dir "$work/c" --emit-case "$work/emitted"
+    [ "$rc" -eq 0 ] || fail "measure exited $rc: $out"
+    grep -q '| mesh | build flags | BLAS | triangles | size (B) |' <<<"$out" || fail "no table: $out"
+    grep -qE '^\| quad.ply \| prefer_fast_trace\+allow_compaction \| mesh \| 3 \| [0-9]+ \| [0-9]+ \| [0-9.]+ \| [0-9]+ \| [0-9.]+ \| [0-9.]+ \[' <<<"$out" ||
+      fail "no compacted row with sizes and a build interval: $out"
+    grep -qE '^\| quad.ply \| low_memory \| mesh \| 3 \| .*\| - \| - \| [0-9.]+ \[.*\| - \| [0-9.]+ \[' <<<"$out" ||
+      fail "no low_memory row with a build and a trace interval: $out"
+    results="$work/r/latest/results.json"
+    [ -f "$results" ] || fail "no $results"
+    grep -q '"name": "measure.quad.low_memory"' "$results" || fail "the measured case is not in results.json"
+    grep -q '"compact:mesh"' "$results" || fail "the compaction copy was not timed"
+    [ -f "$work/r/latest/report.html" ] || fail "no report.html"
+    [ "$(ls "$work/emitted" | wc -l)" -eq 2 ] || fail "not two emitted cases: $(ls "$work/emitted")"
+    run validate "$work/emitted"
+    [ "$rc" -eq 0 ] || fail "the loader rejects an emitted case: $out"
+    run run "$work/emitted/measure.quad.low_memory.json" --no-baseline --time-budget 0.05 --reports "$work/r2" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "an emitted case does not run: $out"
+    ;;
+  measure_bad_input)
+    small_ply "$work/quad.ply"
+    run measure "$work/missing.ply" --reports "$work/r"
+    [ "$rc" -eq 2 ] || fail "a missing mesh must exit 2, got $rc: $out"
+    grep -q "missing.ply' does not exist" <<<"$out" || fail "the message does not name the mesh: $out"
+    run measure "$work/quad.ply" --build-flags prefer_fast_trace+prefer_fast_build --reports "$work/r"
+    [ "$rc" -eq 2 ] || fail "conflicting build flags must exit 2, got $rc: $out"
+    grep -q 'must not be used together' <<<"$out" || fail "the conflict is not named: $out"
+    run measure "$work/quad.ply" --build-flags prefer_fast_trac --reports "$work/r"
+    [ "$rc" -eq 2 ] || fail "an unknown build flag must exit 2, got $rc: $out"
+    grep -q 'prefer_fast_trac' <<<"$out" || fail "the unknown flag is not named: $out"
+    run measure "$work/quad.ply" --trace 0x16 --reports "$work/r"
+    [ "$rc" -eq 2 ] || fail "a bad --trace must exit 2, got $rc: $out"
+    [ ! -e "$work/r" ] || fail "a report was written for bad input"
+    ;;
+  bare_case_name_missing_mesh)
+    # A case named by its bare file name (no folder) whose mesh is absent: the mesh is named.
+    printf '{"name": "bare", "geometries": [{"name": "m", "mesh": {"path": "absent.ply"}}], "blases": [{"name": "m", "geometries": ["m"]}]}\n' >"$work/bare.json"
+    out=$(cd "$work" && "$asbench" validate bare.json 2>&1)
+    rc=$?
+    [ "$rc" -eq 2 ] || fail "validate must exit 2, got $rc: $out"
+    grep -q "absent.ply" <<<"$out" || fail "validate does not name the mesh: $out"
+    grep -q "absolute" <<<"$out" && fail "validate fails on the path itself: $out"
+    out=$(cd "$work" && "$asbench" run bare.json --no-baseline --reports "$work/r" --cache-dir "$work/c" 2>&1)
+    rc=$?
+    [ "$rc" -eq 1 ] || fail "run must fail the case (exit 1), got $rc: $out"
+    grep -q "absent.ply' does not exist" "$work/r/latest/results.json" || fail "the reason does not name the mesh: $out"
+    grep -q "absolute" "$work/r/latest/results.json" && fail "the case fails on the path itself: $out"
+    ;;
   devices)
     run devices
     [ "$rc" -eq 0 ] || fail "devices exited $rc: $out"
