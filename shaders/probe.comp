@@ -9,7 +9,10 @@
 //     according to the action of the hit group the SBT formula selects (R5.6), from the
 //     hit-group table below; counted and logged like any-hit invocations;
 //   - intersection: an AABB candidate computes the procedural shape of shaders/procedural.glsl
-//     and generates the hit when it lies in [tmin, committed t];
+//     and generates the hit when it lies in [tmin, committed t]; custom report geometry issues its
+//     reports in order as probe.rint does: each in [tmin, current t] is a hit (any-hit's part,
+//     then generated at its t), and one that terminates, or any with TerminateOnFirstHit, ends
+//     the primitive's reports;
 //   - closest-hit / miss: the committed result is written unless the ray flags skip the
 //     closest hit or the hit group has none, exactly when those shaders would have run.
 // Pipeline skip flags have no ray-query equivalent; batches with them are traced through
@@ -49,6 +52,49 @@ uint hitGroupOf(rayQueryEXT q, bool committed) {
     return instanceOffset + geometry * (trace.sbtRecordStride & 0xFu) + (trace.sbtRecordOffset & 0xFu);
 }
 
+uint committedKind = 0u;
+vec2 committedAttributes = vec2(0.0);
+
+// A custom report primitive (shape 2, aabb_table.glsl): the intersection and any-hit shaders'
+// parts for each of its reports, in order.
+void issueReports(rayQueryEXT q, uint index, uint list, uint groupWord, float current) {
+    uint instance = uint(rayQueryGetIntersectionInstanceIdEXT(q, false));
+    uint geometry = uint(rayQueryGetIntersectionGeometryIndexEXT(q, false));
+    uint primitive = uint(rayQueryGetIntersectionPrimitiveIndexEXT(q, false));
+    uint count = aabbWords[list];
+#if PROBE_LOG
+    appendLog(LOG_KIND_INTERSECTION, geometry, instance, primitive, count > 0u ? uintBitsToFloat(aabbWords[list + 1u]) : -1.0);
+#endif
+    bool anyHit = !rayQueryGetIntersectionCandidateAABBOpaqueEXT(q) && (groupWord & 2u) != 0u;
+    float tmin = rayQueryGetRayTMinEXT(q);
+    for (uint i = 0u; i < count; ++i) {
+        uint w = list + 1u + 3u * i;
+        float t = uintBitsToFloat(aabbWords[w]);
+        uint code = aabbWords[w + 2u];
+        if (!(t >= tmin && t <= current)) continue;  // outside the interval: not a hit
+        uint action = 0u;
+        if (anyHit) {
+            atomicAdd(hits[index].anyHitInvocations, 1u);
+            hits[index].lastAnyHitPrimitive = primitive;
+#if PROBE_LOG
+            appendLog(LOG_KIND_ANY_HIT, geometry, instance, primitive, t);
+#endif
+            action = code != 0u ? code - 1u : groupWord >> 8;
+            if (action == 3u) action = (primitive & 1u) == 0u ? 1u : 0u;
+        }
+        if (action == 1u) continue;  // ignored
+        rayQueryGenerateIntersectionEXT(q, t);
+        committedKind = aabbWords[w + 1u];
+        committedAttributes = vec2(float(i), float(8u + code));
+        current = t;
+        if (action == 2u) {
+            rayQueryTerminateEXT(q);
+            return;
+        }
+        if ((trace.rayFlags & gl_RayFlagsTerminateOnFirstHitEXT) != 0u) return;
+    }
+}
+
 void main() {
     uint index = gl_GlobalInvocationID.x;
     if (index >= trace.rayCount) return;
@@ -56,8 +102,6 @@ void main() {
     rayQueryEXT q;
     rayQueryInitializeEXT(q, tlas, trace.rayFlags, trace.cullMask, ray.originTmin.xyz, ray.originTmin.w,
                           ray.directionTmax.xyz, ray.directionTmax.w);
-    uint committedKind = 0u;
-    vec2 committedAttributes = vec2(0.0);
     while (rayQueryProceedEXT(q)) {
         uint instance = uint(rayQueryGetIntersectionInstanceIdEXT(q, false));
         uint geometry = uint(rayQueryGetIntersectionGeometryIndexEXT(q, false));
@@ -82,10 +126,14 @@ void main() {
         } else {
             // The intersection shader's part, then any-hit's for a non-opaque AABB.
             atomicAdd(hits[index].intersectionInvocations, 1u);
-            TableBox box = tableBox(instance, geometry, primitive);
             float committedT = rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT
                                    ? ray.directionTmax.w
                                    : rayQueryGetIntersectionTEXT(q, true);
+            if (tableShape(instance, geometry) == SHAPE_REPORTS) {
+                issueReports(q, index, tableReportList(instance, geometry, primitive), groupWord, committedT);
+                continue;
+            }
+            TableBox box = tableBox(instance, geometry, primitive);
             ProceduralHit h = intersectProcedural(box.shape, box.lo, box.hi,
                                                   rayQueryGetIntersectionObjectRayOriginEXT(q, false),
                                                   rayQueryGetIntersectionObjectRayDirectionEXT(q, false),

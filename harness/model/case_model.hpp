@@ -10,6 +10,8 @@
 #include <variant>
 #include <vector>
 
+#include "model/expectation.hpp"
+
 namespace asb::model {
 
 enum class Tier { quick, full, stress, perf };
@@ -133,18 +135,40 @@ struct TriangleGeometry {
 };
 
 // The procedural shape that the intersection probe reports inside each AABB; the reference
-// computes the same shape.
-enum class AabbShape { box, sphere };
+// computes the same shape. `reports`: no shape, the case's own list of reports per primitive.
+enum class AabbShape { box, sphere, reports };
 
 struct Aabb {
     std::array<float, 6> min_max;  // minX minY minZ maxX maxY maxZ; minX may be NaN (inactive)
 
     bool operator==(const Aabb&) const = default;
 };
+// Any-hit behaviour of a hit group, deterministic so the reference can follow it.
+enum class AnyHitAction {
+    accept,                  // record and accept
+    ignore,                  // ignoreIntersectionEXT
+    terminate,               // terminateRayEXT
+    ignore_even_primitives,  // ignore when gl_PrimitiveID is even, accept otherwise
+};
+
+// What an AabbShape::reports intersection shader does with one report, in order: it calls
+// reportIntersectionEXT(t, hit_kind); the hit group's any-hit (when it runs) then does
+// after_any_hit, or the hit group's action when empty (accept, ignore or terminate only).
+struct ProceduralReport {
+    float t = 0;
+    uint32_t hit_kind = 0;  // 0..255 (254 and 255 are what triangles report, but any may be reported)
+    std::optional<AnyHitAction> after_any_hit;
+
+    bool operator==(const ProceduralReport&) const = default;
+};
+
 struct AabbGeometry {
     std::variant<std::vector<Aabb>, GeneratorCall> source;
     AabbShape shape = AabbShape::box;
     uint32_t stride = 24;  // bytes between VkAabbPositionsKHR, a multiple of 8, >= 24
+    // AabbShape::reports: the reports of each primitive, in primitive order, or one list that
+    // every primitive issues.
+    std::vector<std::vector<ProceduralReport>> reports;
 
     bool operator==(const AabbGeometry&) const = default;
 };
@@ -248,16 +272,9 @@ struct RayBatch {
     uint32_t sbt_stride = 1;
     uint32_t miss_index = 0;
     uint32_t pipeline_flags = 0;  // pipeline_flag bits of the pipeline this batch is traced with
+    BatchExpectations expect;     // stated expectations (model/expectation.hpp)
 
     bool operator==(const RayBatch&) const = default;
-};
-
-// Any-hit behaviour of a hit group, deterministic so the reference can follow it.
-enum class AnyHitAction {
-    accept,                  // record and accept
-    ignore,                  // ignoreIntersectionEXT
-    terminate,               // terminateRayEXT
-    ignore_even_primitives,  // ignore when gl_PrimitiveID is even, accept otherwise
 };
 
 struct HitGroup {

@@ -246,6 +246,10 @@ bool read_aabb_geometry(const Value& v, Geometry& g) {
         else
             ok = false;
     }
+    if (v.has("reports")) {
+        if (!v.has("shape")) a.shape = AabbShape::reports;
+        if (!read_reports(v["reports"], a)) ok = false;
+    }
     if (v.has("range") && !read_range(v["range"], true, g.range)) ok = false;
     g.data = std::move(a);
     return ok;
@@ -296,6 +300,7 @@ void check_aabb_geometry(const Origin& o, const AabbGeometry& a, const RangeInfo
                "primitive_offset of AABB geometry must be a multiple of 8, found " +
                    std::to_string(r.primitive_offset));
     if (const auto* boxes = std::get_if<std::vector<Aabb>>(&a.source)) check_boxes(o, a, *boxes, r);
+    check_reports(o, a);
 }
 
 // Stride, offsets and transform; false when the layout is too wrong to check the data's extent.

@@ -45,7 +45,8 @@ inline constexpr NamedValue order_names[] = {
     {"spatially_sorted", static_cast<uint32_t>(PrimitiveOrder::spatially_sorted)},
     {"shuffled", static_cast<uint32_t>(PrimitiveOrder::shuffled)}};
 inline constexpr NamedValue shape_names[] = {{"box", static_cast<uint32_t>(AabbShape::box)},
-                                             {"sphere", static_cast<uint32_t>(AabbShape::sphere)}};
+                                             {"sphere", static_cast<uint32_t>(AabbShape::sphere)},
+                                             {"reports", static_cast<uint32_t>(AabbShape::reports)}};
 inline constexpr NamedValue geometry_flag_names[] = {
     {"opaque", geometry_flag::opaque}, {"no_duplicate_any_hit", geometry_flag::no_duplicate_any_hit}};
 inline constexpr NamedValue build_flag_names[] = {{"allow_update", build_flag::allow_update},

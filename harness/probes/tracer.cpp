@@ -25,6 +25,37 @@ const vk::ShaderModule& SpirvLibrary::module(vk::Device& device, const std::stri
     return *modules_.emplace(name, std::move(m)).first->second;
 }
 
+namespace {
+
+// AabbShape::reports (aabb_table.glsl): a directory of one word per primitive, the word where its
+// list starts: its count, then per report its t (bits), hit kind and after-any-hit code (0: the
+// hit group's action, 1 accept, 2 ignore, 3 terminate).
+void append_report_lists(const scene::Geometry& geom, std::vector<uint32_t>& words) {
+    const auto& lists = geom.aabbs.reports;
+    const size_t directory = words.size();
+    words.resize(words.size() + geom.primitive_count, 0);
+    std::vector<uint32_t> list_at;
+    for (const auto& list : lists) {
+        list_at.push_back(static_cast<uint32_t>(words.size()));
+        words.push_back(static_cast<uint32_t>(list.size()));
+        for (const auto& r : list) {
+            uint32_t t_bits;
+            std::memcpy(&t_bits, &r.t, sizeof t_bits);
+            words.push_back(t_bits);
+            words.push_back(r.hit_kind);
+            words.push_back(r.after_any_hit ? 1 + any_hit_action_code(*r.after_any_hit) : 0u);
+        }
+    }
+    if (list_at.empty()) {  // no lists: every primitive reports nothing
+        list_at.push_back(static_cast<uint32_t>(words.size()));
+        words.push_back(0);
+    }
+    for (uint32_t p = 0; p < geom.primitive_count; ++p)
+        words[directory + p] = list_at.size() == 1 ? list_at[0] : list_at[std::min<size_t>(p, list_at.size() - 1)];
+}
+
+}  // namespace
+
 std::vector<uint32_t> aabb_table_words(const std::vector<const scene::BlasState*>& blas_states,
                                        const std::vector<scene::Instance>& instances) {
     std::vector<uint32_t> words(std::max<size_t>(instances.size(), 1), 0);
@@ -40,6 +71,10 @@ std::vector<uint32_t> aabb_table_words(const std::vector<const scene::BlasState*
             words[table + 2 * g] = static_cast<uint32_t>(words.size());
             words[table + 2 * g + 1] = geom.is_triangles ? 0u : static_cast<uint32_t>(geom.aabbs.shape);
             if (geom.is_triangles) continue;
+            if (geom.aabbs.shape == model::AabbShape::reports) {
+                append_report_lists(geom, words);
+                continue;
+            }
             for (uint32_t p = 0; p < geom.primitive_count; ++p) {
                 size_t at = geom.primitive_offset + static_cast<size_t>(p) * geom.aabbs.stride;
                 uint32_t box[6];

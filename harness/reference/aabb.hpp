@@ -85,6 +85,7 @@ inline std::optional<Candidate> aabb_candidate(const PrimitiveRay& r, const Aabb
         c.dropped = DropReason::no_intersection_shader;
         return std::nullopt;
     }
+    if (shape == model::AabbShape::reports) return std::nullopt;  // candidates.cpp adds its reports
     if (shape == model::AabbShape::box) {
         box_report(r, touch, box, c);
         return std::nullopt;

@@ -48,6 +48,32 @@ AnyHitBehaviour any_hit_of(const model::HitGroup& hg, bool opaque, uint32_t j) {
     return AnyHitBehaviour::not_run;
 }
 
+// A custom report's any-hit behaviour: its after_any_hit, else the hit group's; none where the
+// hit group's any-hit does not run.
+AnyHitBehaviour report_any_hit(AnyHitBehaviour group, const model::ProceduralReport& report) {
+    if (group == AnyHitBehaviour::not_run || !report.after_any_hit) return group;
+    switch (*report.after_any_hit) {
+        case model::AnyHitAction::ignore:
+            return AnyHitBehaviour::ignore;
+        case model::AnyHitAction::terminate:
+            return AnyHitBehaviour::terminate;
+        default:
+            return AnyHitBehaviour::accept;
+    }
+}
+
+uint32_t report_code(const model::ProceduralReport& report) {
+    if (!report.after_any_hit) return 0;
+    switch (*report.after_any_hit) {
+        case model::AnyHitAction::ignore:
+            return 2;
+        case model::AnyHitAction::terminate:
+            return 3;
+        default:
+            return 1;
+    }
+}
+
 // A candidate with the fields that do not depend on its kind yet, its hit group (nullptr: past
 // the table) and its opacity.
 struct Started {
@@ -120,6 +146,54 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
         cands.push_back(c);
         edge_info.push_back(near_info);
     };
+    // A custom report primitive (reference.hpp, "reports"): one candidate per report that may be a
+    // hit, in order, until one ends the intersection shader; the first carries the intersection
+    // obligation, and with no report that may be a hit that obligation alone is listed.
+    auto add_reports = [&](Started& s, const std::vector<model::ProceduralReport>& list, uint32_t j) {
+        const Candidate base = s.c;
+        const bool culled = opacity_culled(flags, s.opaque);
+        const AnyHitBehaviour group = any_hit_of(*s.hg, s.opaque, j);
+        double current = ray.tmax0;  // no report above an accepted one is a hit
+        bool first = true;
+        for (uint32_t k = 0; k < list.size(); ++k) {
+            const model::ProceduralReport& report = list[k];
+            const double t = report.t;
+            if (!(t >= ray.tmin && t <= current)) continue;
+            Candidate c = base;
+            c.exists = 1;
+            // Certain when the intersection shader certainly runs and t < the current tmax: a
+            // report at t = tmax may be committed or dropped (R1.3).
+            c.certain = base.box_touch == 1 && t < current;
+            c.t = t;
+            c.t_tol = ctx.tol.t_abs;
+            c.hit_kind_mask = hit_kind_exact | report.hit_kind;
+            c.attr[0] = k;
+            c.attr[1] = 8 + report_code(report);
+            c.attr_tol = 0;
+            c.has_closest_hit = s.hg->closest_hit;
+            c.any_hit = report_any_hit(group, report);
+            c.confirmed = c.any_hit != AnyHitBehaviour::ignore;
+            c.dropped = culled ? DropReason::opacity_culled
+                               : (c.confirmed ? DropReason::none : DropReason::ignored);
+            if (!first) c.box_touch = 0;
+            first = false;
+            if (!ctx.no_shrink && c.certain && c.confirmed && c.dropped == DropReason::none)
+                t_far = std::min(t_far, c.t + 2 * std::max(c.t_tol, ctx.tol.t_abs) + t_relative * std::abs(c.t));
+            cands.push_back(c);
+            edge_info.push_back(0);
+            if (!c.confirmed || culled) continue;
+            current = t;
+            if (c.any_hit == AnyHitBehaviour::terminate || (flags & model::ray_flag::terminate_on_first_hit)) break;
+        }
+        if (first) {
+            Candidate c = base;
+            if (c.dropped == DropReason::none && culled) c.dropped = DropReason::opacity_culled;
+            c.has_closest_hit = s.hg->closest_hit;
+            c.any_hit = group;
+            cands.push_back(c);
+            edge_info.push_back(0);
+        }
+    };
     for (uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
         const uint32_t g = rb.items[i].geometry, j = rb.items[i].primitive;
         const DecodedGeometry& geo = rb.geometries[g];
@@ -139,6 +213,11 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
             const bool intersection_shader = s.hg != nullptr && s.hg->intersection;
             const std::optional<Candidate> second_root =
                 aabb_candidate(ray, touch, box, geo.shape, intersection_shader, s.c);
+            if (geo.shape == model::AabbShape::reports && intersection_shader) {
+                static const std::vector<model::ProceduralReport> none;
+                add_reports(s, geo.reports.empty() ? none : geo.reports[geo.reports.size() == 1 ? 0 : j], j);
+                continue;
+            }
             add(s, second_root, 0, j);
         }
     }

@@ -187,6 +187,7 @@ void decode_aabbs(const scene::Geometry& geo, DecodedGeometry& out) {
     out.is_aabb = true;
     out.flags = geo.flags;
     out.shape = geo.aabbs.shape;
+    out.reports = geo.aabbs.reports;
     out.primitive_count = geo.primitive_count;
     out.data.resize(size_t{geo.primitive_count} * 6);
     out.active.assign(geo.primitive_count, 1);

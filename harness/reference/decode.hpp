@@ -19,6 +19,8 @@ struct DecodedGeometry {
     bool is_aabb = false;
     uint32_t flags = 0;
     model::AabbShape shape = model::AabbShape::box;
+    // AabbShape::reports: per primitive, or one list for every primitive (scene::AabbGeometry).
+    std::vector<std::vector<model::ProceduralReport>> reports;
     // triangles: 9 doubles per primitive (V0, V1, V2 after the geometry transform);
     // AABBs: 6 doubles per primitive (lo, hi).
     std::vector<double> data;

@@ -22,6 +22,15 @@
 //        If tmin <= t0 <= tmax: t_hit = t0, hit kind 0 (entering from outside);
 //        else if tmin <= t1 <= tmax: t_hit = t1, hit kind 1 (leaving, from inside); else no hit.
 //        attributes: n = (o + t_hit*d - c)/r, reported as (n.x, n.y).
+//   reports (custom): no shape; the case's reports of the primitive, in order (model::ProceduralReport).
+//        Report i is a hit when tmin <= t_i <= the current tmax: t_far starts at tmax and every
+//        accepted report (opaque, or any-hit accepting or terminating) lowers it to t_i, so a later
+//        report above it is no hit; an ignored one does not. The first accepted report under
+//        TerminateOnFirstHit, or one whose any-hit terminates, ends the primitive's reports (the
+//        intersection shader does not continue). Each report that may be a hit is a candidate with
+//        t = t_i exactly (T_t = t_abs), hit kind exactly its kind, attributes (i, 8 + code), code 0
+//        when the hit group's any-hit action applies and 1, 2, 3 for after_any_hit accept, ignore,
+//        terminate; its any-hit behaviour is after_any_hit when given, else the hit group's.
 // The comparator accepts the fp32 rounding of these: procedural t and attributes carry a tolerance
 // (see Candidate::t_tol, attr_tol), and reports near the shape's boundary are ambiguous (MAY).
 //
@@ -82,9 +91,12 @@ inline constexpr uint32_t hit_kind_front_facing = 0xFE;
 inline constexpr uint32_t hit_kind_back_facing = 0xFF;
 inline constexpr uint32_t hit_kind_box_inside = 6;
 
-// Acceptable hit kinds as a bit mask: bit k for procedural kind k (0..7), bit 8 for 0xFE, bit 9 for 0xFF.
+// Acceptable hit kinds as a bit mask: bit k for procedural kind k (0..7), bit 8 for 0xFE, bit 9 for 0xFF;
+// or, with bit 31 (hit_kind_exact), exactly the kind in the low 8 bits (a custom report's 0..255).
 uint32_t hit_kind_bit(uint32_t hit_kind);
+inline constexpr uint32_t hit_kind_exact = 0x80000000u;
 inline bool accepts_hit_kind(uint32_t mask, uint32_t hit_kind) {
+    if (mask & hit_kind_exact) return (mask & 0xFFu) == hit_kind;
     return (mask & hit_kind_bit(hit_kind)) != 0;
 }
 
@@ -171,7 +183,7 @@ struct ExpectedBlas {
 
 struct ExpectedBatch {
     // The cached binary format (to_bytes); part of content_key, so a new version never reads old files.
-    static constexpr uint32_t format_version = 4;
+    static constexpr uint32_t format_version = 5;
     io::Digest content_key;
     std::string batch;
     uint64_t ray_count = 0;

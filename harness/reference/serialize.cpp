@@ -308,6 +308,13 @@ io::Digest content_key(const SceneState& state, const scene::RayBatch& batch, co
             } else {
                 f.value(g.aabbs.stride), f.value(g.aabbs.shape);
                 f.blob(g.aabbs.aabb_bytes);
+                f.value(g.aabbs.reports.size());
+                for (const auto& list : g.aabbs.reports) {
+                    f.value(list.size());
+                    for (const auto& r : list)
+                        f.value(r.t), f.value(r.hit_kind), f.value(r.after_any_hit.has_value()),
+                            f.value(r.after_any_hit.value_or(model::AnyHitAction::accept));
+                }
             }
         }
     }

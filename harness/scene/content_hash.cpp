@@ -28,6 +28,15 @@ void hash_geometry(Digester& hasher, const Geometry& geometry) {
         hasher.add_u32(a.stride);
         hasher.add_u32(static_cast<uint32_t>(a.shape));
         hasher.add_bytes(a.aabb_bytes);
+        hasher.add_u64(a.reports.size());
+        for (const auto& list : a.reports) {
+            hasher.add_u64(list.size());
+            for (const auto& r : list) {
+                hasher.add_bytes(std::as_bytes(std::span(&r.t, 1)));
+                hasher.add_u32(r.hit_kind);
+                hasher.add_u32(r.after_any_hit ? 1 + static_cast<uint32_t>(*r.after_any_hit) : 0);
+            }
+        }
     }
 }
 

@@ -277,6 +277,16 @@ Geometry encode_triangles(const Mesh& mesh, const TriangleEncoding& encoding, co
     return geometry;
 }
 
+std::vector<std::vector<model::ProceduralReport>> primitive_reports(const model::AabbGeometry& a,
+                                                                    const Geometry& encoded) {
+    if (a.shape != AabbShape::reports || a.reports.size() <= 1) return a.reports;
+    const size_t first = encoded.primitive_offset / std::max<uint32_t>(a.stride, 1);
+    std::vector<std::vector<model::ProceduralReport>> out;
+    for (size_t j = 0; j < encoded.primitive_count; ++j)
+        out.push_back(first + j < a.reports.size() ? a.reports[first + j] : std::vector<model::ProceduralReport>{});
+    return out;
+}
+
 Geometry encode_aabbs(std::span<const model::Aabb> aabbs, uint32_t stride, AabbShape shape,
                       const model::RangeInfo& range, const std::string& pointer) {
     if (stride < 24 || stride % 8 != 0)

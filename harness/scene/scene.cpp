@@ -153,6 +153,7 @@ class SceneBuilder {
                 out.aabbs =
                     generate_aabbs(std::get<model::GeneratorCall>(aabbs.source), pointer + "/generator");
             out.encoded = encode_aabbs(out.aabbs, aabbs.stride, aabbs.shape, geometry.range, pointer);
+            out.encoded.aabbs.reports = primitive_reports(aabbs, out.encoded);
             out.bounds = aabb_bounds(out.aabbs);
         }
         out.encoded.name = geometry.name;
@@ -219,6 +220,7 @@ class SceneBuilder {
                     state.geometries[member] =
                         encode_aabbs(boxes[member], aabbs.stride, aabbs.shape, geometry.range,
                                      geometry_pointer(members[member]));
+                    state.geometries[member].aabbs.reports = primitive_reports(aabbs, state.geometries[member]);
                 }
                 state.geometries[member].name = case_.geometries[members[member]].name;
                 state.geometries[member].flags = case_.geometries[members[member]].flags;

@@ -39,7 +39,11 @@ struct AabbGeometry {
     uint32_t stride = 24;
     std::vector<std::byte> aabb_bytes;  // VkAabbPositionsKHR records, `stride` apart, from primitive_offset
     AabbShape shape = AabbShape::box;
+    // AabbShape::reports: the reports of each built primitive (index = primitive id), or one list
+    // that every primitive issues.
+    std::vector<std::vector<model::ProceduralReport>> reports;
 };
+
 
 struct Geometry {
     std::string name;
@@ -53,6 +57,11 @@ struct Geometry {
     uint32_t first_vertex = 0;
     uint32_t transform_offset = 0;
 };
+
+// The reports of the primitives `encoded` builds (model lists are per box of the data; the
+// build starts at box primitive_offset / stride).
+std::vector<std::vector<model::ProceduralReport>> primitive_reports(const model::AabbGeometry& a,
+                                                                    const Geometry& encoded);
 
 // The BLAS content after update step k: only vertex / AABB bytes (and transform values) change.
 struct BlasState {
