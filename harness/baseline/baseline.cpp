@@ -344,7 +344,8 @@ void apply_expected_failures(const Baseline& baseline, result::RunResult& run) {
 }
 
 bool is_failing(result::Verdict verdict) {
-    return verdict == result::Verdict::failed || verdict == result::Verdict::error ||
+    return verdict == result::Verdict::failed || verdict == result::Verdict::oracle_disagreement ||
+           verdict == result::Verdict::error ||
            verdict == result::Verdict::crashed || verdict == result::Verdict::timed_out;
 }
 

@@ -10,6 +10,7 @@
 #include <tuple>
 #include <vector>
 
+#include "compare/stated.hpp"
 #include "io/text_format.hpp"
 
 namespace asb::compare {
@@ -483,8 +484,15 @@ struct Judge {
         }
         for (const auto& [key, count] : any_hit_count) {
             const Candidate* c = find_candidate(std::get<0>(key), std::get<1>(key), std::get<2>(key), 0);
-            if (c && c->no_duplicate_any_hit && count > 1)
-                report("any_hit", "log", "R5.3 NO_DUPLICATE_ANY_HIT", "at most 1 any-hit per primitive",
+            // A custom report primitive has one candidate per report: one any-hit for each.
+            uint32_t reports = 0;
+            for (const Candidate& other : candidates())
+                if (other.exists && std::make_tuple(other.instance_id, other.geometry_index, other.primitive_id) == key)
+                    ++reports;
+            const uint32_t allowed = std::max(reports, 1u);
+            if (c && c->no_duplicate_any_hit && count > allowed)
+                report("any_hit", "log", "R5.3 NO_DUPLICATE_ANY_HIT",
+                       "at most " + std::to_string(allowed) + " any-hit(s) per primitive (one per report)",
                        std::to_string(count));
         }
         for (const auto& [group, prims] : group_hits)
@@ -517,6 +525,33 @@ struct Judge {
         (void)r;
     }
 
+    // The ray's stated expectation, after the reference's checks: a difference is the device's
+    // failure when the reference also failed the ray, else an oracle disagreement.
+    void check_statement() {
+        if (!opt.stated || opt.stated->empty()) return;
+        const model::Expectation e = opt.stated->for_ray(ray->ray);
+        if (e.empty()) return;
+        ++v.statements_checked;
+        const bool skip_chit = batch.flags & model::ray_flag::skip_closest_hit_shader;
+        const bool reference_failed = ray_failed;
+        for (const auto& d : stated_differences(e, rec.hits[ray->ray], skip_chit)) {
+            if (reference_failed) {
+                report("record", d.field, rule_stated_expectation, "stated " + d.expected, d.observed);
+                continue;
+            }
+            Mismatch m;
+            m.ray = ray->ray;
+            m.stage = "record";
+            m.field = d.field;
+            m.rule = rule_oracle_disagreement;
+            m.expected = "stated " + d.expected + "; the reference accepts the device's result";
+            m.observed = d.observed;
+            m.severity = Severity::failure;
+            ++v.oracle_disagreements;
+            ray_mismatches.push_back(std::move(m));
+        }
+    }
+
     void run() {
         v.batch = ex.batch;
         v.rays = ex.ray_count;
@@ -539,6 +574,7 @@ struct Judge {
             if (er.ray < rec.hits.size()) std::tie(committed, terminated) = check_hit_record(r);
             if (er.ray < rec.builtins.size()) check_builtins(r);
             if (er.ray < rec.logs.size()) check_log(r, committed, terminated);
+            if (er.ray < rec.hits.size()) check_statement();
             if (!ray_mismatches.empty() && mismatching_rays < opt.max_mismatching_rays) {
                 ++mismatching_rays;
                 const std::string repro = reproduce_string(batch, er.ray);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "compare/verdict.hpp"
+#include "model/expectation.hpp"
 #include "probes/record.hpp"
 #include "reference/reference.hpp"
 #include "scene/scene.hpp"
@@ -17,6 +18,9 @@ namespace asb::compare {
 struct CompareOptions {
     uint32_t max_mismatching_rays = 20;  // rays kept in full in BatchVerdict::first_mismatches
     std::optional<bool> strict;          // overrides the tolerance model's strict flag (SHOULD rules fail)
+    // The batch's stated expectations (model/expectation.hpp), checked beside the reference on
+    // the hit records; nullptr or empty: none.
+    const model::BatchExpectations* stated = nullptr;
 };
 
 // Judges every ray of `expected` (the checked sample) against the records. Empty record vectors

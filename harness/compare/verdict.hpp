@@ -40,6 +40,11 @@ struct BatchVerdict {
     uint64_t warnings = 0;
     uint64_t watertight_violations = 0;  // misses and double hits on shared edges / closed fans
     uint64_t hits_expected = 0, hits_observed = 0;
+    // Stated expectations (model/expectation.hpp): rays whose statement was checked, and fields
+    // where the device agreed with the reference but not with the statement (an error of the case
+    // or of the reference: rule "E2 oracle disagreement", counted here and not in failures).
+    uint64_t statements_checked = 0;
+    uint64_t oracle_disagreements = 0;
     uint64_t log_overflows = 0;  // rays whose invocation log overflowed: only the logged entries were checked
     std::map<std::string, uint64_t> failures_by_rule;
     std::map<std::string, uint64_t> warnings_by_rule;

@@ -1,5 +1,6 @@
 add_library(asb_model STATIC
   case_model.cpp
+  expectation.cpp
   generator_specs.cpp
   case_loader.cpp
   load_keys.cpp
@@ -7,6 +8,8 @@ add_library(asb_model STATIC
   load_geometry.cpp
   load_structures.cpp
   load_rays.cpp
+  load_expect.cpp
+  load_reports.cpp
   load_sbt_check.cpp
   load_cross_checks.cpp
   case_writer.cpp

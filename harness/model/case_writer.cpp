@@ -266,6 +266,23 @@ void write_geometry(Writer& w, const Geometry& g) {
             write_generator(w, "generator", std::get<GeneratorCall>(a.source));
         }
         w.member("shape", name_of(shape_names, static_cast<uint32_t>(a.shape)));
+        if (!a.reports.empty()) {
+            w.key("reports");
+            w.begin_array(false);
+            for (const auto& list : a.reports) {
+                w.begin_array(false);
+                for (const auto& r : list) {
+                    w.begin_object();
+                    w.member_f("t", r.t);
+                    w.member_u("hit_kind", r.hit_kind);
+                    if (r.after_any_hit)
+                        w.member("after_any_hit", name_of(any_hit_action_names, static_cast<uint32_t>(*r.after_any_hit)));
+                    w.end_object();
+                }
+                w.end_array();
+            }
+            w.end_array();
+        }
         w.member_u("stride", a.stride);
         write_name_list(w, "flags", geometry_flag_names, g.flags);
         write_range(w, g.range, false);
@@ -352,13 +369,47 @@ void write_tlas(Writer& w, const Tlas& tlas) {
     w.end_object();
 }
 
+void write_expectation(Writer& w, const Expectation& e) {
+    w.key("expect");
+    w.begin_object();
+    if (e.outcome) w.member("outcome", *e.outcome == ExpectedOutcome::hit ? "hit" : "miss");
+    if (e.t) w.member_f("t", *e.t);
+    if (e.t_tolerance) {
+        w.key("t_tolerance");
+        w.number(*e.t_tolerance);
+    }
+    const std::pair<const char*, const std::optional<uint32_t>*> ids[] = {
+        {"instance", &e.instance}, {"custom_index", &e.custom_index}, {"geometry", &e.geometry},
+        {"primitive", &e.primitive}, {"hit_kind", &e.hit_kind}, {"miss_index", &e.miss_index}};
+    for (const auto& [name, value] : ids)
+        if (*value) w.member_u(name, **value);
+    if (e.barycentric_u) w.member_f("barycentric_u", *e.barycentric_u);
+    if (e.barycentric_v) w.member_f("barycentric_v", *e.barycentric_v);
+    if (e.barycentric_tolerance) {
+        w.key("barycentric_tolerance");
+        w.number(*e.barycentric_tolerance);
+    }
+    if (e.any_hit_count) {
+        if (e.any_hit_count->at_least) {
+            w.key("any_hit_count");
+            w.begin_object();
+            w.member_u("at_least", e.any_hit_count->count);
+            w.end_object();
+        } else {
+            w.member_u("any_hit_count", e.any_hit_count->count);
+        }
+    }
+    w.end_object();
+}
+
 void write_ray_batch(Writer& w, const RayBatch& b) {
     w.begin_object();
     w.member("name", b.name);
     if (const auto* rays = std::get_if<std::vector<Ray>>(&b.rays)) {
         w.key("rays");
         w.begin_array(false);
-        for (const auto& ray : *rays) {
+        for (uint32_t i = 0; i < rays->size(); ++i) {
+            const Ray& ray = (*rays)[i];
             w.begin_object();
             w.key("origin");
             write_vec3(w, ray.origin);
@@ -366,6 +417,7 @@ void write_ray_batch(Writer& w, const RayBatch& b) {
             write_vec3(w, ray.direction);
             w.member_f("tmin", ray.tmin);
             w.member_f("tmax", ray.tmax);
+            if (auto it = b.expect.rays.find(i); it != b.expect.rays.end()) write_expectation(w, it->second);
             w.end_object();
         }
         w.end_array();
@@ -380,6 +432,7 @@ void write_ray_batch(Writer& w, const RayBatch& b) {
     w.member_u("sbt_stride", b.sbt_stride);
     w.member_u("miss_index", b.miss_index);
     write_name_list(w, "pipeline_flags", pipeline_flag_names, b.pipeline_flags);
+    if (b.expect.every_ray) write_expectation(w, *b.expect.every_ray);
     w.end_object();
 }
 

@@ -63,6 +63,13 @@ struct CaseBuilder {
     bool saw_blases = false, saw_instances = false;
     std::vector<Origin> geometry_origins, blas_origins, instance_origins, batch_origins;
     std::vector<bool> instance_blas_given;
+    // Where each stated expectation is: a batch's (ray empty) or one ray's (load_expect.cpp).
+    struct ExpectationSite {
+        std::size_t batch = 0;
+        std::optional<uint32_t> ray;
+        Origin origin;  // of the "expect" object
+    };
+    std::vector<ExpectationSite> expectation_sites;
 };
 
 // ---- keys (load_keys.cpp) ----
@@ -93,6 +100,18 @@ void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v);
 void read_sbt(CaseBuilder& b, const Value& v);
 void read_check(CaseBuilder& b, const Value& v);
 void read_stress(CaseBuilder& b, const Value& v);
+
+// ---- custom procedural reports (load_reports.cpp) ----
+
+bool read_reports(const Value& v, AabbGeometry& a);
+void check_reports(const Origin& o, const AabbGeometry& a);
+
+// ---- stated expectations (load_expect.cpp) ----
+
+std::optional<Expectation> read_expectation(const Value& v);
+void check_ray_expectation(const Value& v, const Ray& ray, const Expectation& e);
+// What needs the whole case (APIs, geometry flags, the SBT); called by cross_check.
+void check_expectations(CaseBuilder& b);
 
 // ---- after reading (load_cross_checks.cpp) ----
 

@@ -262,6 +262,7 @@ void cross_check(CaseBuilder& b) {
     }
     const auto instance_blas = resolve_instances(b, names);
     check_ray_batches(b, names);
+    check_expectations(b);
 
     // Hit groups reached through the pipeline.
     if (std::find(c.check.apis.begin(), c.check.apis.end(), Api::pipeline) == c.check.apis.end()) return;

@@ -20,8 +20,9 @@ constexpr std::string_view include_tlas_keys[] = {"instances"};
 constexpr std::string_view triangle_geometry_keys[] = {
     "name",          "type",       "positions", "indices", "generator", "mesh",       "vertex_format",
     "vertex_stride", "index_type", "transform", "flags",   "order",     "order_seed", "range"};
-constexpr std::string_view aabb_geometry_keys[] = {"name",  "type",   "boxes", "generator",
-                                                   "shape", "stride", "flags", "range"};
+constexpr std::string_view aabb_geometry_keys[] = {"name",  "type",   "boxes", "generator", "shape",
+                                                   "stride", "flags", "range", "reports"};
+constexpr std::string_view procedural_report_keys[] = {"t", "hit_kind", "after_any_hit"};
 constexpr std::string_view mesh_keys[] = {"path", "mesh", "optional"};
 constexpr std::string_view triangle_range_keys[] = {"primitive_count", "primitive_offset", "first_vertex",
                                                     "transform_offset"};
@@ -39,8 +40,12 @@ constexpr std::string_view transform_parts_keys[] = {"translate", "rotate_degree
 constexpr std::string_view frame_keys[] = {"motion"};
 constexpr std::string_view ray_batch_keys[] = {"name",       "rays",       "generator",     "tmin",
                                                "tmax",       "flags",      "cull_mask",     "sbt_offset",
-                                               "sbt_stride", "miss_index", "pipeline_flags"};
-constexpr std::string_view ray_keys[] = {"origin", "direction", "tmin", "tmax"};
+                                               "sbt_stride", "miss_index", "pipeline_flags", "expect"};
+constexpr std::string_view ray_keys[] = {"origin", "direction", "tmin", "tmax", "expect"};
+constexpr std::string_view expectation_keys[] = {"outcome",   "t",         "t_tolerance",   "instance",
+                                                 "custom_index", "geometry", "primitive", "hit_kind",
+                                                 "any_hit_count", "miss_index", "barycentric_u",
+                                                 "barycentric_v", "barycentric_tolerance"};
 constexpr std::string_view sbt_keys[] = {"hit_groups", "miss_shaders"};
 constexpr std::string_view hit_group_keys[] = {"closest_hit", "any_hit", "any_hit_action", "intersection"};
 constexpr std::string_view check_keys[] = {"probes",     "apis",           "timed", "reference_sample",
@@ -54,6 +59,7 @@ constexpr ObjectKeys key_table[] = {
     {"include_tlas", include_tlas_keys},
     {"triangle_geometry", triangle_geometry_keys},
     {"aabb_geometry", aabb_geometry_keys},
+    {"procedural_report", procedural_report_keys},
     {"mesh", mesh_keys},
     {"triangle_range", triangle_range_keys},
     {"aabb_range", aabb_range_keys},
@@ -67,6 +73,7 @@ constexpr ObjectKeys key_table[] = {
     {"frame", frame_keys},
     {"ray_batch", ray_batch_keys},
     {"ray", ray_keys},
+    {"expectation", expectation_keys},
     {"sbt", sbt_keys},
     {"hit_group", hit_group_keys},
     {"check", check_keys},

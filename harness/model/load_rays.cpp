@@ -107,6 +107,17 @@ std::optional<Ray> read_ray(const Value& v, std::optional<float> default_tmin,
     return ray;
 }
 
+// One ray's "expect": its fields override the batch's.
+void read_ray_expect(const Value& r, Origin& origin, const Ray& ray, uint32_t index, RayBatch& batch) {
+    auto e = read_expectation(r["expect"]);
+    if (!e) {
+        origin.valid = false;
+        return;
+    }
+    check_ray_expectation(r["expect"], ray, *e);
+    batch.expect.rays[index] = *e;
+}
+
 // The batch's rays: explicit, or a generator with the batch's tmin and tmax.
 void read_batch_rays(const Value& v, Origin& origin, RayBatch& batch) {
     std::optional<float> batch_tmin, batch_tmax;
@@ -120,11 +131,15 @@ void read_batch_rays(const Value& v, Origin& origin, RayBatch& batch) {
     }
     if (has_rays) {
         std::vector<Ray> rays;
+        uint32_t index = 0;
         v["rays"].for_each_element("rays (an array of ray objects)", [&](const Value& r) {
-            if (auto ray = read_ray(r, batch_tmin, batch_tmax))
+            if (auto ray = read_ray(r, batch_tmin, batch_tmax)) {
                 rays.push_back(*ray);
-            else
+                if (r.has("expect")) read_ray_expect(r, origin, *ray, index, batch);
+            } else {
                 origin.valid = false;
+            }
+            ++index;
         });
         batch.rays = std::move(rays);
         return;
@@ -184,6 +199,18 @@ void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v) {
             batch.pipeline_flags = *bits;
     }
     check_ray_flags(origin, batch);
+    if (v.has("expect")) {
+        if (auto e = read_expectation(v["expect"]))
+            batch.expect.every_ray = *e;
+        else
+            origin.valid = false;
+    }
+    const std::size_t index = b.result.ray_batches.size();
+    if (batch.expect.every_ray)
+        b.expectation_sites.push_back({index, std::nullopt, Origin{&s, v.pointer() + "/expect", true}});
+    for (const auto& [ray, e] : batch.expect.rays)
+        b.expectation_sites.push_back(
+            {index, ray, Origin{&s, v.pointer() + "/rays/" + std::to_string(ray) + "/expect", true}});
     b.result.ray_batches.push_back(std::move(batch));
     b.batch_origins.push_back(origin);
 }

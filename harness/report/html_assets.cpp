@@ -27,6 +27,7 @@ td.skipped { max-width: 30em; font-size: 0.9em; }
 .good { color: #1b5e20; margin: 0.2em 0; }
 .badge { display: inline-block; padding: 0 0.4em; border-radius: 3px; }
 .v-crashed, .v-timed_out, .v-error { background: #ef9a9a; }
+.v-oracle_disagreement { background: #d7c4f0; }
 .v-failed, .v-regressed, .v-unexpected_pass { background: #f8c4c4; }
 .v-warned { background: #ffd982; }
 .v-expected_failure { background: #e3ebc9; }
@@ -38,6 +39,7 @@ table.counts td.zero { color: #bbb; font-weight: normal; }
 table.identity td, table.identity th { font-size: 0.95em; }
 .problem { border-left: 5px solid #c62828; background: #fff6f6; padding: 0.25em 0.6em; margin: 0.3em 0; }
 .problem.v-crashed-edge, .problem.v-timed_out-edge, .problem.v-error-edge { border-left-color: #7f0000; }
+.problem.v-oracle_disagreement-edge { border-left-color: #5e35b1; }
 .problem .reason { white-space: nowrap; overflow: hidden; text-overflow: ellipsis; }
 .problem code { background: #f1f1f1; white-space: pre-wrap; word-break: break-all; font-size: 0.88em; }
 .problem ul { margin: 0.1em 0 0.1em 1.2em; padding: 0; }

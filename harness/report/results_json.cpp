@@ -93,6 +93,8 @@ Json batch_to_json(const compare::BatchVerdict& batch) {
                 {"failures", batch.failures},
                 {"warnings", batch.warnings},
                 {"watertight_violations", batch.watertight_violations},
+                {"statements_checked", batch.statements_checked},
+                {"oracle_disagreements", batch.oracle_disagreements},
                 {"hits_expected", batch.hits_expected},
                 {"hits_observed", batch.hits_observed},
                 {"failures_by_rule", std::move(failures_by_rule)},
@@ -437,6 +439,10 @@ compare::BatchVerdict batch_from_json(const Reader& reader, const Json& object, 
     batch.failures = reader.u64_at(object, pointer, "failures");
     batch.warnings = reader.u64_at(object, pointer, "warnings");
     batch.watertight_violations = reader.u64_at(object, pointer, "watertight_violations");
+    if (object.contains("statements_checked"))  // absent before stated expectations
+        batch.statements_checked = reader.u64_at(object, pointer, "statements_checked");
+    if (object.contains("oracle_disagreements"))
+        batch.oracle_disagreements = reader.u64_at(object, pointer, "oracle_disagreements");
     batch.hits_expected = reader.u64_at(object, pointer, "hits_expected");
     batch.hits_observed = reader.u64_at(object, pointer, "hits_observed");
     reader.for_each_member(object, pointer, "failures_by_rule",

@@ -10,11 +10,13 @@ namespace asb::result {
 namespace {
 
 // Worst first.
-constexpr std::array<VerdictInfo, 10> verdict_table{{
+constexpr std::array<VerdictInfo, 11> verdict_table{{
     {Verdict::crashed, "crashed", true, JunitKind::failure, false, "its worker died"},
     {Verdict::timed_out, "timed_out", true, JunitKind::failure, false, "its worker outlived the timeout"},
     {Verdict::error, "error", true, JunitKind::error, false, "the case could not run"},
     {Verdict::failed, "failed", true, JunitKind::failure, true, "a MUST rule did not hold"},
+    {Verdict::oracle_disagreement, "oracle_disagreement", true, JunitKind::error, true,
+     "the device agrees with the reference, not with the case's stated expectation"},
     {Verdict::regressed, "regressed", true, JunitKind::failure, true, "slower or larger than it was"},
     {Verdict::unexpected_pass, "unexpected_pass", false, JunitKind::failure, true,
      "passed, but expected to fail"},

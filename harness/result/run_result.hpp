@@ -38,6 +38,8 @@ struct DeviceIdentity {
 //   warned            every MUST held; a SHOULD did not (watertightness, precision): counts by rule
 //   regressed         correct, but a timing or size is worse than the baseline's, or B than A
 //   failed            a MUST did not hold (or a validation message, a header violation)
+//   oracle_disagreement  the device agrees with the reference, not with the case's stated
+//                     expectation: an error of the case or of the reference, never the driver's
 //   expected_failure  failed, as the baseline's expected-failure list says it does
 //   unexpected_pass   passed or warned, but the baseline expects a failure
 //   skipped           not run: the device lacks a feature, an optional input is absent
@@ -49,6 +51,7 @@ enum class Verdict {
     warned,
     regressed,
     failed,
+    oracle_disagreement,
     skipped,
     error,
     crashed,

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "io/text_format.hpp"
+#include "compare/stated.hpp"
 #include "runner/case_steps.hpp"
 
 namespace asb::runner {
@@ -41,11 +42,16 @@ void conclude(CaseContext& ctx, const MissCount& misses) {
     using result::Verdict;
     if (ctx.c.stress) emit_stress_metrics(*ctx.c.stress, misses, r);
 
-    uint64_t failures = 0, warnings = 0;
-    std::string first;
+    uint64_t failures = 0, warnings = 0, disagreements = 0;
+    std::string first, first_disagreement;
     for (const auto& b : r.batches) {
         failures += b.failures;
         warnings += b.warnings;
+        disagreements += b.oracle_disagreements;
+        for (const auto& m : b.first_mismatches)
+            if (first_disagreement.empty() && m.rule == compare::rule_oracle_disagreement)
+                first_disagreement = b.batch + " ray " + std::to_string(m.ray) + " " + m.field + ": " +
+                                     m.expected + ", observed " + m.observed;
         if (first.empty() && !b.first_mismatches.empty()) {
             const auto& m = b.first_mismatches.front();
             if (m.severity == compare::Severity::failure)
@@ -60,6 +66,12 @@ void conclude(CaseContext& ctx, const MissCount& misses) {
     } else if (failures > 0 || !r.reason.empty()) {
         r.verdict = Verdict::failed;
         r.reason += std::to_string(failures) + " mismatch(es); first: " + first;
+    } else if (disagreements > 0) {
+        // The device agrees with the reference; the case's statement does not: the case or the
+        // reference is wrong, not the driver.
+        r.verdict = Verdict::oracle_disagreement;
+        r.reason = std::to_string(disagreements) + " oracle disagreement(s) (the device agrees with the reference, "
+                   "not with the case's stated expectation); first: " + first_disagreement;
     } else if (warnings > 0) {
         // Every MUST held; a SHOULD did not (--strict makes these failures).
         r.verdict = Verdict::warned;

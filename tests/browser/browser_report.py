@@ -475,7 +475,7 @@ def check_first_screen(checks, shown, runs, labels):
     warned = {w["name"]: w for w in shown["warned"]}
     for label, run in zip(labels, runs):
         for case in run["cases"]:
-            if case["verdict"] in ("failed", "regressed", "error", "crashed", "timed_out", "unexpected_pass"):
+            if case["verdict"] in ("failed", "oracle_disagreement", "regressed", "error", "crashed", "timed_out", "unexpected_pass"):
                 entry = problems.get((case["name"], label))
                 if not checks.expect(entry is not None, f"{case['name']} ({case['verdict']}) is not listed"):
                     continue
