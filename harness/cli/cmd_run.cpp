@@ -168,6 +168,7 @@ int cmd_run(const RunArgs& a) {
     options.cache_dir = cache;
     const isolation::TestHooks hooks = isolation::test_hooks();
     options.tamper_device_instances = hooks.tamper_device_instances;
+    options.tamper_device_records = hooks.tamper_device_records;
     install_interrupt_handlers();  // before any worker exists, so none is orphaned by a ^C
 
     // Isolated, the parent never loads the driver: the persistent worker that runs the cases (a new

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "model/case_model.hpp"
+#include "probes/record.hpp"
 #include "scene/scene.hpp"
 
 namespace asb::isolation {
@@ -17,6 +18,8 @@ struct TestHooks {
     // The instances as the device gets them (asbench_testing: instance 0 shifted, so that the
     // comparison with the reference must fail).
     std::function<void(std::vector<scene::Instance>&)> tamper_device_instances;
+    // What the device recorded (asbench_testing: ray 0 of every batch made wrong).
+    std::function<void(probes::BatchRecords&)> tamper_device_records;
 };
 
 TestHooks test_hooks();

@@ -1,7 +1,9 @@
 // asbench_testing's hooks, read from the environment: the worker of the case named in
 // ASBENCH_TEST_CRASH_CASE raises SIGSEGV, of ASBENCH_TEST_HANG_CASE sleeps forever, of
 // ASBENCH_TEST_OOM_CASE allocates under a lowered address-space limit until std::bad_alloc;
-// ASBENCH_TEST_CORRUPT_INSTANCE=1 shifts instance 0 by +1 in x on the device side only.
+// ASBENCH_TEST_CORRUPT_INSTANCE=1 shifts instance 0 by +1 in x on the device side only;
+// ASBENCH_TEST_CORRUPT_RECORD=1 makes ray 0 of every batch wrong in what the device recorded: a
+// hit's t grows by 0.125, a miss (or an unwritten record) becomes a closest hit at t = 1.
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -73,6 +75,19 @@ TestHooks test_hooks() {
             if (c.name == hang)
                 for (;;) ::pause();
             if (c.name == oom) exhaust_memory();
+        };
+    if (environment("ASBENCH_TEST_CORRUPT_RECORD") == "1")
+        hooks.tamper_device_records = [](probes::BatchRecords& records) {
+            if (records.hits.empty()) return;
+            probes::HitRecord& h = records.hits[0];
+            if (h.outcome == probes::outcome_closest_hit) {
+                h.t += 0.125f;
+                return;
+            }
+            h.outcome = probes::outcome_closest_hit;
+            h.closest_hit_invocations = 1;
+            h.miss_invocations = 0;
+            h.t = 1.0f;
         };
     if (environment("ASBENCH_TEST_CORRUPT_INSTANCE") == "1")
         hooks.tamper_device_instances = [](std::vector<scene::Instance>& instances) {

@@ -44,6 +44,9 @@ struct RunOptions {
     // Changes the instances the device is given, never the reference's (the test binary's hook
     // shifts instance 0 so that the comparison must fail; isolation/test_hooks.hpp). Empty: none.
     std::function<void(std::vector<scene::Instance>&)> tamper_device_instances;
+    // Changes what the device recorded, before the comparison (the test binary's hook makes ray 0
+    // of every batch wrong: a stated expectation must then fail with the reference). Empty: none.
+    std::function<void(probes::BatchRecords&)> tamper_device_records;
     MetricMeasurer measure;  // empty: the steady state with the options above
 };
 

@@ -161,6 +161,7 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
     auto once = tracer->trace(tlas);
     ctx_.device_seconds += once.device_seconds;
     auto records = tracer->read_back();
+    if (ctx_.options.tamper_device_records) ctx_.options.tamper_device_records(records);
     const std::string name = batch.name + (query ? " [ray_query]" : "");
     // The device's time for this batch: the median when the trace is timed, else the one trace.
     double trace_seconds = once.device_seconds;
@@ -202,7 +203,10 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
         ++misses_.rays_with_candidates;
         if (ray.ray < records.hits.size() && records.hits[ray.ray].outcome == probes::outcome_miss) ++misses_.missed;
     }
-    auto verdict = compare::compare_batch(*expected, batch, records, compare_options_);
+    compare::CompareOptions options = compare_options_;
+    for (const auto& stated : ctx_.c.ray_batches)
+        if (stated.name == batch.name) options.stated = &stated.expect;
+    auto verdict = compare::compare_batch(*expected, batch, records, options);
     verdict.batch = name + suffix;
     ctx_.result.batches.push_back(std::move(verdict));
 }

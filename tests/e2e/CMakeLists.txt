@@ -22,3 +22,15 @@ foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rej
   set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "${labels}"
                        ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>" SKIP_RETURN_CODE 77)
 endforeach()
+
+# Stated expectations: the Amber ports pass, and each catches a wrong statement (an oracle
+# disagreement) and a wrong device value (a failure).
+foreach(name IN ITEMS amber_ports_pass amber_mutations_barycentrics amber_mutations_basic amber_mutations_basic2
+                     amber_mutations_flags_accept_first amber_mutations_flags_culling
+                     amber_mutations_flags_force_non_opaque amber_mutations_flags_force_opaque
+                     amber_mutations_flags_skip_chit amber_mutations_rt_sample)
+  add_test(NAME e2e.${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stated.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
+  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "e2e;device"
+                       ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>" SKIP_RETURN_CODE 77)
+endforeach()
