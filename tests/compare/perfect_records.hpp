@@ -13,6 +13,7 @@
 namespace asb::testing {
 
 inline uint32_t first_hit_kind(uint32_t mask) {
+    if (mask & reference::hit_kind_exact) return mask & 0xFFu;  // a custom report's kind
     const int bit = std::countr_zero(mask);
     if (bit == 8) return reference::hit_kind_front_facing;
     if (bit == 9) return reference::hit_kind_back_facing;
