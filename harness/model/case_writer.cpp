@@ -372,7 +372,7 @@ void write_tlas(Writer& w, const Tlas& tlas) {
 void write_expectation(Writer& w, const Expectation& e) {
     w.key("expect");
     w.begin_object();
-    if (e.outcome) w.member("outcome", *e.outcome == ExpectedOutcome::hit ? "hit" : "miss");
+    if (e.outcome) w.member("outcome", std::string_view(*e.outcome == ExpectedOutcome::hit ? "hit" : "miss"));
     if (e.t) w.member_f("t", *e.t);
     if (e.t_tolerance) {
         w.key("t_tolerance");
