@@ -169,6 +169,7 @@ int run_selected(const RunArgs& a, const Selected& selection, const std::string&
     options.cache_dir = cache;
     const isolation::TestHooks hooks = isolation::test_hooks();
     options.tamper_device_instances = hooks.tamper_device_instances;
+    options.tamper_device_records = hooks.tamper_device_records;
     install_interrupt_handlers();  // before any worker exists, so none is orphaned by a ^C
 
     // Isolated, the parent never loads the driver: the persistent worker that runs the cases (a new
