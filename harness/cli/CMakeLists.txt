@@ -7,9 +7,13 @@ add_library(asb_cli STATIC
   cmd_compare.cpp
   cmd_cache.cpp
   cmd_baseline.cpp
-  cmd_results.cpp)
+  cmd_results.cpp
+  cmd_fuzz.cpp
+  fuzz_output.cpp
+  validators.cpp)
 target_include_directories(asb_cli PUBLIC ${CMAKE_SOURCE_DIR}/harness)
-target_link_libraries(asb_cli PUBLIC asb_isolation asb_runner asb_report asb_baseline asb_model CLI11::CLI11)
+target_link_libraries(asb_cli PUBLIC asb_isolation asb_runner asb_report asb_baseline asb_model asb_fuzz CLI11::CLI11
+                       PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(asb_cli PRIVATE
   ASBENCH_DEFAULT_SPIRV_DIR="${ASBENCH_SPIRV_DIR}"
   ASBENCH_DEFAULT_SOURCE_DIR="${ASBENCH_SOURCE_DIR}"

@@ -1,11 +1,13 @@
-// asbench: the command line. Subcommands devices, validate, run, report, baseline, merge, curve;
+// asbench: the command line. Subcommands devices, validate, run, report, baseline, merge, curve, fuzz;
 // each is a function of its own file (cmd_*.cpp), this file only wires them to CLI11.
 // Exit codes: 0 all passed; 1 a case failed or regressed, or the run is incomplete; 2 usage or
 // input error; 3 device or environment error.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "cli/cmd_fuzz.hpp"
 #include "cli/cmd_run.hpp"
+#include "cli/validators.hpp"
 #include "io/bounded_read.hpp"
 #include "cli/version.hpp"
 #include "vulkan/vk.hpp"
@@ -14,19 +16,6 @@ using namespace asb;
 using namespace asb::cli;
 
 namespace {
-
-// A number in [low, high], and finite: CLI11's Range lets NaN through (every comparison is false).
-CLI::Validator finite_range(double low, double high) {
-    return CLI::Validator(
-        [low, high](std::string& text) -> std::string {
-            auto value = parse_number(text);
-            if (!value || *value < low || *value > high)
-                return "expected a finite number from " + std::to_string(low) + " to " + std::to_string(high) +
-                       ", got \"" + text + "\"";
-            return {};
-        },
-        "NUMBER in [" + std::to_string(low) + ", " + std::to_string(high) + "]");
-}
 
 void add_run_options(CLI::App& run, RunArgs& ra) {
     run.add_option("cases", ra.cases, "case files or folders (default: the cases folder); a file named runs whatever its tier");
@@ -144,6 +133,9 @@ int main(int argc, char** argv) {
     compare->add_option("--cache-dir", ca.cache_dir, "reference-result and pipeline cache");
     compare->add_option("--spirv-dir", ca.spirv_dir, "compiled probes");
 
+    FuzzArgs fa;
+    auto* fuzz = add_fuzz_command(app, fa);
+
     BaselineUpdateArgs ba;
     auto* base = app.add_subcommand("baseline", "Manage baselines");
     base->require_subcommand(1);
@@ -190,6 +182,7 @@ int main(int argc, char** argv) {
         if (*validate) return cmd_validate(validate_files);
         if (*run) return cmd_run(ra);
         if (*compare) return cmd_compare(ca);
+        if (*fuzz) return cmd_fuzz(fa);
         if (*rep) return cmd_report(report_inputs, report_out);
         if (*merge) return cmd_merge(merge_inputs, merge_reports);
         if (*update) return cmd_baseline_update(ba);
