@@ -146,11 +146,25 @@ CampaignResult run_campaign(const CampaignOptions& o, const CaseRunner& runner, 
             const auto rerun = runner({f.reproducer}, {});
             if (!rerun.empty()) f.reproducer_result = rerun[0];
             f.signature = {*symptom, case_features(f.reproducer)};
-            auto merged = std::find_if(out.findings.begin(), out.findings.end(),
-                                       [&](const Finding& g) { return g.signature == f.signature; });
-            if (merged != out.findings.end()) {  // another way into a bug already found
+            // Another way into a bug already found: the same symptom, and one reproducer needs all
+            // the other needs (a translation the first one kept is not a second bug). The smaller
+            // reproducer stays.
+            auto merged = std::find_if(out.findings.begin(), out.findings.end(), [&](const Finding& g) {
+                const auto& a = g.signature.features;
+                const auto& b = f.signature.features;
+                return g.signature.symptom == f.signature.symptom &&
+                       (std::includes(a.begin(), a.end(), b.begin(), b.end()) ||
+                        std::includes(b.begin(), b.end(), a.begin(), a.end()));
+            });
+            if (merged != out.findings.end()) {
                 ++merged->occurrences;
                 if (merged->seeds.size() < 20) merged->seeds.push_back(f.seed);
+                if (f.signature.features.size() < merged->signature.features.size()) {
+                    merged->signature = f.signature;
+                    merged->reproducer = f.reproducer;
+                    merged->reproducer_result = f.reproducer_result;
+                    merged->after = f.after;
+                }
                 continue;
             }
             f.known_as = match_known(f.signature, o.known);
