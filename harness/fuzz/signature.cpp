@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <regex>
 
 #include "fuzz/geometry_math.hpp"
 #include "model/load_tables.hpp"
@@ -37,10 +38,16 @@ bool failing(result::Verdict v) {
            v == Verdict::timed_out || v == Verdict::error;
 }
 
-// A crash's or an error's reason without the parts that change from run to run (numbers, paths).
+// A failure's reason without the parts that change from case to case (names, numbers, paths):
+// the oracle rule it cites with the words before " of " ("serialization header of b0 violates
+// R7.6" -> "R7.6 serialization header"), or else its first words with digits masked.
 std::string reason_class(const std::string& reason) {
+    static const std::regex rule_id(R"(\bR[0-9]+(\.[0-9]+)?\b)");
+    std::smatch id;
+    const std::string head = reason.substr(0, reason.find_first_of(":(;\n"));
+    if (std::regex_search(head, id, rule_id)) return id.str() + " " + head.substr(0, head.find(" of "));
     std::string out;
-    for (char ch : reason.substr(0, reason.find_first_of(":(\n"))) out += std::isdigit(static_cast<unsigned char>(ch)) ? '#' : ch;
+    for (char ch : head) out += std::isdigit(static_cast<unsigned char>(ch)) ? '#' : ch;
     return out;
 }
 

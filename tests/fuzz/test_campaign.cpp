@@ -104,3 +104,20 @@ TEST(FuzzCampaign, TimeBudgetStopsIt) {
     EXPECT_GT(result.cases_run, 0u);
     EXPECT_LT(result.seconds, 30.0);
 }
+
+TEST(FuzzSignature, ReasonsOfOneRuleAreOneSymptom) {
+    result::CaseResult a, b, c;
+    a.verdict = b.verdict = c.verdict = result::Verdict::failed;
+    a.reason = "serialization header of b0 violates R7.6; 1 mismatch(es): driverUUID";
+    b.reason = "serialization header of tris violates R7.6; 3 mismatch(es): driverUUID";
+    c.reason = "validation: 2 message(s)";
+    const auto sa = fuzz::symptom_of(a), sb = fuzz::symptom_of(b), sc = fuzz::symptom_of(c);
+    ASSERT_TRUE(sa && sb && sc);
+    EXPECT_EQ(*sa, *sb);
+    EXPECT_EQ(sa->rule, "R7.6 serialization header");
+    EXPECT_NE(*sa, *sc);
+    EXPECT_TRUE(fuzz::shows(b, *sa));
+    result::CaseResult passed;
+    passed.verdict = result::Verdict::passed;
+    EXPECT_FALSE(fuzz::symptom_of(passed));
+}
