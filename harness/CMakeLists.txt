@@ -1,6 +1,6 @@
 # One library per stage, in data-flow order. Each stage depends only on the stages before it:
 # what a target links is what its files may include (tests/layering checks it, from layering.json).
-set(ASB_STAGES io model scene vulkan probes reference compare measure result baseline report runner isolation cli)
+set(ASB_STAGES io model scene vulkan probes reference compare measure result baseline report runner isolation fuzz cli)
 foreach(stage IN LISTS ASB_STAGES)
   add_subdirectory(${stage})
 endforeach()
