@@ -420,9 +420,11 @@ model::Case generate_case(uint64_t seed, const GenerateOptions& o) {
     k.tlas.build_flags = random_build_flags(c, false, false) & ~model::build_flag::allow_compaction;
     if (c.chance(o.step_weight)) {
         model::TlasFrame frame;
-        frame.motion.kind = "jitter";
-        frame.motion.params = {{"amount", 0.0625}};
-        frame.motion.seed = c.between(1, 1000);
+        model::GeneratorCall motion;
+        motion.kind = "jitter";
+        motion.params = {{"amount", 0.0625}};
+        motion.seed = c.between(1, 1000);
+        frame.motion = motion;
         k.tlas.frames.push_back(frame);
         if (c.chance(0.5)) {
             k.tlas.build_flags |= model::build_flag::allow_update;

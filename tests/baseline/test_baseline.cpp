@@ -156,7 +156,7 @@ class BaselineFiles : public ::testing::Test {
 // ---- model ----
 
 TEST(VerdictNames, RoundTripEveryVerdict) {
-    EXPECT_EQ(result::verdicts_worst_first().size(), 10u);
+    EXPECT_EQ(result::verdicts_worst_first().size(), 11u);  // oracle_disagreement the eleventh
     for (Verdict verdict : result::verdicts_worst_first()) {
         std::optional<Verdict> back = result::verdict_from_string(result::to_string(verdict));
         ASSERT_TRUE(back.has_value()) << result::to_string(verdict);

@@ -257,6 +257,9 @@ bad_case_rules = {
     "range_past_data": "data_layout", "inverted_aabb": "inverted_box", "mixed_types_in_blas": "mixed_geometry_types",
     "singular_geometry_transform": "singular_transform", "singular_instance_transform": "singular_transform",
     "tmax_less_than_tmin": "tmax_below_tmin", "update_positions_count": "update_vertex_count",
+    "expect_exact_any_hit_without_no_duplicate": "stated_expectation", "expect_hit_kind_with_ray_query": "stated_expectation",
+    "expect_skip_closest_hit_t": "stated_expectation", "expect_t_outside_interval": "stated_expectation",
+    "launch_size_not_ray_count": "launch_size", "launch_with_ray_query": "launch_api",
 }
 bad_dir = os.path.join(model_tests, "bad_cases")
 checked = []
