@@ -45,8 +45,9 @@ struct RunNoisePrior {
     double degrees_of_freedom = 8;  // nu0
 };
 
-// Measured on this project's machines (README, "Regressions"): lavapipe on a shared 2-core VM,
-// and an H100 on the device host.
+// The CPU prior is measured (README, "Regressions against a baseline"): 20 unchanged reruns of
+// perf.grid_200k on lavapipe on a shared 2-core VM scattered by 7.2% (build) and 15.5% (trace).
+// The GPU prior is provisional, not yet measured by a rerun series on a GPU.
 inline constexpr RunNoisePrior cpu_run_noise{0.15, 8};
 inline constexpr RunNoisePrior gpu_run_noise{0.03, 8};
 
