@@ -119,7 +119,7 @@ void read_ray(Reader& rd, ExpectedRay& r) {
 }
 
 // Candidate flag bits (the 0/1 fields) and the small enums in one byte.
-constexpr size_t candidate_bytes_max = 5 * 4 + 2 + 2 + 6 * 8;
+constexpr size_t candidate_bytes_max = 5 * 4 + 4 + 2 + 6 * 8;  // hit_kind_mask whole: bit 31 marks an exact kind
 constexpr size_t candidate_bytes_min = candidate_bytes_max - 8;  // without box_entry
 
 void write_candidate(Writer& w, const Candidate& c) {
@@ -130,7 +130,7 @@ void write_candidate(Writer& w, const Candidate& c) {
     const auto enums = static_cast<uint8_t>(static_cast<unsigned>(c.dropped) |
                                             static_cast<unsigned>(c.any_hit) << 3 | c.box_touch << 5);
     w.put(c.instance_id), w.put(c.geometry_index), w.put(c.primitive_id), w.put(c.hit_group);
-    w.put(c.watertight_group), w.put(static_cast<uint16_t>(c.hit_kind_mask)), w.put(bits), w.put(enums);
+    w.put(c.watertight_group), w.put(c.hit_kind_mask), w.put(bits), w.put(enums);
     w.put(c.t), w.put(c.t_tol), w.put(c.attr[0]), w.put(c.attr[1]), w.put(c.attr_tol);
     if (c.is_aabb) w.put(c.box_entry);
 }
@@ -138,7 +138,7 @@ void read_candidate(Reader& rd, Candidate& c) {
     c.instance_id = rd.get<uint32_t>(), c.geometry_index = rd.get<uint32_t>(),
     c.primitive_id = rd.get<uint32_t>();
     c.hit_group = rd.get<uint32_t>(), c.watertight_group = rd.get<uint32_t>();
-    c.hit_kind_mask = rd.get<uint16_t>();
+    c.hit_kind_mask = rd.get<uint32_t>();
     const auto bits = rd.get<uint8_t>(), enums = rd.get<uint8_t>();
     c.is_aabb = bits & 1, c.exists = (bits >> 1) & 1, c.certain = (bits >> 2) & 1,
     c.confirmed = (bits >> 3) & 1;

@@ -500,6 +500,13 @@ TEST(Reference, SerializationRoundTripAndSampling) {
     EXPECT_EQ(restored.content_key, e.content_key);
     EXPECT_EQ(restored.rays.size(), 300u);
     EXPECT_EQ(restored.candidates.size(), e.candidates.size());
+    for (size_t i = 0; i < e.candidates.size(); ++i)
+        EXPECT_EQ(restored.candidates[i].hit_kind_mask, e.candidates[i].hit_kind_mask) << i;
+    // A custom report's exact hit kind (bit 31 with the kind in the low 8 bits) survives the cache.
+    ASSERT_FALSE(e.candidates.empty());
+    e.candidates[0].hit_kind_mask = reference::hit_kind_exact | 0x7E;
+    const auto exact = reference::from_bytes(reference::to_bytes(e));
+    EXPECT_EQ(exact.candidates[0].hit_kind_mask, reference::hit_kind_exact | 0x7Eu);
     auto truncated = bytes;
     truncated.resize(bytes.size() - 3);
     EXPECT_THROW(reference::from_bytes(truncated), std::runtime_error);
