@@ -14,6 +14,17 @@ void put_u64(std::string& out, uint64_t v) {
     for (int i = 0; i < 8; ++i) out += static_cast<char>((v >> (8 * i)) & 0xFF);
 }
 
+// The digest covers the key the entry answers as well as the payload: a flipped bit in the key
+// would otherwise go unseen by `asbench cache verify`, which knows no key to compare with.
+Digest entry_digest(const Digest& key, std::string_view payload) {
+    std::string bytes;
+    bytes.reserve(16 + payload.size());
+    put_u64(bytes, key.low);
+    put_u64(bytes, key.high);
+    bytes.append(payload);
+    return digest_of(std::as_bytes(std::span(bytes.data(), bytes.size())));
+}
+
 uint64_t get_u64(const char* p) {
     uint64_t v = 0;
     for (int i = 0; i < 8; ++i) v |= static_cast<uint64_t>(static_cast<unsigned char>(p[i])) << (8 * i);
@@ -83,8 +94,8 @@ std::optional<Parsed> parse(const std::filesystem::path& path, size_t max_bytes,
         return std::nullopt;
     }
     p.payload = bytes.substr(at);
-    if (digest_of(std::as_bytes(std::span(p.payload.data(), p.payload.size()))) != p.payload_digest) {
-        problem = path.string() + ": the payload's checksum does not match (damaged or edited)";
+    if (entry_digest(p.key, p.payload) != p.payload_digest) {
+        problem = path.string() + ": the checksum of its key and payload does not match (damaged or edited)";
         return std::nullopt;
     }
     return p;
@@ -100,7 +111,7 @@ void write_checked_file(const std::filesystem::path& path, std::string_view form
     put_u64(out, key.low);
     put_u64(out, key.high);
     put_u64(out, payload.size());
-    const Digest d = digest_of(std::as_bytes(std::span(payload.data(), payload.size())));
+    const Digest d = entry_digest(key, payload);
     put_u64(out, d.low);
     put_u64(out, d.high);
     out.append(payload);
