@@ -59,7 +59,12 @@ class WorkerRunner {
             auto isolated = worker.run(i, interrupted, {});
             if (isolated.interrupted) break;
             for (const auto& b : isolated.result.batches) rays_ += b.rays_checked;
-            validation_cases_ += !isolated.result.validation_messages.empty();
+            if (!isolated.result.validation_messages.empty()) {
+                ++validation_cases_;
+                if (validation_examples_.size() < max_validation_examples)
+                    validation_examples_.push_back(isolated.result.name + ": " +
+                                                   isolated.result.validation_messages.front());
+            }
             out.push_back(std::move(isolated.result));
             if (stop_at && stop_at(out.back())) break;
         }
@@ -67,11 +72,15 @@ class WorkerRunner {
         return out;
     }
     uint64_t validation_cases() const { return validation_cases_; }
+    // The first message of each case that had one, at most max_validation_examples of them.
+    const std::vector<std::string>& validation_examples() const { return validation_examples_; }
+    static constexpr size_t max_validation_examples = 20;
 
   private:
     isolation::WorkerOptions options_;
     fs::path folder_;
     uint64_t rays_ = 0, validation_cases_ = 0;
+    std::vector<std::string> validation_examples_;
 };
 
 // The baseline's expected failures, run once: their symptoms and features.
@@ -234,6 +243,7 @@ int cmd_fuzz(const FuzzArgs& a) {
         options, [&runner](const auto& cases, const auto& stop_at) { return runner.run(cases, stop_at); },
         [] { return interrupted != 0; });
     report.validation_cases = runner.validation_cases();
+    report.validation_examples = runner.validation_examples();
     try {
         write_fuzz_outputs(out, report);
     } catch (const std::exception& e) {

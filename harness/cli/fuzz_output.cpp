@@ -122,6 +122,7 @@ void write_fuzz_outputs(const fs::path& out, const FuzzReport& report) {
         {"cases_skipped", campaign.cases_skipped},
         {"rays_checked", campaign.rays_checked},
         {"cases_with_validation_messages", report.validation_cases},
+        {"validation_examples", report.validation_examples},
         {"known_note", report.known_note},
         {"known", known},
         {"findings", findings},

@@ -20,6 +20,7 @@ struct FuzzReport {
     std::string known_note;
     fuzz::CampaignResult campaign;
     uint64_t validation_cases = 0;  // cases (shrink candidates included) with a validation message
+    std::vector<std::string> validation_examples;  // "case: its first message", the first 20 cases
 };
 
 // The reproducer's file name under findings/.
