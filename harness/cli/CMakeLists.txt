@@ -7,6 +7,7 @@ add_library(asb_cli STATIC
   cmd_measure.cpp
   cmd_compare.cpp
   cmd_cache.cpp
+  stop_signal.cpp
   cmd_baseline.cpp
   cmd_results.cpp
   cmd_fuzz.cpp

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdio>
 
+#include "cli/stop_signal.hpp"
 #include "cli/cmd_run.hpp"
 #include "cli/version.hpp"
 #include "isolation/interleave.hpp"
@@ -18,11 +19,6 @@ namespace asb::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-volatile std::sig_atomic_t compare_interrupted = 0;
-void on_compare_interrupt(int signal_number) {
-    compare_interrupted = signal_number;
-}
 
 std::vector<std::pair<std::string, std::string>> parse_environment(const std::vector<std::string>& pairs,
                                                                    const char* option, std::vector<std::string>& errors) {
@@ -116,10 +112,7 @@ int cmd_compare(const CompareArgs& a) {
     options.blocks = a.blocks;
     options.rounds_per_block = a.rounds_per_block;
 
-    struct sigaction action {};
-    action.sa_handler = on_compare_interrupt;
-    sigemptyset(&action.sa_mask);
-    for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
+    install_stop_handlers();
     const auto start = std::chrono::steady_clock::now();
     isolation::Interleaver interleaver(selected, side_a, side_b, options, 2 * a.time_budget);
     result::RunResult run_a, run_b;
@@ -153,8 +146,8 @@ int cmd_compare(const CompareArgs& a) {
     }
     run_a.run_id = run_b.run_id + "-a";
     ab.a_run_id = run_a.run_id;
-    for (size_t i = 0; i < selected.size() && !compare_interrupted; ++i) {
-        auto done = interleaver.run(i, compare_interrupted);
+    for (size_t i = 0; i < selected.size() && !stop_signal; ++i) {
+        auto done = interleaver.run(i, stop_signal);
         if (done.interrupted) break;
         if (!done.diverged.empty())
             std::fprintf(stderr, "asbench: %s: %s; its metrics are not compared\n", selected[i].second.name.c_str(),
@@ -168,7 +161,7 @@ int cmd_compare(const CompareArgs& a) {
         ab.metrics.insert(ab.metrics.end(), done.metrics.begin(), done.metrics.end());
     }
     if (auto problem = interleaver.finish()) std::fprintf(stderr, "asbench: %s\n", problem->c_str());
-    const bool complete = !compare_interrupted && run_b.cases.size() == selected.size();
+    const bool complete = !stop_signal && run_b.cases.size() == selected.size();
     run_a.complete = run_b.complete = complete;
     run_a.duration_seconds = run_b.duration_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

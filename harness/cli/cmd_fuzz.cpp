@@ -2,6 +2,7 @@
 // (to know the known bugs by their symptoms), then the campaign (fuzz/campaign.hpp): batches of
 // generated cases, each batch in a fresh persistent worker, so that crashes and hangs are
 // findings too, and shrinking through the same runner.
+#include "cli/stop_signal.hpp"
 #include "cli/cmd_fuzz.hpp"
 
 #include <chrono>
@@ -21,18 +22,6 @@ namespace asb::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-volatile std::sig_atomic_t interrupted = 0;
-void on_interrupt(int signal_number) {
-    interrupted = signal_number;
-}
-void install_interrupt_handlers() {
-    struct sigaction action {};
-    action.sa_handler = on_interrupt;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;
-    for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) sigaction(signal_number, &action, nullptr);
-}
 
 // Runs cases in a worker of their own (one per call: the worker forks with the cases it is given).
 class WorkerRunner {
@@ -55,8 +44,8 @@ class WorkerRunner {
         std::vector<result::CaseResult> out;
         if (loaded.empty()) return out;
         isolation::CaseWorker worker(loaded, options_);
-        for (size_t i = 0; i < loaded.size() && !interrupted; ++i) {
-            auto isolated = worker.run(i, interrupted, {});
+        for (size_t i = 0; i < loaded.size() && !stop_signal; ++i) {
+            auto isolated = worker.run(i, stop_signal, {});
             if (isolated.interrupted) break;
             for (const auto& b : isolated.result.batches) rays_ += b.rays_checked;
             if (!isolated.result.validation_messages.empty()) {
@@ -190,7 +179,7 @@ int cmd_fuzz(const FuzzArgs& a) {
         std::fprintf(stderr, "asbench: cannot create %s: %s\n", (out / "findings").c_str(), error.message().c_str());
         return exit_input;
     }
-    install_interrupt_handlers();
+    install_stop_handlers();
 
     isolation::WorkerOptions worker;
     worker.validation = a.validate;
@@ -241,7 +230,7 @@ int cmd_fuzz(const FuzzArgs& a) {
     report.started_utc = utc_now("%Y-%m-%dT%H:%M:%SZ");
     report.campaign = fuzz::run_campaign(
         options, [&runner](const auto& cases, const auto& stop_at) { return runner.run(cases, stop_at); },
-        [] { return interrupted != 0; });
+        [] { return stop_signal != 0; });
     report.validation_cases = runner.validation_cases();
     report.validation_examples = runner.validation_examples();
     try {

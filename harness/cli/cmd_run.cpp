@@ -9,6 +9,7 @@
 #include <set>
 
 #include "baseline/baseline.hpp"
+#include "cli/stop_signal.hpp"
 #include "cli/cmd_run.hpp"
 #include "cli/version.hpp"
 #include "isolation/case_worker.hpp"
@@ -21,22 +22,6 @@ namespace asb::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-// The signal (SIGINT, SIGTERM, SIGHUP) that asked the run to stop; 0 while none has.
-volatile std::sig_atomic_t interrupted = 0;
-void on_interrupt(int signal_number) {
-    interrupted = signal_number;
-}
-
-// Without SA_RESTART, so that a wait for a worker wakes up at once. SIGHUP (a closed terminal or
-// an SSH session gone) stops the run like SIGINT: the cases done are kept and the report written.
-void install_interrupt_handlers() {
-    struct sigaction action {};
-    action.sa_handler = on_interrupt;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = 0;
-    for (int signal_number : {SIGINT, SIGTERM, SIGHUP}) sigaction(signal_number, &action, nullptr);
-}
 
 std::string run_id_base(const result::DeviceIdentity& device, const std::string& shard) {
     const auto now = std::chrono::system_clock::now();
@@ -170,7 +155,7 @@ int run_selected(const RunArgs& a, const Selected& selection, const std::string&
     const isolation::TestHooks hooks = isolation::test_hooks();
     options.tamper_device_instances = hooks.tamper_device_instances;
     options.tamper_device_records = hooks.tamper_device_records;
-    install_interrupt_handlers();  // before any worker exists, so none is orphaned by a ^C
+    install_stop_handlers();  // before any worker exists, so none is orphaned by a ^C
 
     // Isolated, the parent never loads the driver: the persistent worker that runs the cases (a new
     // one after a case that cost it its life) names the device, and keeps it open for them.
@@ -237,14 +222,14 @@ int run_selected(const RunArgs& a, const Selected& selection, const std::string&
         }
         progress.case_finished(unreadable);
     }
-    for (size_t i = 0; i < selected.size() && !interrupted; ++i) {
+    for (size_t i = 0; i < selected.size() && !stop_signal; ++i) {
         const auto& [path, c] = selected[i];
         progress.case_started(c.name, i, selected.size());
         bool case_interrupted = false;
         if (pool) {
             run.cases.push_back(isolation::run_case_guarded(c, path, *pool, options));
         } else {
-            auto isolated = case_worker->run(i, interrupted, [&progress] { progress.refresh(); });
+            auto isolated = case_worker->run(i, stop_signal, [&progress] { progress.refresh(); });
             case_interrupted = isolated.interrupted;
             run.cases.push_back(std::move(isolated.result));
         }
@@ -258,10 +243,10 @@ int run_selected(const RunArgs& a, const Selected& selection, const std::string&
     }
     if (case_worker)
         if (auto teardown_problem = case_worker->finish()) std::fprintf(stderr, "asbench: %s\n", teardown_problem->c_str());
-    run.complete = !interrupted && run.cases.size() == selected.size() + selection.unreadable.size();
-    if (interrupted)
+    run.complete = !stop_signal && run.cases.size() == selected.size() + selection.unreadable.size();
+    if (stop_signal)
         std::fprintf(stderr, "asbench: interrupted by %s: %zu of %zu case(s) recorded; the report is marked incomplete\n",
-                     isolation::describe_signal(interrupted).c_str(), run.cases.size(),
+                     isolation::describe_signal(stop_signal).c_str(), run.cases.size(),
                      selected.size() + selection.unreadable.size());
     run.duration_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
