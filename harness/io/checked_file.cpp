@@ -17,12 +17,10 @@ void put_u64(std::string& out, uint64_t v) {
 // The digest covers the key the entry answers as well as the payload: a flipped bit in the key
 // would otherwise go unseen by `asbench cache verify`, which knows no key to compare with.
 Digest entry_digest(const Digest& key, std::string_view payload) {
-    std::string bytes;
-    bytes.reserve(16 + payload.size());
-    put_u64(bytes, key.low);
-    put_u64(bytes, key.high);
-    bytes.append(payload);
-    return digest_of(std::as_bytes(std::span(bytes.data(), bytes.size())));
+    Digester d;
+    d.add_digest(key);
+    d.add_bytes(std::as_bytes(std::span(payload.data(), payload.size())));
+    return d.finish();
 }
 
 uint64_t get_u64(const char* p) {
