@@ -1,7 +1,7 @@
 // asbench_benchmark: every timed metric of the perf cases as a Google Benchmark, with manual
 // time from the GPU timestamps, so Google Benchmark's flags and tools (compare.py) apply:
 //   asbench_benchmark [--cases DIR|FILE]... [--tier perf] [--device SEL] [--plain-loop N]
-//                     [--benchmark_* ...]
+//                     [--warmup-seconds S] [--benchmark_* ...]
 // A benchmark "<case>/<metric>" runs the whole case (builds, probes, comparison) and loops only
 // over the named metric (in the steady state, as asbench run measures it, or with --plain-loop N
 // as plain loops of N repetitions with two timestamps each); its other metrics are measured once.
@@ -63,14 +63,19 @@ double items_of(const result::CaseResult& r, const std::string& metric) {
 // those of the same method as asbench run's. With plain_loop_repetitions, each iteration is one
 // plain loop of that many repetitions (two timestamps around all of them) instead.
 measure::TimingStats benchmark_loop(benchmark::State& state, const measure::Submit& submit,
-                                    const measure::PlainLoop& plain_loop, uint32_t plain_loop_repetitions) {
+                                    const measure::PlainLoop& plain_loop, uint32_t plain_loop_repetitions,
+                                    const measure::RepeatOptions& repeat) {
     std::vector<double> samples;
     if (plain_loop_repetitions > 0) {
         if (!plain_loop) {
             state.SkipWithError("this metric is not the device's: it has no plain loop");
             return {};
         }
-        plain_loop(plain_loop_repetitions);  // warm-up
+        // Warm-up: one loop, and loops until min_warmup_seconds of device time, as the steady state's.
+        double warmed = 0;
+        do {
+            warmed += plain_loop(plain_loop_repetitions) * plain_loop_repetitions;
+        } while (warmed < repeat.min_warmup_seconds && warmed > 0);
         for (auto _ : state) {
             const double t = plain_loop(plain_loop_repetitions);
             state.SetIterationTime(t);
@@ -78,7 +83,7 @@ measure::TimingStats benchmark_loop(benchmark::State& state, const measure::Subm
         }
         return measure::summarize(std::move(samples));
     }
-    const measure::TimingMethod method = measure::warm_up(submit);
+    const measure::TimingMethod method = measure::warm_up(submit, repeat);
     std::vector<double> queue;
     size_t next = 0;
     for (auto _ : state) {
@@ -101,6 +106,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> inputs;
     std::string tier = "perf", device;
     uint32_t plain_loop_repetitions = 0;
+    double warmup_seconds = -1;  // negative: the device class's default
     for (int i = 1; i < argc; ++i) {
         auto value = [&](const char* flag) -> const char* {
             if (i + 1 >= argc) {
@@ -124,6 +130,15 @@ int main(int argc, char** argv) {
                 return 2;
             }
             plain_loop_repetitions = static_cast<uint32_t>(n);
+        } else if (!std::strcmp(argv[i], "--warmup-seconds")) {
+            const char* text = value("--warmup-seconds");
+            char* end = nullptr;
+            const double seconds = std::strtod(text, &end);
+            if (end == text || *end != '\0' || !(seconds >= 0 && seconds <= 600)) {
+                std::fprintf(stderr, "asbench_benchmark: --warmup-seconds %s: expected seconds from 0 to 600\n", text);
+                return 2;
+            }
+            warmup_seconds = seconds;
         }
         else {
             std::fprintf(stderr, "asbench_benchmark: unknown argument %s (see --help)\n", argv[i]);
@@ -163,16 +178,19 @@ int main(int argc, char** argv) {
             const model::Case* case_model = &c;
             benchmark::RegisterBenchmark(
                 (c.name + "/" + metric).c_str(),
-                [&pool, case_path, case_model, metric, plain_loop_repetitions](benchmark::State& state) {
+                [&pool, case_path, case_model, metric, plain_loop_repetitions, warmup_seconds](benchmark::State& state) {
                     runner::RunOptions options;
                     options.cache_dir = cli::cache_dir("");
+                    options.min_warmup_seconds = warmup_seconds;
+                    const measure::RepeatOptions repeat =
+                        runner::repeat_options(options, pool->physical().caps.is_cpu);
                     options.measure = [&](const std::string& name, const measure::Submit& submit,
                                           const measure::PlainLoop& plain_loop) {
                         if (name != metric) {
                             const auto once = submit(1);
                             return measure::single_measurement(once.device_seconds.at(0), once.cpu_wall_seconds);
                         }
-                        return benchmark_loop(state, submit, plain_loop, plain_loop_repetitions);
+                        return benchmark_loop(state, submit, plain_loop, plain_loop_repetitions, repeat);
                     };
                     auto outcome = runner::run_case(*case_model, case_path, *pool, options);
                     if (outcome.verdict != result::Verdict::passed) {

@@ -3,12 +3,14 @@
 // metrics are measured in interleaved rounds (isolation/interleave.hpp), and each metric's ratio
 // B/A gets an interval and a verdict. The run folder holds side B's results (with the comparison:
 // results.json "ab") and side A's in a/results.json; B's slower metrics are regressions.
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 
 #include "cli/stop_signal.hpp"
 #include "cli/cmd_run.hpp"
+#include "measure/repeat.hpp"
 #include "cli/version.hpp"
 #include "isolation/interleave.hpp"
 #include "isolation/test_hooks.hpp"
@@ -93,9 +95,10 @@ int cmd_compare(const CompareArgs& a) {
         side->spirv_dir = spirv;
         side->run.target_relative_error = a.target_error;
         side->run.time_budget_seconds = a.time_budget;
+        side->run.min_warmup_seconds = a.warmup_seconds;
         side->run.strict = a.strict;
         side->run.cache_dir = cache;
-        side->timeouts.time_budget_seconds = a.time_budget;
+        side->timeouts.time_budget_seconds = a.time_budget + std::max(a.warmup_seconds, measure::kGpuMinWarmupSeconds);
         side->timeouts.seconds_per_timed_metric = 10 + 4 * a.time_budget;  // both sides' rounds, in turn
         side->interleaved = true;
         side->rewarm_submissions = a.rewarm;

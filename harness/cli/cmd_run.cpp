@@ -3,6 +3,7 @@
 // compare with the baseline, and write the report.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "baseline/baseline.hpp"
 #include "cli/stop_signal.hpp"
 #include "cli/cmd_run.hpp"
+#include "measure/repeat.hpp"
 #include "cli/version.hpp"
 #include "isolation/case_worker.hpp"
 #include "isolation/test_hooks.hpp"
@@ -105,7 +107,7 @@ isolation::WorkerOptions worker_options(const RunArgs& a, const runner::RunOptio
     worker.cache_dir = cache;
     worker.spirv_dir = spirv;
     worker.run = options;
-    worker.timeouts.time_budget_seconds = a.time_budget;
+    worker.timeouts.time_budget_seconds = a.time_budget + std::max(a.warmup_seconds, measure::kGpuMinWarmupSeconds);
     if (a.validate) worker.timeouts.slowdown = 3;
     if (a.case_timeout > 0) worker.timeouts.fixed_seconds = a.case_timeout;
     worker.before_case = hooks.before_case;
@@ -148,6 +150,7 @@ int run_selected(const RunArgs& a, const Selected& selection, const std::string&
     runner::RunOptions options;
     options.target_relative_error = a.target_error;
     options.time_budget_seconds = a.time_budget;
+    options.min_warmup_seconds = a.warmup_seconds;
     options.strict = a.strict;
     options.require_all = a.require_all;
     options.memory_limit_bytes = static_cast<uint64_t>(a.memory_limit_mib * 1024 * 1024);

@@ -23,6 +23,7 @@ struct RunArgs {
     std::string spirv_dir;
     double target_error = 0.02;
     double time_budget = 2.0;
+    double warmup_seconds = -1;  // negative: the device class's default
     bool strict = false;
     bool quiet = false, verbose = false;
     std::string shard;
@@ -67,6 +68,7 @@ struct CompareArgs {
     uint32_t blocks = 6;             // fresh pairs of processes
     uint32_t rounds_per_block = 8;   // rounds of each metric in each block (with several blocks)
     double time_budget = 4.0;    // seconds of rounds per metric and side (one block)
+    double warmup_seconds = -1;  // negative: the device class's default
     int rewarm = -1;
     bool strict = false;
     std::string reports_dir, cache_dir, spirv_dir;

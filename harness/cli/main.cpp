@@ -9,6 +9,7 @@
 #include "cli/cmd_run.hpp"
 #include "cli/validators.hpp"
 #include "io/bounded_read.hpp"
+#include "measure/repeat.hpp"
 #include "cli/version.hpp"
 #include "vulkan/vk.hpp"
 
@@ -16,6 +17,14 @@ using namespace asb;
 using namespace asb::cli;
 
 namespace {
+
+std::string warmup_help() {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "least warm-up of each timing, in seconds of back-to-back submissions (default: 0 on a CPU "
+                  "implementation, %g on a GPU)", measure::kGpuMinWarmupSeconds);
+    return text;
+}
 
 // The options run and measure share: the device, the run folder, the caches and the timing.
 void add_device_and_timing_options(CLI::App& app, RunArgs& ra) {
@@ -31,6 +40,7 @@ void add_device_and_timing_options(CLI::App& app, RunArgs& ra) {
     app.add_option("--time-budget", ra.time_budget, "seconds per timed metric")
         ->check(finite_range(0.0, 3600.0))
         ->capture_default_str();
+    app.add_option("--warmup-seconds", ra.warmup_seconds, warmup_help())->check(finite_range(0.0, 600.0));
     app.add_flag("-q,--quiet", ra.quiet, "only what did not pass, or warned");
     app.add_flag("--no-isolation", ra.no_isolation,
                  "run every case in this process (for debugging: gdb; a crash or hang stops the run)");
@@ -153,6 +163,7 @@ int main(int argc, char** argv) {
     compare->add_option("--time-budget", ca.time_budget, "seconds of rounds per metric and side")
         ->check(finite_range(0.0, 3600.0))
         ->capture_default_str();
+    compare->add_option("--warmup-seconds", ca.warmup_seconds, warmup_help())->check(finite_range(0.0, 600.0));
     compare->add_option("--rewarm", ca.rewarm,
                         "untimed submissions before each round (default: 1 on a GPU, whose clocks fall while the other side works; 0 on a CPU)")
         ->check(CLI::Range(0, 100));

@@ -102,9 +102,8 @@ runner::MetricMeasurer interleaved_measurer(const FrameWriter& out, int fd, std:
                                             const std::unique_ptr<runner::DevicePool>& pool) {
     return [&out, fd, &buffer, &options, &pool](const std::string& metric, const measure::Submit& submit,
                                                 const measure::PlainLoop&) {
-        measure::RepeatOptions repeat;
-        repeat.target_relative_error = options.run.target_relative_error;
-        repeat.time_budget_seconds = options.run.time_budget_seconds;
+        const measure::RepeatOptions repeat =
+            runner::repeat_options(options.run, pool && pool->physical().caps.is_cpu);
         measure::TimingMethod method = measure::warm_up(submit, repeat);
         method.kind = "interleaved";
         const int rewarm = options.rewarm_submissions >= 0 ? options.rewarm_submissions

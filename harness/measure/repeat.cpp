@@ -102,24 +102,36 @@ TimingMethod warm_up(const Submit& submit, const RepeatOptions& options) {
     method.warmup_repetitions = 1;
 
     // Warm-up: until a submission is no faster than the one before it (a device still warming up
-    // gets faster from one submission to the next; once warm, it only scatters).
+    // gets faster from one submission to the next; once warm, it only scatters), and at least
+    // min_warmup_seconds.
     double previous = probe.device_seconds.front();
     const double warmup_limit = options.max_warmup_fraction * options.time_budget_seconds;
-    while (method.warmup_submissions < std::max<uint32_t>(options.max_warmup_submissions, 1) &&
-           warmup_seconds < warmup_limit) {
+    const uint32_t max_submissions = std::max<uint32_t>(options.max_warmup_submissions, 1);
+    double busy_streak = probe.busy_streak_seconds;
+    for (;;) {
+        const double busy = busy_streak >= 0 ? busy_streak : warmup_seconds;
+        const bool short_of_minimum = busy < options.min_warmup_seconds;
+        if (!short_of_minimum && (method.settled || method.warmup_submissions >= max_submissions ||
+                                  warmup_seconds >= warmup_limit))
+            break;
         Submission warmup = checked(submit, per_submission);
-        warmup_seconds += cost_of(warmup);
+        const double cost = cost_of(warmup);
+        warmup_seconds += cost;
+        busy_streak = warmup.busy_streak_seconds;
         ++method.warmup_submissions;
         method.warmup_repetitions += per_submission;
         const double median = median_of(warmup.device_seconds);
-        if (median >= previous * (1 - options.settle_tolerance)) {
-            method.settled = true;
-            break;
-        }
+        method.warmup_medians.push_back(median);
+        method.settled = median >= previous * (1 - options.settle_tolerance);
         previous = median;
+        if (short_of_minimum && !(cost > 0)) break;  // costing nothing, it never reaches the minimum
     }
     method.warmup_seconds = warmup_seconds;
     return method;
+}
+
+double default_min_warmup_seconds(bool cpu_implementation) {
+    return cpu_implementation ? 0.0 : kGpuMinWarmupSeconds;
 }
 
 TimingStats measure_steady(const Submit& submit, const RepeatOptions& options) {

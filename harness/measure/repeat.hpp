@@ -28,6 +28,10 @@ namespace asb::measure {
 struct Submission {
     std::vector<double> device_seconds;
     double cpu_wall_seconds = 0;
+    // How long the device had been kept busy, back to back, when this submission ended, earlier
+    // work of the process included (vk::Device::busy_streak_seconds); negative: not known, and the
+    // warm-up counts only its own submissions.
+    double busy_streak_seconds = -1;
 };
 using Submit = std::function<Submission(uint32_t repetitions)>;
 // The cross-check of a Submit: `repetitions` repetitions in one submission with one timestamp
@@ -51,7 +55,18 @@ struct RepeatOptions {
     double settle_tolerance = 0.02;
     uint32_t max_warmup_submissions = 20;
     double max_warmup_fraction = 0.5;
+    // The warm-up also lasts until the device has been busy this long (the last submission's
+    // busy_streak_seconds where known, else the warm-up's own cost), whatever the settle test, the
+    // submission count and the budget say: a GPU that raises its clocks only after hundreds of
+    // milliseconds of load shows flat medians until it does (README, "Measurement"). Work just
+    // before, such as the previous metric's, counts: one warm-up serves the metrics that follow it.
+    double min_warmup_seconds = 0;
 };
+
+// The default of RepeatOptions::min_warmup_seconds for a device class: none on a CPU
+// implementation (no clocks to raise), kGpuMinWarmupSeconds on a GPU.
+inline constexpr double kGpuMinWarmupSeconds = 0.5;
+double default_min_warmup_seconds(bool cpu_implementation);
 
 // The warm-up of the steady state: one repetition alone (the probe, which sizes the submissions),
 // then submissions of that size until the median settles. Returns the method so far (kind

@@ -27,6 +27,9 @@ struct TimingMethod {
     uint32_t warmup_repetitions = 0;
     double warmup_seconds = 0;
     bool settled = false;     // the warm-up ended because the median stopped falling, not at a limit
+    // "steady": the median of each warm-up submission after the probe, in order (how the device
+    // warmed up: a falling curve is a device raising its clocks).
+    std::vector<double> warmup_medians;
     double idle_seconds = 0;  // "isolated": the pause before each repetition
     bool operator==(const TimingMethod&) const = default;
 };

@@ -129,6 +129,7 @@ Json method_to_json(const measure::TimingMethod& method) {
                 {"warmup_repetitions", method.warmup_repetitions},
                 {"warmup_seconds", double_to_json(method.warmup_seconds)},
                 {"settled", method.settled},
+                {"warmup_medians", doubles_to_json(method.warmup_medians)},
                 {"idle_seconds", double_to_json(method.idle_seconds)}};
 }
 
@@ -497,6 +498,10 @@ measure::TimingStats timing_from_json(const Reader& reader, const Json& object, 
         stats.method.warmup_repetitions = reader.u32_at(method, here, "warmup_repetitions");
         stats.method.warmup_seconds = reader.double_at(method, here, "warmup_seconds");
         stats.method.settled = reader.bool_at(method, here, "settled");
+        if (method.contains("warmup_medians"))  // absent from earlier schema-2 runs
+            reader.for_each_element(method, here, "warmup_medians", [&](const Json& value, const std::string& at) {
+                stats.method.warmup_medians.push_back(reader.as_double(value, at));
+            });
         stats.method.idle_seconds = reader.double_at(method, here, "idle_seconds");
     } else {
         stats.method.kind = "schema 1: one repetition per submission";

@@ -30,6 +30,9 @@ using MetricMeasurer = std::function<measure::TimingStats(const std::string& met
 struct RunOptions {
     double target_relative_error = 0.02;
     double time_budget_seconds = 2.0;  // per timed metric
+    // The least warm-up of each steady-state timing (RepeatOptions::min_warmup_seconds); negative:
+    // the device class's default (measure::default_min_warmup_seconds).
+    double min_warmup_seconds = -1;
     // check.isolated_timings: the device idles this long before each isolated repetition.
     double isolation_idle_seconds = 0.2;
     bool strict = false;
@@ -49,6 +52,11 @@ struct RunOptions {
     std::function<void(probes::BatchRecords&)> tamper_device_records;
     MetricMeasurer measure;  // empty: the steady state with the options above
 };
+
+// The repetition options of a timing on a device of that class, from the run's options: the one
+// place that turns RunOptions into measure::RepeatOptions (the steady state, the isolated figure,
+// the A/B worker and asbench_benchmark use it).
+measure::RepeatOptions repeat_options(const RunOptions& options, bool device_is_cpu);
 
 // The names of the metrics a case times, as run_case will pass them to the measurer (the
 // ray-query traces only where the device has ray query).

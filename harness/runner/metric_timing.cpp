@@ -10,21 +10,24 @@
 namespace asb::runner {
 namespace {
 
-measure::RepeatOptions repeat_options(const RunOptions& options) {
-    measure::RepeatOptions repeat;
-    repeat.target_relative_error = options.target_relative_error;
-    repeat.time_budget_seconds = options.time_budget_seconds;
-    return repeat;
-}
-
 void sleep_for(double seconds) {
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
 }
 
 }  // namespace
 
+measure::RepeatOptions repeat_options(const RunOptions& options, bool device_is_cpu) {
+    measure::RepeatOptions repeat;
+    repeat.target_relative_error = options.target_relative_error;
+    repeat.time_budget_seconds = options.time_budget_seconds;
+    repeat.min_warmup_seconds = options.min_warmup_seconds >= 0
+                                    ? options.min_warmup_seconds
+                                    : measure::default_min_warmup_seconds(device_is_cpu);
+    return repeat;
+}
+
 measure::Submission submission_of(const vk::RepetitionTimes& times) {
-    return {times.device_seconds, times.cpu_seconds};
+    return {times.device_seconds, times.cpu_seconds, times.busy_streak_seconds};
 }
 
 measure::Submit submit_of(vk::AsBuilder& builder, const vk::RepeatedCommand& command) {
@@ -42,7 +45,8 @@ double CaseContext::time_metric(const std::string& metric, const vk::RepeatedCom
 
 double CaseContext::time_metric(const std::string& metric, const measure::Submit& submit,
                                 const measure::PlainLoop& plain_loop, bool device_work) {
-    const measure::RepeatOptions repeat = repeat_options(options);
+    measure::RepeatOptions repeat = repeat_options(options, device.caps().is_cpu);
+    if (!device_work) repeat.min_warmup_seconds = 0;  // the CPU reference: no device clocks to raise
     measure::TimingStats stats =
         options.measure ? options.measure(metric, submit, plain_loop) : measure::measure_steady(submit, repeat);
     if (device_work) device_seconds += stats.time_spent;

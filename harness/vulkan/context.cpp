@@ -393,6 +393,18 @@ uint32_t Device::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
     return fallback;
 }
 
+void Device::note_submission(std::chrono::steady_clock::time_point begin, std::chrono::steady_clock::time_point end) {
+    const bool continues =
+        any_submission_ && std::chrono::duration<double>(begin - last_end_).count() <= kBusyGapSeconds;
+    if (!continues) streak_begin_ = begin;
+    last_end_ = end;
+    any_submission_ = true;
+}
+
+double Device::busy_streak_seconds() const {
+    return any_submission_ ? std::chrono::duration<double>(last_end_ - streak_begin_).count() : 0.0;
+}
+
 VkMemoryPropertyFlags Device::memory_type_flags(uint32_t index) const {
     return memory_.memoryTypes[index].propertyFlags;
 }

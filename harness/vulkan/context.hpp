@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -132,7 +133,18 @@ class Device {
     // Work accounting for the ledger.
     std::atomic<uint64_t> bytes_allocated{0};
 
+    // How long this process has kept the device busy: submissions one after another, none
+    // starting more than kBusyGapSeconds after the one before it ended. Commands::submit_and_wait
+    // notes each; busy_streak_seconds() is the wall time from the first of the current run of them
+    // to the end of the last (0 before any). A GPU raises its clocks only after such a run has
+    // lasted a while, so the steady state's warm-up counts it (measure::RepeatOptions).
+    static constexpr double kBusyGapSeconds = 0.1;
+    void note_submission(std::chrono::steady_clock::time_point begin, std::chrono::steady_clock::time_point end);
+    double busy_streak_seconds() const;
+
   private:
+    std::chrono::steady_clock::time_point streak_begin_{}, last_end_{};
+    bool any_submission_ = false;
     VkDevice device_ = VK_NULL_HANDLE;
     VkPhysicalDevice physical_ = VK_NULL_HANDLE;
     Capabilities caps_;

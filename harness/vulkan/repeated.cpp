@@ -30,6 +30,7 @@ RepetitionTimes run_repetitions(Device& device, Commands& commands, const Repeat
     RepetitionTimes times;
     times.cpu_seconds = seconds_since(start);
     times.device_seconds = timestamps.seconds();
+    times.busy_streak_seconds = device.busy_streak_seconds();
     return times;
 }
 

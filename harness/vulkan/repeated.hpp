@@ -31,6 +31,7 @@ struct RepeatedCommand {
 struct RepetitionTimes {
     std::vector<double> device_seconds;  // one per repetition
     double cpu_seconds = 0;              // recording, submitting and waiting, for the whole submission
+    double busy_streak_seconds = 0;      // Device::busy_streak_seconds() once it finished
 };
 
 // Records `repetitions` repetitions (each: prepare, timestamp, record, timestamp, finish) into

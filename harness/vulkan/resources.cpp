@@ -1,5 +1,6 @@
 #include "vulkan/resources.hpp"
 
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -108,8 +109,10 @@ void Commands::submit_and_wait(const char* what) {
     VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
     submit.commandBufferCount = 1;
     submit.pCommandBuffers = &cmd_;
+    const auto begin = std::chrono::steady_clock::now();
     check(fn.vkQueueSubmit(device_.queue(), 1, &submit, fence_), what);
     check(fn.vkWaitForFences(device_.handle(), 1, &fence_, VK_TRUE, UINT64_MAX), what);
+    device_.note_submission(begin, std::chrono::steady_clock::now());
     check(fn.vkResetFences(device_.handle(), 1, &fence_), "vkResetFences");
     check(fn.vkResetCommandBuffer(cmd_, 0), "vkResetCommandBuffer");
 }

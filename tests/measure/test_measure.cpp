@@ -439,6 +439,61 @@ TEST(MeasureSteady, WarmUpStopsAtItsLimits) {
     EXPECT_LT(limited.method.warmup_seconds, 0.25 + 0.04);
 }
 
+// A device that runs at a low clock, flat, until it has been busy for `ramp_after` seconds, then
+// at a high one (a GPU raising its clocks after hundreds of milliseconds of load): its first
+// submissions settle, but on the slow figure.
+struct ClockedDevice {
+    double slow = 3e-3, fast = 1e-3, ramp_after = 0.3, busy = 0;
+    Submission operator()(uint32_t count) {
+        Submission s;
+        for (uint32_t i = 0; i < count; ++i) {
+            const double t = busy < ramp_after ? slow : fast;
+            s.device_seconds.push_back(t);
+            busy += t;
+        }
+        s.cpu_wall_seconds = 0;
+        for (double t : s.device_seconds) s.cpu_wall_seconds += t;
+        return s;
+    }
+};
+
+TEST(MeasureSteady, MinimumWarmUpOutlastsAFlatSlowStart) {
+    ClockedDevice settles_slow;
+    const TimingStats fooled = measure_steady(std::ref(settles_slow), {});
+    EXPECT_TRUE(fooled.method.settled);
+    EXPECT_DOUBLE_EQ(fooled.median, 3e-3);  // settled on the low clock: what the minimum is for
+
+    ClockedDevice device;
+    RepeatOptions options;
+    options.min_warmup_seconds = 0.5;
+    options.max_warmup_submissions = 2;  // the minimum outlasts the count and the budget's share
+    options.time_budget_seconds = 0.4;
+    const TimingStats stats = measure_steady(std::ref(device), options);
+    EXPECT_GE(stats.method.warmup_seconds, 0.5);
+    EXPECT_TRUE(stats.method.settled);
+    EXPECT_DOUBLE_EQ(stats.median, 1e-3);
+    // One median per warm-up submission after the probe: flat at 3 ms, then 1 ms.
+    ASSERT_EQ(stats.method.warmup_medians.size(), stats.method.warmup_submissions - 1);
+    EXPECT_DOUBLE_EQ(stats.method.warmup_medians.front(), 3e-3);
+    EXPECT_DOUBLE_EQ(stats.method.warmup_medians.back(), 1e-3);
+
+    // A device kept busy just before (the previous metric's work: the streak the device reports)
+    // needs no more than the settle test: the minimum counts that work too.
+    ClockedDevice warm;
+    warm.busy = 1.0;  // past its ramp: fast from the first repetition
+    auto reporting = [&warm](uint32_t count) {
+        Submission s = warm(count);
+        s.busy_streak_seconds = warm.busy;
+        return s;
+    };
+    const TimingStats after_work = measure_steady(reporting, options);
+    EXPECT_EQ(after_work.method.warmup_submissions, 2u);  // the probe and one settled submission
+    EXPECT_LT(after_work.method.warmup_seconds, 0.05);
+    EXPECT_DOUBLE_EQ(after_work.median, 1e-3);
+    EXPECT_DOUBLE_EQ(default_min_warmup_seconds(true), 0.0);
+    EXPECT_DOUBLE_EQ(default_min_warmup_seconds(false), kGpuMinWarmupSeconds);
+}
+
 TEST(MeasureSteady, RepetitionsPerSubmissionFollowTheFirstRepetition) {
     for (auto [seconds, expected] : {std::pair{0.1, 1u}, {0.01, 3u}, {1e-6, 64u}}) {
         SyntheticDevice device = device_of(6, seconds, 0.0);
