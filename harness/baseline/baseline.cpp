@@ -350,8 +350,9 @@ bool is_failing(result::Verdict verdict) {
 }
 
 bool is_timing_derived_metric(std::string_view metric_name) {
-    constexpr std::array<std::string_view, 5> markers{"per_second", "seconds", "over_rebuild", "speedup",
-                                                      "overhead"};
+    // "_over_": every ratio of two timings (update_over_rebuild, reference_over_trace_seconds,
+    // trace_after_updates_over_rebuilt); sizes and their ratios are named otherwise.
+    constexpr std::array<std::string_view, 5> markers{"per_second", "seconds", "_over_", "speedup", "overhead"};
     std::string_view kind = metric_name.substr(0, metric_name.find(':'));
     return std::any_of(markers.begin(), markers.end(),
                        [&](std::string_view marker) { return kind.find(marker) != std::string_view::npos; });

@@ -1,7 +1,7 @@
 // asbench_benchmark: every timed metric of the perf cases as a Google Benchmark, with manual
 // time from the GPU timestamps, so Google Benchmark's flags and tools (compare.py) apply:
 //   asbench_benchmark [--cases DIR|FILE]... [--tier perf] [--device SEL] [--plain-loop N]
-//                     [--warmup-seconds S] [--benchmark_* ...]
+//                     [--warmup-seconds S] [--iterations N] [--benchmark_* ...]
 // A benchmark "<case>/<metric>" runs the whole case (builds, probes, comparison) and loops only
 // over the named metric (in the steady state, as asbench run measures it, or with --plain-loop N
 // as plain loops of N repetitions with two timestamps each); its other metrics are measured once.
@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
     std::string tier = "perf", device;
     uint32_t plain_loop_repetitions = 0;
     double warmup_seconds = -1;  // negative: the device class's default
+    uint64_t iterations = 0;     // 0: Google Benchmark chooses (it reruns the case to find a count)
     for (int i = 1; i < argc; ++i) {
         auto value = [&](const char* flag) -> const char* {
             if (i + 1 >= argc) {
@@ -139,6 +140,15 @@ int main(int argc, char** argv) {
                 return 2;
             }
             warmup_seconds = seconds;
+        } else if (!std::strcmp(argv[i], "--iterations")) {
+            const char* text = value("--iterations");
+            char* end = nullptr;
+            const unsigned long long n = std::strtoull(text, &end, 10);
+            if (end == text || *end != '\0' || n == 0 || n > 1000000) {
+                std::fprintf(stderr, "asbench_benchmark: --iterations %s: expected a count from 1 to 1000000\n", text);
+                return 2;
+            }
+            iterations = n;
         }
         else {
             std::fprintf(stderr, "asbench_benchmark: unknown argument %s (see --help)\n", argv[i]);
@@ -176,7 +186,7 @@ int main(int argc, char** argv) {
             ++registered;
             const fs::path case_path = path;
             const model::Case* case_model = &c;
-            benchmark::RegisterBenchmark(
+            benchmark::internal::Benchmark* benchmark = benchmark::RegisterBenchmark(
                 (c.name + "/" + metric).c_str(),
                 [&pool, case_path, case_model, metric, plain_loop_repetitions, warmup_seconds](benchmark::State& state) {
                     runner::RunOptions options;
@@ -193,7 +203,8 @@ int main(int argc, char** argv) {
                         return benchmark_loop(state, submit, plain_loop, plain_loop_repetitions, repeat);
                     };
                     auto outcome = runner::run_case(*case_model, case_path, *pool, options);
-                    if (outcome.verdict != result::Verdict::passed) {
+                    // A warned case (a SHOULD rule, such as watertightness) measured what it timed.
+                    if (outcome.verdict != result::Verdict::passed && outcome.verdict != result::Verdict::warned) {
                         state.SkipWithError(
                             (std::string(result::to_string(outcome.verdict)) + ": " + outcome.reason).c_str());
                         return;
@@ -203,6 +214,9 @@ int main(int argc, char** argv) {
                 })
                 ->UseManualTime()
                 ->Unit(benchmark::kMillisecond);
+            // A fixed count runs each case once per benchmark; without it, Google Benchmark runs the
+            // whole case again for each count it tries.
+            if (iterations > 0) benchmark->Iterations(static_cast<benchmark::IterationCount>(iterations));
         }
     }
     if (registered == 0) {

@@ -178,6 +178,9 @@ TEST(ExactMetrics, SizesAndSizeDerivedMetricsButNoTimingDerivedOnes) {
     EXPECT_FALSE(metrics.count("blas_build_triangles_per_second:blas0"));
     EXPECT_TRUE(is_timing_derived_metric("trace_rays_per_second:primary"));
     EXPECT_TRUE(is_timing_derived_metric("update_over_rebuild:blas0"));
+    // Found by a baseline of two H200 perf runs, which refused to agree on this "size".
+    EXPECT_TRUE(is_timing_derived_metric("trace_after_updates_over_rebuilt:ortho_250k@surface"));
+    EXPECT_FALSE(is_timing_derived_metric("compaction_ratio:blas0"));
     EXPECT_FALSE(is_timing_derived_metric("bytes_per_triangle:blas0"));
     EXPECT_TRUE(exactly_equal(uint64_t{3}, 3.0));
     EXPECT_FALSE(exactly_equal(uint64_t{3}, 3.0000000000000004));
