@@ -47,7 +47,8 @@ struct RunNoisePrior {
 
 // The CPU prior is measured (README, "Regressions against a baseline"): 20 unchanged reruns of
 // perf.grid_200k on lavapipe on a shared 2-core VM scattered by 7.2% (build) and 15.5% (trace).
-// The GPU prior is provisional, not yet measured by a rerun series on a GPU.
+// The GPU prior: three unchanged perf runs on an H200 scattered by 0.22% (median over 25
+// metrics), 1.5% at most; 3%, twice the largest, leaves room for noisier GPUs and hosts.
 inline constexpr RunNoisePrior cpu_run_noise{0.15, 8};
 inline constexpr RunNoisePrior gpu_run_noise{0.03, 8};
 
