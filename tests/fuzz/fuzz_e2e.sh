@@ -51,6 +51,21 @@ case "$name" in
     python3 -c "import json,sys; a,b=[$strip for p in sys.argv[1:]]; sys.exit(0 if a == b and a else 1)" \
       "$work/o1/fuzz.json" "$work/o2/fuzz.json" || fail "the same seed gave different findings: $(cat "$work/log1" "$work/log2")"
     ;;
+  update_after_serialization_validates)
+    # A serialized BLAS that is then updated: the update must start from a structure that a build
+    # with ALLOW_UPDATE made, not from the deserialized copy (VUID-...-pInfos-03667).
+    run run "$src/tests/fuzz/cases/update_after_serialization.json" --validate --no-baseline \
+      --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -le 1 ] || fail "run --validate exited $rc: $out"
+    check_results "$work/r/latest/results.json" '
+c = by["fuzz.update_after_serialization"]
+check(not c["validation_messages"], c["validation_messages"][:1])
+ops = [b["operation"] for b in c["builds"] if b["structure"] == "quad"]
+check("serialize" in ops and "update" in ops, ops)
+check(any(b["batch"].endswith("@quad#update1") and b["rays_checked"] > 0 for b in c["batches"]),
+      [b["batch"] for b in c["batches"]])
+'
+    ;;
   validate_fifty_seeds)
     # Every generated case is valid usage: 50 seeds under the validation layer, no message.
     run fuzz --seed 1 --cases 50 --validate --no-baseline --out "$work/o" --cache-dir "$work/c"
