@@ -31,6 +31,11 @@ struct DeviceBlas {
     vk::BuildInputs inputs;
     vk::BuildSizes sizes;
     std::shared_ptr<vk::AccelerationStructure> structure;
+    // The structure the build made (or its compacted copy) while a deserialized copy stands in its
+    // place, kept for the BLAS's updates: an update's source must have been built with
+    // ALLOW_UPDATE (VUID-vkCmdBuildAccelerationStructuresKHR-pInfos-03667); a deserialized copy
+    // was made by a copy, not by that build.
+    std::shared_ptr<vk::AccelerationStructure> update_source;
 };
 
 struct DeviceTlas {

@@ -46,7 +46,9 @@ void serialize(CaseContext& ctx, const scene::Blas& sb, DeviceBlas& db) {
         (ser.compatible ? "COMPATIBLE" : "INCOMPATIBLE");
     if (!ser.header_driver_uuid_matches || !ser.header_size_matches || !ser.compatible)
         ctx.result.reason += "serialization header of " + sb.name + " violates R7.6; ";
-    if (ser.deserialized) db.structure = std::make_shared<vk::AccelerationStructure>(std::move(ser.deserialized));
+    if (!ser.deserialized) return;
+    if (!sb.updates.empty()) db.update_source = db.structure;  // the updates start from a built structure
+    db.structure = std::make_shared<vk::AccelerationStructure>(std::move(ser.deserialized));
 }
 
 void clone(CaseContext& ctx, const scene::Blas& sb, DeviceBlas& db) {

@@ -59,6 +59,9 @@ void run_blas_updates(CaseContext& ctx, std::vector<DeviceBlas>& blases, DeviceT
     for (size_t i = 0; i < ctx.scene.blases.size(); ++i) {
         const auto& sb = ctx.scene.blases[i];
         auto& db = blases[i];
+        // A deserialized (or cloned) copy was traced until now; the updates start from the
+        // structure the build made, as VUID-vkCmdBuildAccelerationStructuresKHR-pInfos-03667 asks.
+        if (db.update_source && !sb.updates.empty()) db.structure = std::move(db.update_source);
         const bool out_of_place = sb.ops.update_out_of_place;
         std::unique_ptr<vk::AccelerationStructure> rebuilt;
         std::shared_ptr<vk::AccelerationStructure> spare;  // an out-of-place update's destination
