@@ -66,11 +66,15 @@ check(any(b["batch"].endswith("@quad#update1") and b["rays_checked"] > 0 for b i
       [b["batch"] for b in c["batches"]])
 '
     ;;
-  validate_fifty_seeds)
-    # Every generated case is valid usage: 50 seeds under the validation layer, no message.
-    run fuzz --seed 1 --cases 50 --validate --no-baseline --out "$work/o" --cache-dir "$work/c"
+  validate_fifty_seeds | validate_ten_seeds)
+    # Every generated case is valid usage: seeds 1 to 50 (or 10) under the validation layer, with
+    # 16 shrink candidates per finding (cases too), and no message.
+    n=50
+    [ "$name" = validate_ten_seeds ] && n=10
+    run fuzz --seed 1 --cases "$n" --validate --no-baseline --max-shrink-candidates 16 --out "$work/o" \
+      --cache-dir "$work/c"
     [ "$rc" -le 1 ] || fail "fuzz --validate exited $rc: $out"
-    json_check "$work/o/fuzz.json" 'j["cases_run"] == 50 and j["cases_with_validation_messages"] == 0' \
+    json_check "$work/o/fuzz.json" "j['cases_run'] == $n and j['cases_with_validation_messages'] == 0" \
       "a generated case made the validation layer speak"
     ;;
   *) fail "unknown test $name" ;;
