@@ -127,6 +127,16 @@ Selected select_cases(const Selection& selection, std::vector<std::string>& erro
     for (const auto& f : files) {
         auto result = model::load_case_file(f);
         if (!result.errors.empty()) {
+            // Only files the case names are at fault (a binary array missing or changed): a run
+            // reports the case as an error and runs the others.
+            const bool named_files_only = std::all_of(result.errors.begin(), result.errors.end(),
+                                                      [](const model::Diagnostic& d) { return d.in_named_file; });
+            if (keep_going && named_files_only) {
+                std::string problem;
+                for (const auto& d : result.errors) problem += (problem.empty() ? "" : "; ") + model::format_diagnostic(d);
+                out.unreadable.push_back({f, problem});
+                continue;
+            }
             for (const auto& d : result.errors) errors.push_back(model::format_diagnostic(d));
             continue;
         }

@@ -5,9 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <system_error>
 
+#include "io/json_double.hpp"
 #include "io/text_format.hpp"
 
 namespace asb::io::json {
@@ -20,11 +22,72 @@ std::string_view parent_of(std::string_view pointer) {
     return pointer.substr(0, slash);
 }
 
+// A placeholder's binary subtype: JSON text cannot make a binary value, so only read_document's
+// placeholders have one.
+constexpr std::uint64_t packed_subtype = 0x5041;
+
+nlohmann::json placeholder_of(const PackedArray* array) {
+    std::vector<std::uint8_t> bytes(sizeof array);
+    std::memcpy(bytes.data(), &array, sizeof array);
+    return nlohmann::json::binary(std::move(bytes), packed_subtype);
+}
+
+// "/5" or "/5/1" below a packed array: the position of that row or number.
+std::optional<TextPosition> packed_position(const PackedArray& array, std::string_view rest) {
+    std::size_t index[2] = {0, 0};
+    int count = 0;
+    while (!rest.empty() && count < 2) {
+        if (rest.front() != '/') return std::nullopt;
+        rest.remove_prefix(1);
+        const auto [end, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), index[count]);
+        if (ec != std::errc() || end == rest.data()) return std::nullopt;
+        rest.remove_prefix(static_cast<std::size_t>(end - rest.data()));
+        ++count;
+    }
+    if (!rest.empty() || count == 0 || index[0] >= array.rows) return std::nullopt;
+    if (array.width == 0) return count == 1 ? std::optional(array.value_positions[index[0]]) : std::nullopt;
+    if (count == 1) return array.row_positions[index[0]];
+    if (index[1] >= array.width) return std::nullopt;
+    return array.value_positions[index[0] * array.width + index[1]];
+}
+
+// As the DOM holds it: integers written as integers, the rest as doubles.
+nlohmann::json scalar_of(double x, bool integer) {
+    if (std::isnan(x)) return "nan";
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    if (integer) {
+        if (x >= 0) return static_cast<std::uint64_t>(x);
+        return static_cast<std::int64_t>(x);
+    }
+    return x;
+}
+
 }  // namespace
+
+nlohmann::json PackedArray::element(std::size_t row) const {
+    if (width == 0) return scalar_of(values.at(row), integers.at(row));
+    nlohmann::json out = nlohmann::json::array();
+    out.get_ref<nlohmann::json::array_t&>().reserve(width);
+    for (std::size_t i = 0; i < width; ++i) out.push_back(scalar_of(values.at(row * width + i), integers.at(row * width + i)));
+    return out;
+}
+
+const PackedArray* packed_array_of(const nlohmann::json& value) {
+    if (!value.is_binary()) return nullptr;
+    const auto& bytes = value.get_binary();
+    if (!bytes.has_subtype() || bytes.subtype() != packed_subtype || bytes.size() != sizeof(PackedArray*))
+        return nullptr;
+    const PackedArray* array = nullptr;
+    std::memcpy(&array, bytes.data(), sizeof array);
+    return array;
+}
 
 TextPosition Document::position_of(std::string_view pointer) const {
     std::string_view current = pointer;
     while (true) {
+        if (!packed_arrays.empty() && current.size() < pointer.size())
+            if (auto it = packed_arrays.find(std::string(current)); it != packed_arrays.end())
+                if (auto p = packed_position(*it->second, pointer.substr(current.size()))) return *p;
         if (auto it = value_positions.find(std::string(current)); it != value_positions.end())
             return it->second;
         if (current.empty()) return {};
@@ -57,8 +120,8 @@ std::string describe_character(std::string_view text, std::size_t offset) {
 
 class Reader {
   public:
-    Reader(std::string_view text, Document& document, std::vector<ReadError>& errors)
-        : text_(text), document_(document), errors_(errors) {}
+    Reader(std::string_view text, const ReadOptions& options, Document& document, std::vector<ReadError>& errors)
+        : text_(text), options_(options), document_(document), errors_(errors) {}
 
     void read_root() {
         skip_whitespace();
@@ -121,6 +184,7 @@ class Reader {
                 read_object(out, pointer, depth, recording);
                 return;
             case '[':
+                if (options_.pack_numeric_arrays_from > 0 && try_read_packed(out, pointer, recording)) return;
                 read_array(out, pointer, depth, recording);
                 return;
             case '"':
@@ -249,6 +313,107 @@ class Reader {
             fail_here("expected ',' or ']' after array element " + std::to_string(out.size() - 1) +
                       ", found " + describe_character(text_, offset_));
         }
+    }
+
+    // A packed array when the array at offset_ is one of at least pack_numeric_arrays_from
+    // numbers; otherwise (anything else in it, a syntax error, fewer numbers) false with nothing
+    // read, and read_array reads it (and reports its errors) as before.
+    bool try_read_packed(nlohmann::json& out, const std::string& pointer, bool recording) {
+        const std::size_t saved_offset = offset_;
+        const TextPosition saved_position = position_;
+        auto packed = std::make_shared<PackedArray>();
+        bool ok = false;
+        try {
+            ok = read_packed(*packed);
+        } catch (const SyntaxError&) {
+            ok = false;
+        }
+        if (!ok || packed->values.size() < options_.pack_numeric_arrays_from) {
+            offset_ = saved_offset;
+            position_ = saved_position;
+            context_pointer_ = pointer;
+            return false;
+        }
+        out = placeholder_of(packed.get());
+        // A duplicate member's value (not recording) is read and dropped with its placeholder.
+        if (recording) document_.packed_arrays.emplace(pointer, std::move(packed));
+        return true;
+    }
+
+    bool read_packed(PackedArray& p) {
+        advance();  // [
+        skip_whitespace();
+        if (at_end() || peek() == ']') return false;
+        const bool rows = peek() == '[';
+        while (true) {
+            skip_whitespace();
+            if (at_end()) return false;
+            if (rows) {
+                if (peek() != '[') return false;
+                p.row_positions.push_back(position_);
+                advance();
+                std::size_t k = 0;
+                while (true) {
+                    skip_whitespace();
+                    if (!read_packed_number(p)) return false;
+                    ++k;
+                    skip_whitespace();
+                    if (at_end()) return false;
+                    if (peek() == ',') {
+                        advance();
+                        continue;
+                    }
+                    if (peek() != ']') return false;
+                    advance();
+                    break;
+                }
+                if (p.width == 0) p.width = k;
+                if (k != p.width) return false;
+            } else if (!read_packed_number(p)) {
+                return false;
+            }
+            ++p.rows;
+            skip_whitespace();
+            if (at_end()) return false;
+            if (peek() == ',') {
+                advance();
+                continue;
+            }
+            if (peek() != ']') return false;
+            advance();
+            return true;
+        }
+    }
+
+    // A number, or one of the strings "nan", "inf", "-inf"; false for anything else.
+    bool read_packed_number(PackedArray& p) {
+        if (at_end()) return false;
+        const char c = peek();
+        const TextPosition start = position_;
+        double x = 0;
+        bool integer = false;
+        if (c == '"') {
+            const auto special = double_from_json_string(read_string());
+            if (!special) return false;
+            x = *special;
+        } else if (c == '-' || (c >= '0' && c <= '9')) {
+            nlohmann::json number;
+            read_number(number);
+            constexpr std::uint64_t exact = std::uint64_t{1} << 53;  // integers a double holds exactly
+            if (number.is_number_unsigned()) {
+                if (number.get<std::uint64_t>() > exact) return false;
+            } else if (number.is_number_integer()) {
+                if (number.get<std::int64_t>() < -static_cast<std::int64_t>(exact)) return false;
+            }
+            x = number.get<double>();
+            integer = !number.is_number_float();
+        } else {
+            return false;
+        }
+        p.values.push_back(x);
+        p.integers.push_back(integer);
+        p.value_positions.push_back(start);
+        return true;
     }
 
     static void append_utf8(std::string& out, uint32_t code_point) {
@@ -477,6 +642,7 @@ class Reader {
     }
 
     std::string_view text_;
+    const ReadOptions& options_;
     Document& document_;
     std::vector<ReadError>& errors_;
     std::size_t offset_ = 0;
@@ -486,7 +652,7 @@ class Reader {
 
 }  // namespace
 
-ReadResult read_document(std::string_view text) {
+ReadResult read_document(std::string_view text, const ReadOptions& options) {
     ReadResult result;
     Document document;
     // Skip a UTF-8 byte order mark.
@@ -494,7 +660,7 @@ ReadResult read_document(std::string_view text) {
         static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF)
         text.remove_prefix(3);
     try {
-        Reader reader(text, document, result.errors);
+        Reader reader(text, options, document, result.errors);
         reader.read_root();
     } catch (const SyntaxError& error) {
         result.errors.push_back(ReadError{error.position, error.pointer, error.message});

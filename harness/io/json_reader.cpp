@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <stdexcept>
 
 #include "io/json_double.hpp"
 #include "io/text_format.hpp"
@@ -13,7 +14,7 @@ namespace asb::io::json {
 void CollectingSink::report(const std::string& pointer, Anchor anchor, std::string message) {
     const TextPosition position =
         anchor == Anchor::key ? document_.key_position_of(pointer) : document_.position_of(pointer);
-    problems_.push_back(Problem{file_, position, pointer, std::move(message)});
+    problems_.push_back(Problem{file_, position, pointer, std::move(message), anchor == Anchor::value_file});
 }
 
 void ThrowingSink::report(const std::string& pointer, Anchor, std::string message) {
@@ -21,6 +22,7 @@ void ThrowingSink::report(const std::string& pointer, Anchor, std::string messag
 }
 
 std::string describe(const Json& v) {
+    if (const PackedArray* packed = packed_array_of(v)) return "an array of " + std::to_string(packed->rows) + " elements";
     switch (v.type()) {
         case Json::value_t::null:
             return "null";
@@ -48,7 +50,19 @@ Value Value::operator[](std::string_view key) const {
 }
 
 Value Value::operator[](std::size_t index) const {
+    if (const PackedArray* packed = packed_array_of(*json_)) {
+        if (index >= packed->rows) throw std::out_of_range("packed array index " + std::to_string(index));
+        auto element = std::make_shared<const Json>(packed->element(index));
+        Value out(*sink_, *element, child_pointer(pointer_, index));
+        out.element_ = std::move(element);
+        return out;
+    }
     return Value(*sink_, json_->at(index), child_pointer(pointer_, index));
+}
+
+std::size_t Value::size() const {
+    if (const PackedArray* packed = packed_array_of(*json_)) return packed->rows;
+    return json_->size();
 }
 
 void Value::fail_at(std::string_view sub_pointer, std::string message) const {
@@ -73,7 +87,7 @@ bool Value::object(std::string_view what, std::span<const std::string_view> keys
 }
 
 bool Value::array(std::string_view expected) const {
-    if (json_->is_array()) return true;
+    if (json_->is_array() || packed_array_of(*json_)) return true;
     fail("expected " + std::string(expected) + ", found " + describe(*json_));
     return false;
 }

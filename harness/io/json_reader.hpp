@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -30,8 +31,10 @@ namespace asb::io::json {
 
 using Json = nlohmann::json;
 
-// A problem with its place: the member's key (unknown or duplicate keys) or its value.
-enum class Anchor { value, key };
+// A problem with its place: the member's key (unknown or duplicate keys) or its value;
+// value_file: at the value, about the content of a file it names (a binary array), which may
+// change without the text changing.
+enum class Anchor { value, key, value_file };
 
 class Sink {
   public:
@@ -46,6 +49,7 @@ struct Problem {
     TextPosition position;
     std::string pointer;
     std::string message;
+    bool in_named_file = false;  // Anchor::value_file
 };
 
 // Appends each problem, placed with the document's positions (the nearest ancestor's when the
@@ -75,6 +79,7 @@ class ThrowingSink final : public Sink {
 };
 
 // "null", "true", "the string \"x\"", "the number 3", "an array of 2 elements", "an object", ...
+// (a packed array's placeholder is "an array of N elements")
 std::string describe(const Json& value);
 
 // Numbers that may also be spelled "nan", "inf" and "-inf" (see io/json_double.hpp).
@@ -97,10 +102,13 @@ class Value {
     // A member that is there (see has) and an element within size().
     Value operator[](std::string_view key) const;
     Value operator[](std::size_t index) const;
-    std::size_t size() const { return json_->size(); }
+    std::size_t size() const;
 
     void fail(std::string message) const { sink_->report(pointer_, Anchor::value, std::move(message)); }
     void fail_at_key(std::string message) const { sink_->report(pointer_, Anchor::key, std::move(message)); }
+    void fail_in_named_file(std::string message) const {
+        sink_->report(pointer_, Anchor::value_file, std::move(message));
+    }
     // At pointer() + sub_pointer ("/range/primitive_offset"), which need not exist.
     void fail_at(std::string_view sub_pointer, std::string message) const;
 
@@ -163,6 +171,8 @@ class Value {
     Sink* sink_;
     const Json* json_;
     std::string pointer_;
+    // An element of a packed array (io/json_document.hpp), made when asked for; json_ points at it.
+    std::shared_ptr<const Json> element_;
 };
 
 }  // namespace asb::io::json

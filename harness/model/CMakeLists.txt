@@ -15,6 +15,10 @@ add_library(asb_model STATIC
   load_cross_checks.cpp
   case_writer.cpp
   case_files.cpp
+  binary_array.cpp
+  load_binary.cpp
 )
 target_include_directories(asb_model PUBLIC ${CMAKE_SOURCE_DIR}/harness)
-target_link_libraries(asb_model PRIVATE asb_json nlohmann_json::nlohmann_json)
+# SHA-256 of binary array files through OpenSSL's libcrypto (Debian's libssl-dev).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(asb_model PRIVATE asb_json nlohmann_json::nlohmann_json OpenSSL::Crypto)

@@ -27,10 +27,18 @@ using load::check_object;
 using load::Source;
 using load::Value;
 
+// Arrays of at least this many numbers (positions, indices, boxes) are read packed: a number
+// costs 16 bytes instead of a JSON value and a pointer entry (io/json_document.hpp).
+constexpr std::size_t packed_array_numbers = 1024;
+
 class Loader {
   public:
-    LoadResult load(std::string_view text, const std::string& label, const fs::path& base_dir) {
+    // `owned`: the text's storage, freed once it is parsed (a big case's text and its model are
+    // then never in memory together).
+    LoadResult load(std::string_view text, const std::string& label, const fs::path& base_dir,
+                    std::string* owned = nullptr) {
         const Source* root = parse_source(text, label, base_dir);
+        if (owned != nullptr) std::string().swap(*owned);
         if (root != nullptr) {
             b_.result.file = label;
             read_case(*root);
@@ -43,7 +51,7 @@ class Loader {
         for (auto& problem : b_.problems)
             result.errors.push_back(Diagnostic{std::move(problem.file), problem.position.line,
                                                problem.position.column, std::move(problem.pointer),
-                                               std::move(problem.message)});
+                                               std::move(problem.message), problem.in_named_file});
         std::stable_sort(result.errors.begin(), result.errors.end(),
                          [&](const Diagnostic& a, const Diagnostic& b) {
                              if (a.file != b.file) return file_rank(a.file) < file_rank(b.file);
@@ -63,7 +71,7 @@ class Loader {
 
     // Parses one file; nullptr (after reporting why) when it is not JSON.
     const Source* parse_source(std::string_view text, const std::string& label, const fs::path& dir) {
-        auto read = io::json::read_document(text);
+        auto read = io::json::read_document(text, {.pack_numeric_arrays_from = packed_array_numbers});
         for (const auto& e : read.errors)
             b_.problems.push_back(io::json::Problem{label, e.position, e.pointer, e.message});
         if (!read.document) return nullptr;
@@ -213,16 +221,25 @@ std::string format_diagnostic(const Diagnostic& d) {
     return out;
 }
 
-LoadResult load_case_text(std::string_view text, const std::string& file_label, const fs::path& base_dir) {
+namespace {
+
+LoadResult load_guarded(std::string_view text, const std::string& file_label, const fs::path& base_dir,
+                        std::string* owned) {
     try {
         Loader loader;
-        return loader.load(text, file_label, base_dir);
+        return loader.load(text, file_label, base_dir, owned);
     } catch (const std::exception& e) {
         LoadResult result;
         result.errors.push_back(
             Diagnostic{file_label, 0, 0, "", std::string("internal error while loading: ") + e.what()});
         return result;
     }
+}
+
+}  // namespace
+
+LoadResult load_case_text(std::string_view text, const std::string& file_label, const fs::path& base_dir) {
+    return load_guarded(text, file_label, base_dir, nullptr);
 }
 
 LoadResult load_case_file(const fs::path& path) {
@@ -235,7 +252,7 @@ LoadResult load_case_file(const fs::path& path) {
             return result;
         }
         const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-        return load_case_text(text, path.generic_string(), dir);
+        return load_guarded(text, path.generic_string(), dir, &text);
     } catch (const std::exception& e) {
         LoadResult result;
         result.errors.push_back(Diagnostic{path.generic_string(), 0, 0, "",

@@ -22,6 +22,9 @@ struct Diagnostic {
     int column = 0;       // 1-based, in code points
     std::string pointer;  // JSON pointer ("" is the whole document)
     std::string message;
+    // About a file the case names (a binary array: missing, changed, short), not the case's text:
+    // a run reports the case as an error and runs the others.
+    bool in_named_file = false;
 
     bool operator==(const Diagnostic&) const = default;
 };

@@ -86,8 +86,22 @@ std::optional<std::string> read_name(const Value& v, std::string_view what);
 std::optional<Matrix3x4> read_transform(const Value& v, bool allow_parts);
 // "" when fine, else why the first three columns are not invertible.
 std::string transform_problem(const Matrix3x4& m);
-bool read_positions(const Value& v, std::vector<Vec3>& out);
+// An inline array of [x, y, z], or a binary file reference (load_binary.cpp).
+bool read_positions(const Source& s, const Value& v, std::vector<Vec3>& out);
 std::optional<GeneratorCall> read_generator(const Value& v, GeneratorUse use);
+
+// ---- arrays in binary files (load_binary.cpp) ----
+
+// Whether v is a reference to a binary file ({"file": ...}) rather than an inline array.
+bool is_binary_reference(const Value& v);
+// float32 (N, 3).
+bool read_binary_positions(const Source& s, const Value& v, std::vector<Vec3>& out);
+// uint32 or uint16, (N,) or (N, 3).
+bool read_binary_indices(const Source& s, const Value& v, std::vector<uint32_t>& out);
+// float32 (N, 6): origin, direction, with the batch's tmin and tmax; or (N, 8): origin,
+// direction, tmin, tmax.
+bool read_binary_rays(const Source& s, const Value& v, std::optional<float> tmin, std::optional<float> tmax,
+                      std::vector<Ray>& out);
 
 // ---- the parts ----
 

@@ -18,12 +18,14 @@ using io::quote_text;
 // ---- reading ----
 
 // Inline positions with optional indices; the index type follows from them unless given.
-bool read_inline_triangles(const Value& v, bool explicit_index_type, TriangleGeometry& t) {
+bool read_inline_triangles(const Source& s, const Value& v, bool explicit_index_type, TriangleGeometry& t) {
     InlineTriangles inline_data;
-    bool ok = read_positions(v["positions"], inline_data.positions);
+    bool ok = read_positions(s, v["positions"], inline_data.positions);
     if (v.has("indices")) {
         const Value iv = v["indices"];
-        if (!iv.array("indices (an array of integers)")) {
+        if (is_binary_reference(iv)) {
+            if (!read_binary_indices(s, iv, inline_data.indices)) ok = false;
+        } else if (!iv.array("indices (an array of integers)")) {
             ok = false;
         } else {
             for (std::size_t i = 0; i < iv.size(); ++i) {
@@ -185,7 +187,7 @@ bool read_triangle_geometry(const CaseBuilder& b, const Source& s, const Value& 
         }
     }
     if (v.has("positions")) {
-        if (!read_inline_triangles(v, explicit_index_type, t)) ok = false;
+        if (!read_inline_triangles(s, v, explicit_index_type, t)) ok = false;
     } else if (v.has("generator")) {
         if (auto call = read_generator(v["generator"], GeneratorUse::triangles))
             t.source = std::move(*call);

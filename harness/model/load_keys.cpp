@@ -59,6 +59,7 @@ constexpr std::string_view check_keys[] = {"probes",     "apis",           "time
                                            "tolerances", "isolated_timings", "regression_threshold"};
 constexpr std::string_view tolerances_keys[] = {"k_pos", "t_abs", "bary_abs", "strict"};
 constexpr std::string_view stress_keys[] = {"series", "x"};
+constexpr std::string_view binary_array_keys[] = {"file", "dtype", "shape", "sha256", "xxh3_128"};
 
 constexpr ObjectKeys key_table[] = {
     {"case", case_keys},
@@ -88,6 +89,7 @@ constexpr ObjectKeys key_table[] = {
     {"check", check_keys},
     {"tolerances", tolerances_keys},
     {"stress", stress_keys},
+    {"binary_array", binary_array_keys},
 };
 
 constexpr std::string_view generator_common_key_list[] = {"kind", "seed"};

@@ -120,7 +120,7 @@ void read_ray_expect(const Value& r, Origin& origin, const Ray& ray, uint32_t in
 }
 
 // The batch's rays: explicit, or a generator with the batch's tmin and tmax.
-void read_batch_rays(const Value& v, Origin& origin, RayBatch& batch) {
+void read_batch_rays(const Source& s, const Value& v, Origin& origin, RayBatch& batch) {
     std::optional<float> batch_tmin, batch_tmax;
     if (v.has("tmin")) batch_tmin = v["tmin"].float32("tmin", NonFinite::spelled);
     if (v.has("tmax")) batch_tmax = v["tmax"].float32("tmax", NonFinite::spelled);
@@ -128,6 +128,12 @@ void read_batch_rays(const Value& v, Origin& origin, RayBatch& batch) {
     if (has_rays == has_generator) {
         v.fail("a ray batch takes exactly one of \"rays\" and \"generator\"");
         origin.valid = false;
+        return;
+    }
+    if (has_rays && is_binary_reference(v["rays"])) {
+        std::vector<Ray> rays;
+        if (!read_binary_rays(s, v["rays"], batch_tmin, batch_tmax, rays)) origin.valid = false;
+        batch.rays = std::move(rays);
         return;
     }
     if (has_rays) {
@@ -190,7 +196,7 @@ void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v) {
     } else {
         batch.name = "batch" + std::to_string(b.result.ray_batches.size());
     }
-    read_batch_rays(v, origin, batch);
+    read_batch_rays(s, v, origin, batch);
     if (v.has("flags")) {
         if (auto bits = v["flags"].flag_bits("ray flag", ray_flag_names)) batch.flags = *bits;
     }

@@ -15,7 +15,7 @@ void check_build_flags(const Origin& origin, std::string_view sub, uint32_t bits
 
 // ---- BLAS ----
 
-std::optional<GeometryUpdate> read_geometry_update(const Value& v) {
+std::optional<GeometryUpdate> read_geometry_update(const Source& s, const Value& v) {
     if (!check_object(v, "geometry_update", "a geometry update")) return std::nullopt;
     GeometryUpdate update;
     bool ok = true;
@@ -46,7 +46,7 @@ std::optional<GeometryUpdate> read_geometry_update(const Value& v) {
         update.change = std::vector<Vec3>{};  // the positions stay as they were
     } else if (has_positions) {
         std::vector<Vec3> positions;
-        if (!read_positions(v["positions"], positions)) ok = false;
+        if (!read_positions(s, v["positions"], positions)) ok = false;
         update.change = std::move(positions);
     } else if (auto call = read_generator(v["deform"], GeneratorUse::deformation)) {
         update.change = std::move(*call);
@@ -58,7 +58,7 @@ std::optional<GeometryUpdate> read_geometry_update(const Value& v) {
 }
 
 // One update step into b.updates; false when a part of it is wrong.
-bool read_update_step(const Value& step_v, Blas& b) {
+bool read_update_step(const Source& s, const Value& step_v, Blas& b) {
     if (!check_object(step_v, "update_step", "an update step")) return false;
     bool ok = true;
     UpdateStep step;
@@ -68,7 +68,7 @@ bool read_update_step(const Value& step_v, Blas& b) {
     } else {
         step_v["geometries"].for_each_element("geometries (an array of geometry updates)",
                                               [&](const Value& u) {
-                                                  if (auto update = read_geometry_update(u))
+                                                  if (auto update = read_geometry_update(s, u))
                                                       step.geometries.push_back(std::move(*update));
                                                   else
                                                       ok = false;
@@ -257,7 +257,7 @@ void read_blas(CaseBuilder& b, const Source& s, const Value& v) {
     }
     if (v.has("updates")) {
         v["updates"].for_each_element("updates (an array of update steps)", [&](const Value& step_v) {
-            if (!read_update_step(step_v, blas)) origin.valid = false;
+            if (!read_update_step(s, step_v, blas)) origin.valid = false;
         });
     }
     check_build_flags(origin, "/build_flags", blas.build_flags);

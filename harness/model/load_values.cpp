@@ -132,7 +132,8 @@ std::string transform_problem(const Matrix3x4& m) {
     return "";
 }
 
-bool read_positions(const Value& v, std::vector<Vec3>& out) {
+bool read_positions(const Source& s, const Value& v, std::vector<Vec3>& out) {
+    if (is_binary_reference(v)) return read_binary_positions(s, v, out);
     if (!v.array("positions (an array of [x, y, z])")) return false;
     bool ok = true;
     out.reserve(v.size());

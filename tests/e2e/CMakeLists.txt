@@ -1,7 +1,7 @@
 # End-to-end tests of the asbench binary on the machine's Vulkan device (lavapipe in CI); the
 # input-error tests stop before a device is opened. Labels: e2e; device where a device is used;
 # slow where the test takes over 5 s on lavapipe.
-set(e2e_without_device bad_case_is_rejected missing_case_file measure_bad_input)
+set(e2e_without_device bad_case_is_rejected missing_case_file measure_bad_input binary_batch_validates)
 set(e2e_slow ledger_second_run_uses_caches stress_ci_subset_matches_lavapipe_baseline compare_same_device_contains_one
              compare_throttled_b_is_slower benchmark_smoke)
 foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rejected missing_case_file
@@ -11,7 +11,7 @@ foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rej
                      compare_throttled_b_is_slower reference_cache_corruption_is_caught
                      oversized_case_is_skipped_with_its_estimate benchmark_smoke
                      unsupported_builds_are_skipped measure_mesh_table measure_bad_input
-                     bare_case_name_missing_mesh)
+                     bare_case_name_missing_mesh binary_batch_validates binary_batch_runs)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
   set(labels e2e)

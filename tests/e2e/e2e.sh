@@ -112,6 +112,44 @@ EOF_PY
     grep -q 'bad.json:4:[0-9]*: .*/tlas/instances/0/mask' <<<"$out" || fail "no file:line:column and pointer: $out"
     [ ! -e "$work/r" ] || fail "a report was written for bad input"
     ;;
+  binary_batch_validates)
+    # 1M explicit rays, the positions and the indices in .npy files: the case loads; a changed,
+    # a short and a missing file are named with the case file and the JSON path, exit 2.
+    python3 "$src/scripts/make-binary-case" "$work/b" --rays 1048576 >/dev/null || fail "make-binary-case failed"
+    run validate "$work/b/binary_rays.json"
+    [ "$rc" -eq 0 ] || fail "the generated case does not validate: $out"
+    printf 'x' | dd of="$work/b/binary_rays.rays.npy" bs=1 seek=4000 conv=notrunc status=none
+    run validate "$work/b/binary_rays.json"
+    [ "$rc" -eq 2 ] || fail "a changed binary file must exit 2, got $rc: $out"
+    grep -q 'binary_rays.json:[0-9]*:[0-9]*: error: /ray_batches/0/rays: binary file binary_rays.rays.npy: sha256 checksum mismatch' <<<"$out" ||
+      fail "the mismatch is not named with the case file, the pointer and the binary file: $out"
+    truncate -s 1000 "$work/b/binary_rays.positions.npy"
+    rm "$work/b/binary_rays.indices.npy"
+    run validate "$work/b/binary_rays.json"
+    grep -q '/geometries/0/positions: binary file binary_rays.positions.npy: ' <<<"$out" || fail "the short file is not named: $out"
+    grep -q '/geometries/0/indices: binary file binary_rays.indices.npy: no such file' <<<"$out" || fail "the missing file is not named: $out"
+    # Raw little-endian files with dtype and shape in the case load too.
+    python3 "$src/scripts/make-binary-case" "$work/raw" --rays 1000 --format raw --ray-width 6 >/dev/null || fail "make-binary-case --format raw failed"
+    run validate "$work/raw/binary_rays.json"
+    [ "$rc" -eq 0 ] || fail "the raw case does not validate: $out"
+    ;;
+  binary_batch_runs)
+    # A binary batch traces and passes; the same case with its rays file changed is a case error
+    # (the other cases still run), not an abort of the run.
+    python3 "$src/scripts/make-binary-case" "$work/b" --rays 4096 --grid 8 --tier quick >/dev/null || fail "make-binary-case failed"
+    run run "$work/b/binary_rays.json" --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "the binary case does not pass: $out"
+    cp "$src/cases/quick/smoke.json" "$work/b/"
+    printf 'x' | dd of="$work/b/binary_rays.rays.npy" bs=1 seek=200 conv=notrunc status=none
+    run run "$work/b" --tier quick --no-baseline --reports "$work/r2" --cache-dir "$work/c"
+    [ "$rc" -eq 1 ] || fail "a changed rays file must fail its case (exit 1), got $rc: $out"
+    check_results "$work/r2/latest/results.json" '
+check(by["smoke"]["verdict"] == "passed", by["smoke"]["verdict"])
+bad = [c for c in r["cases"] if c["name"] != "smoke"]
+check(len(bad) == 1 and bad[0]["verdict"] == "error", bad)
+check("sha256 checksum mismatch" in bad[0]["reason"] and "/ray_batches/0/rays" in bad[0]["reason"], bad[0]["reason"])
+'
+    ;;
   missing_case_file)
     run validate "$work/nope.json"
     [ "$rc" -eq 2 ] || fail "a missing file must exit 2, got $rc"

@@ -39,6 +39,7 @@ OUTSIDE = (
     ("tiny_obj_loader.h", ("tinyobjloader::tinyobjloader",)),
     ("tiny_gltf.h", None),
     ("xxhash.h", ("xxhash",)),
+    ("openssl/", ("OpenSSL::Crypto", "OpenSSL::SSL")),
     ("benchmark/", ("benchmark::benchmark",)),
     ("gtest/", ("GTest::gtest", "GTest::GTest", "GTest::gtest_main")),
 )

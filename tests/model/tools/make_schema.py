@@ -53,6 +53,9 @@ u32={"type":"integer","minimum":0,"maximum":4294967295}
 num_special={"oneOf":[{"type":"number"},{"enum":["nan","inf","-inf"]}]}
 vec3={"type":"array","items":{"type":"number"},"minItems":3,"maxItems":3}
 vec3s={"type":"array","items":ref("special_number"),"minItems":3,"maxItems":3}
+# An inline array, or an object naming a binary file (an array's "items" and rules keep their place).
+def or_binary(array):
+    return dict(array,type=["array","object"],**{"if":{"type":"object"},"then":ref("binary_array")})
 def obj(props, required=(), desc=None):
     d={"type":"object","properties":props,"additionalProperties":False}
     if required: d["required"]=list(required)
@@ -70,6 +73,11 @@ instance_fields={
 defs={
  "name":{"type":"string","description":"1 to 128 of A-Z a-z 0-9 _ - ."},
  "special_number":num_special,
+ "binary_array":obj({"file":{"type":"string","minLength":1,"description":"a .npy file, or raw little-endian bytes (then dtype and shape are needed); relative to the case file"},
+   "dtype":{"enum":["float32","uint32","uint16"]},"shape":{"type":"array","items":u32,"minItems":1,"maxItems":2},
+   "sha256":{"type":"string","pattern":"^[0-9a-f]{64}$","description":"SHA-256 of the whole file"},
+   "xxh3_128":{"type":"string","pattern":"^[0-9a-f]{32}$","description":"XXH3-128 of the whole file (xxh128sum)"}},
+   required=["file"],desc="an array read from a binary file (cases/README.md, \"Binary arrays\")"),
  "matrix3x4":{"oneOf":[{"type":"array","items":{"type":"number"},"minItems":12,"maxItems":12},
                        {"type":"array","items":{"type":"array","items":{"type":"number"},"minItems":4,"maxItems":4},"minItems":3,"maxItems":3}],
               "description":"row-major 3x4: 12 numbers or 3 rows of 4"},
@@ -93,8 +101,8 @@ defs={
  "geometry":{"oneOf":[ref("triangle_geometry"),ref("aabb_geometry")]},
  "triangle_geometry":obj({
    "name":name,"type":{"enum":["triangles"]},
-   "positions":{"type":"array","items":vec3s},
-   "indices":{"type":"array","items":{"type":"integer","minimum":0,"maximum":4294967295}},
+   "positions":or_binary({"type":"array","items":vec3s}),
+   "indices":or_binary({"type":"array","items":{"type":"integer","minimum":0,"maximum":4294967295}}),
    "generator":ref("triangle_generator"),"mesh":ref("mesh"),
    "vertex_format":{"enum":["r32g32b32_sfloat","r32g32_sfloat","r16g16b16a16_sfloat","r16g16b16a16_snorm","r16g16_sfloat","r16g16_snorm"]},
    "vertex_stride":dict(u32,description="bytes; 0: packed"),
@@ -127,7 +135,7 @@ defs={
    "update_out_of_place":{"type":"boolean","description":"each update into a second structure; the source is kept and traced"},
    "shared_buffer":{"type":"boolean","description":"placed at a non-zero 256-aligned offset of one buffer shared by the case's structures, filled with garbage first"}},required=["name","geometries"]),
  "update_step":obj({"geometries":{"type":"array","items":ref("geometry_update")}},required=["geometries"]),
- "geometry_update":obj({"geometry":name,"positions":{"type":"array","items":vec3s},"deform":ref("deformation_generator"),
+ "geometry_update":obj({"geometry":name,"positions":or_binary({"type":"array","items":vec3s}),"deform":ref("deformation_generator"),
    "transform":dict(ref("matrix3x4"),description="new values of the geometry transform (the geometry must have one)")},required=["geometry"]),
  "tlas":obj({"instances":{"type":"array","items":ref("instance_entry")},"build_flags":build_flags,
    "frames":{"type":"array","items":ref("frame")},"frames_as_update":{"type":"boolean"},
@@ -148,7 +156,7 @@ defs={
    "transform":ref("instance_transform"),"custom_index":instance_fields["custom_index"],"mask":instance_fields["mask"],
    "sbt_offset":instance_fields["sbt_offset"],"flags":instance_fields["flags"],
    "blas":dict(name,description="another BLAS; an active instance stays active")},required=["instance"]),
- "ray_batch":obj({"name":name,"rays":{"type":"array","items":ref("ray")},"generator":ref("ray_generator"),
+ "ray_batch":obj({"name":name,"rays":or_binary({"type":"array","items":ref("ray")}),"generator":ref("ray_generator"),
    "tmin":ref("special_number"),"tmax":ref("special_number"),
    "flags":enum_list(["opaque","no_opaque","terminate_on_first_hit","skip_closest_hit_shader","cull_back_facing_triangles","cull_front_facing_triangles","cull_opaque","cull_no_opaque","skip_triangles","skip_aabbs"]),
    "cull_mask":{"type":"integer","minimum":0,"maximum":255},
@@ -225,6 +233,7 @@ rules=[
  ("include_file/properties/include/items",{"minLength":1}),
  ("mesh/properties/path",{"minLength":1}),
  ("triangle_geometry",exactly_one_key(["positions","generator","mesh"])),
+ ("binary_array",exactly_one_key(["sha256","xxh3_128"])),
  ("triangle_geometry/properties/vertex_stride",{"multipleOf":2}),
 ]+[("triangle_geometry",stride_fits(n,b,c,i==0)) for i,(n,b,c) in enumerate(vertex_formats)]+[
  ("triangle_geometry/properties/positions/items",
