@@ -132,6 +132,9 @@ struct TriangleGeometry {
     std::optional<Matrix3x4> transform;  // geometry transform (transformData)
     PrimitiveOrder order = PrimitiveOrder::as_generated;
     uint64_t order_seed = 1;
+    // The byte of every padding byte the device could read but must not use: range offsets,
+    // first_vertex * stride before the positions, stride tails (scene/encoding.hpp).
+    uint8_t padding_byte = 0x7f;
 
     bool operator==(const TriangleGeometry&) const = default;
 };

@@ -244,6 +244,7 @@ void write_geometry(Writer& w, const Geometry& g) {
         }
         w.member("vertex_format", name_of(vertex_format_names, static_cast<uint32_t>(t->vertex_format)));
         if (t->vertex_stride) w.member_u("vertex_stride", t->vertex_stride);
+        if (t->padding_byte != 0x7f) w.member_u("padding_byte", t->padding_byte);
         w.member("index_type", name_of(index_type_names, static_cast<uint32_t>(t->index_type)));
         if (t->transform) write_matrix(w, "transform", *t->transform);
         w.member("order", name_of(order_names, static_cast<uint32_t>(t->order)));

@@ -147,6 +147,12 @@ bool read_triangle_layout(const Value& v, TriangleGeometry& t) {
         else
             ok = false;
     }
+    if (v.has("padding_byte")) {
+        if (auto byte = v["padding_byte"].u32("padding_byte", 0, 255, "one byte"))
+            t.padding_byte = static_cast<uint8_t>(*byte);
+        else
+            ok = false;
+    }
     if (v.has("transform")) {
         if (auto m = read_transform(v["transform"], false))
             t.transform = *m;

@@ -19,7 +19,7 @@ constexpr std::string_view include_file_keys[] = {"include", "geometries",  "bla
 constexpr std::string_view include_tlas_keys[] = {"instances"};
 constexpr std::string_view triangle_geometry_keys[] = {
     "name",          "type",       "positions", "indices", "generator", "mesh",       "vertex_format",
-    "vertex_stride", "index_type", "transform", "flags",   "order",     "order_seed", "range"};
+    "vertex_stride", "index_type", "transform", "flags",   "order",     "order_seed", "range", "padding_byte"};
 constexpr std::string_view aabb_geometry_keys[] = {"name",  "type",   "boxes", "generator", "shape",
                                                    "stride", "flags", "range", "reports"};
 constexpr std::string_view procedural_report_keys[] = {"t", "hit_kind", "after_any_hit"};

@@ -54,8 +54,8 @@ void check_representable(VertexFormat format, std::span<const Vec3> positions, c
     }
 }
 
-std::vector<std::byte> padding(size_t bytes) {
-    return std::vector<std::byte>(bytes, padding_byte);
+std::vector<std::byte> padding(size_t bytes, std::byte fill = padding_byte) {
+    return std::vector<std::byte>(bytes, fill);
 }
 
 uint32_t resolve_count(const model::RangeInfo& range, size_t available, const std::string& pointer) {
@@ -223,22 +223,22 @@ Geometry encode_triangles(const Mesh& mesh, const TriangleEncoding& encoding, co
         const size_t front = static_cast<size_t>(range.first_vertex) * stride;
         if (packed_fp32) {  // padding, then the positions as they are
             out.vertex_bytes.reserve(vertex_count * stride);
-            out.vertex_bytes.assign(front, padding_byte);
+            out.vertex_bytes.assign(front, encoding.padding);
             const auto* raw = reinterpret_cast<const std::byte*>(mesh.positions.data());
             out.vertex_bytes.insert(out.vertex_bytes.end(), raw, raw + mesh.positions.size() * 12);
         } else {
-            out.vertex_bytes = padding(vertex_count * stride);
+            out.vertex_bytes = padding(vertex_count * stride, encoding.padding);
             write_vertices(
                 out.vertex_bytes.data() + front, [&](size_t v) -> const Vec3& { return mesh.positions[v]; },
                 mesh.positions.size());
         }
         if (encoding.index_type == IndexType::uint32) {
             out.index_bytes.reserve(range.primitive_offset + mesh.indices.size() * 4);
-            out.index_bytes.assign(range.primitive_offset, padding_byte);
+            out.index_bytes.assign(range.primitive_offset, encoding.padding);
             const auto* raw = reinterpret_cast<const std::byte*>(mesh.indices.data());
             out.index_bytes.insert(out.index_bytes.end(), raw, raw + mesh.indices.size() * 4);
         } else {
-            out.index_bytes = padding(range.primitive_offset + mesh.indices.size() * isize);
+            out.index_bytes = padding(range.primitive_offset + mesh.indices.size() * isize, encoding.padding);
             std::byte* indices = out.index_bytes.data() + range.primitive_offset;
             for (size_t k = 0; k < mesh.indices.size(); ++k) {
                 if (mesh.indices[k] > 0xFFFFu)
@@ -260,7 +260,7 @@ Geometry encode_triangles(const Mesh& mesh, const TriangleEncoding& encoding, co
         if (vertex_count > 0xFFFFFFFFull)
             throw SceneError{pointer + "/range/first_vertex", "vertex data exceeds 2^32-1 vertices"};
         out.vertex_count = static_cast<uint32_t>(vertex_count);
-        out.vertex_bytes = padding(front + count * stride);
+        out.vertex_bytes = padding(front + count * stride, encoding.padding);
         write_vertices(
             out.vertex_bytes.data() + front,
             [&](size_t v) -> const Vec3& { return mesh.positions[mesh.indices[v]]; }, count);
@@ -271,7 +271,7 @@ Geometry encode_triangles(const Mesh& mesh, const TriangleEncoding& encoding, co
             throw SceneError{
                 pointer + "/range/transform_offset",
                 "transform_offset " + std::to_string(range.transform_offset) + " must be a multiple of 16"};
-        out.transform_bytes = padding(range.transform_offset + 48);
+        out.transform_bytes = padding(range.transform_offset + 48, encoding.padding);
         std::memcpy(out.transform_bytes.data() + range.transform_offset, encoding.transform->data(), 48);
     }
     return geometry;

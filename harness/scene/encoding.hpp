@@ -14,7 +14,8 @@
 //   transform:   transform_bytes = transform_offset padding bytes, then the 48-byte matrix.
 //   AABBs:       aabb_bytes = primitive_offset padding bytes, then `stride`-apart records.
 // Padding (offsets and the tail of every stride) is `padding_byte`: 0x7f7f7f7f is 3.4e38 as
-// fp32 and NaN as binary16, never a valid copy of the data.
+// fp32 and NaN as binary16, never a valid copy of the data; a triangle geometry's case may choose
+// another (TriangleEncoding::padding).
 #pragma once
 
 #include <cstddef>
@@ -47,6 +48,7 @@ struct TriangleEncoding {
     IndexType index_type = IndexType::uint32;
     std::optional<model::Matrix3x4> transform;
     model::RangeInfo range;
+    std::byte padding = padding_byte;  // the case's "padding_byte"
 };
 
 // `pointer` names the geometry ("/geometries/3"); errors point below it (vertex_format,

@@ -140,7 +140,7 @@ class SceneBuilder {
             out.mesh = triangle_source(index, *triangles);
             apply_order(triangles->order, triangles->order_seed, out.mesh);
             out.encoding = {triangles->vertex_format, triangles->vertex_stride, triangles->index_type,
-                            triangles->transform, geometry.range};
+                            triangles->transform, geometry.range, std::byte{triangles->padding_byte}};
             out.encoded = encode_triangles(out.mesh, out.encoding, pointer);
             out.bounds = mesh_bounds(out.mesh);
             if (triangles->transform) out.bounds = transform_bounds(out.bounds, *triangles->transform);

@@ -210,6 +210,25 @@ TEST(Layout, OffsetsLeavePaddingInFront) {
     EXPECT_EQ(error_pointer(bad_stride), "/geometries/0/vertex_stride");
 }
 
+TEST(Layout, TheCaseChoosesThePaddingByte) {
+    // padding_byte fills first_vertex * stride, the range offsets and the stride tails.
+    model::Case c = single_blas_case({triangle_geometry("g", call("grid", {{"nx", 1}, {"ny", 1}}))});
+    triangles_of(c.geometries[0]).padding_byte = 0x00;
+    triangles_of(c.geometries[0]).vertex_stride = 16;
+    c.geometries[0].range.first_vertex = 3;
+    c.geometries[0].range.primitive_offset = 8;
+    const Scene chosen = build_scene(c, ".");
+    const Geometry& g = only_geometry(chosen);
+    for (size_t i = 0; i < 3 * 16; ++i) EXPECT_EQ(g.triangles.vertex_bytes[i], std::byte{0}) << i;
+    for (size_t i = 0; i < 8; ++i) EXPECT_EQ(g.triangles.index_bytes[i], std::byte{0}) << i;
+    EXPECT_EQ(g.triangles.vertex_bytes[3 * 16 + 12], std::byte{0}) << "a stride tail";
+    // The default is 0x7f, and the choice changes the bytes (and so the content hash).
+    triangles_of(c.geometries[0]).padding_byte = 0x7f;
+    const Scene default_fill = build_scene(c, ".");
+    EXPECT_TRUE(all_padding(only_geometry(default_fill).triangles.vertex_bytes, 0, 3 * 16));
+    EXPECT_NE(only_geometry(default_fill).triangles.vertex_bytes, g.triangles.vertex_bytes);
+}
+
 TEST(Layout, AabbStrideAndOffset) {
     const auto boxes = generate_aabbs(call("box_grid", {{"nx", 2}, {"ny", 2}}), "/g");
     model::RangeInfo range;

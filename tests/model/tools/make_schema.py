@@ -106,6 +106,7 @@ defs={
    "generator":ref("triangle_generator"),"mesh":ref("mesh"),
    "vertex_format":{"enum":["r32g32b32_sfloat","r32g32_sfloat","r16g16b16a16_sfloat","r16g16b16a16_snorm","r16g16_sfloat","r16g16_snorm"]},
    "vertex_stride":dict(u32,description="bytes; 0: packed"),
+   "padding_byte":{"type":"integer","minimum":0,"maximum":255,"description":"the byte of every padding byte: range offsets, first_vertex * stride, stride tails (default 127, 0x7f)"},
    "index_type":{"enum":["uint16","uint32","none"]},
    "transform":ref("matrix3x4"),
    "flags":enum_list(["opaque","no_duplicate_any_hit"]),
