@@ -132,6 +132,7 @@ int cmd_validate(const std::vector<std::string>& args) {
         if (result.errors.empty() && check_mesh_files(f, *result.value) > 0) {
             ++bad;
         } else if (result.errors.empty()) {
+            for (const auto& w : result.warnings) std::fprintf(stderr, "%s\n", model::format_diagnostic(w).c_str());
             std::printf("%s: ok (%s)\n", f.string().c_str(), result.value->name.c_str());
         } else {
             ++bad;

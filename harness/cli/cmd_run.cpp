@@ -134,6 +134,8 @@ int cmd_run(const RunArgs& a) {
         std::fprintf(stderr, "asbench: %zu error(s); nothing was run\n", errors.size());
         return exit_input;
     }
+    for (const auto& [path, c] : selection.cases)
+        for (const auto& w : c.load_warnings) std::fprintf(stderr, "%s\n", w.c_str());
     return run_selected(a, selection, command_line(a), nullptr);
 }
 

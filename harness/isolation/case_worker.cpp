@@ -37,6 +37,7 @@ CaseResult shell_result(const model::Case& c, const std::filesystem::path& case_
     r.file = case_path.string();
     r.tier = std::string(model::to_string(c.tier));
     r.tags = c.tags;
+    r.load_warnings = c.load_warnings;
     return r;
 }
 

@@ -45,6 +45,7 @@ class Loader {
             if (b_.root_ok) {
                 load::apply_defaults(b_);
                 load::cross_check(b_);
+                load::check_observability(b_);
             }
         }
         LoadResult result;
@@ -58,6 +59,11 @@ class Loader {
                              if (a.line != b.line) return a.line < b.line;
                              return a.column < b.column;
                          });
+        for (auto& w : b_.warnings) {
+            result.warnings.push_back(Diagnostic{std::move(w.file), w.position.line, w.position.column,
+                                                 std::move(w.pointer), std::move(w.message), false, true});
+            b_.result.load_warnings.push_back(format_diagnostic(result.warnings.back()));
+        }
         if (result.errors.empty()) result.value = std::move(b_.result);
         return result;
     }
@@ -215,7 +221,7 @@ std::string format_diagnostic(const Diagnostic& d) {
         out += ':';
         out += std::to_string(d.column);
     }
-    out += ": error: ";
+    out += d.warning ? ": warning: " : ": error: ";
     if (d.line > 0 || !d.pointer.empty()) out += (d.pointer.empty() ? "/" : d.pointer) + ": ";
     out += d.message;
     return out;

@@ -25,6 +25,7 @@ struct Diagnostic {
     // About a file the case names (a binary array: missing, changed, short), not the case's text:
     // a run reports the case as an error and runs the others.
     bool in_named_file = false;
+    bool warning = false;  // a LoadResult::warnings entry
 
     bool operator==(const Diagnostic&) const = default;
 };
@@ -36,6 +37,8 @@ std::string format_diagnostic(const Diagnostic& diagnostic);
 struct LoadResult {
     std::optional<Case> value;       // set iff errors is empty
     std::vector<Diagnostic> errors;  // in file order
+    // What the case's check cannot observe (a valid case; also in Case::load_warnings).
+    std::vector<Diagnostic> warnings;
 };
 
 // Reads and checks a case file. Relative include and mesh paths are resolved against its folder.

@@ -398,6 +398,8 @@ struct Case {
     ShaderBindingTable sbt;
     Check check;
     std::optional<StressPoint> stress;
+    // The loader's warnings, formatted: what check.probes cannot observe (not written back).
+    std::vector<std::string> load_warnings;
 
     bool operator==(const Case&) const = default;
 };

@@ -58,6 +58,7 @@ struct CaseBuilder {
     Case result;
     std::vector<std::unique_ptr<Source>> sources;  // the case file first, then includes as read
     std::vector<io::json::Problem> problems;
+    std::vector<io::json::Problem> warnings;  // load_observability.cpp
     std::vector<std::string> include_stack;
     bool root_ok = true;
     bool saw_blases = false, saw_instances = false;
@@ -135,5 +136,7 @@ void check_expectations(CaseBuilder& b);
 void apply_defaults(CaseBuilder& b);
 // Names, references between parts and the hit groups rays reach.
 void cross_check(CaseBuilder& b);
+// Warnings where check.probes cannot observe what the case's flags ask for (load_observability.cpp).
+void check_observability(CaseBuilder& b);
 
 }  // namespace asb::model::load

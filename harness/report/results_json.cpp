@@ -253,6 +253,7 @@ Json case_to_json(const CaseResult& case_result) {
                 {"device_seconds", double_to_json(case_result.device_seconds)},
                 {"harness_overhead_seconds", double_to_json(case_result.harness_overhead_seconds)},
                 {"validation_messages", case_result.validation_messages},
+                {"load_warnings", case_result.load_warnings},
                 {"changes", std::move(changes)}};
 }
 
@@ -595,6 +596,8 @@ CaseResult case_from_json(const Reader& reader, const Json& object, const std::s
     case_result.device_seconds = reader.double_at(object, pointer, "device_seconds");
     case_result.harness_overhead_seconds = reader.double_at(object, pointer, "harness_overhead_seconds");
     case_result.validation_messages = reader.strings_at(object, pointer, "validation_messages");
+    if (object.contains("load_warnings"))  // absent from earlier results
+        case_result.load_warnings = reader.strings_at(object, pointer, "load_warnings");
     if (object.contains("changes"))  // absent from schema 1
         reader.for_each_element(object, pointer, "changes", [&](const Json& value, const std::string& here) {
             result::MetricChange change;

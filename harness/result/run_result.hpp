@@ -156,6 +156,8 @@ struct CaseResult {
     double device_seconds = 0;            // sum of timed device work
     double harness_overhead_seconds = 0;  // wall minus device work
     std::vector<std::string> validation_messages;
+    // The case loader's warnings: what the case's check cannot observe (model::Case::load_warnings).
+    std::vector<std::string> load_warnings;
     // Against a baseline or side A: what got worse (regressions) or better. Filled after the run.
     std::vector<MetricChange> changes;
 };

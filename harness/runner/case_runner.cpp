@@ -169,6 +169,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     r.file = case_path.string();
     r.tier = std::string(model::to_string(c.tier));
     r.tags = c.tags;
+    r.load_warnings = c.load_warnings;
     auto stop = [&] {
         r.wall_seconds = since(wall_start);
         return std::move(r);

@@ -5,6 +5,7 @@ add_executable(test_model
   test_schema.cpp
   test_packed_arrays.cpp
   test_binary_arrays.cpp
+  test_load_warnings.cpp
 )
 target_link_libraries(test_model PRIVATE asb_model nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(test_model PRIVATE

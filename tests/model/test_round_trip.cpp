@@ -35,8 +35,13 @@ void expect_round_trip(const fs::path& file) {
     ASSERT_TRUE(second.value) << all_messages(second) << "\nwritten text:\n" << text;
     EXPECT_EQ(case_to_json_text(*second.value), text);
     // NaN positions compare unequal to themselves; the text comparison above covers them.
+    // The loader's warnings name places in the text, which the writer moves: the same many.
     if (text.find("\"nan\"") == std::string::npos) {
-        EXPECT_TRUE(*first.value == *second.value) << text;
+        Case a = *first.value, b = *second.value;
+        EXPECT_EQ(a.load_warnings.size(), b.load_warnings.size());
+        a.load_warnings.clear();
+        b.load_warnings.clear();
+        EXPECT_TRUE(a == b) << text;
     }
 }
 
