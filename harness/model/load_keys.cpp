@@ -19,7 +19,7 @@ constexpr std::string_view include_file_keys[] = {"include", "geometries",  "bla
 constexpr std::string_view include_tlas_keys[] = {"instances"};
 constexpr std::string_view triangle_geometry_keys[] = {
     "name",          "type",       "positions", "indices", "generator", "mesh",       "vertex_format",
-    "vertex_stride", "index_type", "transform", "flags",   "order",     "order_seed", "range"};
+    "vertex_stride", "index_type", "transform", "flags",   "order",     "order_seed", "range", "padding_byte"};
 constexpr std::string_view aabb_geometry_keys[] = {"name",  "type",   "boxes", "generator", "shape",
                                                    "stride", "flags", "range", "reports"};
 constexpr std::string_view procedural_report_keys[] = {"t", "hit_kind", "after_any_hit"};
@@ -59,6 +59,7 @@ constexpr std::string_view check_keys[] = {"probes",     "apis",           "time
                                            "tolerances", "isolated_timings", "regression_threshold"};
 constexpr std::string_view tolerances_keys[] = {"k_pos", "t_abs", "bary_abs", "strict"};
 constexpr std::string_view stress_keys[] = {"series", "x"};
+constexpr std::string_view binary_array_keys[] = {"file", "dtype", "shape", "sha256", "xxh3_128"};
 
 constexpr ObjectKeys key_table[] = {
     {"case", case_keys},
@@ -88,6 +89,7 @@ constexpr ObjectKeys key_table[] = {
     {"check", check_keys},
     {"tolerances", tolerances_keys},
     {"stress", stress_keys},
+    {"binary_array", binary_array_keys},
 };
 
 constexpr std::string_view generator_common_key_list[] = {"kind", "seed"};
