@@ -80,6 +80,17 @@ constexpr std::array aimed_params{
     P{"offset", -big, big, 0, false, false,
       "extra offset added to every target coordinate (far-from-origin tests)"},
 };
+// at_edges and at_vertices: the aimed parameters and how rays are spread over each feature.
+constexpr std::array feature_params{
+    aimed_params[0], aimed_params[1], aimed_params[2], aimed_params[3],
+    P{"points", 1, 4096, 1, true, false,
+      "distinct targets per edge (the exact point nearest the midpoint, then seeded points, each exact "
+      "where fp32 can hold it, else the nearest fp32 point) or distinct directions per vertex"},
+    P{"both_sides", 0, 1, 0, true, false, "1: every other target is approached from behind the surface"},
+    P{"angle_max_degrees", 0, 90, 0, false, false,
+      "above angle_degrees: each target's tilt seeded in [angle_degrees, angle_max_degrees], its azimuth "
+      "about the normal seeded; 0: every ray tilted by angle_degrees"},
+};
 
 // Instance generators.
 constexpr std::array instance_grid_params{
@@ -129,8 +140,9 @@ constexpr std::array specs{
     GeneratorSpec{GeneratorUse::rays, "at_primitives",
                   "rays aimed at the centroid of each primitive of a geometry", aimed_params},
     GeneratorSpec{GeneratorUse::rays, "at_edges",
-                  "rays aimed at the midpoint of each edge of a geometry (exact in fp32)", aimed_params},
-    GeneratorSpec{GeneratorUse::rays, "at_vertices", "rays aimed at each vertex of a geometry", aimed_params},
+                  "rays aimed at `points` points of each edge of a geometry (exact in fp32 where possible)",
+                  feature_params},
+    GeneratorSpec{GeneratorUse::rays, "at_vertices", "rays aimed at each vertex of a geometry", feature_params},
     GeneratorSpec{GeneratorUse::instances, "grid", "instances on a square grid", instance_grid_params},
     GeneratorSpec{GeneratorUse::instances, "scatter",
                   "seeded random positions, rotations about +y and scales", scatter_params},

@@ -194,6 +194,9 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     std::optional<scene::Scene> s = scene_of(c, case_path, options, r);
     if (!s) return stop();
     if (scene_built) scene_built(*s);
+    for (const auto& batch : s->batches)  // the case says where an aimed point is not exact
+        if (batch.inexact_targets > 0)
+            r.metrics["aimed_inexact_targets:" + batch.name] = static_cast<double>(batch.inexact_targets);
 
     DeviceSession& ds = pool.session(features);
     const uint64_t bytes_before = ds.device.bytes_allocated.load();

@@ -107,8 +107,8 @@ uint64_t generated_rays(const model::GeneratorCall& call, const std::map<std::st
     const auto target = geometries.find(call.target_geometry.empty() ? first_geometry : call.target_geometry);
     if (target == geometries.end()) return 0;
     const auto& g = target->second;
-    if (call.kind == "at_vertices") return g.vertices;
-    if (call.kind == "at_edges") return 3 * g.triangles;  // at most: every edge of its own
+    if (call.kind == "at_vertices") return g.vertices * parameter(call, use, "points");
+    if (call.kind == "at_edges") return 3 * g.triangles * parameter(call, use, "points");  // at most
     return g.triangles + g.aabbs;                         // at_primitives
 }
 

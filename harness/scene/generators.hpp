@@ -107,18 +107,24 @@ struct GeneratedRays {
     std::vector<Ray> rays;
     uint32_t width = 0;
     uint32_t height = 1;
+    // Aimed rays whose target is the nearest fp32 point to a point of an edge, not exactly on it.
+    uint64_t inexact_targets = 0;
 };
 
 // camera, ortho_grid: width x height rays, row-major (index = y * width + x).
 // random, at_*: width = count, height = 1.
-// at_edges: one ray per distinct edge (index pair) aimed at a point of the edge that is
-//   exactly representable in fp32 and lies exactly on the segment (the midpoint when it is
-//   exact, else the nearest exact dyadic fraction k/2^j, j <= 8); edges with no such point, or
-//   with a non-finite vertex, are skipped.
-// at_vertices: one ray per distinct referenced finite vertex. at_primitives: one ray per
-//   triangle (the centroid of its finite vertices) or box (its centre).
+// at_edges: per distinct edge (index pair) with finite, distinct ends, `points` targets: the
+//   first the point exactly on the segment closest to its midpoint (the midpoint when exact, else
+//   the nearest exact dyadic fraction k/2^j, j <= 8), else the nearest fp32 point to the midpoint;
+//   the others seeded fractions in (0.001, 0.999), each coordinate rounded to the nearest fp32
+//   value. A target not exactly on its edge counts in GeneratedRays::inexact_targets.
+// at_vertices: per distinct referenced finite vertex, `points` rays (distinct directions).
+// at_primitives: one ray per triangle (the centroid of its finite vertices) or box (its centre).
 // Aimed rays start `distance` from the target, tilted `angle_degrees` from the normal, with
-// direction = target - origin (so t = 1 at the target).
+// direction = target - origin (so t = 1 at the target). For at_edges and at_vertices,
+// `both_sides` 1 puts every other target's origin behind the surface (along the negated normal),
+// and `angle_max_degrees` above `angle_degrees` seeds each target's tilt in that range and its
+// azimuth about the normal (the second and later points of a feature get a seeded azimuth too).
 GeneratedRays generate_rays(const model::GeneratorCall& call, const RayContext& context,
                             const std::string& pointer);
 

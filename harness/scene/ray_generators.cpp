@@ -157,10 +157,16 @@ GeneratedRays make_random(const GeneratorParams& params, const RayContext& conte
     return result;
 }
 
-// A point aimed at, with the outward normal it is approached along (object space).
+// A point aimed at, with the outward normal it is approached along (object space), the side of
+// the surface the ray comes from, its tilt from the normal and its azimuth about it, and whether
+// the point is exactly on the feature (an edge point may be the nearest fp32 point instead).
 struct Target {
     Double3 point;
     Double3 normal;
+    bool exact = true;
+    double side = 1;            // -1: from behind the surface
+    double tilt_radians = -1;   // < 0: the generator's angle_degrees toward the fixed tangent
+    double azimuth_radians = 0;
 };
 
 Double3 face_normal(const Mesh& mesh, size_t triangle) {
@@ -222,7 +228,64 @@ std::optional<Double3> exact_point_on_segment(const Vec3& a, const Vec3& b,
     return std::nullopt;
 }
 
-std::vector<Target> edge_targets(const Mesh& mesh) {
+// Whether x * y == z * w exactly: the TwoProduct pair (rounded product, exact error) is a
+// function of the exact product, so equal products have equal pairs.
+bool equal_products(double x, double y, double z, double w) {
+    const double p = x * y, q = z * w;
+    return p == q && std::fma(x, y, -p) == std::fma(z, w, -q);
+}
+
+// Whether the fp32 point p lies exactly on the open segment (a, b): p - a is parallel to b - a
+// (every cross term equal, in exact arithmetic) and strictly between the ends.
+bool on_open_segment(const Double3& p, const Vec3& a, const Vec3& b) {
+    double pa[3], ba[3];
+    for (int axis = 0; axis < 3; ++axis)
+        if (!exact_sum(p[axis], -static_cast<double>(a[axis]), pa[axis]) ||
+            !exact_sum(b[axis], -static_cast<double>(a[axis]), ba[axis]))
+            return false;
+    for (int i = 0; i < 3; ++i)
+        for (int j = i + 1; j < 3; ++j)
+            if (!equal_products(pa[i], ba[j], pa[j], ba[i])) return false;
+    bool inside = false;
+    for (int axis = 0; axis < 3; ++axis) {
+        if (ba[axis] == 0) continue;
+        const double s = pa[axis] / ba[axis];  // parallel: the same s on every moving axis
+        inside = s > 0 && s < 1;
+        break;
+    }
+    return inside;
+}
+
+// a + s (b - a) in double, each coordinate rounded to the nearest fp32 value.
+Double3 nearest_fp32_point(const Vec3& a, const Vec3& b, double s) {
+    Double3 p{};
+    for (int axis = 0; axis < 3; ++axis)
+        p[axis] = static_cast<float>(a[axis] + s * (static_cast<double>(b[axis]) - a[axis]));
+    return p;
+}
+
+// How the aimed generators spread rays over a feature (docs: cases/README.md, "at_edges").
+struct Sampling {
+    uint32_t points = 1;       // distinct seeded points (edges) or directions (vertices) per feature
+    bool both_sides = false;   // alternate rays come from behind the surface
+    double angle = 0;          // radians from the normal
+    double angle_max = 0;      // > angle: seeded in [angle, angle_max] with a seeded azimuth
+    bool angle_range() const { return angle_max > angle; }
+};
+
+// Point k of a feature: its side, and with an angle range a seeded tilt and azimuth.
+void sample_direction(Target& target, uint32_t k, size_t feature, const Sampling& sampling, Random& random) {
+    target.side = sampling.both_sides && (k + feature) % 2 == 1 ? -1.0 : 1.0;
+    if (sampling.angle_range()) {
+        target.tilt_radians = random.uniform(sampling.angle, sampling.angle_max);
+        target.azimuth_radians = random.uniform(0, 2 * pi);
+    } else if (k > 0 && sampling.angle > 0) {
+        target.tilt_radians = sampling.angle;
+        target.azimuth_radians = random.uniform(0, 2 * pi);
+    }
+}
+
+std::vector<Target> edge_targets(const Mesh& mesh, const Sampling& sampling, Random& random) {
     // (edge key, triangle) sorted by key: each distinct index pair once, with its triangles.
     const size_t triangles = mesh.triangle_count();
     std::vector<std::pair<uint64_t, uint32_t>> edges;
@@ -239,6 +302,7 @@ std::vector<Target> edge_targets(const Mesh& mesh) {
     std::sort(edges.begin(), edges.end());
     const std::vector<double> fractions = segment_fractions();
     std::vector<Target> targets;
+    size_t feature = 0;
     for (size_t first = 0; first < edges.size();) {
         size_t last = first;
         Double3 normal_sum{0, 0, 0};
@@ -251,16 +315,27 @@ std::vector<Target> edge_targets(const Mesh& mesh) {
         }
         const Vec3& a = mesh.positions[edges[first].first >> 32];
         const Vec3& b = mesh.positions[edges[first].first & 0xFFFFFFFFu];
-        if (finite(a) && finite(b)) {
-            if (const auto point = exact_point_on_segment(a, b, fractions))
-                targets.push_back({*point, usable_normal(normal_sum, first_normal)});
-        }
         first = last;
+        if (!finite(a) || !finite(b) || (a[0] == b[0] && a[1] == b[1] && a[2] == b[2])) continue;
+        const Double3 normal = usable_normal(normal_sum, first_normal);
+        for (uint32_t k = 0; k < sampling.points; ++k) {
+            Target target{{}, normal};
+            if (k == 0) {  // the exact point closest to the midpoint, else the midpoint's nearest
+                const auto exact = exact_point_on_segment(a, b, fractions);
+                target.point = exact ? *exact : nearest_fp32_point(a, b, 0.5);
+            } else {
+                target.point = nearest_fp32_point(a, b, random.uniform(0.001, 0.999));
+            }
+            target.exact = on_open_segment(target.point, a, b);
+            sample_direction(target, k, feature, sampling, random);
+            targets.push_back(target);
+        }
+        ++feature;
     }
     return targets;
 }
 
-std::vector<Target> vertex_targets(const Mesh& mesh) {
+std::vector<Target> vertex_targets(const Mesh& mesh, const Sampling& sampling, Random& random) {
     std::vector<Double3> normal_sum(mesh.positions.size(), Double3{0, 0, 0});
     std::vector<bool> referenced(mesh.positions.size(), false);
     for (size_t t = 0; t < mesh.triangle_count(); ++t) {
@@ -272,9 +347,16 @@ std::vector<Target> vertex_targets(const Mesh& mesh) {
         }
     }
     std::vector<Target> targets;
-    for (size_t v = 0; v < mesh.positions.size(); ++v)
-        if (referenced[v] && finite(mesh.positions[v]))
-            targets.push_back({to_double(mesh.positions[v]), usable_normal(normal_sum[v], {0, 0, 1})});
+    size_t feature = 0;
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+        if (!referenced[v] || !finite(mesh.positions[v])) continue;
+        for (uint32_t k = 0; k < sampling.points; ++k) {
+            Target target{to_double(mesh.positions[v]), usable_normal(normal_sum[v], {0, 0, 1})};
+            sample_direction(target, k, feature, sampling, random);
+            targets.push_back(target);
+        }
+        ++feature;
+    }
     return targets;
 }
 
@@ -307,11 +389,34 @@ std::vector<Target> primitive_targets(const RayContext& context) {
     return targets;
 }
 
+Sampling sampling_of(const model::GeneratorCall& call, const GeneratorParams& params) {
+    Sampling sampling;
+    sampling.angle = degrees_to_radians(params.real("angle_degrees"));
+    if (call.kind == "at_primitives") return sampling;
+    sampling.points = static_cast<uint32_t>(params.integer("points"));
+    sampling.both_sides = params.integer("both_sides") != 0;
+    const double angle_max = params.real("angle_max_degrees");
+    if (angle_max != 0 && angle_max < params.real("angle_degrees"))
+        throw SceneError{params.pointer_to("angle_max_degrees"),
+                         "angle_max_degrees must be 0 (one angle) or at least angle_degrees", {}};
+    sampling.angle_max = degrees_to_radians(angle_max);
+    const uint32_t distinct = (sampling.both_sides ? 2u : 1u);
+    if (call.kind == "at_vertices" && sampling.points > distinct && !sampling.angle_range() && sampling.angle == 0)
+        throw SceneError{params.pointer_to("points"),
+                         "at_vertices gives " + std::to_string(sampling.points) +
+                             " rays per vertex only with directions to tell them apart: set angle_degrees or "
+                             "angle_max_degrees (or both_sides for 2)",
+                         {}};
+    return sampling;
+}
+
 GeneratedRays make_aimed(const model::GeneratorCall& call, const GeneratorParams& params,
                          const RayContext& context) {
     if (context.target_mesh == nullptr && context.target_aabbs == nullptr)
         throw SceneError{
             params.pointer() + "/geometry", "ray generator '" + call.kind + "' needs a target geometry", {}};
+    const Sampling sampling = sampling_of(call, params);
+    Random random(params.seed());
     std::vector<Target> targets;
     if (call.kind == "at_primitives") {
         targets = primitive_targets(context);
@@ -320,8 +425,8 @@ GeneratedRays make_aimed(const model::GeneratorCall& call, const GeneratorParams
             throw SceneError{params.pointer() + "/geometry",
                              "ray generator '" + call.kind + "' needs triangle geometry as its target",
                              {}};
-        targets = call.kind == "at_edges" ? edge_targets(*context.target_mesh)
-                                          : vertex_targets(*context.target_mesh);
+        targets = call.kind == "at_edges" ? edge_targets(*context.target_mesh, sampling, random)
+                                          : vertex_targets(*context.target_mesh, sampling, random);
     }
     if (targets.empty())
         throw SceneError{params.pointer(),
@@ -330,7 +435,7 @@ GeneratedRays make_aimed(const model::GeneratorCall& call, const GeneratorParams
     const uint64_t requested = params.integer("count");
     const uint32_t count = checked_count(requested == 0 ? targets.size() : requested, params, call.kind);
     const double distance = params.real("distance");
-    const SinCos tilt = sin_cos(degrees_to_radians(params.real("angle_degrees")));
+    const SinCos tilt = sin_cos(sampling.angle);
     const double offset = params.real("offset");
 
     auto to_world = [&](const Double3& p) {
@@ -348,9 +453,15 @@ GeneratedRays make_aimed(const model::GeneratorCall& call, const GeneratorParams
                                  ? n % targets.size()
                                  : static_cast<size_t>(uint64_t{n} * targets.size() / count);
         const Target& target = targets[index];
-        const Double3 helper = std::fabs(target.normal[0]) < 0.9 ? Double3{1, 0, 0} : Double3{0, 1, 0};
-        const Double3 tangent = normalise(cross(target.normal, helper));
-        const Double3 away = add(scale(target.normal, tilt.cos), scale(tangent, tilt.sin));
+        const Double3 normal = scale(target.normal, target.side);
+        const Double3 helper = std::fabs(normal[0]) < 0.9 ? Double3{1, 0, 0} : Double3{0, 1, 0};
+        const Double3 tangent = normalise(cross(normal, helper));
+        Double3 away = add(scale(normal, tilt.cos), scale(tangent, tilt.sin));
+        if (target.tilt_radians >= 0) {
+            const SinCos t = sin_cos(target.tilt_radians), a = sin_cos(target.azimuth_radians);
+            const Double3 around = add(scale(tangent, a.cos), scale(cross(normal, tangent), a.sin));
+            away = add(scale(normal, t.cos), scale(around, t.sin));
+        }
         const Double3 point_world = to_world(target.point);
         const Double3 origin_world = to_world(add(target.point, scale(away, distance)));
         Ray ray = make_ray(origin_world, {0, 0, -1}, context);
@@ -359,6 +470,7 @@ GeneratedRays make_aimed(const model::GeneratorCall& call, const GeneratorParams
             ray.direction[axis] = static_cast<float>(
                 static_cast<double>(static_cast<float>(point_world[axis])) - ray.origin[axis]);
         result.rays.push_back(ray);
+        if (!target.exact) ++result.inexact_targets;
     }
     return result;
 }

@@ -473,6 +473,7 @@ class SceneBuilder {
             batch.rays = std::move(generated.rays);
             batch.launch_width = generated.width;
             batch.launch_height = generated.height;
+            batch.inexact_targets = generated.inexact_targets;
         }
         apply_launch(model_batch.launch, pointer + "/launch/size", batch);
         batch.content_hash = hash_ray_batch(batch);

@@ -126,6 +126,8 @@ struct RayBatch {
     uint32_t miss_index = 0;
     uint32_t pipeline_flags = 0;
     io::Digest content_hash;  // of the rays and the trace parameters
+    // Aimed rays at the nearest fp32 point to an edge point, not exactly on the edge (generators.hpp).
+    uint64_t inexact_targets = 0;
 };
 
 struct Scene {

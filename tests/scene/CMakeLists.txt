@@ -1,4 +1,4 @@
-add_executable(test_scene test_scene.cpp test_scene_layout.cpp test_scene_files.cpp test_assimp_files.cpp test_counts.cpp)
+add_executable(test_scene test_scene.cpp test_aimed_sampling.cpp test_scene_layout.cpp test_scene_files.cpp test_assimp_files.cpp test_counts.cpp)
 target_link_libraries(test_scene PRIVATE asb_scene GTest::gtest_main)
 gtest_discover_tests(test_scene PROPERTIES LABELS unit)
 

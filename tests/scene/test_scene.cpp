@@ -376,11 +376,15 @@ int64_t exact_integer(float value) {
 }
 
 // Each at_edges target (origin + direction, exact for flat geometry and angle 0) lies exactly
-// on some edge of the mesh, strictly between its ends; every shared edge gets one.
+// on some edge of the mesh, strictly between its ends, but for those counted inexact (an edge
+// without an exact point: the nearest fp32 point to its midpoint); every shared edge gets one.
 void expect_exact_edge_targets(const Mesh& mesh, bool every_edge) {
     RayContext context = unit_context();
     context.target_mesh = &mesh;
-    const auto rays = generate_rays(call("at_edges"), context, "/r").rays;
+    const auto generated = generate_rays(call("at_edges"), context, "/r");
+    if (every_edge) EXPECT_EQ(generated.inexact_targets, 0u);
+    const auto& rays = generated.rays;
+    uint64_t off_edge = 0;
     std::map<std::pair<uint32_t, uint32_t>, int> hits;
     const auto edges = directed_edges(mesh);
     for (const Ray& ray : rays) {
@@ -405,8 +409,10 @@ void expect_exact_edge_targets(const Mesh& mesh, bool every_edge) {
                 ++hits[{std::min(edge.first, edge.second), std::max(edge.first, edge.second)}];
             }
         }
-        EXPECT_EQ(found, 1) << "target (" << target[0] << ", " << target[1] << ")";
+        EXPECT_LE(found, 1) << "target (" << target[0] << ", " << target[1] << ")";
+        if (found == 0) ++off_edge;
     }
+    EXPECT_EQ(off_edge, generated.inexact_targets);  // the generator knows which targets it could not place
     for (const auto& [edge, count] : edges) {
         if (!edges.contains({edge.second, edge.first}) && !every_edge) continue;  // boundary edge
         EXPECT_EQ((hits[{std::min(edge.first, edge.second), std::max(edge.first, edge.second)}]), 1)

@@ -19,8 +19,15 @@ params={}
 for m in re.finditer(r'constexpr std::array (\w+)\{(.*?)\n\};', src, re.S):
     name=m.group(1); body=m.group(2)
     ps=[]
-    for pm in re.finditer(r'P\{"(\w+)",\s*([^,]+),\s*([^,]+),\s*([^,]+),\s*(true|false),\s*(true|false),\s*"([^"]*)"\}', body):
-        ps.append(dict(name=pm.group(1),min=ev(pm.group(2)),max=ev(pm.group(3)),default=ev(pm.group(4)),integer=pm.group(5)=='true',required=pm.group(6)=='true',desc=pm.group(7)))
+    # P{...} entries, or NAME[i]: entry i of an earlier array; a description may be split into
+    # adjacent string literals.
+    entry=r'P\{"(\w+)",\s*([^,]+),\s*([^,]+),\s*([^,]+),\s*(true|false),\s*(true|false),\s*((?:"[^"]*"\s*)+)\}|(\w+)\[(\d+)\]'
+    for pm in re.finditer(entry, body):
+        if pm.group(8):
+            ps.append(params[pm.group(8)][int(pm.group(9))])
+            continue
+        desc=''.join(re.findall(r'"([^"]*)"', pm.group(7)))
+        ps.append(dict(name=pm.group(1),min=ev(pm.group(2)),max=ev(pm.group(3)),default=ev(pm.group(4)),integer=pm.group(5)=='true',required=pm.group(6)=='true',desc=desc))
     params[name]=ps
 specs=[]
 for m in re.finditer(r'GeneratorSpec\{GeneratorUse::(\w+),\s*"(\w+)",\s*"([^"]*)",\s*(\w+)\}', src):
@@ -185,7 +192,10 @@ defs={
    "isolated_timings":{"type":"boolean","description":"beside each steady-state timing, the figure of one operation after the device idled"},
    "regression_threshold":{"type":"number","exclusiveMinimum":0,"maximum":10,
      "description":"relative change of a timing that counts as a regression, replacing the device class's"}}),
- "stress":obj({"series":name,"x":{"type":"number"}},required=["series","x"],
+ "stress":obj({"series":name,"x":{"type":"number"},
+   "precision_ulps":obj({f:{"type":"number","exclusiveMinimum":0} for f in ("t","barycentrics","object_ray","matrices")},
+     desc="the series' precision class: per field group a threshold in fp32 ulps (docs/oracle.md, R2.4)")},
+   required=["series","x"],
    desc="a point of a stress series: metrics stress:<series>/<what>:<x> are plotted against x"),
  "tolerances":obj({"k_pos":{"type":"number","minimum":1,"maximum":1e6},"t_abs":{"type":"number","minimum":0,"maximum":1e30},
    "bary_abs":{"type":"number","minimum":0,"maximum":1},"strict":{"type":"boolean"}}),
