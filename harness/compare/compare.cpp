@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <span>
 #include <tuple>
 #include <vector>
 
@@ -49,6 +50,19 @@ double ulps(double observed, double expected) {
     float next = std::nextafter(std::abs(e), std::numeric_limits<float>::infinity());
     const double ulp = static_cast<double>(next) - std::abs(static_cast<double>(e));
     return std::abs(observed - expected) / (ulp > 0 ? ulp : std::numeric_limits<float>::denorm_min());
+}
+
+// |error| in fp32 ulps of `scale` (the field's magnitude; the ulp of 1 for a zero scale).
+double ulps_of_scale(double error, double scale) {
+    const float s = static_cast<float>(std::abs(scale) > 0 ? std::abs(scale) : 1.0);
+    const double ulp = static_cast<double>(std::nextafter(s, std::numeric_limits<float>::infinity())) - s;
+    return std::abs(error) / ulp;
+}
+
+double largest_magnitude(std::span<const double> values) {
+    double m = 0;
+    for (const double v : values) m = std::max(m, std::abs(v));
+    return m;
 }
 
 std::string candidate_name(const Candidate& c) {
@@ -117,6 +131,34 @@ struct Judge {
         if (!(std::abs(observed - expected) <= tol))
             report(stage, field, rule, num(expected) + " +- " + num(tol), num(observed));
     }
+
+    // The precision class's threshold for `cls`, when the case's series has one.
+    std::optional<double> precision_threshold(model::PrecisionField cls) const {
+        if (opt.precision == nullptr) return std::nullopt;
+        return opt.precision->of(cls);
+    }
+
+    // A continuous field of precision class `cls`: with a threshold, its error in ulps of `scale`
+    // is a SHOULD (R2.4) in place of the tolerance's MUST; without one, check_value.
+    void check_continuous(const std::string& stage, const std::string& field, const std::string& rule,
+                          double observed, double expected, double tol, model::PrecisionField cls, double scale) {
+        const auto threshold = precision_threshold(cls);
+        if (!threshold) return check_value(stage, field, rule, observed, expected, tol);
+        stat(field, observed, expected);
+        const double u = std::isfinite(observed) ? ulps_of_scale(observed - expected, scale) : inf;
+        double& largest = v.precision_max_ulps[std::string(model::to_string(cls))];
+        largest = std::max(largest, u);
+        if (!(u <= *threshold))
+            report(stage, field, rule_precision,
+                   num(expected) + " within " + num(*threshold) + " ulps of " + num(scale) + " (" + rule + ")",
+                   num(observed) + " (" + fmt("%.4g", u) + " ulps)", should_severity());
+    }
+    void check_t(const std::string& stage, const std::string& field, const Candidate& c, double observed,
+                 double tol) {
+        check_continuous(stage, field, c.is_aabb ? "R4 procedural hitT" : "R1.2 hit t", observed, c.t, tol,
+                         model::PrecisionField::t, c.t);
+    }
+    Severity should_severity() const { return strict ? Severity::failure : Severity::warning; }
     void check_exact(const std::string& stage, const std::string& field, const std::string& rule,
                      uint32_t observed, uint32_t expected) {
         if (observed != expected)
@@ -192,24 +234,31 @@ struct Judge {
         const auto& ei = ex.instances[inst_id];
         check_exact(stage, "custom_index", "R6 InstanceCustomIndex", b.custom_index, ei.custom_index);
         const reference::ObjectRay oray = reference::object_ray(ei, r);
+        using model::PrecisionField;
+        const double origin_scale = largest_magnitude(oray.origin);
+        const double direction_scale = largest_magnitude(oray.direction);
         for (int a = 0; a < 3; ++a) {
-            check_value(stage, "object_origin", "R1.4 object ray", b.object_origin[a], oray.origin[a],
-                        oray.origin_tol);
-            check_value(stage, "object_direction", "R1.4 object ray", b.object_direction[a],
-                        oray.direction[a], oray.direction_tol);
+            check_continuous(stage, "object_origin", "R1.4 object ray", b.object_origin[a], oray.origin[a],
+                             oray.origin_tol, PrecisionField::object_ray, origin_scale);
+            check_continuous(stage, "object_direction", "R1.4 object ray", b.object_direction[a],
+                             oray.direction[a], oray.direction_tol, PrecisionField::object_ray, direction_scale);
         }
+        const double o2w_scale = largest_magnitude(ei.o2w), w2o_scale = largest_magnitude(ei.w2o);
+        auto matrix = [&](const char* field, const char* rule, double observed, double expected, double tol,
+                          double scale) {
+            check_continuous(stage, field, rule, observed, expected, tol, PrecisionField::matrices, scale);
+        };
         for (int row = 0; row < 3; ++row)
             for (int col = 0; col < 4; ++col) {
                 const double m = ei.o2w[4 * row + col], w = ei.w2o[4 * row + col],
                              wt = ei.w2o_tol[4 * row + col];
-                check_value(stage, "object_to_world", "R1.4 ObjectToWorld", b.object_to_world[col * 3 + row],
-                            m, ei.o2w_tol);
-                check_value(stage, "world_to_object", "R1.4 WorldToObject", b.world_to_object[col * 3 + row],
-                            w, wt);
-                check_value(stage, "object_to_world_3x4", "R1.4 ObjectToWorld3x4",
-                            b.object_to_world_3x4[row * 4 + col], m, ei.o2w_tol);
-                check_value(stage, "world_to_object_3x4", "R1.4 WorldToObject3x4",
-                            b.world_to_object_3x4[row * 4 + col], w, wt);
+                matrix("object_to_world", "R1.4 ObjectToWorld", b.object_to_world[col * 3 + row], m, ei.o2w_tol,
+                       o2w_scale);
+                matrix("world_to_object", "R1.4 WorldToObject", b.world_to_object[col * 3 + row], w, wt, w2o_scale);
+                matrix("object_to_world_3x4", "R1.4 ObjectToWorld3x4", b.object_to_world_3x4[row * 4 + col], m,
+                       ei.o2w_tol, o2w_scale);
+                matrix("world_to_object_3x4", "R1.4 WorldToObject3x4", b.world_to_object_3x4[row * 4 + col], w, wt,
+                       w2o_scale);
             }
     }
 
@@ -236,15 +285,31 @@ struct Judge {
     }
 
     void check_hit_attributes(const std::string& stage, const Candidate& c, const float attr[2]) {
-        const std::string rule = c.is_aabb ? "R4 hit attributes" : "R2.5 barycentrics";
-        check_value(stage, c.is_aabb ? "attributes" : "barycentrics", rule, attr[0], c.attr[0], c.attr_tol);
-        check_value(stage, c.is_aabb ? "attributes" : "barycentrics", rule, attr[1], c.attr[1], c.attr_tol);
-        if (!c.is_aabb) {
+        if (c.is_aabb) {
+            check_value(stage, "attributes", "R4 hit attributes", attr[0], c.attr[0], c.attr_tol);
+            check_value(stage, "attributes", "R4 hit attributes", attr[1], c.attr[1], c.attr_tol);
+            return;
+        }
+        const std::string rule = "R2.5 barycentrics";
+        constexpr auto cls = model::PrecisionField::barycentrics;
+        check_continuous(stage, "barycentrics", rule, attr[0], c.attr[0], c.attr_tol, cls, 1);
+        check_continuous(stage, "barycentrics", rule, attr[1], c.attr[1], c.attr_tol, cls, 1);
+        // The range: within T_bary; with a class, within its threshold (ulps of 1) beyond the
+        // reference's own value (a hit in the band outside an edge has u or v below 0).
+        const auto threshold = precision_threshold(cls);
+        if (!threshold) {
             const double tol = c.attr_tol;
             if (attr[0] < -tol || attr[1] < -tol || double{attr[0]} + attr[1] > 1 + tol)
                 report(stage, "barycentrics", rule, "u, v >= -T_bary and u + v <= 1 + T_bary",
                        num(attr[0]) + ", " + num(attr[1]));
+            return;
         }
+        const double tol = *threshold * 0x1.0p-23;  // 2^-23: the fp32 ulp of 1
+        if (attr[0] < std::min(0.0, c.attr[0]) - tol || attr[1] < std::min(0.0, c.attr[1]) - tol ||
+            double{attr[0]} + attr[1] > std::max(1.0, c.attr[0] + c.attr[1]) + tol)
+            report(stage, "barycentrics", rule_precision,
+                   "u, v >= 0 and u + v <= 1 within " + num(*threshold) + " ulps of 1 (" + rule + ")",
+                   num(attr[0]) + ", " + num(attr[1]), should_severity());
     }
 
     // Returns the committed t and whether the committed hit terminated the ray.
@@ -278,8 +343,7 @@ struct Judge {
             if (!c->has_closest_hit)
                 report("record", "outcome", "R5.5 closest-hit unused", "no closest-hit (hit group has none)",
                        "closest-hit ran");
-            check_value("closest_hit", "t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t", h.t, c->t,
-                        c->t_tol);
+            check_t("closest_hit", "t", *c, h.t, c->t_tol);
             if (h.instance_id < ex.instances.size())
                 check_exact("closest_hit", "custom_index", "R6 InstanceCustomIndex", h.custom_index,
                             ex.instances[h.instance_id].custom_index);
@@ -379,8 +443,7 @@ struct Judge {
                            std::to_string(ch.geometry_index) + ", primitive " +
                            std::to_string(ch.primitive_id) + ")");
             } else {
-                check_value("closest_hit", "hit_t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t",
-                            ch.hit_t, c->t, c->t_tol);
+                check_t("closest_hit", "hit_t", *c, ch.hit_t, c->t_tol);
                 check_bits("closest_hit", "tmax", "R6 RayTmax (alias of HitT)", ch.tmax, ch.hit_t);
                 if (!reference::accepts_hit_kind(c->hit_kind_mask, ch.hit_kind))
                     report("closest_hit", "hit_kind", "R2.3 hit kind", "mask " + hex(c->hit_kind_mask),
@@ -401,8 +464,7 @@ struct Judge {
                                std::to_string(ah.geometry_index) + ", primitive " +
                                std::to_string(ah.primitive_id) + ", t " + num(ah.hit_t) + ")");
             } else {
-                check_value("any_hit", "hit_t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t", ah.hit_t,
-                            c->t, c->t_tol);
+                check_t("any_hit", "hit_t", *c, ah.hit_t, c->t_tol);
                 check_bits("any_hit", "tmax", "R6 RayTmax (alias of HitT)", ah.tmax, ah.hit_t);
                 if (!reference::accepts_hit_kind(c->hit_kind_mask, ah.hit_kind))
                     report("any_hit", "hit_kind", "R2.3 hit kind", "mask " + hex(c->hit_kind_mask),
@@ -471,8 +533,7 @@ struct Judge {
                                ", t " + num(e.t) + ")");
                     continue;
                 }
-                check_value("any_hit", "log_t", c->is_aabb ? "R4 procedural hitT" : "R1.2 hit t", e.t, c->t,
-                            c->t_tol);
+                check_t("any_hit", "log_t", *c, e.t, c->t_tol);
                 if (c->watertight_group) {
                     auto& hits = group_hits[c->watertight_group];
                     if (std::find(hits.begin(), hits.end(), c->primitive_id + (c->geometry_index << 24)) ==

@@ -9,11 +9,15 @@
 
 #include "compare/verdict.hpp"
 #include "model/expectation.hpp"
+#include "model/precision.hpp"
 #include "probes/record.hpp"
 #include "reference/reference.hpp"
 #include "scene/scene.hpp"
 
 namespace asb::compare {
+
+// The label of a precision-class warning (docs/oracle.md, R2.4): a SHOULD, a failure when strict.
+inline constexpr const char* rule_precision = "R2.4 precision";
 
 struct CompareOptions {
     uint32_t max_mismatching_rays = 20;  // rays kept in full in BatchVerdict::first_mismatches
@@ -21,6 +25,10 @@ struct CompareOptions {
     // The batch's stated expectations (model/expectation.hpp), checked beside the reference on
     // the hit records; nullptr or empty: none.
     const model::BatchExpectations* stated = nullptr;
+    // The stress series' precision class: fields it names are judged in ulps against its
+    // thresholds, a SHOULD ("R2.4 precision", a warning; a failure when strict) in place of the
+    // tolerance model's MUST check. nullptr or empty: none.
+    const model::PrecisionThresholds* precision = nullptr;
 };
 
 // Judges every ray of `expected` (the checked sample) against the records. Empty record vectors

@@ -12,6 +12,7 @@
 
 #include "model/launch.hpp"
 #include "model/expectation.hpp"
+#include "model/precision.hpp"
 
 namespace asb::model {
 
@@ -378,6 +379,8 @@ struct Check {
 struct StressPoint {
     std::string series;
     double x = 0;
+    // The series' precision class (model/precision.hpp): fields judged in ulps, a SHOULD.
+    PrecisionThresholds precision_ulps;
     bool operator==(const StressPoint&) const = default;
 };
 

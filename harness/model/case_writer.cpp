@@ -563,6 +563,16 @@ std::string case_to_json_text(const Case& c) {
         w.member("series", c.stress->series);
         w.key("x");
         w.number(c.stress->x);
+        if (!c.stress->precision_ulps.empty()) {
+            w.key("precision_ulps");
+            w.begin_object();
+            for (const PrecisionField field : precision_fields)
+                if (const auto& threshold = c.stress->precision_ulps.of(field)) {
+                    w.key(std::string(to_string(field)));
+                    w.number(*threshold);
+                }
+            w.end_object();
+        }
         w.end_object();
     }
     w.end_object();

@@ -58,7 +58,8 @@ constexpr std::string_view hit_group_keys[] = {"closest_hit", "any_hit", "any_hi
 constexpr std::string_view check_keys[] = {"probes",     "apis",           "timed", "reference_sample",
                                            "tolerances", "isolated_timings", "regression_threshold"};
 constexpr std::string_view tolerances_keys[] = {"k_pos", "t_abs", "bary_abs", "strict"};
-constexpr std::string_view stress_keys[] = {"series", "x"};
+constexpr std::string_view stress_keys[] = {"series", "x", "precision_ulps"};
+constexpr std::string_view precision_keys[] = {"t", "barycentrics", "object_ray", "matrices"};
 
 constexpr ObjectKeys key_table[] = {
     {"case", case_keys},
@@ -88,6 +89,7 @@ constexpr ObjectKeys key_table[] = {
     {"check", check_keys},
     {"tolerances", tolerances_keys},
     {"stress", stress_keys},
+    {"precision_ulps", precision_keys},
 };
 
 constexpr std::string_view generator_common_key_list[] = {"kind", "seed"};

@@ -100,6 +100,28 @@ void read_check(CaseBuilder& b, const Value& v) {
         }
 }
 
+namespace {
+
+// A series' precision class: per field a threshold in ulps, finite and > 0.
+bool read_precision(const Value& v, PrecisionThresholds& out) {
+    if (!check_object(v, "precision_ulps", "the precision thresholds in ulps")) return false;
+    bool ok = true;
+    for (const PrecisionField field : precision_fields) {
+        const std::string name(to_string(field));
+        if (!v.has(name)) continue;
+        const auto x = v[name].number(name, NonFinite::rejected);
+        if (x && std::isfinite(*x) && *x > 0) {
+            out.of(field) = *x;
+        } else {
+            if (x) v[name].fail(name + " is a threshold in ulps, finite and > 0, found " + format_number(*x));
+            ok = false;
+        }
+    }
+    return ok;
+}
+
+}  // namespace
+
 // A stress point: the series it belongs to (a name) and its finite x.
 void read_stress(CaseBuilder& b, const Value& v) {
     if (!check_object(v, "stress", "the stress point")) return;
@@ -126,6 +148,7 @@ void read_stress(CaseBuilder& b, const Value& v) {
     } else {
         ok = false;
     }
+    if (v.has("precision_ulps")) ok = read_precision(v["precision_ulps"], point.precision_ulps) && ok;
     if (ok) b.result.stress = point;
 }
 

@@ -22,6 +22,11 @@ using Curves = std::map<std::string, std::map<std::string, std::vector<std::vect
 // The order a reader scans them in: the errors, then the counts.
 const std::vector<std::pair<std::string, std::string>>& statistic_names() {
     static const std::vector<std::pair<std::string, std::string>> names = {
+        {"precision_t_max_ulps", "precision class: t error, max (ulps), against the threshold"},
+        {"precision_warnings", "precision warnings (R2.4, over the series' thresholds)"},
+        {"precision_barycentrics_max_ulps", "precision class: barycentric error, max (ulps of 1)"},
+        {"precision_object_ray_max_ulps", "precision class: object ray error, max (ulps)"},
+        {"precision_matrices_max_ulps", "precision class: matrix error, max (ulps)"},
         {"t_error_max_ulps", "t error, max (ulps)"},
         {"t_error_p99_ulps", "t error, 99th percentile (ulps)"},
         {"barycentric_error_max", "barycentric error, max (absolute)"},
@@ -107,9 +112,32 @@ bool log_x(const std::vector<double>& xs) {
     return !xs.empty() && xs.front() > 0 && xs.back() / xs.front() >= 100;
 }
 
+// "precision_<class>_max_ulps" -> "precision_<class>_threshold_ulps" (drawn in its chart, not alone).
+std::string threshold_of(const std::string& statistic) {
+    const std::string suffix = "_max_ulps";
+    if (!starts_with(statistic, "precision_") || statistic.size() <= suffix.size() ||
+        statistic.compare(statistic.size() - suffix.size(), suffix.size(), suffix) != 0)
+        return {};
+    return statistic.substr(0, statistic.size() - suffix.size()) + "_threshold_ulps";
+}
+
+bool is_threshold(const std::string& statistic) {
+    const std::string suffix = "_threshold_ulps";
+    return starts_with(statistic, "precision_") && statistic.size() > suffix.size() &&
+           statistic.compare(statistic.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
 std::string chart(const PageRuns& page, const std::string& series, const std::string& statistic,
-                  const std::vector<std::vector<StressValue>>& per_run, bool log, Plots& plots) {
+                  const std::vector<std::vector<StressValue>>& per_run, bool log, Plots& plots,
+                  const std::vector<std::vector<StressValue>>* threshold = nullptr) {
     Json datasets = Json::array();
+    if (threshold != nullptr && !threshold->empty()) {  // the first run's thresholds: the case's own
+        Json data = Json::array();
+        for (const auto& point : threshold->front())
+            if (std::isfinite(point.y) && !(log && point.x <= 0))
+                data.push_back(Json{{"x", point.x}, {"y", point.y}, {"name", point.case_name}});
+        datasets.push_back(Json{{"label", "threshold"}, {"points", std::move(data)}});
+    }
     for (std::size_t r = 0; r < page.runs.size(); ++r) {
         Json data = Json::array();
         if (r < per_run.size()) {
@@ -126,7 +154,7 @@ std::string chart(const PageRuns& page, const std::string& series, const std::st
               {"title", statistic_label(statistic)},
               {"x", axis_json(series + " (x)", log)},
               {"y", axis_json("", false)},
-              {"legend", page.side_by_side()},
+              {"legend", page.side_by_side() || threshold != nullptr},
               {"datasets", std::move(datasets)}};
     return plots.add(std::move(spec), "stress", "small",
                      " data-series=\"" + escape(series) + "\" data-statistic=\"" + escape(statistic) + "\"");
@@ -143,11 +171,14 @@ std::string series_block(const PageRuns& page, const std::string& series,
     const bool log = log_x(xs);
     std::string charts, zero;
     for (const auto& statistic : sorted_statistics(statistics)) {
+        if (is_threshold(statistic)) continue;
         const auto& per_run = statistics.at(statistic);
+        const auto threshold = statistics.find(threshold_of(statistic));
         if (all_zero(per_run)) {
             zero += (zero.empty() ? "" : ", ") + statistic_label(statistic);
         } else {
-            charts += chart(page, series, statistic, per_run, log, plots);
+            charts += chart(page, series, statistic, per_run, log, plots,
+                            threshold == statistics.end() ? nullptr : &threshold->second);
         }
     }
     std::string out = "<div class=\"series\" id=\"stress-" + escape(id_part(series)) + "\"><h3>" +

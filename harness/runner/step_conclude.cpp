@@ -1,5 +1,7 @@
 // The last step of a case (runner/case_steps.hpp): stress metrics over its batches and the verdict.
+#include <algorithm>
 #include <cstdio>
+#include <map>
 
 #include "io/text_format.hpp"
 #include "compare/stated.hpp"
@@ -27,6 +29,25 @@ void emit_stress_metrics(const model::StressPoint& point, const MissCount& misse
     r.metrics[key("barycentric_error_max")] = bary_max_abs;
     r.metrics[key("failures")] = static_cast<double>(failures);
     r.metrics[key("watertight_violations")] = static_cast<double>(watertight);
+    // The precision class: warnings (R2.4) and, per class judged, the largest error and threshold.
+    uint64_t precision = 0;
+    std::map<std::string, double> precision_max;
+    for (const auto& b : r.batches) {
+        if (auto it = b.warnings_by_rule.find(compare::rule_precision); it != b.warnings_by_rule.end())
+            precision += it->second;
+        if (auto it = b.failures_by_rule.find(compare::rule_precision); it != b.failures_by_rule.end())
+            precision += it->second;
+        for (const auto& [cls, ulps] : b.precision_max_ulps)
+            precision_max[cls] = std::max(precision_max[cls], ulps);
+    }
+    if (!point.precision_ulps.empty()) r.metrics[key("precision_warnings")] = static_cast<double>(precision);
+    for (const model::PrecisionField field : model::precision_fields) {
+        const auto& threshold = point.precision_ulps.of(field);
+        if (!threshold) continue;
+        const std::string name(model::to_string(field));
+        r.metrics[key(("precision_" + name + "_max_ulps").c_str())] = precision_max[name];
+        r.metrics[key(("precision_" + name + "_threshold_ulps").c_str())] = *threshold;
+    }
     if (misses.rays_with_candidates > 0)
         r.metrics[key("miss_rate")] =
             static_cast<double>(misses.missed) / static_cast<double>(misses.rays_with_candidates);

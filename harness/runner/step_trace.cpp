@@ -78,6 +78,7 @@ CaseTracer::CaseTracer(CaseContext& ctx, const DeviceTlas& tlas)
     trace_options_.sample = ctx.c.check.reference_sample;
     compare_options_.max_mismatching_rays = ctx.options.max_mismatches;
     if (ctx.options.strict) compare_options_.strict = true;
+    if (ctx.c.stress) compare_options_.precision = &ctx.c.stress->precision_ulps;
 }
 
 const vk::RayTracingPipeline& CaseTracer::pipeline_for(uint32_t flags) {

@@ -113,6 +113,35 @@ TEST(StressKey, ReadsSeriesAndX) {
     EXPECT_EQ(loaded.value->stress->x, 1e5);
 }
 
+TEST(StressKey, ReadsThePrecisionClass) {
+    const auto loaded = load_with_stress(
+        R"({"series": "s", "x": 2, "precision_ulps": {"t": 16, "object_ray": 8.5, "matrices": 4}})");
+    ASSERT_TRUE(loaded.value) << errors_of(loaded);
+    const auto& p = loaded.value->stress->precision_ulps;
+    EXPECT_EQ(p.t, 16.0);
+    EXPECT_FALSE(p.barycentrics);
+    EXPECT_EQ(p.object_ray, 8.5);
+    EXPECT_EQ(p.matrices, 4.0);
+    EXPECT_TRUE(load_with_stress(R"({"series": "s", "x": 2})").value->stress->precision_ulps.empty());
+}
+
+// A precision class belongs to a series: every case of it states the same thresholds, and the
+// instance-offset series has one for each group (docs/oracle.md, R2.4).
+TEST(StressCases, EverySeriesStatesOnePrecisionClass) {
+    std::map<std::string, std::pair<asb::model::PrecisionThresholds, std::string>> classes;
+    for (const auto& file : stress_files()) {
+        const auto loaded = load_case_file(file);
+        ASSERT_TRUE(loaded.value) << errors_of(loaded);
+        const auto& point = *loaded.value->stress;
+        const auto [it, first] = classes.try_emplace(point.series, point.precision_ulps, file.filename().string());
+        EXPECT_EQ(it->second.first, point.precision_ulps)
+            << file.filename() << " and " << it->second.second << " are of series " << point.series;
+    }
+    ASSERT_TRUE(classes.count("offset_instance"));
+    const auto& instance = classes.at("offset_instance").first;
+    EXPECT_TRUE(instance.t && instance.barycentrics && instance.object_ray && instance.matrices);
+}
+
 TEST(StressKey, AbsentMeansNoStressPoint) {
     const auto loaded =
         load_case_text(R"({"geometries": [{"name": "tri", "positions": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}],
@@ -130,6 +159,11 @@ TEST(StressKey, RejectsMissingKeysBadNamesNonFiniteXAndUnknownKeys) {
         {R"({"series": "s", "x": "inf"})", "/stress/x"},
         {R"({"series": "s", "x": 1, "y": 2})", "/stress/y"},
         {R"([1, 2])", "/stress"},
+        {R"({"series": "s", "x": 1, "precision_ulps": {"t": 0}})", "/stress/precision_ulps/t"},
+        {R"({"series": "s", "x": 1, "precision_ulps": {"t": -3}})", "/stress/precision_ulps/t"},
+        {R"({"series": "s", "x": 1, "precision_ulps": {"t": "inf"}})", "/stress/precision_ulps/t"},
+        {R"({"series": "s", "x": 1, "precision_ulps": {"hit_t": 4}})", "/stress/precision_ulps/hit_t"},
+        {R"({"series": "s", "x": 1, "precision_ulps": 4})", "/stress/precision_ulps"},
     };
     for (const auto& [json, pointer] : bad) {
         const auto loaded = load_with_stress(json);
