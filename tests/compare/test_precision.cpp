@@ -46,26 +46,26 @@ TEST(Precision, TOverTheToleranceIsAWarningWithAClassAndAFailureWithout) {
     const Offset f = offset_fixture();
     auto rec = perfect_records(f.expected, f.batch, false, false);
     ASSERT_EQ(compare::compare_batch(f.expected, f.batch, rec).failures, 0u);
-    // Every hit t moved by 100 ulps of t = 3 (2.4e-5): over T_t here, under the 200-ulp threshold
-    // on half of the rays (those moved by 50) and over it on the others (moved by 400).
+    // Every hit t moved by 1000 or 4000 ulps of t = 3: both over T_t here (about 1e-4, 420 ulps),
+    // the first under a 2000-ulp threshold, the second over it.
     const double ulp3 = std::nextafter(3.0f, 4.0f) - 3.0;
     for (uint32_t i = 0; i < 16; ++i) {
         ASSERT_EQ(rec.hits[i].outcome, probes::outcome_closest_hit);
-        rec.hits[i].t = static_cast<float>(3.0 + (i % 2 ? 400 : 50) * ulp3);
+        rec.hits[i].t = static_cast<float>(3.0 + (i % 2 ? 4000 : 1000) * ulp3);
     }
-    const compare::CompareOptions all{.max_mismatching_rays = 1000};
+    const compare::CompareOptions all{.max_mismatching_rays = 1000, .strict = std::nullopt};
     const auto must = compare::compare_batch(f.expected, f.batch, rec, all);
-    EXPECT_EQ(must.failures_by_rule.at("R1.2 hit t"), 16u) << "the object-space T_t is far below 50 ulps";
+    EXPECT_EQ(must.failures_by_rule.at("R1.2 hit t"), 16u) << "the object-space T_t is below 1000 ulps";
 
     model::PrecisionThresholds thresholds;
-    thresholds.t = 200;
+    thresholds.t = 2000;
     compare::CompareOptions with_class = all;
     with_class.precision = &thresholds;
     const auto warned = compare::compare_batch(f.expected, f.batch, rec, with_class);
     EXPECT_EQ(warned.failures, 0u);
     EXPECT_EQ(warned.warnings_by_rule.at(compare::rule_precision), 8u);
     EXPECT_EQ(count_rule(warned, compare::rule_precision, compare::Severity::warning), 8u);
-    EXPECT_NEAR(warned.precision_max_ulps.at("t"), 400, 1);
+    EXPECT_NEAR(warned.precision_max_ulps.at("t"), 4000, 1);
 
     with_class.strict = true;
     const auto strict = compare::compare_batch(f.expected, f.batch, rec, with_class);
@@ -86,7 +86,7 @@ TEST(Precision, AWrongPrimitiveOrAMissStaysAMustFailure) {
     model::PrecisionThresholds thresholds;
     thresholds.t = 1e9;
     thresholds.barycentrics = 1e9;
-    compare::CompareOptions options{.max_mismatching_rays = 1000};
+    compare::CompareOptions options{.max_mismatching_rays = 1000, .strict = std::nullopt};
     options.precision = &thresholds;
     rec.hits[0].primitive_id = (rec.hits[0].primitive_id + 5) % 32;  // another cell of the grid
     rec.hits[1].outcome = probes::outcome_miss;
@@ -103,7 +103,7 @@ TEST(Precision, BarycentricsAreUlpsOfOneAndTheirRangeJoinsTheClass) {
     auto rec = perfect_records(f.expected, f.batch, false, false);
     model::PrecisionThresholds thresholds;
     thresholds.barycentrics = 64;
-    compare::CompareOptions options{.max_mismatching_rays = 1000};
+    compare::CompareOptions options{.max_mismatching_rays = 1000, .strict = std::nullopt};
     options.precision = &thresholds;
     rec.hits[2].barycentrics[0] += static_cast<float>(32 * 0x1.0p-23);   // under 64 ulps of 1
     rec.hits[3].barycentrics[0] += static_cast<float>(128 * 0x1.0p-23);  // over
