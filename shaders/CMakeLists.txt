@@ -71,9 +71,19 @@ endforeach()
 
 
 
-# Ray query (compute): plain and with the invocation log.
-asb_shader_variant(probe.comp comp)
-asb_shader_variant(probe.comp comp PROBE_LOG)
+# Ray query: the loop of ray_query_loop.glsl in compute, vertex, fragment, raygen and
+# closest-hit, each plain and with the invocation log; the fragment stage's full-screen
+# triangle and the closest-hit stage's trigger ray.
+foreach(pair IN ITEMS "probe.comp;comp" "query_vertex.vert;vert" "query_fragment.frag;frag"
+                      "query_raygen.rgen;rgen" "query_closest_hit.rchit;rchit")
+  list(GET pair 0 src)
+  list(GET pair 1 ext)
+  asb_shader_variant(${src} ${ext})
+  asb_shader_variant(${src} ${ext} PROBE_LOG)
+endforeach()
+asb_shader_variant(query_fullscreen.vert vert)
+asb_shader_variant(query_trigger.rgen rgen)
+asb_shader_variant(query_trigger.rmiss rmiss)
 add_custom_target(asb_spirv ALL DEPENDS ${spirv_outputs})
 # Only this build's variants, not whatever else lies in the spirv folder.
 install(FILES ${spirv_outputs} DESTINATION "${ASBENCH_INSTALL_DATADIR}/spirv")

@@ -12,4 +12,8 @@ std::string_view to_string(Feature feature) {
     return name_of(feature_names, static_cast<uint32_t>(feature));
 }
 
+std::string_view to_string(Api api) {
+    return name_of(api_names, static_cast<uint32_t>(api));
+}
+
 }  // namespace asb::model

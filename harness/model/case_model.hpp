@@ -345,7 +345,18 @@ enum class ProbeSet {
     any_hit_log,  // per-ray log of any-hit and intersection invocations
 };
 
-enum class Api { pipeline, ray_query };
+// `ray_query` is the compute-shader probe; the others run the same query loop in another stage.
+enum class Api {
+    pipeline,
+    ray_query,
+    ray_query_fragment,
+    ray_query_vertex,
+    ray_query_raygen,
+    ray_query_closest_hit,
+};
+inline constexpr bool is_ray_query(Api a) { return a != Api::pipeline; }
+// As the case names it: "pipeline", "ray_query", "ray_query@fragment", ...
+std::string_view to_string(Api api);
 
 enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization, reference, copy };
 

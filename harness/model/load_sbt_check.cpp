@@ -79,7 +79,7 @@ void read_check(CaseBuilder& b, const Value& v) {
         if (auto list = v["apis"].enumerators("api", api_names)) {
             c.apis.clear();
             for (auto a : *list) c.apis.push_back(static_cast<Api>(a));
-            if (c.apis.empty()) v["apis"].fail("apis must name at least one of pipeline, ray_query");
+            if (c.apis.empty()) v["apis"].fail("apis must name at least one of pipeline, ray_query, ray_query@<stage>");
         }
     }
     if (v.has("timed")) {

@@ -87,7 +87,11 @@ inline constexpr NamedValue probe_names[] = {{"hit", static_cast<uint32_t>(Probe
                                              {"builtins", static_cast<uint32_t>(ProbeSet::builtins)},
                                              {"any_hit_log", static_cast<uint32_t>(ProbeSet::any_hit_log)}};
 inline constexpr NamedValue api_names[] = {{"pipeline", static_cast<uint32_t>(Api::pipeline)},
-                                           {"ray_query", static_cast<uint32_t>(Api::ray_query)}};
+                                           {"ray_query", static_cast<uint32_t>(Api::ray_query)},
+                                           {"ray_query@fragment", static_cast<uint32_t>(Api::ray_query_fragment)},
+                                           {"ray_query@vertex", static_cast<uint32_t>(Api::ray_query_vertex)},
+                                           {"ray_query@raygen", static_cast<uint32_t>(Api::ray_query_raygen)},
+                                           {"ray_query@closest_hit", static_cast<uint32_t>(Api::ray_query_closest_hit)}};
 inline constexpr NamedValue metric_names[] = {{"blas_build", static_cast<uint32_t>(Metric::blas_build)},
                                               {"tlas_build", static_cast<uint32_t>(Metric::tlas_build)},
                                               {"compaction", static_cast<uint32_t>(Metric::compaction)},

@@ -111,18 +111,6 @@ std::vector<uint32_t> ray_query_hit_group_words(const std::vector<model::HitGrou
     return words;
 }
 
-std::vector<VkDescriptorSetLayoutBinding> ray_query_bindings(const ProbeNeeds& needs) {
-    constexpr auto compute = VK_SHADER_STAGE_COMPUTE_BIT;
-    std::vector<VkDescriptorSetLayoutBinding> b{
-        {0, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, compute, nullptr},
-        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr},
-        {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr}};
-    if (needs.log) b.push_back({4, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr});
-    b.push_back({5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr});
-    b.push_back({6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, compute, nullptr});
-    return b;
-}
-
 BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::RayTracingPipeline& pipeline,
                          const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer* aabb_table)
     : device_(device),
@@ -136,12 +124,12 @@ BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::R
     bind_records(needs.intersection ? aabb_table : nullptr);
 }
 
-BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::ComputePipeline& pipeline,
+BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const QueryProgram& program,
                          const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer& aabb_table,
                          const vk::Buffer& hit_groups, uint32_t hit_group_count)
     : device_(device),
       commands_(commands),
-      query_pipeline_(&pipeline),
+      query_(program),
       hit_group_count_(hit_group_count),
       batch_(batch),
       needs_(needs),
@@ -149,6 +137,15 @@ BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::C
     needs_.builtins = false;  // the built-ins are those of pipeline stages
     bind_records(&aabb_table);
     bindings_.push_back({6, &hit_groups});
+    if (program.graphics) {
+        // The vertex stage draws in a 1 x 1 area (its rasterization is discarded).
+        const auto grid = program.graphics->fragment_probe()
+                              ? fragment_grid(static_cast<uint32_t>(batch.rays.size()), batch.launch_width,
+                                              batch.launch_height)
+                              : PixelGrid{};
+        framebuffer_ = std::make_unique<vk::Framebuffer>(device, program.graphics->render_pass(), grid.width,
+                                                         grid.height);
+    }
 }
 
 void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
@@ -171,11 +168,12 @@ void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
 
 vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32_t ray_limit, bool clear_records) {
     // Descriptors are written per trace: the pipeline may be shared with other batches.
-    const auto& descriptors = pipeline_ ? pipeline_->descriptors() : query_pipeline_->descriptors();
+    const auto& descriptors = pipeline_ ? pipeline_->descriptors() : query_->descriptors();
     // A batch traced against a null descriptor binds VK_NULL_HANDLE (VK_EXT_robustness2's nullDescriptor).
     descriptors.write(batch_.null_tlas ? VK_NULL_HANDLE : tlas, bindings_);
+    if (query_ && query_->trigger) descriptors.write_structure(7, query_->trigger);
     const VkPipelineStageFlags stage =
-        pipeline_ ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+        pipeline_ ? VkPipelineStageFlags{VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR} : query_pipeline_stage(query_->api);
     vk::RepeatedCommand command;
     // Before each trace: the records cleared (the hit records, read back, only when asked; the
     // invocation logs always, so that every repetition does the same work), then a barrier that
@@ -209,9 +207,9 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
     VkDescriptorSet set = descriptors.handle();
     command.record = [this, rays, launch, issue, set](VkCommandBuffer cmd) {
         const auto& fn = device_.fn();
-        uint32_t push[7] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
-                            batch_.sbt_stride, batch_.miss_index, rays,
-                            hit_group_count_};
+        const uint32_t push[8] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
+                                  batch_.sbt_stride, batch_.miss_index, rays,
+                                  hit_group_count_,  launch.width};
         if (pipeline_) {
             fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->handle());
             fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->layout(), 0, 1,
@@ -223,12 +221,7 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
                                   0, 6 * sizeof(uint32_t), push);
             if (issue) trace_rays(cmd, launch);
         } else {
-            fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->handle());
-            fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, query_pipeline_->layout(), 0, 1,
-                                       &set, 0, nullptr);
-            fn.vkCmdPushConstants(cmd, query_pipeline_->layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push,
-                                  push);
-            if (rays > 0) fn.vkCmdDispatch(cmd, (rays + ray_query_group_size - 1) / ray_query_group_size, 1, 1);
+            if (issue) record_query(cmd, push, rays, launch);
         }
     };
     // After each trace: its record writes finished before the next clear and the read-back.

@@ -5,13 +5,16 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "probes/query_stages.hpp"
 #include "probes/record.hpp"
 #include "probes/shader_variants.hpp"
 #include "scene/scene.hpp"
 #include "vulkan/pipeline.hpp"
+#include "vulkan/pipeline_graphics.hpp"
 #include "vulkan/repeated.hpp"
 
 namespace asb::probes {
@@ -40,20 +43,28 @@ std::vector<uint32_t> aabb_table_words(const std::vector<const scene::BlasState*
 std::vector<uint32_t> ray_query_hit_group_words(const std::vector<model::HitGroup>& groups);
 uint32_t any_hit_action_code(model::AnyHitAction action);
 
-// The descriptor bindings of the ray-query probe.
-std::vector<VkDescriptorSetLayoutBinding> ray_query_bindings(const ProbeNeeds& needs);
-inline constexpr uint32_t ray_query_push_constant_bytes = 28;
 // The ray-query probe's workgroup width (local_size_x in shaders/probe.comp).
 inline constexpr uint32_t ray_query_group_size = 64;
+
+// The pipeline that runs the ray-query probe of one stage (query_stages.hpp): compute, graphics
+// (vertex, fragment) or ray tracing (raygen; closest-hit with the trigger structure).
+struct QueryProgram {
+    model::Api api = model::Api::ray_query;
+    const vk::ComputePipeline* compute = nullptr;
+    const vk::GraphicsPipeline* graphics = nullptr;
+    const vk::RayTracingPipeline* ray_tracing = nullptr;
+    VkAccelerationStructureKHR trigger = VK_NULL_HANDLE;  // closest-hit: binding 7
+    const vk::DescriptorSet& descriptors() const;
+};
 
 // Everything bound for one batch: rays in, records out.
 class BatchTracer {
   public:
     BatchTracer(vk::Device& device, vk::Commands& commands, const vk::RayTracingPipeline& pipeline,
                 const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer* aabb_table);
-    // The ray-query probe (shaders/probe.comp): the AABB table is always bound, and
-    // `hit_groups` holds one word per hit group (see ray_query_hit_group_words).
-    BatchTracer(vk::Device& device, vk::Commands& commands, const vk::ComputePipeline& pipeline,
+    // The ray-query probe of any stage (shaders/ray_query_loop.glsl): the AABB table is always
+    // bound, and `hit_groups` holds one word per hit group (see ray_query_hit_group_words).
+    BatchTracer(vk::Device& device, vk::Commands& commands, const QueryProgram& program,
                 const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer& aabb_table,
                 const vk::Buffer& hit_groups, uint32_t hit_group_count);
 
@@ -83,11 +94,14 @@ class BatchTracer {
     void trace_rays(VkCommandBuffer cmd, const Launch& launch) const;
     // One trace as a repeatable command (vulkan/repeated.hpp).
     vk::RepeatedCommand command(VkAccelerationStructureKHR tlas, uint32_t ray_limit, bool clear_records);
+    // Records the ray-query probe's work for `rays` rays (tracer_query.cpp).
+    void record_query(VkCommandBuffer cmd, const uint32_t (&push)[8], uint32_t rays, const Launch& launch) const;
 
     vk::Device& device_;
     vk::Commands& commands_;
     const vk::RayTracingPipeline* pipeline_ = nullptr;
-    const vk::ComputePipeline* query_pipeline_ = nullptr;
+    std::optional<QueryProgram> query_;
+    std::unique_ptr<vk::Framebuffer> framebuffer_;  // the fragment stage's
     uint32_t hit_group_count_ = 0;
     const scene::RayBatch& batch_;
     ProbeNeeds needs_;

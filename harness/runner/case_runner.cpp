@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "probes/query_stages.hpp"
 #include "runner/case_steps.hpp"
 #include "runner/memory_estimate.hpp"
 #include "scene/scene.hpp"
@@ -99,11 +100,21 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
             f.primitive_culling =
                 require(caps.primitive_culling, "rayTraversalPrimitiveCulling (pipeline skip flags)");
     }
-    // A case that checks both APIs still runs its pipeline part where ray query is missing
-    // (run_case records the ray-query part as skipped); one that checks ray query alone skips.
-    if (contains(c.check.apis, model::Api::ray_query))
-        f.ray_query = contains(c.check.apis, model::Api::pipeline) ? caps.ray_query
-                                                                   : require(caps.ray_query, "ray query");
+    // A case whose other APIs can run still runs them where a ray-query stage cannot (CaseTracer
+    // records that stage as skipped with the reason); one none of whose APIs can run skips.
+    std::vector<std::string> stage_lacks;
+    bool runnable = false;
+    for (auto api : c.check.apis) {
+        const std::string lack = probes::query_stage_lacks(api, caps);
+        if (lack.empty()) {
+            probes::enable_query_stage(api, f);
+            runnable = true;
+        } else {
+            stage_lacks.push_back(std::string(model::to_string(api)) + ": " + lack);
+        }
+    }
+    if (!runnable)
+        for (const auto& l : stage_lacks) lacks.push_back(l);
     // The serialized TLAS header's handle count is checked against the BOTTOM_LEVEL_POINTERS query
     // wherever the device has it.
     if (c.tlas.serialize && caps.maintenance1) f.maintenance1 = true;
@@ -139,7 +150,8 @@ std::vector<std::string> timed_metric_names(const model::Case& c) {
         for (const auto& b : c.ray_batches)
             for (auto api : c.check.apis)
                 if (api == model::Api::pipeline || b.pipeline_flags == 0)
-                    names.push_back("trace:" + b.name + (api == model::Api::ray_query ? " [ray_query]" : ""));
+                    names.push_back("trace:" + b.name +
+                                    (model::is_ray_query(api) ? " [" + std::string(model::to_string(api)) + "]" : ""));
     if (timed(model::Metric::reference))
         for (const auto& b : c.ray_batches) names.push_back("reference:" + b.name);
     if (timed(model::Metric::update))

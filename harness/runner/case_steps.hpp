@@ -77,7 +77,9 @@ class CaseTracer {
   private:
     struct Pipelines;
     const vk::RayTracingPipeline& pipeline_for(uint32_t flags);
-    const vk::ComputePipeline& query_pipeline();
+    // The pipeline of the ray-query probe in `api`'s stage, shared through the device session.
+    probes::QueryProgram query_program(model::Api api);
+    bool closest_hit_trigger(model::Api api);  // builds the trigger structure on first use
     void trace_batch(const reference::SceneState& state, const scene::RayBatch& batch, model::Api api,
                      const std::string& suffix, bool timed, std::optional<reference::ExpectedBatch>& expected);
     void time_reference(const reference::SceneState& state, const scene::RayBatch& batch,
@@ -91,7 +93,7 @@ class CaseTracer {
     std::vector<vk::HitGroupShaders> groups_;
     std::vector<model::Api> apis_;
     std::map<uint32_t, const vk::RayTracingPipeline*> pipelines_;  // this case's, by pipeline flags
-    const vk::ComputePipeline* query_pipeline_ = nullptr;
+    std::unique_ptr<probes::TriggerStructure> trigger_;  // the closest-hit ray-query stage's
     std::unique_ptr<vk::Buffer> aabb_table_, query_table_, query_groups_;
     ReferenceCache reference_cache_;
     reference::TraceOptions trace_options_;

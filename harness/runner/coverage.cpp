@@ -135,7 +135,7 @@ std::vector<std::string> coverage_items(const model::Case& c, const probes::Prob
     }
     if (needs.intersection) items.insert("procedural:reportIntersectionEXT");
     for (auto api : c.check.apis)
-        items.insert(api == model::Api::ray_query ? "api:ray_query" : "api:pipeline");
+        items.insert("api:" + std::string(model::to_string(api)));
     for (const auto& g : c.geometries) {
         if (g.flags & model::geometry_flag::opaque) items.insert("geometry_flag:opaque");
         if (g.flags & model::geometry_flag::no_duplicate_any_hit)

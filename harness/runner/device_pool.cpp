@@ -78,7 +78,8 @@ std::string compute_pipeline_key(const std::string& module_name,
 std::string pipeline_cache_file_name(const vk::Capabilities& caps, const vk::DeviceFeatures& features) {
     const std::string enabled = std::string(features.ray_query ? "q" : "") +
                                 (features.maintenance1 ? "m" : "") + (features.primitive_culling ? "c" : "") +
-                                (features.position_fetch ? "p" : "");
+                                (features.position_fetch ? "p" : "") + (features.fragment_stores ? "f" : "") +
+                                (features.vertex_stores ? "v" : "");
     return "pipelines-" + baseline_key(caps) + "-" + io::hex_bytes(caps.device_uuid) + "-features-" +
            (enabled.empty() ? "none" : enabled) + ".bin";
 }

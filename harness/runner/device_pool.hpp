@@ -40,6 +40,7 @@ class DeviceSession {
     // waits for its submission; the shader binding table is fixed by the key.
     std::map<std::string, std::unique_ptr<vk::RayTracingPipeline>> ray_tracing_pipelines;
     std::map<std::string, std::unique_ptr<vk::ComputePipeline>> compute_pipelines;
+    std::map<std::string, std::unique_ptr<vk::GraphicsPipeline>> graphics_pipelines;
     // The pipelines above that have been dispatched once (a driver may compile a pipeline's
     // shaders at its first dispatch rather than at its creation: lavapipe does).
     std::set<const void*> dispatched_pipelines;

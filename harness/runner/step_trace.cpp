@@ -64,10 +64,15 @@ CaseTracer::CaseTracer(CaseContext& ctx, const DeviceTlas& tlas)
     }
     auto& r = ctx.result;
     for (const auto& item : coverage_items(ctx.c, needs_, ctx.scene.has_aabbs)) r.facts["covers:" + item] = "yes";
-    if (checks(ctx.c, model::Api::ray_query) && !ctx.device.features().ray_query) {
-        std::erase(apis_, model::Api::ray_query);
-        r.facts["skipped:ray_query"] = "device lacks ray query; the pipeline part ran";
-        ctx.ledger.skipped.push_back("ray query: the device lacks it");
+    // A ray-query stage the device cannot run is skipped with the reason; the case's other APIs run
+    // (needed_features skips a case none of whose APIs can run).
+    for (auto api : ctx.c.check.apis) {
+        const std::string lacks = probes::query_stage_lacks(api, ctx.device.caps());
+        if (lacks.empty()) continue;
+        const std::string name(model::to_string(api));
+        std::erase(apis_, api);
+        r.facts["skipped:" + name] = "device lacks " + lacks + "; the case's other APIs ran";
+        ctx.ledger.skipped.push_back(name + ": the device lacks " + lacks);
     }
     if (!checks(ctx.c, model::Api::pipeline)) ctx.ledger.skipped.push_back("ray-tracing pipeline: not asked for");
     if (!needs_.intersection) ctx.ledger.skipped.push_back("intersection shader: no AABB geometry reached");
@@ -100,25 +105,69 @@ const vk::RayTracingPipeline& CaseTracer::pipeline_for(uint32_t flags) {
     return *pipelines_.emplace(flags, &shared).first->second;
 }
 
-const vk::ComputePipeline& CaseTracer::query_pipeline() {
-    if (query_pipeline_) return *query_pipeline_;
+probes::QueryProgram CaseTracer::query_program(model::Api api) {
     auto& ds = ctx_.session;
-    const std::string module_name = needs_.log ? "probe.comp.log" : "probe.comp";
-    const auto bindings = probes::ray_query_bindings(needs_);
-    query_pipeline_ = &session_pipeline(
-        ds.compute_pipelines, compute_pipeline_key(module_name, bindings, probes::ray_query_push_constant_bytes),
-        ctx_.ledger, [&] {
-            return std::make_unique<vk::ComputePipeline>(ctx_.device, ds.spirv.module(ctx_.device, module_name),
-                                                         bindings, probes::ray_query_push_constant_bytes,
-                                                         ds.pipeline_cache.handle());
-        });
-    return *query_pipeline_;
+    probes::QueryProgram program;
+    program.api = api;
+    const std::string module_name = probes::query_module(api, needs_.log);
+    const auto bindings = probes::query_bindings(api, needs_);
+    const uint32_t push = probes::ray_query_push_constant_bytes;
+    const std::string key = compute_pipeline_key(module_name, bindings, push);
+    auto module = [&](const std::string& name) { return &ds.spirv.module(ctx_.device, name); };
+    switch (api) {
+        case model::Api::ray_query:
+            program.compute = &session_pipeline(ds.compute_pipelines, key, ctx_.ledger, [&] {
+                return std::make_unique<vk::ComputePipeline>(ctx_.device, *module(module_name), bindings, push,
+                                                             ds.pipeline_cache.handle());
+            });
+            break;
+        case model::Api::ray_query_vertex:
+        case model::Api::ray_query_fragment:
+            program.graphics = &session_pipeline(ds.graphics_pipelines, key, ctx_.ledger, [&] {
+                vk::GraphicsDescription d;
+                const bool fragment = api == model::Api::ray_query_fragment;
+                d.vertex = module(fragment ? "query_fullscreen.vert" : module_name);
+                d.fragment = fragment ? module(module_name) : nullptr;
+                d.bindings = bindings;
+                d.push_constant_bytes = push;
+                return std::make_unique<vk::GraphicsPipeline>(ctx_.device, d, ds.pipeline_cache.handle());
+            });
+            break;
+        case model::Api::ray_query_raygen:
+        case model::Api::ray_query_closest_hit:
+            program.ray_tracing = &session_pipeline(ds.ray_tracing_pipelines, "query " + key, ctx_.ledger, [&] {
+                vk::PipelineDescription d;
+                const bool closest_hit = api == model::Api::ray_query_closest_hit;
+                d.raygen = module(closest_hit ? "query_trigger.rgen" : module_name);
+                d.miss = module("query_trigger.rmiss");
+                if (closest_hit) {
+                    d.closest_hit = module(module_name);
+                    d.hit_groups = {vk::HitGroupShaders{}};
+                }
+                d.custom_bindings = bindings;
+                d.push_constant_bytes = push;
+                return std::make_unique<vk::RayTracingPipeline>(ctx_.device, ds.commands, d,
+                                                                ds.pipeline_cache.handle());
+            });
+            if (closest_hit_trigger(api)) program.trigger = trigger_->tlas();
+            break;
+        case model::Api::pipeline:
+            throw std::logic_error("query_program: the pipeline API");
+    }
+    return program;
+}
+
+bool CaseTracer::closest_hit_trigger(model::Api api) {
+    if (api != model::Api::ray_query_closest_hit) return false;
+    if (!trigger_)
+        trigger_ = std::make_unique<probes::TriggerStructure>(ctx_.device, ctx_.session.commands, ctx_.session.scratch);
+    return true;
 }
 
 void CaseTracer::trace_and_compare(const reference::SceneState& state, const std::string& suffix, bool timed) {
     aabb_table_.reset();
     if (needs_.intersection) aabb_table_ = storage_buffer(ctx_, probes::aabb_table_words(state.blas_states, *state.instances));
-    if (std::find(apis_.begin(), apis_.end(), model::Api::ray_query) != apis_.end()) {
+    if (std::any_of(apis_.begin(), apis_.end(), model::is_ray_query)) {
         query_table_ = storage_buffer(ctx_, probes::aabb_table_words(state.blas_states, *state.instances));
         query_groups_ = storage_buffer(ctx_, probes::ray_query_hit_group_words(ctx_.scene.sbt.hit_groups));
     }
@@ -131,7 +180,7 @@ void CaseTracer::trace_and_compare(const reference::SceneState& state, const std
 
 void CaseTracer::trace_batch(const reference::SceneState& state, const scene::RayBatch& batch, model::Api api,
                              const std::string& suffix, bool timed, std::optional<reference::ExpectedBatch>& expected) {
-    const bool query = api == model::Api::ray_query;
+    const bool query = model::is_ray_query(api);
     if (query && batch.pipeline_flags != 0) {
         ctx_.ledger.skipped.push_back("ray query of batch " + batch.name +
                                       ": pipeline skip flags have no ray-query equivalent");
@@ -140,9 +189,11 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
     std::unique_ptr<probes::BatchTracer> tracer;
     const void* pipeline = nullptr;
     if (query) {
-        const vk::ComputePipeline& bound = query_pipeline();
-        pipeline = &bound;
-        tracer = std::make_unique<probes::BatchTracer>(ctx_.device, ctx_.session.commands, bound, batch, needs_,
+        const probes::QueryProgram program = query_program(api);
+        pipeline = program.compute ? static_cast<const void*>(program.compute)
+                   : program.graphics ? static_cast<const void*>(program.graphics)
+                                      : static_cast<const void*>(program.ray_tracing);
+        tracer = std::make_unique<probes::BatchTracer>(ctx_.device, ctx_.session.commands, program, batch, needs_,
                                                        *query_table_, *query_groups_,
                                                        static_cast<uint32_t>(ctx_.scene.sbt.hit_groups.size()));
     } else {
@@ -162,7 +213,7 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
     ctx_.device_seconds += once.device_seconds;
     auto records = tracer->read_back();
     if (ctx_.options.tamper_device_records) ctx_.options.tamper_device_records(records);
-    const std::string name = batch.name + (query ? " [ray_query]" : "");
+    const std::string name = batch.name + (query ? " [" + std::string(model::to_string(api)) + "]" : "");
     // The device's time for this batch: the median when the trace is timed, else the one trace.
     double trace_seconds = once.device_seconds;
     if (timed && ctx_.timed(model::Metric::trace)) {

@@ -6,6 +6,7 @@ add_library(asb_vulkan STATIC
   resources.cpp
   acceleration.cpp
   pipeline.cpp
+  pipeline_graphics.cpp
   repeated.cpp
   as_builder.cpp
   required_limits.cpp

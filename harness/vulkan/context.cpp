@@ -151,6 +151,8 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     c.ray_query = ray_query_ext && rq_f.rayQuery;
     c.maintenance1 = maintenance1_ext && m1_f.rayTracingMaintenance1;
     c.position_fetch = position_fetch_ext && pf_f.rayTracingPositionFetch;
+    c.fragment_stores = features.features.fragmentStoresAndAtomics;
+    c.vertex_stores = features.features.vertexPipelineStoresAndAtomics;
 
     c.shader_group_handle_size = rt_props.shaderGroupHandleSize;
     c.shader_group_handle_alignment = rt_props.shaderGroupHandleAlignment;
@@ -353,6 +355,10 @@ Device::Device(const Instance& instance, const Instance::PhysicalDevice& physica
         !features.maintenance1)
         throw std::logic_error(
             "rayTracingPipelineTraceRaysIndirect2 is a VK_KHR_ray_tracing_maintenance1 feature");
+    f2.features.fragmentStoresAndAtomics =
+        require(features.fragment_stores, caps_.fragment_stores, "fragmentStoresAndAtomics") ? VK_TRUE : VK_FALSE;
+    f2.features.vertexPipelineStoresAndAtomics =
+        require(features.vertex_stores, caps_.vertex_stores, "vertexPipelineStoresAndAtomics") ? VK_TRUE : VK_FALSE;
 
     float priority = 1.0f;
     VkDeviceQueueCreateInfo q{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

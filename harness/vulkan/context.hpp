@@ -40,6 +40,8 @@ struct Capabilities {
     bool trace_rays_indirect = false;   // rayTracingPipelineTraceRaysIndirect
     bool trace_rays_indirect2 = false;  // maintenance1's rayTracingPipelineTraceRaysIndirect2
     bool null_descriptor = false;       // VK_EXT_robustness2's nullDescriptor
+    bool fragment_stores = false;  // fragmentStoresAndAtomics (ray-query probe in the fragment stage)
+    bool vertex_stores = false;    // vertexPipelineStoresAndAtomics (ray-query probe in the vertex stage)
 
     uint32_t shader_group_handle_size = 0;
     uint32_t shader_group_handle_alignment = 0;
@@ -106,6 +108,8 @@ struct DeviceFeatures {
     bool trace_rays_indirect = false;   // rayTracingPipelineTraceRaysIndirect
     bool trace_rays_indirect2 = false;  // rayTracingPipelineTraceRaysIndirect2 (with maintenance1)
     bool null_descriptor = false;       // VK_EXT_robustness2 with nullDescriptor
+    bool fragment_stores = false;
+    bool vertex_stores = false;
     auto operator<=>(const DeviceFeatures&) const = default;
 };
 

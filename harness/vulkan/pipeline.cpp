@@ -9,28 +9,7 @@
 #include "io/checked_file.hpp"
 
 namespace asb::vk {
-namespace {
 
-// VkPipelineCreationFeedback (core in Vulkan 1.3), for a pipeline's pNext where the device has
-// 1.3: whether the driver found the pipeline in the cache. Not copied: info points at feedback.
-struct CreationFeedback {
-    VkPipelineCreationFeedback feedback{};
-    VkPipelineCreationFeedbackCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
-
-    CreationFeedback() { info.pPipelineCreationFeedback = &feedback; }
-    CreationFeedback(const CreationFeedback&) = delete;
-    CreationFeedback& operator=(const CreationFeedback&) = delete;
-
-    const void* next(const Device& device) const {
-        return device.caps().api_version_number >= VK_API_VERSION_1_3 ? &info : nullptr;
-    }
-    bool cache_hit() const {
-        return (feedback.flags & VK_PIPELINE_CREATION_FEEDBACK_VALID_BIT) &&
-               (feedback.flags & VK_PIPELINE_CREATION_FEEDBACK_APPLICATION_PIPELINE_CACHE_HIT_BIT);
-    }
-};
-
-// A layout of one descriptor set and one push-constant block seen by `stages`.
 VkPipelineLayout create_pipeline_layout(Device& device, VkDescriptorSetLayout set_layout,
                                         VkShaderStageFlags stages, uint32_t push_constant_bytes) {
     VkPushConstantRange push{stages, 0, push_constant_bytes};
@@ -44,8 +23,6 @@ VkPipelineLayout create_pipeline_layout(Device& device, VkDescriptorSetLayout se
           "vkCreatePipelineLayout");
     return layout;
 }
-
-}  // namespace
 
 ShaderModule::ShaderModule(Device& device, std::span<const uint32_t> spirv) : device_(device) {
     VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
@@ -135,6 +112,7 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
     if (d.bindings.aabb_table)
         bindings.push_back(
             {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_INTERSECTION_BIT_KHR, nullptr});
+    if (!d.custom_bindings.empty()) bindings = d.custom_bindings;
     set_ = std::make_unique<DescriptorSet>(device, bindings);
     layout_ = create_pipeline_layout(device, set_->layout(), all_rt, d.push_constant_bytes);
 
@@ -270,6 +248,20 @@ DescriptorSet::~DescriptorSet() {
     const auto& fn = device_.fn();
     if (pool_) fn.vkDestroyDescriptorPool(device_.handle(), pool_, nullptr);
     if (layout_) fn.vkDestroyDescriptorSetLayout(device_.handle(), layout_, nullptr);
+}
+
+void DescriptorSet::write_structure(uint32_t binding, VkAccelerationStructureKHR structure) const {
+    VkWriteDescriptorSetAccelerationStructureKHR as{
+        VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+    as.accelerationStructureCount = 1;
+    as.pAccelerationStructures = &structure;
+    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.pNext = &as;
+    w.dstSet = set_;
+    w.dstBinding = binding;
+    w.descriptorCount = 1;
+    w.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    device_.fn().vkUpdateDescriptorSets(device_.handle(), 1, &w, 0, nullptr);
 }
 
 void DescriptorSet::write(VkAccelerationStructureKHR tlas,

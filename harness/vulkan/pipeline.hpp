@@ -13,6 +13,28 @@
 
 namespace asb::vk {
 
+// VkPipelineCreationFeedback (core in Vulkan 1.3), for a pipeline's pNext where the device has
+// 1.3: whether the driver found the pipeline in the cache. Not copied: info points at feedback.
+struct CreationFeedback {
+    VkPipelineCreationFeedback feedback{};
+    VkPipelineCreationFeedbackCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO};
+
+    CreationFeedback() { info.pPipelineCreationFeedback = &feedback; }
+    CreationFeedback(const CreationFeedback&) = delete;
+    CreationFeedback& operator=(const CreationFeedback&) = delete;
+
+    const void* next(const Device& device) const {
+        return device.caps().api_version_number >= VK_API_VERSION_1_3 ? &info : nullptr;
+    }
+    bool cache_hit() const {
+        return (feedback.flags & VK_PIPELINE_CREATION_FEEDBACK_VALID_BIT) &&
+               (feedback.flags & VK_PIPELINE_CREATION_FEEDBACK_APPLICATION_PIPELINE_CACHE_HIT_BIT);
+    }
+};
+// A layout of one descriptor set and one push-constant block seen by `stages`.
+VkPipelineLayout create_pipeline_layout(Device& device, VkDescriptorSetLayout set_layout,
+                                        VkShaderStageFlags stages, uint32_t push_constant_bytes);
+
 class ShaderModule {
   public:
     ShaderModule(Device& device, std::span<const uint32_t> spirv);
@@ -58,6 +80,8 @@ class DescriptorSet {
     // Binds the TLAS (binding 0) and storage buffers (by binding number).
     void write(VkAccelerationStructureKHR tlas,
                const std::vector<std::pair<uint32_t, const Buffer*>>& buffers) const;
+    // Binds another acceleration structure at `binding`.
+    void write_structure(uint32_t binding, VkAccelerationStructureKHR structure) const;
 
   private:
     Device& device_;
@@ -115,6 +139,8 @@ struct PipelineDescription {
     uint32_t miss_shaders = 1;
     VkPipelineCreateFlags flags = 0;  // skip triangles / skip AABBs
     ProbeBindings bindings;
+    // When not empty, the descriptor bindings instead of those of `bindings` (ray-query stages).
+    std::vector<VkDescriptorSetLayoutBinding> custom_bindings;
     uint32_t push_constant_bytes = 24;
 };
 

@@ -97,11 +97,16 @@ EOF_PY
     rc=$?
     [ "$rc" -eq 1 ] || fail "a corrupted instance transform must fail the case (exit 1), got $rc: $out"
     results="$work/r/latest/results.json"
-    pycheck "$results" <<'EOF_PY' || fail "the corrupted smoke case is not a failure with reproducers"
+    pycheck "$results" <<'EOF_PY' || fail "the corrupted smoke case is not a failure with reproducers, each API's batch failing"
 import json
 cases = json.load(open(sys.argv[1]))["cases"]
 check(len(cases) == 1 and cases[0]["verdict"] == "failed", [(c["name"], c["verdict"]) for c in cases])
 check("reproduce" in json.dumps(cases[0]), "no per-ray diff with a reproducer in results.json")
+# Every API the case checks, each ray-query stage included, is judged and fails on its own.
+batches = {b["batch"]: b for b in cases[0]["batches"]}
+for api in ["", " [ray_query]", " [ray_query@fragment]", " [ray_query@vertex]", " [ray_query@raygen]",
+            " [ray_query@closest_hit]"]:
+    check(batches["grid" + api]["failures"] > 0, api, sorted(batches))
 EOF_PY
     ;;
   bad_case_is_rejected)
@@ -119,7 +124,9 @@ EOF_PY
     ;;
   ledger_skips_unneeded_work)
     # smoke: triangles only, no compaction, no any-hit, no built-ins, traced through a pipeline
-    # and a ray query: raygen, miss, closest-hit and the ray-query compute module, no
+    # and a ray query in five stages: raygen, miss, closest-hit; the compute, fragment (with its
+    # full-screen vertex shader), vertex and raygen query modules, the closest-hit query module
+    # with the trigger raygen, and the trigger miss both ray-tracing stages share (11); no
     # compaction query, the skips listed.
     run run "$src/cases/quick/smoke.json" --tier all --no-baseline --reports "$work/r" --cache-dir "$work/c"
     [ "$rc" -eq 0 ] || fail "smoke exited $rc: $out"
@@ -127,7 +134,7 @@ EOF_PY
     check_results "$results" '
 check(list(by) == ["smoke"], list(by))
 ledger = by["smoke"]["ledger"]
-check(ledger["shaders_compiled"] == 4, "smoke compiles exactly raygen, miss, closest-hit and the ray-query module", ledger)
+check(ledger["shaders_compiled"] == 11, "smoke compiles exactly raygen, miss, closest-hit and the 8 modules of the ray-query stages", ledger)
 check(all(b["compacted_size"] is None for b in by["smoke"]["builds"]), "a compaction query ran", by["smoke"]["builds"])
 for skipped in ("compaction of mesh: not asked for", "intersection shader: no AABB geometry reached",
                 "built-in probes: not asked for"):

@@ -1,4 +1,4 @@
-add_executable(test_probes test_probes.cpp)
+add_executable(test_probes test_probes.cpp test_query_stages.cpp)
 target_link_libraries(test_probes PRIVATE asb_probes GTest::gtest_main)
 target_compile_definitions(test_probes PRIVATE ASBENCH_SPIRV_DIR="${ASBENCH_SPIRV_DIR}")
 add_dependencies(test_probes asb_spirv)
