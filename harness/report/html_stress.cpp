@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <tuple>
 
 #include "report/detail.hpp"
 #include "report/html_parts.hpp"
@@ -70,6 +71,7 @@ Curves collect(const PageRuns& page) {
                 // Keys without a statistic ("stress:<series>:<x>") came before statistics were named.
                 const std::string series = slash == std::string::npos ? name : name.substr(0, slash);
                 const std::string statistic = slash == std::string::npos ? "value" : name.substr(slash + 1);
+                if (statistic.find('@') != std::string::npos) continue;  // per API: api_table
                 auto& per_run = curves[series][statistic];
                 per_run.resize(page.runs.size());
                 per_run[r].push_back({*x, value, case_result.name});
@@ -196,6 +198,66 @@ std::string single_point_table(const PageRuns& page, const Curves& curves) {
     return long_table(table);
 }
 
+// Per-API statistics ("stress:<series>/<statistic>@<api>:<x>"), one row per stress case, the APIs
+// side by side: each cell the violation counts and errors of one API in one run.
+std::string api_table(const PageRuns& page) {
+    // (series, x, case) -> run -> api -> statistic -> value
+    using Cells = std::map<std::string, std::map<std::string, double>>;
+    std::map<std::tuple<std::string, double, std::string>, std::map<std::size_t, Cells>> rows;
+    std::set<std::string> apis;
+    for (std::size_t r = 0; r < page.runs.size(); ++r)
+        for (const auto& case_result : page.runs[r].cases)
+            for (const auto& [key, value] : case_result.metrics) {
+                if (!starts_with(key, "stress:")) continue;
+                const std::string rest = key.substr(7);
+                const auto colon = rest.rfind(':'), slash = rest.rfind('/', colon), at = rest.rfind('@', colon);
+                if (colon == std::string::npos || slash == std::string::npos || at == std::string::npos || at < slash)
+                    continue;
+                const auto x = parse_number(rest.substr(colon + 1));
+                if (!x) continue;
+                const std::string api = rest.substr(at + 1, colon - at - 1);
+                apis.insert(api);
+                rows[{rest.substr(0, slash), *x, case_result.name}][r][api][rest.substr(slash + 1, at - slash - 1)] = value;
+            }
+    if (rows.empty()) return {};
+    std::vector<std::string> order(apis.begin(), apis.end());
+    std::stable_partition(order.begin(), order.end(), [](const std::string& a) { return a == "pipeline"; });
+    LongTable table;
+    table.id = "stress-api-table";
+    table.css_class = "stress-api";
+    table.columns = 3 + page.runs.size() * order.size();
+    table.head = "<tr><th>Series</th><th>x</th><th>Case</th>";
+    for (const auto& label : page.labels)
+        for (const auto& api : order)
+            table.head += "<th>" + escape(page.runs.size() > 1 ? label + ": " + api : api) + "</th>";
+    table.head += "</tr>";
+    TableGroup group;
+    for (const auto& [row, per_run] : rows) {
+        std::string cells;
+        for (std::size_t r = 0; r < page.runs.size(); ++r)
+            for (const auto& api : order) {
+                const auto run = per_run.find(r);
+                const auto cell = run == per_run.end() ? nullptr : &run->second;
+                if (!cell || !cell->count(api)) {
+                    cells += "<td class=\"dim\">not traced</td>";
+                    continue;
+                }
+                const auto& v = cell->at(api);
+                auto get = [&](const char* s) { auto it = v.find(s); return it == v.end() ? 0.0 : it->second; };
+                cells += "<td>failures " + escape(detail::format_double("%.4g", get("failures"))) +
+                         "<br>watertight " + escape(detail::format_double("%.4g", get("watertight_violations"))) +
+                         "<br>t max " + escape(detail::format_double("%.4g", get("t_error_max_ulps"))) +
+                         " ulps<br>bary max " + escape(detail::format_double("%.4g", get("barycentric_error_max"))) +
+                         "</td>";
+            }
+        group.rows.push_back("<tr><td>" + escape(std::get<0>(row)) + "</td><td>" + escape(format_x(std::get<1>(row))) +
+                             "</td><td>" + escape(std::get<2>(row)) + "</td>" + cells + "</tr>");
+    }
+    table.groups.push_back(std::move(group));
+    table.summary = "Stress cases traced through several APIs, side by side: " + std::to_string(row_count(table));
+    return "<h3>Per API</h3>\n" + long_table(table);
+}
+
 }  // namespace
 
 std::string stress_section(const PageRuns& page, Plots& plots) {
@@ -208,6 +270,7 @@ std::string stress_section(const PageRuns& page, Plots& plots) {
         if (xs_of(statistics).size() > 1) out += series_block(page, series, statistics, plots);
     }
     out += single_point_table(page, curves);
+    out += api_table(page);
     return out + "</section>\n";
 }
 

@@ -60,8 +60,11 @@ struct MissCount {
     uint64_t missed = 0;
 };
 
-// A stress case's error statistics and violation counts over all its batches (r.batches), as
-// metrics "stress:<series>/<what>:<x>" that the report plots against x (conclude() calls it).
+// A stress case's error statistics and violation counts over its batches (r.batches), as metrics
+// "stress:<series>/<what>:<x>" that the report plots against x (conclude() calls it): over the
+// pipeline's batches (the figures baselines hold; every batch when the case traced no pipeline),
+// and where the case traced more than one API, per API as "stress:<series>/<what>@<api>:<x>"
+// (side by side in the report).
 void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, result::CaseResult& r);
 
 // Traces every batch through every API the case checks, and compares with the reference.

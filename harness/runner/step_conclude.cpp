@@ -1,5 +1,6 @@
 // The last step of a case (runner/case_steps.hpp): stress metrics over its batches and the verdict.
 #include <cstdio>
+#include <map>
 
 #include "io/text_format.hpp"
 #include "compare/stated.hpp"
@@ -7,28 +8,51 @@
 
 namespace asb::runner {
 
+namespace {
+
+// The API a batch verdict was traced through, from its name ("grid [ray_query@fragment]@frame2").
+std::string api_of_batch(const std::string& batch) {
+    const auto open = batch.find(" [");
+    const auto close = open == std::string::npos ? std::string::npos : batch.find(']', open);
+    return close == std::string::npos ? "pipeline" : batch.substr(open + 2, close - open - 2);
+}
+
+}  // namespace
+
 void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, result::CaseResult& r) {
     const std::string x = io::format_number(point.x);  // finite: the loader checks
-    auto key = [&](const char* what) { return "stress:" + point.series + "/" + what + ":" + x; };
-    uint64_t failures = 0, watertight = 0;
-    double t_max_ulps = 0, t_p99_ulps = 0, bary_max_abs = 0;
+    struct Totals {
+        uint64_t failures = 0, watertight = 0;
+        double t_max_ulps = 0, t_p99_ulps = 0, bary_max_abs = 0;
+    };
+    std::map<std::string, Totals> by_api;
+    Totals all;
     for (const auto& b : r.batches) {
-        failures += b.failures;
-        watertight += b.watertight_violations;
-        if (auto it = b.errors.find("t"); it != b.errors.end()) {
-            t_max_ulps = std::max(t_max_ulps, it->second.max_ulps);
-            t_p99_ulps = std::max(t_p99_ulps, it->second.p99_ulps);
+        for (Totals* t : {&all, &by_api[api_of_batch(b.batch)]}) {
+            t->failures += b.failures;
+            t->watertight += b.watertight_violations;
+            if (auto it = b.errors.find("t"); it != b.errors.end()) {
+                t->t_max_ulps = std::max(t->t_max_ulps, it->second.max_ulps);
+                t->t_p99_ulps = std::max(t->t_p99_ulps, it->second.p99_ulps);
+            }
+            if (auto it = b.errors.find("barycentrics"); it != b.errors.end())
+                t->bary_max_abs = std::max(t->bary_max_abs, it->second.max_abs);
         }
-        if (auto it = b.errors.find("barycentrics"); it != b.errors.end())
-            bary_max_abs = std::max(bary_max_abs, it->second.max_abs);
     }
-    r.metrics[key("t_error_max_ulps")] = t_max_ulps;
-    r.metrics[key("t_error_p99_ulps")] = t_p99_ulps;
-    r.metrics[key("barycentric_error_max")] = bary_max_abs;
-    r.metrics[key("failures")] = static_cast<double>(failures);
-    r.metrics[key("watertight_violations")] = static_cast<double>(watertight);
+    auto emit = [&](const Totals& t, const std::string& api) {
+        auto key = [&](const char* what) { return "stress:" + point.series + "/" + what + api + ":" + x; };
+        r.metrics[key("t_error_max_ulps")] = t.t_max_ulps;
+        r.metrics[key("t_error_p99_ulps")] = t.t_p99_ulps;
+        r.metrics[key("barycentric_error_max")] = t.bary_max_abs;
+        r.metrics[key("failures")] = static_cast<double>(t.failures);
+        r.metrics[key("watertight_violations")] = static_cast<double>(t.watertight);
+    };
+    const auto pipeline = by_api.find("pipeline");
+    emit(pipeline != by_api.end() ? pipeline->second : all, "");
+    if (by_api.size() > 1)
+        for (const auto& [api, totals] : by_api) emit(totals, "@" + api);
     if (misses.rays_with_candidates > 0)
-        r.metrics[key("miss_rate")] =
+        r.metrics["stress:" + point.series + "/miss_rate:" + x] =
             static_cast<double>(misses.missed) / static_cast<double>(misses.rays_with_candidates);
 }
 

@@ -224,6 +224,29 @@ TEST_F(HtmlReport, StressSeriesAreAChartPerStatisticWithACurvePerRun) {
     EXPECT_EQ(occurrences(html, "data-plot=\"stress\""), 1u);
 }
 
+TEST_F(HtmlReport, StressStatisticsPerApiAreSideBySideAndNotCharted) {
+    result::RunResult run;
+    run.run_id = "a";
+    run.device.baseline_key = "lavapipe-1";
+    for (double x : {1.0, 10.0}) {
+        auto point = stress_point("offset", x, 2);
+        point.metrics["stress:offset/failures@pipeline:" + std::to_string(static_cast<int>(x))] = 0;
+        point.metrics["stress:offset/failures@ray_query:" + std::to_string(static_cast<int>(x))] = 3 * x;
+        point.metrics["stress:offset/t_error_max_ulps@ray_query:" + std::to_string(static_cast<int>(x))] = 5;
+        run.cases.push_back(point);
+    }
+    run.cases.push_back(stress_point("edge_on", 1, 3));  // one API only: no per-API row
+    const auto html = report_html({run}, options_);
+    const auto plots = plots_by_id(html);
+    for (const auto& [id, plot] : plots) EXPECT_EQ(id.find('@'), std::string::npos) << id;
+    const auto stress = section(html, "stress");
+    EXPECT_TRUE(contains(stress, "<th>pipeline</th><th>ray_query</th>")) << stress;
+    EXPECT_TRUE(contains(stress, "<td>stress.offset_10</td><td>failures 0<br>watertight 0<br>t max 0 ulps<br>bary max 0</td>"
+                                 "<td>failures 30<br>watertight 0<br>t max 5 ulps<br>bary max 0</td>"))
+        << stress;
+    EXPECT_FALSE(contains(stress, "<td>stress.edge_on_1</td><td>failures"));
+}
+
 TEST_F(HtmlReport, FirstScreenHasCountsThenFailuresAndRegressionsThenWarnings) {
     auto run = make_full_run();
     run.complete = true;

@@ -151,6 +151,36 @@ TEST(StressMetrics, WorstOverBatchesAndTheMissRate) {
     EXPECT_EQ(none.metrics.at("stress:s/failures:0.5"), 0);
 }
 
+TEST(StressMetrics, PerApiBesideThePipelinesFigures) {
+    result::CaseResult r;
+    r.batches.resize(3);
+    r.batches[0].batch = "edge";
+    r.batches[0].failures = 1;
+    r.batches[1].batch = "edge [ray_query]";
+    r.batches[1].failures = 4;
+    r.batches[1].errors["t"].max_ulps = 9;
+    r.batches[2].batch = "edge [ray_query@fragment]@frame1";
+    r.batches[2].watertight_violations = 2;
+    emit_stress_metrics({"grazing", 2}, {}, r);
+    const std::string p = "stress:grazing/";
+    // The unsuffixed figures are the pipeline's alone.
+    EXPECT_EQ(r.metrics.at(p + "failures:2"), 1);
+    EXPECT_EQ(r.metrics.at(p + "t_error_max_ulps:2"), 0);
+    EXPECT_EQ(r.metrics.at(p + "failures@pipeline:2"), 1);
+    EXPECT_EQ(r.metrics.at(p + "failures@ray_query:2"), 4);
+    EXPECT_EQ(r.metrics.at(p + "t_error_max_ulps@ray_query:2"), 9);
+    EXPECT_EQ(r.metrics.at(p + "watertight_violations@ray_query@fragment:2"), 2);
+    EXPECT_EQ(r.metrics.at(p + "failures@ray_query@fragment:2"), 0);
+    // A case traced through ray query alone: the unsuffixed figures are its, no per-API copies.
+    result::CaseResult query_only;
+    query_only.batches.resize(1);
+    query_only.batches[0].batch = "edge [ray_query]";
+    query_only.batches[0].failures = 3;
+    emit_stress_metrics({"grazing", 2}, {}, query_only);
+    EXPECT_EQ(query_only.metrics.at(p + "failures:2"), 3);
+    EXPECT_EQ(query_only.metrics.count(p + "failures@ray_query:2"), 0u);
+}
+
 // ---- the reference cache ----
 
 scene::Scene two_levels(float z) {
