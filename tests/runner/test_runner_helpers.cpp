@@ -84,7 +84,7 @@ TEST(NeededFeatures, RayQueryAloneSkipsWithBothItIsOptional) {
     std::string missing;
     const auto alone = case_of(R"(, "check": {"apis": ["ray_query"]})");
     needed_features(alone, vk::Capabilities{}, missing);
-    EXPECT_EQ(missing, "device lacks ray query");
+    EXPECT_EQ(missing, "device lacks ray_query: ray query");  // each API that cannot run, named
     const auto both = case_of(R"(, "check": {"apis": ["pipeline", "ray_query"]})");
     EXPECT_FALSE(needed_features(both, vk::Capabilities{}, missing).ray_query);
     EXPECT_EQ(missing, "");
