@@ -65,8 +65,11 @@ struct MissCount {
     uint64_t missed = 0;
 };
 
-// A stress case's error statistics and violation counts over all its batches (r.batches), as
-// metrics "stress:<series>/<what>:<x>" that the report plots against x (conclude() calls it).
+// A stress case's error statistics and violation counts over its batches (r.batches), as metrics
+// "stress:<series>/<what>:<x>" that the report plots against x (conclude() calls it): over the
+// pipeline's batches (the figures baselines hold; every batch when the case traced no pipeline),
+// and where the case traced more than one API, per API as "stress:<series>/<what>@<api>:<x>"
+// (side by side in the report).
 void emit_stress_metrics(const model::StressPoint& point, const MissCount& misses, result::CaseResult& r);
 
 // Traces every batch through every API the case checks, and compares with the reference.
@@ -82,7 +85,9 @@ class CaseTracer {
   private:
     struct Pipelines;
     const vk::RayTracingPipeline& pipeline_for(uint32_t flags);
-    const vk::ComputePipeline& query_pipeline();
+    // The pipeline of the ray-query probe in `api`'s stage, shared through the device session.
+    probes::QueryProgram query_program(model::Api api);
+    bool closest_hit_trigger(model::Api api);  // builds the trigger structure on first use
     void trace_batch(const reference::SceneState& state, const scene::RayBatch& batch, model::Api api,
                      const std::string& suffix, bool timed, std::optional<reference::ExpectedBatch>& expected);
     void time_reference(const reference::SceneState& state, const scene::RayBatch& batch,
@@ -96,7 +101,7 @@ class CaseTracer {
     std::vector<vk::HitGroupShaders> groups_;
     std::vector<model::Api> apis_;
     std::map<uint32_t, const vk::RayTracingPipeline*> pipelines_;  // this case's, by pipeline flags
-    const vk::ComputePipeline* query_pipeline_ = nullptr;
+    std::unique_ptr<probes::TriggerStructure> trigger_;  // the closest-hit ray-query stage's
     std::unique_ptr<vk::Buffer> aabb_table_, query_table_, query_groups_;
     ReferenceCache reference_cache_;
     reference::TraceOptions trace_options_;
