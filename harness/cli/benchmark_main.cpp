@@ -116,22 +116,26 @@ int main(int argc, char** argv) {
             }
             return argv[++i];
         };
+        // A count from 1 to `most`, or exit 2 naming the flag.
+        auto count = [&](const char* flag, unsigned long long most) {
+            const char* text = value(flag);
+            char* end = nullptr;
+            const unsigned long long n = std::strtoull(text, &end, 10);
+            if (end == text || *end != '\0' || n == 0 || n > most) {
+                std::fprintf(stderr, "asbench_benchmark: %s %s: expected a count from 1 to %llu\n", flag, text, most);
+                std::exit(2);
+            }
+            return n;
+        };
         if (!std::strcmp(argv[i], "--cases"))
             inputs.emplace_back(value("--cases"));
         else if (!std::strcmp(argv[i], "--tier"))
             tier = value("--tier");
         else if (!std::strcmp(argv[i], "--device"))
             device = value("--device");
-        else if (!std::strcmp(argv[i], "--plain-loop")) {
-            const char* text = value("--plain-loop");
-            char* end = nullptr;
-            const unsigned long n = std::strtoul(text, &end, 10);
-            if (end == text || *end != '\0' || n == 0 || n > 100000) {
-                std::fprintf(stderr, "asbench_benchmark: --plain-loop %s: expected a count from 1 to 100000\n", text);
-                return 2;
-            }
-            plain_loop_repetitions = static_cast<uint32_t>(n);
-        } else if (!std::strcmp(argv[i], "--warmup-seconds")) {
+        else if (!std::strcmp(argv[i], "--plain-loop"))
+            plain_loop_repetitions = static_cast<uint32_t>(count("--plain-loop", 100000));
+        else if (!std::strcmp(argv[i], "--warmup-seconds")) {
             const char* text = value("--warmup-seconds");
             char* end = nullptr;
             const double seconds = std::strtod(text, &end);
@@ -140,16 +144,8 @@ int main(int argc, char** argv) {
                 return 2;
             }
             warmup_seconds = seconds;
-        } else if (!std::strcmp(argv[i], "--iterations")) {
-            const char* text = value("--iterations");
-            char* end = nullptr;
-            const unsigned long long n = std::strtoull(text, &end, 10);
-            if (end == text || *end != '\0' || n == 0 || n > 1000000) {
-                std::fprintf(stderr, "asbench_benchmark: --iterations %s: expected a count from 1 to 1000000\n", text);
-                return 2;
-            }
-            iterations = n;
-        }
+        } else if (!std::strcmp(argv[i], "--iterations"))
+            iterations = count("--iterations", 1000000);
         else {
             std::fprintf(stderr, "asbench_benchmark: unknown argument %s (see --help)\n", argv[i]);
             return 2;
