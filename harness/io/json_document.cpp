@@ -357,15 +357,9 @@ class Reader {
                     skip_whitespace();
                     if (!read_packed_number(p)) return false;
                     ++k;
-                    skip_whitespace();
-                    if (at_end()) return false;
-                    if (peek() == ',') {
-                        advance();
-                        continue;
-                    }
-                    if (peek() != ']') return false;
-                    advance();
-                    break;
+                    const Separator next = separator();
+                    if (next == Separator::bad) return false;
+                    if (next == Separator::closed) break;
                 }
                 if (p.width == 0) p.width = k;
                 if (k != p.width) return false;
@@ -373,16 +367,22 @@ class Reader {
                 return false;
             }
             ++p.rows;
-            skip_whitespace();
-            if (at_end()) return false;
-            if (peek() == ',') {
-                advance();
-                continue;
-            }
-            if (peek() != ']') return false;
-            advance();
-            return true;
+            const Separator next = separator();
+            if (next == Separator::bad) return false;
+            if (next == Separator::closed) return true;
         }
+    }
+
+    // After an element of an array: "," (another follows) or "]" (the array is closed), either
+    // consumed; anything else, or the end of the text, is bad.
+    enum class Separator { more, closed, bad };
+    Separator separator() {
+        skip_whitespace();
+        if (at_end()) return Separator::bad;
+        const char c = peek();
+        if (c != ',' && c != ']') return Separator::bad;
+        advance();
+        return c == ',' ? Separator::more : Separator::closed;
     }
 
     // A number, or one of the strings "nan", "inf", "-inf"; false for anything else.
