@@ -11,17 +11,12 @@
 
 #include "model/binary_array.hpp"
 #include "model/case_loader.hpp"
+#include "load_messages.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace asb::model;
-
-std::string all_messages(const LoadResult& result) {
-    std::string out;
-    for (const auto& d : result.errors) out += format_diagnostic(d) + "\n";
-    return out;
-}
 
 std::string bytes_of(const void* data, std::size_t size) {
     return std::string(static_cast<const char*>(data), size);

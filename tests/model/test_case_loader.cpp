@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/case_loader.hpp"
+#include "load_messages.hpp"
 
 namespace {
 
@@ -15,12 +16,6 @@ namespace fs = std::filesystem;
 using namespace asb::model;
 
 const fs::path test_dir = ASBENCH_MODEL_TEST_DIR;
-
-std::string all_messages(const LoadResult& result) {
-    std::string out;
-    for (const auto& d : result.errors) out += format_diagnostic(d) + "\n";
-    return out;
-}
 
 // One expected diagnostic: "[@file-suffix ]line:column: /pointer: message substring".
 struct Expected {

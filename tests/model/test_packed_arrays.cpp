@@ -7,16 +7,11 @@
 
 #include "io/json_document.hpp"
 #include "model/case_loader.hpp"
+#include "load_messages.hpp"
 
 namespace {
 
 using namespace asb::model;
-
-std::string all_messages(const LoadResult& result) {
-    std::string out;
-    for (const auto& d : result.errors) out += format_diagnostic(d) + "\n";
-    return out;
-}
 
 std::string big_positions(std::size_t vertices, std::size_t bad_vertex, const std::string& bad_value) {
     std::string text = "{\"name\": \"p\", \"geometries\": [{\"name\": \"t\", \"positions\": [\n";

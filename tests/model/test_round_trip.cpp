@@ -9,17 +9,12 @@
 #include "model/case_files.hpp"
 #include "model/case_loader.hpp"
 #include "model/case_writer.hpp"
+#include "load_messages.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace asb::model;
-
-std::string all_messages(const LoadResult& result) {
-    std::string out;
-    for (const auto& d : result.errors) out += format_diagnostic(d) + "\n";
-    return out;
-}
 
 // Every case file under `dir` (scene pieces and the schema excepted).
 std::vector<fs::path> case_files(const fs::path& dir) {
