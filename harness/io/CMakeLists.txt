@@ -9,6 +9,6 @@ target_include_directories(asb_io PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 
 # The JSON layer: documents parsed with the position of every value, and typed readers that
 # report problems by JSON pointer. Its headers include nlohmann/json: link it PRIVATE.
-add_library(asb_json STATIC json_document.cpp json_reader.cpp)
+add_library(asb_json STATIC json_document.cpp json_reader.cpp json_cursor.cpp)
 target_include_directories(asb_json PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 target_link_libraries(asb_json PUBLIC asb_io nlohmann_json::nlohmann_json)
