@@ -18,4 +18,4 @@ add_library(asb_report STATIC
   merge.cpp
   progress.cpp)
 target_include_directories(asb_report PUBLIC ${CMAKE_SOURCE_DIR}/harness)
-target_link_libraries(asb_report PUBLIC asb_result PRIVATE asb_io nlohmann_json::nlohmann_json)
+target_link_libraries(asb_report PUBLIC asb_result PRIVATE asb_json nlohmann_json::nlohmann_json)
