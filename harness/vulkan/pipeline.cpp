@@ -250,17 +250,29 @@ DescriptorSet::~DescriptorSet() {
     if (layout_) fn.vkDestroyDescriptorSetLayout(device_.handle(), layout_, nullptr);
 }
 
-void DescriptorSet::write_structure(uint32_t binding, VkAccelerationStructureKHR structure) const {
-    VkWriteDescriptorSetAccelerationStructureKHR as{
-        VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+namespace {
+
+// The write of one acceleration structure at `binding` of `set`, chained to `as`, which points at
+// `structure`: both must live until vkUpdateDescriptorSets.
+VkWriteDescriptorSet structure_write(VkDescriptorSet set, uint32_t binding, const VkAccelerationStructureKHR& structure,
+                                     VkWriteDescriptorSetAccelerationStructureKHR& as) {
+    as = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
     as.accelerationStructureCount = 1;
     as.pAccelerationStructures = &structure;
     VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.pNext = &as;
-    w.dstSet = set_;
+    w.dstSet = set;
     w.dstBinding = binding;
     w.descriptorCount = 1;
     w.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    return w;
+}
+
+}  // namespace
+
+void DescriptorSet::write_structure(uint32_t binding, VkAccelerationStructureKHR structure) const {
+    VkWriteDescriptorSetAccelerationStructureKHR as{};
+    const VkWriteDescriptorSet w = structure_write(set_, binding, structure, as);
     device_.fn().vkUpdateDescriptorSets(device_.handle(), 1, &w, 0, nullptr);
 }
 
@@ -268,17 +280,8 @@ void DescriptorSet::write(VkAccelerationStructureKHR tlas,
                           const std::vector<std::pair<uint32_t, const Buffer*>>& buffers) const {
     std::vector<VkWriteDescriptorSet> writes;
     std::vector<VkDescriptorBufferInfo> infos(buffers.size());
-    VkWriteDescriptorSetAccelerationStructureKHR as{
-        VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
-    as.accelerationStructureCount = 1;
-    as.pAccelerationStructures = &tlas;
-    VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    w.pNext = &as;
-    w.dstSet = set_;
-    w.dstBinding = 0;
-    w.descriptorCount = 1;
-    w.descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
-    writes.push_back(w);
+    VkWriteDescriptorSetAccelerationStructureKHR as{};
+    writes.push_back(structure_write(set_, 0, tlas, as));
     for (size_t i = 0; i < buffers.size(); ++i) {
         infos[i] = {buffers[i].second->handle(), 0, VK_WHOLE_SIZE};
         VkWriteDescriptorSet b{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
