@@ -31,16 +31,6 @@ double seconds_since(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-CaseResult shell_result(const model::Case& c, const std::filesystem::path& case_path) {
-    CaseResult r;
-    r.name = c.name;
-    r.file = case_path.string();
-    r.tier = std::string(model::to_string(c.tier));
-    r.tags = c.tags;
-    r.load_warnings = c.load_warnings;
-    return r;
-}
-
 bool is_out_of_memory(VkResult result) {
     return result == VK_ERROR_OUT_OF_HOST_MEMORY || result == VK_ERROR_OUT_OF_DEVICE_MEMORY ||
            result == VK_ERROR_OUT_OF_POOL_MEMORY;
@@ -53,13 +43,13 @@ CaseResult guarded(const model::Case& c, const std::filesystem::path& case_path,
     try {
         return body();
     } catch (const std::bad_alloc& e) {
-        r = shell_result(c, case_path);
+        r = runner::shell_result(c, case_path);
         r.reason = std::string("out of memory: a host allocation failed (") + e.what() + ")";
     } catch (const vk::VulkanError& e) {
-        r = shell_result(c, case_path);
+        r = runner::shell_result(c, case_path);
         r.reason = (is_out_of_memory(e.result()) ? "out of memory: " : "") + std::string(e.what());
     } catch (const std::exception& e) {
-        r = shell_result(c, case_path);
+        r = runner::shell_result(c, case_path);
         r.reason = e.what();
     }
     r.verdict = Verdict::error;
@@ -202,7 +192,7 @@ IsolatedCase case_after_end(const model::Case& c, const std::filesystem::path& c
     out.timeout_seconds = end.timeout_seconds;
     if (end.interrupted_by) {
         out.interrupted = true;
-        out.result = shell_result(c, case_path);
+        out.result = runner::shell_result(c, case_path);
         out.result.verdict = Verdict::skipped;
         out.result.reason = "not run: the run was interrupted by " + describe_signal(end.interrupted_by) +
                             " while this case ran; its worker was killed";
@@ -235,7 +225,7 @@ IsolatedCase case_after_end(const model::Case& c, const std::filesystem::path& c
             what += had_result ? "" : " without sending a result";
         }
     }
-    out.result = shell_result(c, case_path);
+    out.result = runner::shell_result(c, case_path);
     out.result.verdict = verdict;
     out.result.reason = what;
     out.result.wall_seconds = end.seconds;
@@ -268,7 +258,7 @@ Turn CaseWorker::wait_turn(const volatile std::sig_atomic_t* stop_requested, con
         }
         retire();
         turn = Turn{};
-        turn.ended.result = shell_result(c, case_path);
+        turn.ended.result = runner::shell_result(c, case_path);
         turn.ended.result.verdict = Verdict::error;
         turn.ended.result.reason = "the worker sent an unreadable round of measurements";
         return turn;
@@ -283,7 +273,7 @@ Turn CaseWorker::wait_turn(const volatile std::sig_atomic_t* stop_requested, con
             out.result = std::move(run.cases.front());
         } catch (const std::exception& e) {
             retire();  // what else it says cannot be trusted either
-            out.result = shell_result(c, case_path);
+            out.result = runner::shell_result(c, case_path);
             out.result.verdict = Verdict::error;
             out.result.reason = std::string("the worker sent an unreadable result: ") + e.what();
             out.result.wall_seconds = end.seconds;

@@ -173,15 +173,20 @@ std::vector<std::string> timed_metric_names(const model::Case& c) {
     return names;
 }
 
-CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path, DevicePool& pool,
-                    const RunOptions& options, const std::function<void(const scene::Scene&)>& scene_built) {
-    const auto wall_start = Clock::now();
+CaseResult shell_result(const model::Case& c, const std::filesystem::path& case_path) {
     CaseResult r;
     r.name = c.name;
     r.file = case_path.string();
     r.tier = std::string(model::to_string(c.tier));
     r.tags = c.tags;
     r.load_warnings = c.load_warnings;
+    return r;
+}
+
+CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path, DevicePool& pool,
+                    const RunOptions& options, const std::function<void(const scene::Scene&)>& scene_built) {
+    const auto wall_start = Clock::now();
+    CaseResult r = shell_result(c, case_path);
     auto stop = [&] {
         r.wall_seconds = since(wall_start);
         return std::move(r);

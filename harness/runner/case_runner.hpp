@@ -58,6 +58,11 @@ struct RunOptions {
 // the A/B worker and asbench_benchmark use it).
 measure::RepeatOptions repeat_options(const RunOptions& options, bool device_is_cpu);
 
+// A case's result before it ran: its name, file, tier, tags and load warnings (the verdict is
+// error until someone sets it). run_case starts from it, and so does a worker that reports a case
+// it could not run.
+CaseResult shell_result(const model::Case& c, const std::filesystem::path& case_path);
+
 // The names of the metrics a case times, as run_case will pass them to the measurer (the
 // ray-query traces only where the device has ray query).
 std::vector<std::string> timed_metric_names(const model::Case& c);
