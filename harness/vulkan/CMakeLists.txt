@@ -9,6 +9,7 @@ add_library(asb_vulkan STATIC
   pipeline_graphics.cpp
   repeated.cpp
   as_builder.cpp
+  query_readback.cpp
   required_limits.cpp
   model_values.cpp
   /usr/include/volk.c)

@@ -35,7 +35,7 @@ class VulkanTest : public ::testing::Test {
         ASSERT_NE(pd, nullptr) << "no Vulkan device with VK_KHR_acceleration_structure and "
                                   "VK_KHR_ray_tracing_pipeline (scripts/setup installs lavapipe)";
         validated_instance().validation_messages().drain();
-        device_ = std::make_unique<vk::Device>(validated_instance(), *pd, vk::DeviceFeatures{});
+        device_ = std::make_unique<vk::Device>(validated_instance(), *pd, features(pd->caps));
         commands_.emplace(*device_);
     }
     // Destroys what the test left, then the device (the layer reports objects still alive), and
@@ -48,6 +48,8 @@ class VulkanTest : public ::testing::Test {
             ADD_FAILURE() << "validation: " << m;
     }
     virtual void release() {}
+    // The optional features the test's device is created with.
+    virtual vk::DeviceFeatures features(const vk::Capabilities&) const { return {}; }
 
     vk::Device& device() { return *device_; }
     vk::Commands& commands() { return *commands_; }
