@@ -363,6 +363,8 @@ inline constexpr bool is_ray_query(Api a) { return a != Api::pipeline; }
 std::string_view to_string(Api api);
 
 enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization, reference, copy };
+// The acceleration-structure property queries (VkQueryType) check.query_readback reads back.
+enum class StructureQuery { compacted_size, serialization_size, size, serialization_bottom_level_pointers };
 
 struct Tolerances {
     std::optional<double> k_pos;     // T_pos multiplier (64 strict .. 256 lenient)
@@ -383,6 +385,10 @@ struct Check {
     bool isolated_timings = false;
     // Overrides the device class's regression threshold (relative shift) for this case's timings.
     std::optional<double> regression_threshold;
+    // Each query read through vkGetQueryPoolResults and vkCmdCopyQueryPoolResults in every mode
+    // (runner/step_queries.cpp): on the structures the build made (no compaction, serialization or
+    // clone replaced them), compacted_size on those built with allow_compaction.
+    std::vector<StructureQuery> query_readback;
 
     bool operator==(const Check&) const = default;
 };

@@ -532,6 +532,8 @@ std::string case_to_json_text(const Case& c) {
     write_enum_list(w, "probes", probe_names, c.check.probes);
     write_enum_list(w, "apis", api_names, c.check.apis);
     write_enum_list(w, "timed", metric_names, c.check.timed);
+    if (!c.check.query_readback.empty())
+        write_enum_list(w, "query_readback", structure_query_names, c.check.query_readback);
     if (c.check.reference_sample) w.member_u("reference_sample", *c.check.reference_sample);
     if (c.check.isolated_timings) {
         w.key("isolated_timings");

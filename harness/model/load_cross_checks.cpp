@@ -255,6 +255,23 @@ void apply_defaults(CaseBuilder& b) {
     }
 }
 
+// check.query_readback reads compacted_size of the structures built with allow_compaction that the
+// build's structure still stands for (a compaction, serialization or clone replaces a BLAS's):
+// the query needs that flag (VUID-vkCmdWriteAccelerationStructuresPropertiesKHR-accelerationStructures-03431).
+void check_query_readback(const CaseBuilder& b) {
+    const Case& c = b.result;
+    const auto& queries = c.check.query_readback;
+    if (std::find(queries.begin(), queries.end(), StructureQuery::compacted_size) == queries.end()) return;
+    bool eligible = (c.tlas.build_flags & build_flag::allow_compaction) != 0;
+    for (const auto& blas : c.blases)
+        eligible = eligible || ((blas.build_flags & build_flag::allow_compaction) && !blas.compact && !blas.serialize &&
+                                !blas.ops.clone);
+    if (!eligible && !b.sources.empty())
+        Origin{b.sources.front().get(), "/check", true}.fail(
+            "/query_readback", "query_readback names compacted_size, but no structure is built with "
+                               "\"allow_compaction\" (a BLAS's without compact, serialize or clone, or the TLAS's)");
+}
+
 void cross_check(CaseBuilder& b) {
     const Case& c = b.result;
     check_unique_names(c.geometries, b.geometry_origins, "geometry");
@@ -270,6 +287,7 @@ void cross_check(CaseBuilder& b) {
     const auto instance_blas = resolve_instances(b, names);
     check_ray_batches(b, names);
     check_expectations(b);
+    check_query_readback(b);
 
     // Hit groups reached through the pipeline.
     if (std::find(c.check.apis.begin(), c.check.apis.end(), Api::pipeline) == c.check.apis.end()) return;

@@ -86,6 +86,12 @@ void read_check(CaseBuilder& b, const Value& v) {
         if (auto list = v["timed"].enumerators("metric", metric_names))
             for (auto m : *list) c.timed.push_back(static_cast<Metric>(m));
     }
+    if (v.has("query_readback")) {
+        if (auto list = v["query_readback"].enumerators("structure query", structure_query_names)) {
+            for (auto q : *list) c.query_readback.push_back(static_cast<StructureQuery>(q));
+            if (c.query_readback.empty()) v["query_readback"].fail("query_readback must name at least one query");
+        }
+    }
     if (v.has("reference_sample"))
         if (auto x = v["reference_sample"].u32("reference_sample", 1)) c.reference_sample = *x;
     if (v.has("tolerances")) read_tolerances(v["tolerances"], c.tolerances);

@@ -101,6 +101,12 @@ inline constexpr NamedValue metric_names[] = {{"blas_build", static_cast<uint32_
                                               {"reference", static_cast<uint32_t>(Metric::reference)},
                                               {"copy", static_cast<uint32_t>(Metric::copy)}};
 
+inline constexpr NamedValue structure_query_names[] = {
+    {"compacted_size", static_cast<uint32_t>(StructureQuery::compacted_size)},
+    {"serialization_size", static_cast<uint32_t>(StructureQuery::serialization_size)},
+    {"size", static_cast<uint32_t>(StructureQuery::size)},
+    {"serialization_bottom_level_pointers", static_cast<uint32_t>(StructureQuery::serialization_bottom_level_pointers)}};
+
 struct VertexFormatInfo {
     VertexFormat format;
     std::string_view name;

@@ -7,6 +7,7 @@ add_library(asb_runner STATIC
   memory_estimate.cpp
   step_structures.cpp
   step_copies.cpp
+  step_queries.cpp
   step_trace.cpp
   step_updates.cpp
   step_conclude.cpp

@@ -115,6 +115,12 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
     }
     if (!runnable)
         for (const auto& l : stage_lacks) lacks.push_back(l);
+    for (auto q : c.check.query_readback)
+        if (q == model::StructureQuery::size || q == model::StructureQuery::serialization_bottom_level_pointers)
+            f.maintenance1 = require(caps.maintenance1, q == model::StructureQuery::size
+                                                            ? "VK_KHR_ray_tracing_maintenance1 (query_readback size)"
+                                                            : "VK_KHR_ray_tracing_maintenance1 (query_readback "
+                                                              "serialization_bottom_level_pointers)");
     // The serialized TLAS header's handle count is checked against the BOTTOM_LEVEL_POINTERS query
     // wherever the device has it.
     if (c.tlas.serialize && caps.maintenance1) f.maintenance1 = true;
@@ -219,6 +225,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     std::vector<DeviceBlas> blases = build_blases(ctx);
     time_batched_builds(ctx, blases);
     DeviceTlas tlas = build_tlas(ctx, blases);
+    run_query_readback(ctx, blases, tlas);
     CaseTracer tracer(ctx, tlas);
     reference::SceneState state = reference::initial_state(*s);
     tracer.trace_and_compare(state, "", true);

@@ -3,6 +3,7 @@
 //   build_blases        BLASes, with compaction and serialization (timed where asked)
 //   time_batched_builds every BLAS in one call against one call each (cases of several BLASes)
 //   build_tlas          the TLAS over the (final) BLASes
+//   run_query_readback  the queries check.query_readback names, read back every way (step_queries.cpp)
 //   CaseTracer          pipelines and reference per batch; trace_and_compare of one scene state
 //   run_tlas_copies     TLAS compaction, clone and serialization round trip, each copy traced
 //   run_blas_updates    MODE_UPDATE steps against rebuilds, each traced
@@ -58,6 +59,9 @@ result::BuildRecord build_record(const std::string& structure, const char* opera
 std::vector<DeviceBlas> build_blases(CaseContext& ctx);
 void time_batched_builds(CaseContext& ctx, const std::vector<DeviceBlas>& blases);
 DeviceTlas build_tlas(CaseContext& ctx, const std::vector<DeviceBlas>& blases);
+// Each query of check.query_readback on the structures the build made, read through
+// vkGetQueryPoolResults and vkCmdCopyQueryPoolResults in every mode and judged (R7.11).
+void run_query_readback(CaseContext& ctx, const std::vector<DeviceBlas>& blases, const DeviceTlas& tlas);
 
 // Rays whose reference has any candidate (certain or ambiguous), and how many of those missed.
 struct MissCount {

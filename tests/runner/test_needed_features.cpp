@@ -69,5 +69,22 @@ TEST(NeededFeatures, AStageWithoutItsStoreFeatureIsSkippedAloneOrSkipsTheCase) {
     EXPECT_NE(missing.find("fragmentStoresAndAtomics"), std::string::npos) << missing;
 }
 
+TEST(NeededFeatures, QueryReadbackOfMaintenance1QueriesNeedsIt) {
+    model::Case c = with_apis({model::Api::pipeline});
+    c.check.query_readback = {model::StructureQuery::compacted_size, model::StructureQuery::serialization_size};
+    auto caps = lavapipe_like();
+    std::string missing;
+    auto f = needed_features(c, caps, missing);
+    EXPECT_TRUE(missing.empty()) << missing;
+    EXPECT_FALSE(f.maintenance1);
+    c.check.query_readback.push_back(model::StructureQuery::size);
+    needed_features(c, caps, missing);
+    EXPECT_NE(missing.find("VK_KHR_ray_tracing_maintenance1 (query_readback size)"), std::string::npos) << missing;
+    caps.maintenance1 = true;
+    f = needed_features(c, caps, missing);
+    EXPECT_TRUE(missing.empty()) << missing;
+    EXPECT_TRUE(f.maintenance1);
+}
+
 }  // namespace
 }  // namespace asb::runner
