@@ -1,11 +1,13 @@
 // The subcommands that read what runs wrote, or describe the machine: devices, validate, report,
 // merge and curve.
+#include <algorithm>
 #include <cstdio>
 
 #include "cli/cmd_run.hpp"
 #include "io/atomic_file.hpp"
 #include "io/bounded_read.hpp"
 #include "model/case_loader.hpp"
+#include "model/load_tables.hpp"
 #include "report/report.hpp"
 #include "report/run_folder.hpp"
 #include "runner/device_pool.hpp"
@@ -87,6 +89,16 @@ int cmd_devices() {
             "    rayTracingPipelineTraceRaysIndirect: %s, rayTracingPipelineTraceRaysIndirect2: %s, "
             "nullDescriptor (VK_EXT_robustness2): %s\n",
             yes(c.trace_rays_indirect), yes(c.trace_rays_indirect2), yes(c.null_descriptor));
+        std::string formats;
+        for (const auto& info : model::vertex_format_infos) {
+            const auto value = static_cast<uint32_t>(info.format);
+            const bool has =
+                std::find(c.vertex_formats.begin(), c.vertex_formats.end(), value) != c.vertex_formats.end();
+            formats += (formats.empty() ? "" : ", ") + std::string(info.name) + (has ? "" : " (no)");
+        }
+        std::printf("    acceleration-structure vertex formats "
+                    "(VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR): %s\n",
+                    formats.c_str());
         if (c.acceleration_structure && c.ray_tracing_pipeline) print_limit_checks(c.limits);
     }
     return exit_ok;

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "fuzz/geometry_math.hpp"
+#include "model/load_tables.hpp"
 #include "scene/random.hpp"
 
 namespace asb::fuzz {
@@ -51,19 +52,10 @@ bool snorm(model::VertexFormat f) {
     return f == F::r16g16b16a16_snorm || f == F::r16g16_snorm;
 }
 uint32_t format_size(model::VertexFormat f) {
-    using F = model::VertexFormat;
-    switch (f) {
-        case F::r32g32b32_sfloat: return 12;
-        case F::r32g32_sfloat: return 8;
-        case F::r16g16b16a16_sfloat:
-        case F::r16g16b16a16_snorm: return 8;
-        case F::r16g16_sfloat:
-        case F::r16g16_snorm: return 4;
-    }
-    return 12;
+    return model::vertex_format_info(f).size;
 }
 uint32_t component_size(model::VertexFormat f) {
-    return f == model::VertexFormat::r32g32b32_sfloat || f == model::VertexFormat::r32g32_sfloat ? 4 : 2;
+    return model::vertex_format_info(f).component_size;
 }
 
 // A random rotation (Euler degrees), scale and translation as a 3x4 matrix.

@@ -38,6 +38,17 @@ enum class VertexFormat : uint32_t {
     r16g16b16a16_snorm = 92,
     r16g16_sfloat = 83,
     r16g16_snorm = 78,
+    // Optional: a device supports each where vkGetPhysicalDeviceFormatProperties gives it
+    // VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR (R7.2); the 4th component, and A2, unused.
+    r32g32b32a32_sfloat = 109,
+    r16g16b16_sfloat = 90,
+    r16g16b16a16_unorm = 91,
+    r16g16_unorm = 77,
+    r8g8b8a8_unorm = 37,
+    r8g8b8a8_snorm = 38,
+    r8g8_unorm = 16,
+    r8g8_snorm = 17,
+    a2b10g10r10_unorm_pack32 = 64,
 };
 enum class IndexType : uint32_t { uint16 = 0, uint32 = 1, none = 1000165000 };
 

@@ -37,7 +37,16 @@ inline constexpr NamedValue vertex_format_names[] = {
     {"r16g16b16a16_sfloat", static_cast<uint32_t>(VertexFormat::r16g16b16a16_sfloat)},
     {"r16g16b16a16_snorm", static_cast<uint32_t>(VertexFormat::r16g16b16a16_snorm)},
     {"r16g16_sfloat", static_cast<uint32_t>(VertexFormat::r16g16_sfloat)},
-    {"r16g16_snorm", static_cast<uint32_t>(VertexFormat::r16g16_snorm)}};
+    {"r16g16_snorm", static_cast<uint32_t>(VertexFormat::r16g16_snorm)},
+    {"r32g32b32a32_sfloat", static_cast<uint32_t>(VertexFormat::r32g32b32a32_sfloat)},
+    {"r16g16b16_sfloat", static_cast<uint32_t>(VertexFormat::r16g16b16_sfloat)},
+    {"r16g16b16a16_unorm", static_cast<uint32_t>(VertexFormat::r16g16b16a16_unorm)},
+    {"r16g16_unorm", static_cast<uint32_t>(VertexFormat::r16g16_unorm)},
+    {"r8g8b8a8_unorm", static_cast<uint32_t>(VertexFormat::r8g8b8a8_unorm)},
+    {"r8g8b8a8_snorm", static_cast<uint32_t>(VertexFormat::r8g8b8a8_snorm)},
+    {"r8g8_unorm", static_cast<uint32_t>(VertexFormat::r8g8_unorm)},
+    {"r8g8_snorm", static_cast<uint32_t>(VertexFormat::r8g8_snorm)},
+    {"a2b10g10r10_unorm_pack32", static_cast<uint32_t>(VertexFormat::a2b10g10r10_unorm_pack32)}};
 inline constexpr NamedValue index_type_names[] = {{"uint16", static_cast<uint32_t>(IndexType::uint16)},
                                                   {"uint32", static_cast<uint32_t>(IndexType::uint32)},
                                                   {"none", static_cast<uint32_t>(IndexType::none)}};
@@ -112,14 +121,26 @@ struct VertexFormatInfo {
     std::string_view name;
     uint32_t size;            // bytes of one vertex
     uint32_t component_size;  // bytes of one component
+    // Listed for VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR in the spec's
+    // "Required Format Support": every device with acceleration structures has it.
+    bool required;
 };
 inline constexpr VertexFormatInfo vertex_format_infos[] = {
-    {VertexFormat::r32g32b32_sfloat, "r32g32b32_sfloat", 12, 4},
-    {VertexFormat::r32g32_sfloat, "r32g32_sfloat", 8, 4},
-    {VertexFormat::r16g16b16a16_sfloat, "r16g16b16a16_sfloat", 8, 2},
-    {VertexFormat::r16g16b16a16_snorm, "r16g16b16a16_snorm", 8, 2},
-    {VertexFormat::r16g16_sfloat, "r16g16_sfloat", 4, 2},
-    {VertexFormat::r16g16_snorm, "r16g16_snorm", 4, 2},
+    {VertexFormat::r32g32b32_sfloat, "r32g32b32_sfloat", 12, 4, true},
+    {VertexFormat::r32g32_sfloat, "r32g32_sfloat", 8, 4, true},
+    {VertexFormat::r16g16b16a16_sfloat, "r16g16b16a16_sfloat", 8, 2, true},
+    {VertexFormat::r16g16b16a16_snorm, "r16g16b16a16_snorm", 8, 2, true},
+    {VertexFormat::r16g16_sfloat, "r16g16_sfloat", 4, 2, true},
+    {VertexFormat::r16g16_snorm, "r16g16_snorm", 4, 2, true},
+    {VertexFormat::r32g32b32a32_sfloat, "r32g32b32a32_sfloat", 16, 4, false},
+    {VertexFormat::r16g16b16_sfloat, "r16g16b16_sfloat", 6, 2, false},
+    {VertexFormat::r16g16b16a16_unorm, "r16g16b16a16_unorm", 8, 2, false},
+    {VertexFormat::r16g16_unorm, "r16g16_unorm", 4, 2, false},
+    {VertexFormat::r8g8b8a8_unorm, "r8g8b8a8_unorm", 4, 1, false},
+    {VertexFormat::r8g8b8a8_snorm, "r8g8b8a8_snorm", 4, 1, false},
+    {VertexFormat::r8g8_unorm, "r8g8_unorm", 2, 1, false},
+    {VertexFormat::r8g8_snorm, "r8g8_snorm", 2, 1, false},
+    {VertexFormat::a2b10g10r10_unorm_pack32, "a2b10g10r10_unorm_pack32", 4, 4, false},  // one packed 32-bit word
 };
 inline const VertexFormatInfo& vertex_format_info(VertexFormat format) {
     for (const auto& info : vertex_format_infos)

@@ -34,6 +34,19 @@ float snorm16_to_float(int16_t c) {
 
 namespace {
 
+// The spec's "Conversion From Normalized Fixed-Point to Floating-Point" for b-bit components:
+// UNORM c / (2^b - 1), SNORM max(c / (2^(b-1) - 1), -1).
+float unorm_to_float(uint32_t c, int bits) {
+    return static_cast<float>(c) / static_cast<float>((1u << bits) - 1u);
+}
+float snorm_to_float(int32_t c, int bits) {
+    return std::max(static_cast<float>(c) / static_cast<float>((1 << (bits - 1)) - 1), -1.0f);
+}
+
+}  // namespace
+
+namespace {
+
 template <typename T>
 T load(const std::vector<std::byte>& bytes, uint64_t offset) {
     if (offset + sizeof(T) > bytes.size()) throw std::out_of_range("reference: read past the input bytes");
@@ -104,6 +117,45 @@ void decode_vertex_at(const scene::TriangleGeometry& g, uint64_t base, float out
             for (int i = 0; i < 2; ++i) out[i] = snorm16_to_float(load<int16_t>(b, base + 2 * i));
             out[2] = 0.0f;
             break;
+        default:
+            decode_optional_vertex_at(g, base, out);
+    }
+}
+
+// The optional vertex formats (R7.2): the 4th component (or A2) is not part of the position.
+void decode_optional_vertex_at(const scene::TriangleGeometry& g, uint64_t base, float out[3]) {
+    const auto& b = g.vertex_bytes;
+    out[2] = 0.0f;
+    switch (g.vertex_format) {
+        case model::VertexFormat::r32g32b32a32_sfloat:
+            for (int i = 0; i < 3; ++i) out[i] = load<float>(b, base + 4 * i);
+            break;
+        case model::VertexFormat::r16g16b16_sfloat:
+            for (int i = 0; i < 3; ++i) out[i] = half_to_float(load<uint16_t>(b, base + 2 * i));
+            break;
+        case model::VertexFormat::r16g16b16a16_unorm:
+            for (int i = 0; i < 3; ++i) out[i] = unorm_to_float(load<uint16_t>(b, base + 2 * i), 16);
+            break;
+        case model::VertexFormat::r16g16_unorm:
+            for (int i = 0; i < 2; ++i) out[i] = unorm_to_float(load<uint16_t>(b, base + 2 * i), 16);
+            break;
+        case model::VertexFormat::r8g8b8a8_unorm:
+            for (int i = 0; i < 3; ++i) out[i] = unorm_to_float(load<uint8_t>(b, base + i), 8);
+            break;
+        case model::VertexFormat::r8g8b8a8_snorm:
+            for (int i = 0; i < 3; ++i) out[i] = snorm_to_float(load<int8_t>(b, base + i), 8);
+            break;
+        case model::VertexFormat::r8g8_unorm:
+            for (int i = 0; i < 2; ++i) out[i] = unorm_to_float(load<uint8_t>(b, base + i), 8);
+            break;
+        case model::VertexFormat::r8g8_snorm:
+            for (int i = 0; i < 2; ++i) out[i] = snorm_to_float(load<int8_t>(b, base + i), 8);
+            break;
+        case model::VertexFormat::a2b10g10r10_unorm_pack32: {  // R in bits 0..9, G 10..19, B 20..29
+            const auto word = load<uint32_t>(b, base);
+            for (int i = 0; i < 3; ++i) out[i] = unorm_to_float((word >> (10 * i)) & 1023u, 10);
+            break;
+        }
         default:
             throw std::invalid_argument("reference: unknown vertex format");
     }

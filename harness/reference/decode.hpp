@@ -47,5 +47,7 @@ void triangle_normal(const double* v, double n[3]);
 // Reads the vertex of index `vertex_index` as the device does (formats of R7.2, stride).
 void decode_vertex(const scene::TriangleGeometry& g, uint64_t vertex_index, float out[3]);
 void decode_vertex_at(const scene::TriangleGeometry& g, uint64_t byte_offset, float out[3]);
+// decode_vertex_at for the optional vertex formats (R7.2).
+void decode_optional_vertex_at(const scene::TriangleGeometry& g, uint64_t byte_offset, float out[3]);
 
 }  // namespace asb::reference

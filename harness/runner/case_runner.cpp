@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "model/load_tables.hpp"
 #include "probes/query_stages.hpp"
 #include "runner/case_steps.hpp"
 #include "runner/memory_estimate.hpp"
@@ -38,6 +39,11 @@ std::optional<scene::Scene> scene_of(const model::Case& c, const std::filesystem
                                           e.pointer + ")" + (options.require_all ? "; --require-all needs it" : "");
         return std::nullopt;
     }
+}
+
+std::string vertex_format_lack(model::VertexFormat format) {
+    return "VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR for vertex format " +
+           std::string(model::name_of(model::vertex_format_names, static_cast<uint32_t>(format)));
 }
 
 }  // namespace
@@ -115,6 +121,16 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
     }
     if (!runnable)
         for (const auto& l : stage_lacks) lacks.push_back(l);
+    // Each optional vertex format a triangle geometry names, as the device reports it (R7.2); a
+    // required one is used as it is (a device without it breaks the spec, which the case shows).
+    for (const auto& g : c.geometries) {
+        const auto* t = std::get_if<model::TriangleGeometry>(&g.data);
+        if (!t || model::vertex_format_info(t->vertex_format).required) continue;
+        const auto format = static_cast<uint32_t>(t->vertex_format);
+        if (std::find(caps.vertex_formats.begin(), caps.vertex_formats.end(), format) == caps.vertex_formats.end() &&
+            !contains(lacks, vertex_format_lack(t->vertex_format)))
+            lacks.push_back(vertex_format_lack(t->vertex_format));
+    }
     for (auto q : c.check.query_readback)
         if (q == model::StructureQuery::size || q == model::StructureQuery::serialization_bottom_level_pointers)
             f.maintenance1 = require(caps.maintenance1, q == model::StructureQuery::size

@@ -83,6 +83,24 @@ const char* vertex_format_name(model::VertexFormat f) {
             return "r16g16_sfloat";
         case model::VertexFormat::r16g16_snorm:
             return "r16g16_snorm";
+        case model::VertexFormat::r32g32b32a32_sfloat:
+            return "r32g32b32a32_sfloat";
+        case model::VertexFormat::r16g16b16_sfloat:
+            return "r16g16b16_sfloat";
+        case model::VertexFormat::r16g16b16a16_unorm:
+            return "r16g16b16a16_unorm";
+        case model::VertexFormat::r16g16_unorm:
+            return "r16g16_unorm";
+        case model::VertexFormat::r8g8b8a8_unorm:
+            return "r8g8b8a8_unorm";
+        case model::VertexFormat::r8g8b8a8_snorm:
+            return "r8g8b8a8_snorm";
+        case model::VertexFormat::r8g8_unorm:
+            return "r8g8_unorm";
+        case model::VertexFormat::r8g8_snorm:
+            return "r8g8_snorm";
+        case model::VertexFormat::a2b10g10r10_unorm_pack32:
+            return "a2b10g10r10_unorm_pack32";
     }
     return "unknown";
 }

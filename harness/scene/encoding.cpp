@@ -9,15 +9,6 @@
 namespace asb::scene {
 namespace {
 
-int16_t float_to_snorm(float value) {
-    if (std::isnan(value)) return 0;
-    return static_cast<int16_t>(std::lround(std::clamp(value, -1.0f, 1.0f) * 32767.0f));
-}
-
-float snorm_to_float(int16_t value) {
-    return std::max(static_cast<float>(value) / 32767.0f, -1.0f);
-}
-
 template <typename T>
 void store(std::byte* out, T value) {
     std::memcpy(out, &value, sizeof value);
@@ -37,8 +28,10 @@ std::string describe(const Vec3& p) {
 // binary16 range for sfloat16.
 void check_representable(VertexFormat format, std::span<const Vec3> positions, const std::string& pointer) {
     const bool two_components = vertex_component_count(format) == 2;
-    const bool half = format == VertexFormat::r16g16b16a16_sfloat || format == VertexFormat::r16g16_sfloat;
-    if (!two_components && !half) return;
+    const bool half = format == VertexFormat::r16g16b16a16_sfloat || format == VertexFormat::r16g16_sfloat ||
+                      format == VertexFormat::r16g16b16_sfloat;
+    const bool unsigned_normalized = vertex_format_is_unsigned(format);
+    if (!two_components && !half && !unsigned_normalized) return;
     for (size_t v = 0; v < positions.size(); ++v) {
         const Vec3& p = positions[v];
         if (two_components && !std::isnan(p[0]) && p[2] != 0.0f)
@@ -51,6 +44,11 @@ void check_representable(VertexFormat format, std::span<const Vec3> positions, c
                     throw SceneError{
                         pointer + "/vertex_format",
                         "vertex " + std::to_string(v) + " " + describe(p) + " is outside the fp16 range"};
+        if (unsigned_normalized && !std::isnan(p[0]))
+            for (const float c : p)
+                if (!(c >= 0.0f && c <= 1.0f))
+                    throw SceneError{pointer + "/vertex_format", "an UNORM vertex format holds [0, 1], but vertex " +
+                                                                     std::to_string(v) + " is " + describe(p)};
     }
 }
 
@@ -72,31 +70,84 @@ uint32_t resolve_count(const model::RangeInfo& range, size_t available, const st
 
 }  // namespace
 
-uint32_t vertex_element_size(VertexFormat format) {
+namespace {
+
+// How each vertex format stores a position (spec, "Fixed-Point Data Conversions" for the
+// normalized ones: UNORM c / (2^b - 1), SNORM max(c / (2^(b-1) - 1), -1)).
+enum class Storage { f32, f16, snorm, unorm, packed_unorm10 };
+struct FormatLayout {
+    Storage storage;
+    uint32_t components;  // stored, including an unused 4th (w, or A2)
+    uint32_t used;        // position components read: 2 (z = 0) or 3
+    uint32_t bits;        // of one component
+};
+
+FormatLayout layout_of(VertexFormat format) {
     switch (format) {
-        case VertexFormat::r32g32b32_sfloat:
-            return 12;
-        case VertexFormat::r32g32_sfloat:
-            return 8;
-        case VertexFormat::r16g16b16a16_sfloat:
-        case VertexFormat::r16g16b16a16_snorm:
-            return 8;
-        case VertexFormat::r16g16_sfloat:
-        case VertexFormat::r16g16_snorm:
-            return 4;
+        case VertexFormat::r32g32b32_sfloat: return {Storage::f32, 3, 3, 32};
+        case VertexFormat::r32g32_sfloat: return {Storage::f32, 2, 2, 32};
+        case VertexFormat::r32g32b32a32_sfloat: return {Storage::f32, 4, 3, 32};
+        case VertexFormat::r16g16b16a16_sfloat: return {Storage::f16, 4, 3, 16};
+        case VertexFormat::r16g16b16_sfloat: return {Storage::f16, 3, 3, 16};
+        case VertexFormat::r16g16_sfloat: return {Storage::f16, 2, 2, 16};
+        case VertexFormat::r16g16b16a16_snorm: return {Storage::snorm, 4, 3, 16};
+        case VertexFormat::r16g16_snorm: return {Storage::snorm, 2, 2, 16};
+        case VertexFormat::r16g16b16a16_unorm: return {Storage::unorm, 4, 3, 16};
+        case VertexFormat::r16g16_unorm: return {Storage::unorm, 2, 2, 16};
+        case VertexFormat::r8g8b8a8_unorm: return {Storage::unorm, 4, 3, 8};
+        case VertexFormat::r8g8b8a8_snorm: return {Storage::snorm, 4, 3, 8};
+        case VertexFormat::r8g8_unorm: return {Storage::unorm, 2, 2, 8};
+        case VertexFormat::r8g8_snorm: return {Storage::snorm, 2, 2, 8};
+        case VertexFormat::a2b10g10r10_unorm_pack32: return {Storage::packed_unorm10, 4, 3, 10};
     }
-    return 0;
+    return {Storage::f32, 0, 0, 0};
+}
+
+// One normalized component of `bits` bits at `out` (8 or 16 bits, little-endian).
+void store_normalized(std::byte* out, uint32_t bits, bool is_signed, float value) {
+    const float max = static_cast<float>((1u << (is_signed ? bits - 1 : bits)) - 1);
+    const float lo = is_signed ? -1.0f : 0.0f;
+    const long c = std::isnan(value) ? 0 : std::lround(std::clamp(value, lo, 1.0f) * max);
+    if (bits == 8)
+        store(out, static_cast<uint8_t>(c));
+    else
+        store(out, static_cast<uint16_t>(c));
+}
+
+float load_normalized(const std::byte* in, uint32_t bits, bool is_signed) {
+    const float max = static_cast<float>((1u << (is_signed ? bits - 1 : bits)) - 1);
+    float c = 0;
+    if (bits == 8)
+        c = is_signed ? static_cast<float>(load<int8_t>(in)) : static_cast<float>(load<uint8_t>(in));
+    else
+        c = is_signed ? static_cast<float>(load<int16_t>(in)) : static_cast<float>(load<uint16_t>(in));
+    return std::max(c / max, -1.0f);
+}
+
+}  // namespace
+
+uint32_t vertex_element_size(VertexFormat format) {
+    const FormatLayout l = layout_of(format);
+    return l.storage == Storage::packed_unorm10 ? 4 : l.components * l.bits / 8;
 }
 
 uint32_t vertex_component_size(VertexFormat format) {
-    return format == VertexFormat::r32g32b32_sfloat || format == VertexFormat::r32g32_sfloat ? 4 : 2;
+    const FormatLayout l = layout_of(format);
+    return l.storage == Storage::packed_unorm10 ? 4 : l.bits / 8;
 }
 
 uint32_t vertex_component_count(VertexFormat format) {
-    return format == VertexFormat::r32g32_sfloat || format == VertexFormat::r16g16_sfloat ||
-                   format == VertexFormat::r16g16_snorm
-               ? 2
-               : 3;
+    return layout_of(format).used;
+}
+
+bool vertex_format_is_normalized(VertexFormat format) {
+    const Storage s = layout_of(format).storage;
+    return s == Storage::snorm || s == Storage::unorm || s == Storage::packed_unorm10;
+}
+
+bool vertex_format_is_unsigned(VertexFormat format) {
+    const Storage s = layout_of(format).storage;
+    return s == Storage::unorm || s == Storage::packed_unorm10;
 }
 
 uint32_t index_size(IndexType type) {
@@ -112,57 +163,53 @@ uint32_t index_size(IndexType type) {
 }
 
 void encode_position(VertexFormat format, const Vec3& p, std::byte* out) {
-    switch (format) {
-        case VertexFormat::r32g32b32_sfloat:
-            std::memcpy(out, p.data(), 12);
-            return;
-        case VertexFormat::r32g32_sfloat:
-            std::memcpy(out, p.data(), 8);
-            return;
-        case VertexFormat::r16g16b16a16_sfloat:
-            for (int c = 0; c < 3; ++c) store(out + 2 * c, float_to_half(p[c]));
-            store(out + 6, uint16_t{0});
-            return;
-        case VertexFormat::r16g16_sfloat:
-            for (int c = 0; c < 2; ++c) store(out + 2 * c, float_to_half(p[c]));
-            return;
-        case VertexFormat::r16g16b16a16_snorm:
-            for (int c = 0; c < 3; ++c) store(out + 2 * c, float_to_snorm(p[c]));
-            store(out + 6, int16_t{0});
-            return;
-        case VertexFormat::r16g16_snorm:
-            for (int c = 0; c < 2; ++c) store(out + 2 * c, float_to_snorm(p[c]));
-            return;
+    const FormatLayout l = layout_of(format);
+    auto component = [&](uint32_t c) { return c < l.used ? p[c] : 0.0f; };  // an unused w (or A2) is 0
+    if (l.storage == Storage::packed_unorm10) {  // R in bits 0..9, G 10..19, B 20..29, A 30..31
+        uint32_t word = 0;
+        for (uint32_t c = 0; c < 3; ++c) {
+            const float v = component(c);
+            const auto q = static_cast<uint32_t>(std::isnan(v) ? 0 : std::lround(std::clamp(v, 0.0f, 1.0f) * 1023.0f));
+            word |= q << (10 * c);
+        }
+        store(out, word);
+        return;
+    }
+    for (uint32_t c = 0; c < l.components; ++c) {
+        std::byte* at = out + c * l.bits / 8;
+        switch (l.storage) {
+            case Storage::f32: store(at, component(c)); break;
+            case Storage::f16: store(at, float_to_half(component(c))); break;
+            case Storage::snorm:
+            case Storage::unorm: store_normalized(at, l.bits, l.storage == Storage::snorm, component(c)); break;
+            case Storage::packed_unorm10: break;
+        }
     }
 }
 
 Vec3 decode_position(VertexFormat format, const std::byte* in) {
+    const FormatLayout l = layout_of(format);
     Vec3 p{0.0f, 0.0f, 0.0f};
-    switch (format) {
-        case VertexFormat::r32g32b32_sfloat:
-            std::memcpy(p.data(), in, 12);
-            break;
-        case VertexFormat::r32g32_sfloat:
-            std::memcpy(p.data(), in, 8);
-            break;
-        case VertexFormat::r16g16b16a16_sfloat:
-            for (int c = 0; c < 3; ++c) p[c] = half_to_float(load<uint16_t>(in + 2 * c));
-            break;
-        case VertexFormat::r16g16_sfloat:
-            for (int c = 0; c < 2; ++c) p[c] = half_to_float(load<uint16_t>(in + 2 * c));
-            break;
-        case VertexFormat::r16g16b16a16_snorm:
-            for (int c = 0; c < 3; ++c) p[c] = snorm_to_float(load<int16_t>(in + 2 * c));
-            break;
-        case VertexFormat::r16g16_snorm:
-            for (int c = 0; c < 2; ++c) p[c] = snorm_to_float(load<int16_t>(in + 2 * c));
-            break;
+    if (l.storage == Storage::packed_unorm10) {
+        const auto word = load<uint32_t>(in);
+        for (uint32_t c = 0; c < 3; ++c) p[c] = static_cast<float>((word >> (10 * c)) & 1023u) / 1023.0f;
+        return p;
+    }
+    for (uint32_t c = 0; c < l.used; ++c) {
+        const std::byte* at = in + c * l.bits / 8;
+        switch (l.storage) {
+            case Storage::f32: p[c] = load<float>(at); break;
+            case Storage::f16: p[c] = half_to_float(load<uint16_t>(at)); break;
+            case Storage::snorm:
+            case Storage::unorm: p[c] = load_normalized(at, l.bits, l.storage == Storage::snorm); break;
+            case Storage::packed_unorm10: break;
+        }
     }
     return p;
 }
 
 Vec3 quantize_position(VertexFormat format, const Vec3& position) {
-    std::byte element[12];
+    std::byte element[16];
     encode_position(format, position, element);
     return decode_position(format, element);
 }

@@ -34,8 +34,10 @@ namespace asb::scene {
 inline constexpr std::byte padding_byte{0x7f};
 
 uint32_t vertex_element_size(VertexFormat format);     // bytes of one packed vertex
-uint32_t vertex_component_size(VertexFormat format);   // 4 or 2
+uint32_t vertex_component_size(VertexFormat format);   // 4, 2 or 1 (4 for a packed 32-bit word)
 uint32_t vertex_component_count(VertexFormat format);  // position components stored: 2 or 3
+bool vertex_format_is_normalized(VertexFormat format);  // UNORM or SNORM: no NaN, so no inactive vertex
+bool vertex_format_is_unsigned(VertexFormat format);    // UNORM: [0, 1]
 uint32_t index_size(IndexType type);                   // 2, 4, 0 for none
 
 void encode_position(VertexFormat format, const Vec3& position, std::byte* out);

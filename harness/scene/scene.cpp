@@ -258,9 +258,8 @@ class SceneBuilder {
             throw SceneError{pointer + "/positions", "an update gives " + std::to_string(replacement.size()) +
                                                          " positions; the geometry has " +
                                                          std::to_string(positions.size())};
-        // Updates may not turn primitives active or inactive (NaN in x); snorm has no NaN.
-        const VertexFormat format = src.encoding.format;
-        if (format != VertexFormat::r16g16b16a16_snorm && format != VertexFormat::r16g16_snorm) {
+        // Updates may not turn primitives active or inactive (NaN in x); UNORM and SNORM have no NaN.
+        if (!vertex_format_is_normalized(src.encoding.format)) {
             const auto& indices = src.mesh.indices;
             for (size_t t = 0; t < indices.size() / 3; ++t) {
                 bool before = true, after = true;

@@ -13,6 +13,15 @@ namespace {
 // VK_KHR_ray_tracing_position_fetch postdates Debian 12's Vulkan headers (1.3.239); its
 // feature struct is declared here from the registry so the capability can be queried.
 constexpr const char* position_fetch_extension = "VK_KHR_ray_tracing_position_fetch";
+// The vertex formats the case model names (model::VertexFormat): the six the spec's "Required
+// Format Support" lists for VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR, then
+// the optional ones.
+constexpr VkFormat vertex_format_candidates[] = {
+    VK_FORMAT_R32G32B32_SFLOAT,       VK_FORMAT_R32G32_SFLOAT,         VK_FORMAT_R16G16B16A16_SFLOAT,
+    VK_FORMAT_R16G16B16A16_SNORM,     VK_FORMAT_R16G16_SFLOAT,         VK_FORMAT_R16G16_SNORM,
+    VK_FORMAT_R32G32B32A32_SFLOAT,    VK_FORMAT_R16G16B16_SFLOAT,      VK_FORMAT_R16G16B16A16_UNORM,
+    VK_FORMAT_R16G16_UNORM,           VK_FORMAT_R8G8B8A8_UNORM,        VK_FORMAT_R8G8B8A8_SNORM,
+    VK_FORMAT_R8G8_UNORM,             VK_FORMAT_R8G8_SNORM,            VK_FORMAT_A2B10G10R10_UNORM_PACK32};
 constexpr VkStructureType position_fetch_features_stype = static_cast<VkStructureType>(1000481000);
 struct PositionFetchFeatures {
     VkStructureType sType;
@@ -183,6 +192,13 @@ Capabilities query_capabilities(VkPhysicalDevice pd, uint32_t instance_api) {
     l.max_ray_dispatch_invocation_count = rt_props.maxRayDispatchInvocationCount;
     l.shader_group_handle_alignment = rt_props.shaderGroupHandleAlignment;
     l.max_ray_hit_attribute_size = rt_props.maxRayHitAttributeSize;
+
+    for (const VkFormat format : vertex_format_candidates) {
+        VkFormatProperties fp{};
+        vkGetPhysicalDeviceFormatProperties(pd, format, &fp);
+        if (fp.bufferFeatures & VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR)
+            c.vertex_formats.push_back(static_cast<uint32_t>(format));
+    }
 
     uint32_t nq = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, nullptr);

@@ -55,6 +55,9 @@ struct Capabilities {
     float timestamp_period = 0;
     uint32_t timestamp_valid_bits = 0;
     uint64_t largest_device_local_heap = 0;
+    // The VkFormats (of those the case model names) whose bufferFeatures include
+    // VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR (vkGetPhysicalDeviceFormatProperties).
+    std::vector<uint32_t> vertex_formats;
     RayTracingLimits limits;  // every limit of the spec's Required Limits table for ray tracing  // bytes of
                               // the largest VK_MEMORY_HEAP_DEVICE_LOCAL_BIT heap
 };

@@ -46,6 +46,15 @@ static_assert(static_cast<uint32_t>(m::VertexFormat::r16g16b16a16_sfloat) == VK_
 static_assert(static_cast<uint32_t>(m::VertexFormat::r16g16b16a16_snorm) == VK_FORMAT_R16G16B16A16_SNORM);
 static_assert(static_cast<uint32_t>(m::VertexFormat::r16g16_sfloat) == VK_FORMAT_R16G16_SFLOAT);
 static_assert(static_cast<uint32_t>(m::VertexFormat::r16g16_snorm) == VK_FORMAT_R16G16_SNORM);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r32g32b32a32_sfloat) == VK_FORMAT_R32G32B32A32_SFLOAT);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r16g16b16_sfloat) == VK_FORMAT_R16G16B16_SFLOAT);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r16g16b16a16_unorm) == VK_FORMAT_R16G16B16A16_UNORM);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r16g16_unorm) == VK_FORMAT_R16G16_UNORM);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r8g8b8a8_unorm) == VK_FORMAT_R8G8B8A8_UNORM);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r8g8b8a8_snorm) == VK_FORMAT_R8G8B8A8_SNORM);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r8g8_unorm) == VK_FORMAT_R8G8_UNORM);
+static_assert(static_cast<uint32_t>(m::VertexFormat::r8g8_snorm) == VK_FORMAT_R8G8_SNORM);
+static_assert(static_cast<uint32_t>(m::VertexFormat::a2b10g10r10_unorm_pack32) == VK_FORMAT_A2B10G10R10_UNORM_PACK32);
 static_assert(static_cast<uint32_t>(m::IndexType::uint16) == VK_INDEX_TYPE_UINT16);
 static_assert(static_cast<uint32_t>(m::IndexType::uint32) == VK_INDEX_TYPE_UINT32);
 static_assert(static_cast<uint32_t>(m::IndexType::none) == VK_INDEX_TYPE_NONE_KHR);

@@ -69,6 +69,27 @@ TEST(NeededFeatures, AStageWithoutItsStoreFeatureIsSkippedAloneOrSkipsTheCase) {
     EXPECT_NE(missing.find("fragmentStoresAndAtomics"), std::string::npos) << missing;
 }
 
+TEST(NeededFeatures, AnOptionalVertexFormatTheDeviceLacksSkipsTheCase) {
+    model::Case c = with_apis({model::Api::pipeline});
+    model::Geometry g;
+    g.name = "g";
+    model::TriangleGeometry t;
+    t.vertex_format = model::VertexFormat::r8g8b8a8_snorm;
+    g.data = t;
+    c.geometries = {g, g};
+    auto caps = lavapipe_like();
+    caps.vertex_formats = {static_cast<uint32_t>(model::VertexFormat::r32g32b32_sfloat)};
+    std::string missing;
+    needed_features(c, caps, missing);
+    const std::string lack =
+        "VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR for vertex format r8g8b8a8_snorm";
+    ASSERT_NE(missing.find(lack), std::string::npos) << missing;
+    EXPECT_EQ(missing.find(lack), missing.rfind(lack)) << "named once for two geometries: " << missing;
+    caps.vertex_formats.push_back(static_cast<uint32_t>(model::VertexFormat::r8g8b8a8_snorm));
+    needed_features(c, caps, missing);
+    EXPECT_TRUE(missing.empty()) << missing;
+}
+
 TEST(NeededFeatures, QueryReadbackOfMaintenance1QueriesNeedsIt) {
     model::Case c = with_apis({model::Api::pipeline});
     c.check.query_readback = {model::StructureQuery::compacted_size, model::StructureQuery::serialization_size};

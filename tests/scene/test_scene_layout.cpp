@@ -106,6 +106,53 @@ TEST(Formats, TwoComponentFormatsNeedFlatData) {
     EXPECT_EQ(error_pointer(too_large), "/geometries/0/vertex_format");
 }
 
+TEST(Formats, OptionalFormatsUseTheSpecsConversions) {
+    std::byte raw[16];
+    auto bytes = [&](size_t n) { return std::vector<std::byte>(raw, raw + n); };
+    // UNORM8: round(x * 255), decoded as c / 255; the unused 4th component is 0.
+    encode_position(VertexFormat::r8g8b8a8_unorm, {0.5f, 1.0f, 0.0f}, raw);
+    EXPECT_EQ(bytes(4), (std::vector<std::byte>{std::byte{128}, std::byte{255}, std::byte{0}, std::byte{0}}));
+    EXPECT_EQ(decode_position(VertexFormat::r8g8b8a8_unorm, raw), (Vec3{128.0f / 255.0f, 1.0f, 0.0f}));
+    // SNORM8: round(clamp(x) * 127), decoded as max(c / 127, -1).
+    encode_position(VertexFormat::r8g8_snorm, {-1.0f, 0.5f, 0.0f}, raw);
+    EXPECT_EQ(bytes(2), (std::vector<std::byte>{std::byte{0x81}, std::byte{64}}));
+    EXPECT_EQ(decode_position(VertexFormat::r8g8_snorm, raw), (Vec3{-1.0f, 64.0f / 127.0f, 0.0f}));
+    // UNORM16.
+    encode_position(VertexFormat::r16g16_unorm, {0.25f, 0.75f, 0.0f}, raw);
+    EXPECT_EQ(load<uint16_t>(bytes(4), 0), 16384u);
+    EXPECT_EQ(decode_position(VertexFormat::r16g16_unorm, raw)[1], 49151.0f / 65535.0f);
+    // A2B10G10R10: R in bits 0..9, B in 20..29, A2 zero.
+    encode_position(VertexFormat::a2b10g10r10_unorm_pack32, {1.0f, 0.0f, 0.5f}, raw);
+    EXPECT_EQ(load<uint32_t>(bytes(4), 0), 1023u | (512u << 20));
+    EXPECT_EQ(decode_position(VertexFormat::a2b10g10r10_unorm_pack32, raw), (Vec3{1.0f, 0.0f, 512.0f / 1023.0f}));
+    // Floats: three halves in 6 bytes, four singles in 16 (w = 0).
+    const Vec3 p{0.25f, -0.75f, 0.5f};
+    encode_position(VertexFormat::r16g16b16_sfloat, p, raw);
+    EXPECT_EQ(decode_position(VertexFormat::r16g16b16_sfloat, raw), p);
+    encode_position(VertexFormat::r32g32b32a32_sfloat, p, raw);
+    EXPECT_EQ(decode_position(VertexFormat::r32g32b32a32_sfloat, raw), p);
+    EXPECT_EQ(load<float>(bytes(16), 12), 0.0f);
+    // Element and component sizes (a packed word counts as one 4-byte component).
+    EXPECT_EQ(vertex_element_size(VertexFormat::r16g16b16_sfloat), 6u);
+    EXPECT_EQ(vertex_element_size(VertexFormat::r32g32b32a32_sfloat), 16u);
+    EXPECT_EQ(vertex_element_size(VertexFormat::r8g8_snorm), 2u);
+    EXPECT_EQ(vertex_component_size(VertexFormat::r8g8b8a8_unorm), 1u);
+    EXPECT_EQ(vertex_component_size(VertexFormat::a2b10g10r10_unorm_pack32), 4u);
+    EXPECT_EQ(vertex_component_count(VertexFormat::r16g16_unorm), 2u);
+    EXPECT_TRUE(vertex_format_is_normalized(VertexFormat::r8g8_snorm));
+    EXPECT_FALSE(vertex_format_is_unsigned(VertexFormat::r8g8_snorm));
+    EXPECT_FALSE(vertex_format_is_normalized(VertexFormat::r16g16b16_sfloat));
+}
+
+TEST(Formats, UnormFormatsNeedPositionsInTheUnitCube) {
+    model::Case negative = single_blas_case({triangle_geometry("g", call("grid"))});  // centred on 0
+    triangles_of(negative.geometries[0]).vertex_format = VertexFormat::r8g8b8a8_unorm;
+    EXPECT_EQ(error_pointer(negative), "/geometries/0/vertex_format");
+    model::Case inside = single_blas_case({triangle_geometry("g", call("grid", {{"size", 0.5}}))});
+    triangles_of(inside.geometries[0]).vertex_format = VertexFormat::r8g8b8a8_snorm;
+    EXPECT_EQ(only_geometry(build_scene(inside, ".")).triangles.vertex_stride, 4u);
+}
+
 TEST(Layout, EveryFormatIndexTypeAndStrideReadsBackTheMesh) {
     const Mesh mesh = generate_triangles(call("grid", {{"nx", 3}, {"ny", 2}, {"size", 1.5}}), "/g");
     for (const VertexFormat format :

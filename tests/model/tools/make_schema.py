@@ -111,7 +111,10 @@ defs={
    "positions":or_binary({"type":"array","items":vec3s}),
    "indices":or_binary({"type":"array","items":{"type":"integer","minimum":0,"maximum":4294967295}}),
    "generator":ref("triangle_generator"),"mesh":ref("mesh"),
-   "vertex_format":{"enum":["r32g32b32_sfloat","r32g32_sfloat","r16g16b16a16_sfloat","r16g16b16a16_snorm","r16g16_sfloat","r16g16_snorm"]},
+   "vertex_format":{"enum":["r32g32b32_sfloat","r32g32_sfloat","r16g16b16a16_sfloat","r16g16b16a16_snorm","r16g16_sfloat","r16g16_snorm",
+     "r32g32b32a32_sfloat","r16g16b16_sfloat","r16g16b16a16_unorm","r16g16_unorm","r8g8b8a8_unorm","r8g8b8a8_snorm",
+     "r8g8_unorm","r8g8_snorm","a2b10g10r10_unorm_pack32"],
+     "description":"the first six every device supports; the others where the device gives the format VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR (else the case is skipped)"},
    "vertex_stride":dict(u32,description="bytes; 0: packed"),
    "padding_byte":{"type":"integer","minimum":0,"maximum":255,"description":"the byte of every padding byte: range offsets, first_vertex * stride, stride tails (default 127, 0x7f)"},
    "index_type":{"enum":["uint16","uint32","none"]},
@@ -235,7 +238,10 @@ defs=json.loads(json.dumps(defs))  # the definitions above share dicts (vec3s, .
 conditions={"oneOf","anyOf","not","if"}
 # (name, bytes, component bytes) of each vertex format, as harness/model/load_tables.hpp; the first is the default.
 vertex_formats=[("r32g32b32_sfloat",12,4),("r32g32_sfloat",8,4),("r16g16b16a16_sfloat",8,2),
-                ("r16g16b16a16_snorm",8,2),("r16g16_sfloat",4,2),("r16g16_snorm",4,2)]
+                ("r16g16b16a16_snorm",8,2),("r16g16_sfloat",4,2),("r16g16_snorm",4,2),
+                ("r32g32b32a32_sfloat",16,4),("r16g16b16_sfloat",6,2),("r16g16b16a16_unorm",8,2),("r16g16_unorm",4,2),
+                ("r8g8b8a8_unorm",4,1),("r8g8b8a8_snorm",4,1),("r8g8_unorm",2,1),("r8g8_snorm",2,1),
+                ("a2b10g10r10_unorm_pack32",4,4)]
 def stride_fits(format_name, size, component, default):
     given={"required":["vertex_format"],"properties":{"vertex_format":{"const":format_name}}}
     when={"anyOf":[given,{"not":{"required":["vertex_format"]}}]} if default else given
@@ -248,7 +254,6 @@ rules=[
  ("mesh/properties/path",{"minLength":1}),
  ("triangle_geometry",exactly_one_key(["positions","generator","mesh"])),
  ("binary_array",exactly_one_key(["sha256","xxh3_128"])),
- ("triangle_geometry/properties/vertex_stride",{"multipleOf":2}),
 ]+[("triangle_geometry",stride_fits(n,b,c,i==0)) for i,(n,b,c) in enumerate(vertex_formats)]+[
  ("triangle_geometry/properties/positions/items",
   {"if":{"prefixItems":[{"not":{"const":"nan"}}]},"then":{"prefixItems":[{},{"not":{"const":"nan"}},{"not":{"const":"nan"}}]}}),
