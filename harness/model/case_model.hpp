@@ -38,6 +38,17 @@ enum class VertexFormat : uint32_t {
     r16g16b16a16_snorm = 92,
     r16g16_sfloat = 83,
     r16g16_snorm = 78,
+    // Optional: a device supports each where vkGetPhysicalDeviceFormatProperties gives it
+    // VK_FORMAT_FEATURE_ACCELERATION_STRUCTURE_VERTEX_BUFFER_BIT_KHR (R7.2); the 4th component, and A2, unused.
+    r32g32b32a32_sfloat = 109,
+    r16g16b16_sfloat = 90,
+    r16g16b16a16_unorm = 91,
+    r16g16_unorm = 77,
+    r8g8b8a8_unorm = 37,
+    r8g8b8a8_snorm = 38,
+    r8g8_unorm = 16,
+    r8g8_snorm = 17,
+    a2b10g10r10_unorm_pack32 = 64,
 };
 enum class IndexType : uint32_t { uint16 = 0, uint32 = 1, none = 1000165000 };
 
@@ -363,6 +374,8 @@ inline constexpr bool is_ray_query(Api a) { return a != Api::pipeline; }
 std::string_view to_string(Api api);
 
 enum class Metric { blas_build, tlas_build, compaction, update, trace, serialization, reference, copy };
+// The acceleration-structure property queries (VkQueryType) check.query_readback reads back.
+enum class StructureQuery { compacted_size, serialization_size, size, serialization_bottom_level_pointers };
 
 struct Tolerances {
     std::optional<double> k_pos;     // T_pos multiplier (64 strict .. 256 lenient)
@@ -383,6 +396,10 @@ struct Check {
     bool isolated_timings = false;
     // Overrides the device class's regression threshold (relative shift) for this case's timings.
     std::optional<double> regression_threshold;
+    // Each query read through vkGetQueryPoolResults and vkCmdCopyQueryPoolResults in every mode
+    // (runner/step_queries.cpp): on the structures the build made (no compaction, serialization or
+    // clone replaced them), compacted_size on those built with allow_compaction.
+    std::vector<StructureQuery> query_readback;
 
     bool operator==(const Check&) const = default;
 };
