@@ -42,6 +42,10 @@ find_package(benchmark REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 find_program(SPIRV_OPT spirv-opt REQUIRED)
+# The position-fetch probes are patched at the SPIR-V level (shaders/position_fetch.py).
+find_program(SPIRV_AS spirv-as REQUIRED)
+find_program(SPIRV_DIS spirv-dis REQUIRED)
+find_program(PYTHON3 python3 REQUIRED)
 
 # Where the binary finds its SPIR-V and cases unless told otherwise: these build-tree paths are
 # only the last fallback (harness/cli/locations.cpp); an installed binary looks relative to itself.

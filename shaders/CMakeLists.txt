@@ -2,8 +2,15 @@
 # then spirv-opt -O. Each variant is its own output with a depfile, so changing one shader
 # (or an include) rebuilds only the modules that use it.
 #
-# Variant names: <stem>.<stage>[.builtins][.cullmask][.log][.culling].spv, matching
+# Variant names: <stem>.<stage>[.builtins][.cullmask][.log][.culling][.positions].spv, matching
 # harness/probes/shader_variants.cpp.
+#
+# Position-fetch variants (PROBE_POSITIONS): Debian 12's glslang 12 cannot compile
+# GL_EXT_ray_tracing_position_fetch and its SPIRV-Tools 2023.1 do not know the SPIR-V extension, so
+# the probe is compiled with a stand-in that glslang knows, validated by spirv-val as such, and
+# position_fetch.py rewrites the stand-in (spirv-dis, then spirv-as with raw words for the
+# capability, built-in and instruction). spirv-opt is not run on them: it rejects the unknown
+# capability, and optimizing the stand-in first would fold or inline it away.
 
 set(ASBENCH_SHADER_TARGET_ENV vulkan1.2)
 set(spirv_outputs "")
@@ -21,12 +28,31 @@ function(asb_shader_variant source stage_ext)
       string(APPEND suffix ".log")
     elseif(define STREQUAL "PRIMITIVE_CULLING")
       string(APPEND suffix ".culling")
+    elseif(define STREQUAL "PROBE_POSITIONS")
+      string(APPEND suffix ".positions")
     endif()
   endforeach()
   get_filename_component(stem "${source}" NAME_WE)
   set(name "${stem}.${stage_ext}${suffix}")
   set(raw "${CMAKE_CURRENT_BINARY_DIR}/raw/${name}.spv")
   set(out "${ASBENCH_SPIRV_DIR}/${name}.spv")
+  if("PROBE_POSITIONS" IN_LIST ARGN)
+    set(patch "${CMAKE_CURRENT_SOURCE_DIR}/position_fetch.py")
+    add_custom_command(
+      OUTPUT "${out}"
+      COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/raw" "${ASBENCH_SPIRV_DIR}"
+      COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env ${ASBENCH_SHADER_TARGET_ENV} ${options}
+              --depfile "${raw}.d" -o "${raw}" "${CMAKE_CURRENT_SOURCE_DIR}/${source}"
+      COMMAND ${SPIRV_VAL} --target-env ${ASBENCH_SHADER_TARGET_ENV} "${raw}"
+      COMMAND ${PYTHON3} "${patch}" --spirv-dis ${SPIRV_DIS} --spirv-as ${SPIRV_AS}
+              --target-env ${ASBENCH_SHADER_TARGET_ENV} "${raw}" "${out}"
+      DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${source}" "${patch}"
+      DEPFILE "${raw}.d"
+      COMMENT "SPIR-V ${name} (position fetch)"
+      VERBATIM)
+    set(spirv_outputs ${spirv_outputs} "${out}" PARENT_SCOPE)
+    return()
+  endif()
   add_custom_command(
     OUTPUT "${out}"
     COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/raw" "${ASBENCH_SPIRV_DIR}"
@@ -56,6 +82,10 @@ foreach(pair IN ITEMS "probe.rmiss;rmiss" "probe.rchit;rchit")
   asb_shader_variant(${src} ${ext} PROBE_BUILTINS)
   asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_CULL_MASK)
 endforeach()
+# Closest-hit recording the fetched positions of its triangle hit.
+asb_shader_variant(probe.rchit rchit PROBE_POSITIONS)
+asb_shader_variant(probe.rchit rchit PROBE_BUILTINS PROBE_POSITIONS)
+asb_shader_variant(probe.rchit rchit PROBE_BUILTINS PROBE_CULL_MASK PROBE_POSITIONS)
 
 # Any-hit and intersection: additionally with the invocation log.
 foreach(pair IN ITEMS "probe.rahit;rahit" "probe.rint;rint")
@@ -67,6 +97,11 @@ foreach(pair IN ITEMS "probe.rahit;rahit" "probe.rint;rint")
   asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_LOG)
   asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_CULL_MASK)
   asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_CULL_MASK PROBE_LOG)
+endforeach()
+# Any-hit recording the fetched positions of its triangle candidates.
+foreach(defines IN ITEMS "" "PROBE_LOG" "PROBE_BUILTINS" "PROBE_BUILTINS;PROBE_LOG" "PROBE_BUILTINS;PROBE_CULL_MASK"
+                         "PROBE_BUILTINS;PROBE_CULL_MASK;PROBE_LOG")
+  asb_shader_variant(probe.rahit rahit ${defines} PROBE_POSITIONS)
 endforeach()
 
 
@@ -80,6 +115,8 @@ foreach(pair IN ITEMS "probe.comp;comp" "query_vertex.vert;vert" "query_fragment
   list(GET pair 1 ext)
   asb_shader_variant(${src} ${ext})
   asb_shader_variant(${src} ${ext} PROBE_LOG)
+  asb_shader_variant(${src} ${ext} PROBE_POSITIONS)
+  asb_shader_variant(${src} ${ext} PROBE_LOG PROBE_POSITIONS)
 endforeach()
 asb_shader_variant(query_fullscreen.vert vert)
 asb_shader_variant(query_trigger.rgen rgen)

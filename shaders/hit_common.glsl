@@ -36,3 +36,11 @@ void putCandidateBuiltins(uint base) {
     }
 }
 #endif
+
+#if PROBE_POSITIONS
+// Stand-in for gl_HitTriangleVertexPositionsEXT, which Debian 12's glslang does not know:
+// shaders/position_fetch.py makes it the HitTriangleVertexPositionsKHR Input built-in. Read only
+// for triangle hits (VUID-HitTriangleVertexPositionsKHR-HitTriangleVertexPositionsKHR-08750).
+vec3 hitTriangleVertexPositionsStandIn[3];
+bool hitIsTriangle() { return gl_HitKindEXT == gl_HitKindFrontFacingTriangleEXT || gl_HitKindEXT == gl_HitKindBackFacingTriangleEXT; }
+#endif

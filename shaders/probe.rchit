@@ -21,6 +21,11 @@ void main() {
     hits[index].hitGroup = hitGroupIndex;
     hits[index].bary0 = attributes.x;
     hits[index].bary1 = attributes.y;
+#if PROBE_POSITIONS
+    if (hitIsTriangle())
+        putPositions(index, POSITION_SLOT_COMMITTED, uint(gl_InstanceID), uint(gl_GeometryIndexEXT),
+                     uint(gl_PrimitiveID), hitTriangleVertexPositionsStandIn);
+#endif
 #if PROBE_BUILTINS
     uint base = builtinsBase(STAGE_CLOSEST_HIT);
     putCandidateBuiltins(base);

@@ -52,6 +52,23 @@ uint hitGroupOf(rayQueryEXT q, bool committed) {
     return instanceOffset + geometry * (trace.sbtRecordStride & 0xFu) + (trace.sbtRecordOffset & 0xFu);
 }
 
+#if PROBE_POSITIONS
+// Stand-in for rayQueryGetIntersectionTriangleVertexPositionsEXT, which Debian 12's glslang does
+// not know: shaders/position_fetch.py turns each getter below into
+// OpRayQueryGetIntersectionTriangleVertexPositionsKHR (the intersection operand stays constant).
+void fetchPositionsStandIn(rayQueryEXT q, bool committed, out vec3 p[3]) {
+    if (committed) {
+        p[0] = rayQueryGetIntersectionObjectToWorldEXT(q, true)[0];
+        p[1] = rayQueryGetIntersectionObjectToWorldEXT(q, true)[1];
+        p[2] = rayQueryGetIntersectionObjectToWorldEXT(q, true)[2];
+    } else {
+        p[0] = rayQueryGetIntersectionObjectToWorldEXT(q, false)[0];
+        p[1] = rayQueryGetIntersectionObjectToWorldEXT(q, false)[1];
+        p[2] = rayQueryGetIntersectionObjectToWorldEXT(q, false)[2];
+    }
+}
+#endif
+
 uint committedKind = 0u;
 vec2 committedAttributes = vec2(0.0);
 
@@ -119,6 +136,11 @@ void rayQueryProbe(uint index) {
 #if PROBE_LOG
             appendLog(LOG_KIND_ANY_HIT, geometry, instance, primitive, rayQueryGetIntersectionTEXT(q, false));
 #endif
+#if PROBE_POSITIONS
+            vec3 candidatePositions[3];
+            fetchPositionsStandIn(q, false, candidatePositions);
+            putPositions(index, POSITION_SLOT_CANDIDATE, instance, geometry, primitive, candidatePositions);
+#endif
             uint action = groupWord >> 8;
             if (action == 1u || (action == 3u && (primitive & 1u) == 0u)) continue;
             rayQueryConfirmIntersectionEXT(q);
@@ -185,6 +207,12 @@ void rayQueryProbe(uint index) {
         vec2 bary = rayQueryGetIntersectionBarycentricsEXT(q, true);
         hits[index].bary0 = bary.x;
         hits[index].bary1 = bary.y;
+#if PROBE_POSITIONS
+        vec3 committedPositions[3];
+        fetchPositionsStandIn(q, true, committedPositions);
+        putPositions(index, POSITION_SLOT_COMMITTED, hits[index].instanceId, hits[index].geometryIndex,
+                     hits[index].primitiveId, committedPositions);
+#endif
     } else {
         hits[index].hitKind = committedKind;
         hits[index].bary0 = committedAttributes.x;

@@ -6,6 +6,8 @@
 //   PROBE_BUILTINS   record every built-in of the stage into BuiltinsRecord
 //   PROBE_LOG        append every any-hit / intersection invocation to InvocationLog
 //   PROBE_CULL_MASK  read gl_CullMaskEXT (needs VK_KHR_ray_tracing_maintenance1)
+//   PROBE_POSITIONS  record the fetched vertex positions of triangle hits into PositionRecord
+//                    (VK_KHR_ray_tracing_position_fetch; see shaders/position_fetch.py)
 
 #ifndef PROBE_BUILTINS
 #define PROBE_BUILTINS 0
@@ -15,6 +17,9 @@
 #endif
 #ifndef PROBE_CULL_MASK
 #define PROBE_CULL_MASK 0
+#endif
+#ifndef PROBE_POSITIONS
+#define PROBE_POSITIONS 0
 #endif
 
 #if PROBE_CULL_MASK
@@ -66,6 +71,25 @@ layout(std430, set = 0, binding = 3) buffer BuiltinsRecords { uint builtinWords[
 // 4 header words + 16 entries of 4 words.
 layout(std430, set = 0, binding = 4) buffer InvocationLogs { uint logWords[]; };
 #define LOG_RAY_WORDS (4u + 4u * LOG_CAPACITY)
+#endif
+
+#if PROBE_POSITIONS
+// Two slots of 16 words per ray (PositionRecord in record.hpp): 0 the candidate (any-hit, or the
+// query's any-hit part), 1 the committed hit (closest-hit, or the query's closest-hit part).
+layout(std430, set = 0, binding = 8) buffer PositionRecords { uint positionWords[]; };
+#define POSITION_SLOT_CANDIDATE 0u
+#define POSITION_SLOT_COMMITTED 1u
+#define POSITION_SLOT_WORDS 16u
+#define POSITION_RAY_WORDS (2u * POSITION_SLOT_WORDS)
+void putPositions(uint ray, uint slot, uint instance, uint geometry, uint primitive, vec3 p[3]) {
+    uint base = ray * POSITION_RAY_WORDS + slot * POSITION_SLOT_WORDS;
+    atomicAdd(positionWords[base], 1u);
+    positionWords[base + 1u] = instance;
+    positionWords[base + 2u] = geometry;
+    positionWords[base + 3u] = primitive;
+    for (uint k = 0u; k < 3u; ++k)
+        for (uint c = 0u; c < 3u; ++c) positionWords[base + 4u + 3u * k + c] = floatBitsToUint(p[k][c]);
+}
 #endif
 
 // x + y * width + z * width * height: the batch's rays in launch order (3D launches included).
