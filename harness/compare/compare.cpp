@@ -8,9 +8,11 @@
 #include <limits>
 #include <map>
 #include <span>
+#include <stdexcept>
 #include <tuple>
 #include <vector>
 
+#include "compare/positions.hpp"
 #include "compare/stated.hpp"
 #include "io/text_format.hpp"
 #include "model/spec_widths.hpp"
@@ -591,6 +593,17 @@ struct Judge {
         (void)r;
     }
 
+    // R9: the fetched positions (compare/positions.cpp).
+    void check_position_record() {
+        if (opt.positions == nullptr)
+            throw std::logic_error("compare_batch: position records without the expected positions");
+        std::vector<PositionFinding> findings;
+        std::vector<PositionSample> samples;
+        check_positions(ex, *opt.positions, rec.hits[ray->ray], rec.positions[ray->ray], findings, samples);
+        for (const auto& s : samples) stat("positions", s.observed, s.expected);
+        for (auto& f : findings) report(f.stage, f.field, f.rule, f.expected, f.observed);
+    }
+
     void keep_mismatches() {
         if (ray_mismatches.empty() || mismatching_rays >= opt.max_mismatching_rays) return;
         ++mismatching_rays;
@@ -615,6 +628,7 @@ struct Judge {
         check("hit_record", rec.hits);
         check("builtins", rec.builtins);
         check("invocation_log", rec.logs);
+        check("positions", rec.positions);
     }
 
     // The ray's stated expectation, after the reference's checks: a difference is the device's
@@ -671,6 +685,7 @@ struct Judge {
             if (er.ray < rec.hits.size()) std::tie(committed, terminated) = check_hit_record(r);
             if (er.ray < rec.builtins.size()) check_builtins(r);
             if (er.ray < rec.logs.size()) check_log(r, committed, terminated);
+            if (er.ray < rec.positions.size() && er.ray < rec.hits.size()) check_position_record();
             if (er.ray < rec.hits.size()) check_statement();
             keep_mismatches();
         }

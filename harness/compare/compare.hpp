@@ -11,6 +11,7 @@
 #include "model/expectation.hpp"
 #include "model/precision.hpp"
 #include "probes/record.hpp"
+#include "reference/positions.hpp"
 #include "reference/reference.hpp"
 #include "scene/scene.hpp"
 
@@ -29,6 +30,9 @@ struct CompareOptions {
     // thresholds, a SHOULD ("R2.4 precision", a warning; a failure when strict) in place of the
     // tolerance model's MUST check. nullptr or empty: none.
     const model::PrecisionThresholds* precision = nullptr;
+    // The expected fetched positions of the traced state (reference/positions.hpp); needed when
+    // the records hold positions (compare/positions.hpp, R9).
+    const reference::ExpectedPositions* positions = nullptr;
 };
 
 // Judges every ray of `expected` (the checked sample) against the records. Empty record vectors

@@ -3,7 +3,10 @@
 // ASBENCH_TEST_OOM_CASE allocates under a lowered address-space limit until std::bad_alloc;
 // ASBENCH_TEST_CORRUPT_INSTANCE=1 shifts instance 0 by +1 in x on the device side only;
 // ASBENCH_TEST_CORRUPT_RECORD=1 makes ray 0 of every batch wrong in what the device recorded: a
-// hit's t grows by 0.125, a miss (or an unwritten record) becomes a closest hit at t = 1.
+// hit's t grows by 0.125, a miss (or an unwritten record) becomes a closest hit at t = 1;
+// ASBENCH_TEST_CORRUPT_POSITIONS=1 moves one coordinate (y of V1) of the first fetched committed
+// position of every batch by one ulp.
+#include <cmath>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -88,6 +91,15 @@ TestHooks test_hooks() {
             h.closest_hit_invocations = 1;
             h.miss_invocations = 0;
             h.t = 1.0f;
+        };
+    if (environment("ASBENCH_TEST_CORRUPT_POSITIONS") == "1")
+        hooks.tamper_device_records = [](probes::BatchRecords& records) {
+            for (auto& p : records.positions) {
+                auto& s = p.slot[probes::position_slot_committed];
+                if (s.count == 0) continue;
+                s.vertices[4] = std::nextafter(s.vertices[4], INFINITY);
+                return;
+            }
         };
     if (environment("ASBENCH_TEST_CORRUPT_INSTANCE") == "1")
         hooks.tamper_device_instances = [](std::vector<scene::Instance>& instances) {

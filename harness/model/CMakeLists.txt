@@ -18,6 +18,7 @@ add_library(asb_model STATIC
   binary_array.cpp
   load_binary.cpp
   load_observability.cpp
+  load_positions.cpp
 )
 target_include_directories(asb_model PUBLIC ${CMAKE_SOURCE_DIR}/harness)
 # SHA-256 of binary array files through OpenSSL's libcrypto (Debian's libssl-dev).

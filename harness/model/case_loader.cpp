@@ -45,6 +45,7 @@ class Loader {
             if (b_.root_ok) {
                 load::apply_defaults(b_);
                 load::cross_check(b_);
+                load::check_positions(b_);
                 load::check_observability(b_);
             }
         }

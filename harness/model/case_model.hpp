@@ -347,6 +347,7 @@ enum class ProbeSet {
     hit,          // hit/miss, t, primitive, instance, custom index, geometry index, hit kind
     builtins,     // every built-in in every stage that runs
     any_hit_log,  // per-ray log of any-hit and intersection invocations
+    positions,    // fetched vertex positions of triangle hits (VK_KHR_ray_tracing_position_fetch)
 };
 
 // `ray_query` is the compute-shader probe; the others run the same query loop in another stage.

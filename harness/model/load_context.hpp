@@ -136,6 +136,8 @@ void check_expectations(CaseBuilder& b);
 void apply_defaults(CaseBuilder& b);
 // Names, references between parts and the hit groups rays reach.
 void cross_check(CaseBuilder& b);
+// check.probes "positions": every BLAS of triangles built with allow_data_access (load_positions.cpp).
+void check_positions(CaseBuilder& b);
 // Warnings where check.probes cannot observe what the case's flags ask for (load_observability.cpp).
 void check_observability(CaseBuilder& b);
 

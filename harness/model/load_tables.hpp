@@ -85,7 +85,8 @@ inline constexpr NamedValue launch_command_names[] = {
     {"indirect2", static_cast<uint32_t>(LaunchCommand::indirect2)}};
 inline constexpr NamedValue probe_names[] = {{"hit", static_cast<uint32_t>(ProbeSet::hit)},
                                              {"builtins", static_cast<uint32_t>(ProbeSet::builtins)},
-                                             {"any_hit_log", static_cast<uint32_t>(ProbeSet::any_hit_log)}};
+                                             {"any_hit_log", static_cast<uint32_t>(ProbeSet::any_hit_log)},
+                                             {"positions", static_cast<uint32_t>(ProbeSet::positions)}};
 inline constexpr NamedValue api_names[] = {{"pipeline", static_cast<uint32_t>(Api::pipeline)},
                                            {"ray_query", static_cast<uint32_t>(Api::ray_query)},
                                            {"ray_query@fragment", static_cast<uint32_t>(Api::ray_query_fragment)},

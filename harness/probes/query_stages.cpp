@@ -22,8 +22,8 @@ void enable_query_stage(model::Api api, vk::DeviceFeatures& features) {
     if (api == model::Api::ray_query_vertex) features.vertex_stores = true;
 }
 
-std::string query_module(model::Api api, bool log) {
-    const std::string suffix = log ? ".log" : "";
+std::string query_module(model::Api api, bool log, bool positions) {
+    const std::string suffix = std::string(log ? ".log" : "") + (positions ? ".positions" : "");
     switch (api) {
         case model::Api::ray_query:
             return "probe.comp" + suffix;
@@ -81,6 +81,7 @@ std::vector<VkDescriptorSetLayoutBinding> query_bindings(model::Api api, const P
     b.push_back({6, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, s, nullptr});
     if (api == model::Api::ray_query_closest_hit)
         b.push_back({7, VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1, VK_SHADER_STAGE_RAYGEN_BIT_KHR, nullptr});
+    if (needs.positions) b.push_back({8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, s, nullptr});
     return b;
 }
 

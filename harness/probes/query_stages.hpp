@@ -27,10 +27,12 @@ std::string query_stage_lacks(model::Api api, const vk::Capabilities& caps);
 // The device features `api` needs (on top of ray query).
 void enable_query_stage(model::Api api, vk::DeviceFeatures& features);
 
-// The SPIR-V module of the stage's probe, with or without the invocation log.
-std::string query_module(model::Api api, bool log);
+// The SPIR-V module of the stage's probe, with or without the invocation log and the fetched
+// positions.
+std::string query_module(model::Api api, bool log, bool positions = false);
 // The descriptor bindings of the stage's probe: 0 TLAS, 1 rays, 2 hit records, 4 log (when
-// needed), 5 AABB table, 6 hit groups, and for closest-hit 7 the trigger structure.
+// needed), 5 AABB table, 6 hit groups, for closest-hit 7 the trigger structure, and 8 the
+// fetched positions (when needed).
 std::vector<VkDescriptorSetLayoutBinding> query_bindings(model::Api api, const ProbeNeeds& needs);
 VkShaderStageFlags query_shader_stages(model::Api api);
 VkPipelineStageFlags query_pipeline_stage(model::Api api);

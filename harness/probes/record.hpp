@@ -87,11 +87,31 @@ struct InvocationLog {
 };
 static_assert(sizeof(InvocationLog) == 16 + 16 * log_capacity);
 
+// Fetched vertex positions (VK_KHR_ray_tracing_position_fetch), two slots per ray: the last
+// triangle candidate whose any-hit ran (gl_HitTriangleVertexPositionsEXT in any-hit, or the query's
+// candidate positions in its any-hit part) and the committed triangle hit whose closest-hit ran
+// (closest-hit, or the query's committed positions). Written only by the positions variants.
+inline constexpr uint32_t position_slot_candidate = 0;
+inline constexpr uint32_t position_slot_committed = 1;
+struct PositionSlot {
+    uint32_t count;  // invocations that wrote the slot (the last one's values are kept)
+    uint32_t instance_id;
+    uint32_t geometry_index;
+    uint32_t primitive_id;
+    float vertices[9];  // V0, V1, V2 (x, y, z each), in object space
+    uint32_t pad[3];
+};
+static_assert(sizeof(PositionSlot) == 16 * 4);
+struct PositionRecord {
+    PositionSlot slot[2];
+};
+
 // Everything one trace of one batch produced. Vectors are empty for probe sets not run.
 struct BatchRecords {
     std::vector<HitRecord> hits;
     std::vector<BuiltinsRecord> builtins;
     std::vector<InvocationLog> logs;
+    std::vector<PositionRecord> positions;
 };
 
 }  // namespace asb::probes

@@ -19,6 +19,7 @@ ProbeNeeds probe_needs(const model::Case& c, bool scene_has_aabbs, bool device_h
     };
     n.builtins = wants(model::ProbeSet::builtins);
     n.log = wants(model::ProbeSet::any_hit_log);
+    n.positions = wants(model::ProbeSet::positions);
     n.cull_mask = n.builtins && device_has_maintenance1;
     for (const auto& b : c.ray_batches)
         if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
@@ -34,11 +35,12 @@ ShaderSet shader_set(const ProbeNeeds& n) {
     std::string builtins = n.builtins ? ".builtins" : "";
     std::string cull = n.cull_mask ? ".cullmask" : "";
     std::string log = n.log ? ".log" : "";
+    std::string positions = n.positions ? ".positions" : "";
     ShaderSet s;
     s.raygen = "probe.rgen" + builtins + (n.primitive_culling ? ".culling" : "");
     s.miss = "probe.rmiss" + builtins + cull;
-    s.closest_hit = "probe.rchit" + builtins + cull;
-    if (n.any_hit) s.any_hit = "probe.rahit" + builtins + cull + log;
+    s.closest_hit = "probe.rchit" + builtins + cull + positions;
+    if (n.any_hit) s.any_hit = "probe.rahit" + builtins + cull + log + positions;
     if (n.intersection) s.intersection = "probe.rint" + builtins + cull + log;
     return s;
 }

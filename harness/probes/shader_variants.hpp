@@ -18,6 +18,7 @@ struct ProbeNeeds {
     bool primitive_culling = false;  // some batch uses SkipTriangles / SkipAABBs ray flags
     bool any_hit = false;            // some hit group has an any-hit shader
     bool intersection = false;       // the scene has AABBs and some hit group has an intersection shader
+    bool positions = false;          // fetched vertex positions (any-hit, closest-hit, ray query)
 };
 
 struct ShaderSet {

@@ -164,6 +164,10 @@ void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
         bindings_.push_back({4, &logs_});
     }
     if (aabb_table) bindings_.push_back({5, aabb_table});
+    if (needs_.positions) {
+        positions_ = vk::Buffer(device_, n * sizeof(PositionRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        bindings_.push_back({8, &positions_});
+    }
 }
 
 vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32_t ray_limit, bool clear_records) {
@@ -179,7 +183,7 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
     // invocation logs always, so that every repetition does the same work), then a barrier that
     // orders the trace after the clears and after the structure builds.
     command.prepare = [this, stage, clear_records](VkCommandBuffer cmd) {
-        for (const vk::Buffer* b : {&hits_, &builtins_, &logs_})
+        for (const vk::Buffer* b : {&hits_, &builtins_, &logs_, &positions_})
             if (*b && (clear_records || b == &logs_)) device_.fn().vkCmdFillBuffer(cmd, b->handle(), 0, VK_WHOLE_SIZE, 0);
         vk::barrier(device_, cmd,
                     VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
@@ -306,6 +310,7 @@ BatchRecords BatchTracer::read_back() {
     copy_into(out.hits, hits_);
     if (builtins_) copy_into(out.builtins, builtins_);
     if (logs_) copy_into(out.logs, logs_);
+    if (positions_) copy_into(out.positions, positions_);
     return out;
 }
 

@@ -105,7 +105,7 @@ class BatchTracer {
     uint32_t hit_group_count_ = 0;
     const scene::RayBatch& batch_;
     ProbeNeeds needs_;
-    vk::Buffer rays_, hits_, builtins_, logs_;
+    vk::Buffer rays_, hits_, builtins_, logs_, positions_;
     vk::Buffer indirect_;  // VkTraceRaysIndirectCommand(2)KHR of the launch being recorded
     const vk::Buffer* aabb_table_;
     uint64_t timestamps_issued_ = 0;

@@ -40,6 +40,19 @@ std::optional<scene::Scene> scene_of(const model::Case& c, const std::filesystem
     }
 }
 
+// Debian 12's validation layer (1.3.239) predates VK_KHR_ray_tracing_position_fetch: it knows
+// neither the feature structure nor the SPIR-V capabilities, so it cannot judge a case that
+// enables them. Such a case is exempt from --validate; its result says so and counts what the
+// layer reported. Every other case is judged as before (its own logical device: needed_features).
+void exempt_from_validation(result::CaseResult& r) {
+    std::string note = "exempt from --validate: Debian 12's validation layer (1.3.239) predates "
+                       "VK_KHR_ray_tracing_position_fetch; " +
+                       std::to_string(r.validation_messages.size()) + " message(s) not judged";
+    if (!r.validation_messages.empty()) note += ", first: " + r.validation_messages.front();
+    r.facts["validation"] = note;
+    r.validation_messages.clear();
+}
+
 }  // namespace
 
 vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities& caps, std::string& missing) {
@@ -59,9 +72,6 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
                 break;
             case model::Feature::position_fetch:
                 f.position_fetch = require(caps.position_fetch, "VK_KHR_ray_tracing_position_fetch");
-                require(
-                    false,
-                    "a GL_EXT_ray_tracing_position_fetch probe (Debian 12's glslang 12 cannot compile it)");
                 break;
             case model::Feature::ray_tracing_maintenance1:
                 f.maintenance1 = require(caps.maintenance1, "VK_KHR_ray_tracing_maintenance1");
@@ -118,6 +128,9 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
     // The serialized TLAS header's handle count is checked against the BOTTOM_LEVEL_POINTERS query
     // wherever the device has it.
     if (c.tlas.serialize && caps.maintenance1) f.maintenance1 = true;
+    // The positions probe set fetches through VK_KHR_ray_tracing_position_fetch (shaders/position_fetch.py).
+    if (contains(c.check.probes, model::ProbeSet::positions) && !f.position_fetch)
+        f.position_fetch = require(caps.position_fetch, "VK_KHR_ray_tracing_position_fetch (check.probes \"positions\")");
     // gl_CullMaskEXT is recorded wherever the device can report it.
     if (contains(c.check.probes, model::ProbeSet::builtins) && caps.maintenance1) f.maintenance1 = true;
     missing.clear();
@@ -229,6 +242,7 @@ CaseResult run_case(const model::Case& c, const std::filesystem::path& case_path
     r.ledger.shaders_compiled = ds.spirv.modules_created() - modules_before;
     r.ledger.bytes_allocated = ds.device.bytes_allocated.load() - bytes_before;
     r.validation_messages = pool.instance().validation_messages().drain();
+    if (features.position_fetch && pool.instance().validation_enabled()) exempt_from_validation(r);
     conclude(ctx, tracer.misses());
     r.device_seconds = ctx.device_seconds;
     r.harness_overhead_seconds = std::max(0.0, since(wall_start) - r.device_seconds);

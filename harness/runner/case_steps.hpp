@@ -106,6 +106,8 @@ class CaseTracer {
     ReferenceCache reference_cache_;
     reference::TraceOptions trace_options_;
     compare::CompareOptions compare_options_;
+    // The expected fetched positions of the state being traced (check.probes "positions").
+    std::optional<reference::ExpectedPositions> positions_;
     MissCount misses_;
 };
 

@@ -136,6 +136,16 @@ std::vector<std::string> coverage_items(const model::Case& c, const probes::Prob
     if (needs.intersection) items.insert("procedural:reportIntersectionEXT");
     for (auto api : c.check.apis)
         items.insert("api:" + std::string(model::to_string(api)));
+    // Position fetch in each place a case records it (probes/shader_variants.hpp, R9).
+    if (needs.positions)
+        for (auto api : c.check.apis) {
+            if (model::is_ray_query(api)) {
+                items.insert("position_fetch:" + std::string(model::to_string(api)));
+                continue;
+            }
+            if (needs.any_hit) items.insert("position_fetch:any_hit");
+            if (closest_hit) items.insert("position_fetch:closest_hit");
+        }
     for (const auto& g : c.geometries) {
         if (g.flags & model::geometry_flag::opaque) items.insert("geometry_flag:opaque");
         if (g.flags & model::geometry_flag::no_duplicate_any_hit)

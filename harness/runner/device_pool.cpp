@@ -56,7 +56,8 @@ std::string ray_tracing_pipeline_key(const probes::ShaderSet& shaders, const vk:
                std::to_string(g.intersection) + " any_hit_action " + std::to_string(g.any_hit_action);
     key += "\nmiss_shaders " + std::to_string(d.miss_shaders) + "\nflags " + std::to_string(d.flags) +
            "\nbindings builtins " + std::to_string(d.bindings.builtins) + " log " +
-           std::to_string(d.bindings.log) + " aabb_table " + std::to_string(d.bindings.aabb_table) +
+           std::to_string(d.bindings.log) + " aabb_table " + std::to_string(d.bindings.aabb_table) + " positions " +
+           std::to_string(d.bindings.positions) +
            "\npush_constant_bytes " + std::to_string(d.push_constant_bytes);
     return key;
 }

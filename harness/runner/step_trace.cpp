@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "compare/compare.hpp"
+#include "reference/positions.hpp"
 #include "probes/shader_variants.hpp"
 #include "runner/case_steps.hpp"
 #include "runner/coverage.hpp"
@@ -93,7 +94,7 @@ const vk::RayTracingPipeline& CaseTracer::pipeline_for(uint32_t flags) {
     d.hit_groups = groups_;
     d.miss_shaders = ctx_.scene.sbt.miss_shaders;
     d.flags = flags;
-    d.bindings = {needs_.builtins, needs_.log, needs_.intersection};
+    d.bindings = {needs_.builtins, needs_.log, needs_.intersection, needs_.positions};
     const auto& shared =
         session_pipeline(ds.ray_tracing_pipelines, ray_tracing_pipeline_key(shaders_, d), ctx_.ledger, [&] {
             d.raygen = &ds.spirv.module(ctx_.device, shaders_.raygen);
@@ -110,7 +111,7 @@ probes::QueryProgram CaseTracer::query_program(model::Api api) {
     auto& ds = ctx_.session;
     probes::QueryProgram program;
     program.api = api;
-    const std::string module_name = probes::query_module(api, needs_.log);
+    const std::string module_name = probes::query_module(api, needs_.log, needs_.positions);
     const auto bindings = probes::query_bindings(api, needs_);
     const uint32_t push = probes::ray_query_push_constant_bytes;
     const std::string key = compute_pipeline_key(module_name, bindings, push);
@@ -167,6 +168,12 @@ bool CaseTracer::closest_hit_trigger(model::Api api) {
 
 void CaseTracer::trace_and_compare(const reference::SceneState& state, const std::string& suffix, bool timed) {
     aabb_table_.reset();
+    positions_.reset();
+    compare_options_.positions = nullptr;
+    if (needs_.positions) {
+        positions_ = reference::expected_positions(state);
+        compare_options_.positions = &*positions_;
+    }
     if (needs_.intersection) aabb_table_ = storage_buffer(ctx_, probes::aabb_table_words(state.blas_states, *state.instances));
     if (std::any_of(apis_.begin(), apis_.end(), model::is_ray_query)) {
         query_table_ = storage_buffer(ctx_, probes::aabb_table_words(state.blas_states, *state.instances));

@@ -112,6 +112,9 @@ RayTracingPipeline::RayTracingPipeline(Device& device, Commands& commands, const
     if (d.bindings.aabb_table)
         bindings.push_back(
             {5, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_INTERSECTION_BIT_KHR, nullptr});
+    if (d.bindings.positions)
+        bindings.push_back({8, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+                            VK_SHADER_STAGE_ANY_HIT_BIT_KHR | VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR, nullptr});
     if (!d.custom_bindings.empty()) bindings = d.custom_bindings;
     set_ = std::make_unique<DescriptorSet>(device, bindings);
     layout_ = create_pipeline_layout(device, set_->layout(), all_rt, d.push_constant_bytes);

@@ -122,11 +122,12 @@ struct HitGroupShaders {
 };
 
 // Descriptor bindings of the probe set: 0 TLAS, 1 rays, 2 hit records, 3 built-ins,
-// 4 invocation log, 5 AABB table. Only the bindings a pipeline uses are declared.
+// 4 invocation log, 5 AABB table, 8 fetched positions. Only the bindings a pipeline uses are declared.
 struct ProbeBindings {
     bool builtins = false;
     bool log = false;
     bool aabb_table = false;
+    bool positions = false;
 };
 
 struct PipelineDescription {
