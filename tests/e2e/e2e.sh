@@ -90,6 +90,38 @@ check(r["device"]["driver_name"] == "llvmpipe", r["device"])
 check(any(b["operation"] == "build" for b in r["cases"][0]["builds"]), "no build records")
 EOF_PY
     ;;
+  position_fetch_is_checked)
+    # Position fetch (positions.fetch): passes clean and under --validate (exempt, with the reason
+    # in its result), is skipped where the device lacks the extension, and one ulp of one fetched
+    # coordinate in the device's record fails it.
+    "$asbench" devices 2>&1 | grep -q "position fetch: yes" || { echo "SKIP: the device lacks VK_KHR_ray_tracing_position_fetch"; exit 77; }
+    run run "$src/cases/quick/positions_fetch.json" --validate --no-baseline --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "positions.fetch must pass under --validate (exempt), got $rc: $out"
+    pycheck "$work/r/latest/results.json" <<'EOF_PY' || fail "positions.fetch did not pass, exempt from validation, in every place"
+import json
+case = json.load(open(sys.argv[1]))["cases"][0]
+check(case["verdict"] == "passed", case["verdict"], case.get("reason"))
+check(case["facts"]["validation"].startswith("exempt from --validate: Debian 12's validation layer"), case["facts"])
+for item in ["any_hit", "closest_hit", "ray_query"]:
+    check(case["facts"].get("covers:position_fetch:" + item) == "yes", item, case["facts"])
+batches = {b["batch"]: b for b in case["batches"]}
+for name in ["plain", "moved", "plain [ray_query]", "moved [ray_query]"]:
+    check(batches[name]["errors"]["positions"]["count"] > 0, name, batches[name]["errors"])
+EOF_PY
+    out=$(ASBENCH_TEST_CORRUPT_POSITIONS=1 "$ASBENCH_TESTING" run "$src/cases/quick/positions_fetch.json" \
+      --no-baseline --reports "$work/t" --cache-dir "$work/c" 2>&1)
+    rc=$?
+    [ "$rc" -eq 1 ] || fail "one ulp of one fetched coordinate must fail the case (exit 1), got $rc: $out"
+    pycheck "$work/t/latest/results.json" <<'EOF_PY' || fail "the corrupted position is not named by R9.1"
+import json
+case = json.load(open(sys.argv[1]))["cases"][0]
+check(case["verdict"] == "failed", case["verdict"])
+failed = [b for b in case["batches"] if b["failures"] > 0]
+check(len(failed) == len(case["batches"]), [(b["batch"], b["failures"]) for b in case["batches"]])
+check(all(list(b["failures_by_rule"]) == ["R9.1 fetched positions"] and b["failures"] == 1 for b in failed),
+      [(b["batch"], b["failures_by_rule"]) for b in failed])
+EOF_PY
+    ;;
   smoke_corrupted_fails)
     # The shipped binary has no such hook: the test binary's environment hook shifts instance 0.
     out=$(ASBENCH_TEST_CORRUPT_INSTANCE=1 "$ASBENCH_TESTING" run "$src/cases/quick/smoke.json" --tier all \

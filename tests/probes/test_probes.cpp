@@ -4,6 +4,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "probes/shader_variants.hpp"
 #include "probes/tracer.hpp"
@@ -49,6 +51,17 @@ TEST(ShaderVariants, BuiltinsAndLogSelectTheirVariants) {
     EXPECT_EQ(without_m1.any_hit.value(), "probe.rahit.builtins.log");
 }
 
+TEST(ShaderVariants, PositionsSelectTheFetchingHitShadersOnly) {
+    auto c = triangle_case();
+    c.check.probes = {model::ProbeSet::hit, model::ProbeSet::positions};
+    c.sbt.hit_groups[0].any_hit = true;
+    const auto s = shader_set(probe_needs(c, false, true));
+    EXPECT_EQ(s.raygen, "probe.rgen");
+    EXPECT_EQ(s.miss, "probe.rmiss");
+    EXPECT_EQ(s.closest_hit, "probe.rchit.positions");
+    EXPECT_EQ(s.any_hit.value(), "probe.rahit.positions");
+}
+
 TEST(ShaderVariants, SkipFlagsNeedTheCullingRaygen) {
     auto c = triangle_case();
     c.ray_batches[0].flags = model::ray_flag::skip_aabbs;
@@ -59,8 +72,9 @@ TEST(ShaderVariants, SkipFlagsNeedTheCullingRaygen) {
 
 #ifdef ASBENCH_SPIRV_DIR
 TEST(ShaderVariants, EveryNameTheSelectorCanProduceWasBuilt) {
-    for (int mask = 0; mask < 64; ++mask) {
+    for (int mask = 0; mask < 128; ++mask) {
         ProbeNeeds n;
+        n.positions = mask & 64;
         n.builtins = mask & 1;
         n.log = mask & 2;
         n.cull_mask = n.builtins && (mask & 4);
@@ -70,6 +84,60 @@ TEST(ShaderVariants, EveryNameTheSelectorCanProduceWasBuilt) {
         for (const auto& name : shader_set(n).all())
             EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(ASBENCH_SPIRV_DIR) / (name + ".spv")))
                 << name;
+    }
+}
+
+// The SPIR-V words of a built module.
+std::vector<uint32_t> spirv_words(const std::string& name) {
+    std::ifstream in(std::filesystem::path(ASBENCH_SPIRV_DIR) / (name + ".spv"), std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::vector<uint32_t> words(bytes.size() / 4);
+    std::memcpy(words.data(), bytes.data(), words.size() * 4);
+    return words;
+}
+
+// What shaders/position_fetch.py must have written: the capability, the built-in decoration
+// (hit shaders) or the instruction (ray query), the extension; and nothing of it elsewhere.
+struct FetchWords {
+    bool tracing_capability = false, query_capability = false, built_in = false, instruction = false, extension = false;
+};
+FetchWords fetch_words(const std::string& name) {
+    const auto w = spirv_words(name);
+    FetchWords f;
+    EXPECT_GT(w.size(), 5u) << name;
+    if (w.size() <= 5) return f;
+    EXPECT_EQ(w[0], 0x07230203u) << name;
+    for (size_t i = 5; i < w.size();) {
+        const uint32_t count = w[i] >> 16, op = w[i] & 0xFFFF;
+        if (count == 0 || i + count > w.size()) {
+            ADD_FAILURE() << name << ": malformed instruction at word " << i;
+            break;
+        }
+        if (op == 17 && w[i + 1] == 5336) f.tracing_capability = true;                 // OpCapability
+        if (op == 17 && w[i + 1] == 5391) f.query_capability = true;
+        if (op == 71 && count == 4 && w[i + 2] == 11 && w[i + 3] == 5335) f.built_in = true;  // OpDecorate BuiltIn
+        if (op == 5340 && count == 5) f.instruction = true;
+        if (op == 10 && std::string(reinterpret_cast<const char*>(&w[i + 1])) == "SPV_KHR_ray_tracing_position_fetch")
+            f.extension = true;
+        i += count;
+    }
+    return f;
+}
+
+TEST(ShaderVariants, PositionVariantsFetchThroughTheExtensionAndOthersDoNot) {
+    for (const char* name : {"probe.rchit.positions", "probe.rahit.positions", "probe.rahit.builtins.cullmask.log.positions"}) {
+        const auto f = fetch_words(name);
+        EXPECT_TRUE(f.tracing_capability && f.built_in && f.extension) << name;
+        EXPECT_FALSE(f.query_capability || f.instruction) << name;
+    }
+    for (const char* name : {"probe.comp.positions", "probe.comp.log.positions", "query_fragment.frag.positions"}) {
+        const auto f = fetch_words(name);
+        EXPECT_TRUE(f.query_capability && f.instruction && f.extension) << name;
+        EXPECT_FALSE(f.tracing_capability || f.built_in) << name;
+    }
+    for (const char* name : {"probe.rchit", "probe.rahit", "probe.comp"}) {
+        const auto f = fetch_words(name);
+        EXPECT_FALSE(f.tracing_capability || f.query_capability || f.built_in || f.instruction || f.extension) << name;
     }
 }
 #endif

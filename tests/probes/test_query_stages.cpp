@@ -59,8 +59,8 @@ TEST(QueryStages, EnablingAStageAsksForExactlyItsFeatures) {
 TEST(QueryStages, EveryModuleWasBuiltAndStagesDiffer) {
     std::vector<std::string> names;
     for (auto api : query_apis)
-        for (bool log : {false, true}) {
-            names.push_back(query_module(api, log));
+        for (int variant = 0; variant < 4; ++variant) {
+            names.push_back(query_module(api, variant & 1, variant & 2));
             EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(ASBENCH_SPIRV_DIR) / (names.back() + ".spv")))
                 << names.back();
         }

@@ -64,9 +64,24 @@ TEST(NeededFeatures, RequiredFeaturesAreEnabledOrNamedAsMissing) {
     // host_commands is checked, not enabled (no DeviceFeatures field); lavapipe lacks it.
     needed_features(case_of(R"(, "requires": ["host_commands"])"), none, missing);
     EXPECT_EQ(missing, "device lacks accelerationStructureHostCommands");
-    // Position fetch is always missing: Debian 12's glslang cannot compile its probe.
-    needed_features(case_of(R"(, "requires": ["position_fetch"])"), everything(), missing);
-    EXPECT_NE(missing.find("GL_EXT_ray_tracing_position_fetch probe"), std::string::npos) << missing;
+    // Position fetch: enabled where the device has it (the probe is patched at the SPIR-V level).
+    EXPECT_TRUE(needed_features(case_of(R"(, "requires": ["position_fetch"])"), everything(), missing).position_fetch);
+    EXPECT_EQ(missing, "");
+    needed_features(case_of(R"(, "requires": ["position_fetch"])"), none, missing);
+    EXPECT_EQ(missing, "device lacks VK_KHR_ray_tracing_position_fetch");
+}
+
+TEST(NeededFeatures, ThePositionsProbeNeedsPositionFetchAndSkipsWithoutIt) {
+    std::string missing;
+    const auto c = case_of(R"(, "check": {"apis": ["pipeline", "ray_query"], "probes": ["hit", "positions"]})",
+                           R"(, "build_flags": ["allow_data_access"])");
+    EXPECT_TRUE(needed_features(c, everything(), missing).position_fetch);
+    EXPECT_EQ(missing, "");
+    // The NVIDIA GPU here: ray tracing pipeline, no ray query, no position fetch.
+    vk::Capabilities nvidia = everything();
+    nvidia.ray_query = nvidia.position_fetch = false;
+    needed_features(c, nvidia, missing);
+    EXPECT_EQ(missing, "device lacks VK_KHR_ray_tracing_position_fetch (check.probes \"positions\")");
 }
 
 TEST(NeededFeatures, SkipFlagsNeedPrimitiveCulling) {

@@ -195,7 +195,7 @@ defs={
  "sbt":obj({"hit_groups":{"type":"array","items":ref("hit_group")},"miss_shaders":{"type":"integer","minimum":1,"maximum":65536}}),
  "hit_group":obj({"closest_hit":{"type":"boolean"},"any_hit":{"type":"boolean"},
    "any_hit_action":{"enum":["accept","ignore","terminate","ignore_even_primitives"]},"intersection":{"type":"boolean"}}),
- "check":obj({"probes":enum_list(["hit","builtins","any_hit_log"]),"apis":enum_list(["pipeline","ray_query","ray_query@fragment","ray_query@vertex","ray_query@raygen","ray_query@closest_hit"]),
+ "check":obj({"probes":enum_list(["hit","builtins","any_hit_log","positions"]),"apis":enum_list(["pipeline","ray_query","ray_query@fragment","ray_query@vertex","ray_query@raygen","ray_query@closest_hit"]),
    "timed":enum_list(["blas_build","tlas_build","compaction","update","trace","serialization","reference","copy"]),
    "reference_sample":{"type":"integer","minimum":1,"maximum":4294967295},"tolerances":ref("tolerances"),
    "isolated_timings":{"type":"boolean","description":"beside each steady-state timing, the figure of one operation after the device idled"},
