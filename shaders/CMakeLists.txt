@@ -36,22 +36,17 @@ function(asb_shader_variant source stage_ext)
   set(name "${stem}.${stage_ext}${suffix}")
   set(raw "${CMAKE_CURRENT_BINARY_DIR}/raw/${name}.spv")
   set(out "${ASBENCH_SPIRV_DIR}/${name}.spv")
+  set(depends "${CMAKE_CURRENT_SOURCE_DIR}/${source}")
   if("PROBE_POSITIONS" IN_LIST ARGN)
     set(patch "${CMAKE_CURRENT_SOURCE_DIR}/position_fetch.py")
-    add_custom_command(
-      OUTPUT "${out}"
-      COMMAND ${CMAKE_COMMAND} -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/raw" "${ASBENCH_SPIRV_DIR}"
-      COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env ${ASBENCH_SHADER_TARGET_ENV} ${options}
-              --depfile "${raw}.d" -o "${raw}" "${CMAKE_CURRENT_SOURCE_DIR}/${source}"
-      COMMAND ${SPIRV_VAL} --target-env ${ASBENCH_SHADER_TARGET_ENV} "${raw}"
-      COMMAND ${PYTHON3} "${patch}" --spirv-dis ${SPIRV_DIS} --spirv-as ${SPIRV_AS}
-              --target-env ${ASBENCH_SHADER_TARGET_ENV} "${raw}" "${out}"
-      DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${source}" "${patch}"
-      DEPFILE "${raw}.d"
-      COMMENT "SPIR-V ${name} (position fetch)"
-      VERBATIM)
-    set(spirv_outputs ${spirv_outputs} "${out}" PARENT_SCOPE)
-    return()
+    set(finish COMMAND ${PYTHON3} "${patch}" --spirv-dis ${SPIRV_DIS} --spirv-as ${SPIRV_AS}
+               --target-env ${ASBENCH_SHADER_TARGET_ENV} "${raw}" "${out}")
+    list(APPEND depends "${patch}")
+    set(comment " (position fetch)")
+  else()
+    set(finish COMMAND ${SPIRV_OPT} -O --target-env=${ASBENCH_SHADER_TARGET_ENV} "${raw}" -o "${out}"
+               COMMAND ${SPIRV_VAL} --target-env ${ASBENCH_SHADER_TARGET_ENV} "${out}")
+    set(comment "")
   endif()
   add_custom_command(
     OUTPUT "${out}"
@@ -59,11 +54,10 @@ function(asb_shader_variant source stage_ext)
     COMMAND ${GLSLANG_VALIDATOR} --quiet --target-env ${ASBENCH_SHADER_TARGET_ENV} ${options}
             --depfile "${raw}.d" -o "${raw}" "${CMAKE_CURRENT_SOURCE_DIR}/${source}"
     COMMAND ${SPIRV_VAL} --target-env ${ASBENCH_SHADER_TARGET_ENV} "${raw}"
-    COMMAND ${SPIRV_OPT} -O --target-env=${ASBENCH_SHADER_TARGET_ENV} "${raw}" -o "${out}"
-    COMMAND ${SPIRV_VAL} --target-env ${ASBENCH_SHADER_TARGET_ENV} "${out}"
-    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${source}"
+    ${finish}
+    DEPENDS ${depends}
     DEPFILE "${raw}.d"
-    COMMENT "SPIR-V ${name}"
+    COMMENT "SPIR-V ${name}${comment}"
     VERBATIM)
   set(spirv_outputs ${spirv_outputs} "${out}" PARENT_SCOPE)
 endfunction()

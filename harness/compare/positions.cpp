@@ -1,17 +1,14 @@
 #include "compare/positions.hpp"
 
 #include <cmath>
-#include <cstdio>
+
+#include "io/text_format.hpp"
 
 namespace asb::compare {
 
 namespace {
 
-std::string num(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    return buf;
-}
+using io::format_number;
 
 struct SlotJudge {
     const reference::ExpectedBatch& ex;
@@ -46,8 +43,8 @@ struct SlotJudge {
             const bool ok = tol == 0 ? got == want : std::abs(got - want) <= tol;
             if (!ok)
                 fail(stage, "v" + std::to_string(k / 3) + "." + axis[k % 3], rule_fetched_positions,
-                     tol == 0 ? num(want) + " exactly (" + at + ")" : num(want) + " +- " + num(tol) + " (" + at + ")",
-                     num(got));
+                     tol == 0 ? format_number(want) + " exactly (" + at + ")" : format_number(want) + " +- " + format_number(tol) + " (" + at + ")",
+                     format_number(got));
         }
     }
 
