@@ -18,6 +18,7 @@ uint64_t record_bytes_per_ray(const model::Case& c) {
     uint64_t bytes = sizeof(probes::HitRecord);
     if (wants(c, model::ProbeSet::builtins)) bytes += sizeof(probes::BuiltinsRecord);
     if (wants(c, model::ProbeSet::any_hit_log)) bytes += sizeof(probes::InvocationLog);
+    if (wants(c, model::ProbeSet::positions)) bytes += sizeof(probes::PositionRecord);
     return bytes;
 }
 
