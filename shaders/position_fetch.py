@@ -15,7 +15,9 @@ spirv-as --preserve-numeric-ids, so every id keeps its number):
       OpRayQueryGetIntersectionObjectToWorldKHR %mat4v3float %q %intersection
   (whose result is only indexed by constants 0..2) becomes
       OpRayQueryGetIntersectionTriangleVertexPositionsKHR (5340) %_arr_v3float_uint_3 %q %intersection
-  with capability RayQueryPositionFetchKHR (5391).
+  with capability RayQueryPositionFetchKHR (5391). spirv-as reads a raw-word instruction after an
+  instruction with optional operands as more of its operands, so the text keeps the getter with the
+  new result type and the assembled binary gets the new opcode (same word count and operands).
 
 Values from the SPIR-V registry (SPIRV-Headers spirv.core.grammar.json). Every rewrite is
 counted and the script fails when a stand-in it was asked for is not found, so a change to the
@@ -26,6 +28,7 @@ usage: position_fetch.py --spirv-dis DIS --spirv-as AS --target-env ENV IN.spv O
 
 import argparse
 import re
+import struct
 import subprocess
 import sys
 
@@ -34,6 +37,7 @@ CAP_RAY_TRACING_POSITION_FETCH = 5336
 CAP_RAY_QUERY_POSITION_FETCH = 5391
 BUILTIN_HIT_TRIANGLE_VERTEX_POSITIONS = 5335
 OP_RAY_QUERY_GET_TRIANGLE_VERTEX_POSITIONS = 5340
+OP_RAY_QUERY_GET_OBJECT_TO_WORLD = 6031
 HIT_STAND_IN = "hitTriangleVertexPositionsStandIn"
 QUERY_STAND_IN = "fetchPositionsStandIn("
 
@@ -137,33 +141,53 @@ def patch_query(lines):
                 break
     if array_type is None:
         raise PatchError("no vec3[3] type for the positions")
-    count = 0
+    results = set()
     for k in range(start, end):
         m = re.match(r"\s*%(\d+) = OpRayQueryGetIntersectionObjectToWorldKHR %\d+ %(\d+) %(\d+)$", lines[k])
         if m:
             result, query, intersection = m.groups()
-            word0 = (5 << 16) | OP_RAY_QUERY_GET_TRIANGLE_VERTEX_POSITIONS
-            lines[k] = "!0x%08x !%s !%s !%s !%s" % (word0, array_type, result, query, intersection)
-            count += 1
-    if count == 0:
+            lines[k] = "%%%s = OpRayQueryGetIntersectionObjectToWorldKHR %%%s %%%s %%%s" % (
+                result, array_type, query, intersection)
+            results.add(int(result))
+    if not results:
         raise PatchError("no stand-in getter in %s...)" % QUERY_STAND_IN)
-    return CAP_RAY_QUERY_POSITION_FETCH
+    return results
+
+
+def retarget_getters(binary, results):
+    """The getters of `results` (ids) get the position-fetch opcode, in the assembled words."""
+    words = list(struct.unpack("<%dI" % (len(binary) // 4), binary))
+    i, changed = 5, 0
+    while i < len(words):
+        count, op = words[i] >> 16, words[i] & 0xFFFF
+        if count == 0:
+            raise PatchError("malformed module at word %d" % i)
+        if op == OP_RAY_QUERY_GET_OBJECT_TO_WORLD and count == 5 and words[i + 2] in results:
+            words[i] = (count << 16) | OP_RAY_QUERY_GET_TRIANGLE_VERTEX_POSITIONS
+            changed += 1
+        i += count
+    if i != len(words) or changed != len(results):
+        raise PatchError("retargeted %d of %d getters" % (changed, len(results)))
+    return struct.pack("<%dI" % len(words), *words)
 
 
 def patch(text):
+    """The patched text, and the result ids of the getters whose opcode retarget_getters changes."""
     lines = text.split("\n")
     capabilities = []
+    getters = set()
     table = names(lines)
     if HIT_STAND_IN in table:
         capabilities.append(patch_hit_built_in(lines))
     if any(name.startswith(QUERY_STAND_IN) for name in table):
-        capabilities.append(patch_query(lines))
+        getters = patch_query(lines)
+        capabilities.append(CAP_RAY_QUERY_POSITION_FETCH)
     if not capabilities:
         raise PatchError("no position-fetch stand-in in the module")
     last_capability = max(k for k, l in enumerate(lines) if re.match(r"\s*OpCapability ", l))
     added = ["OpCapability !%d" % c for c in capabilities] + ['OpExtension "%s"' % EXTENSION]
     lines[last_capability + 1:last_capability + 1] = added
-    return "\n".join(lines)
+    return "\n".join(lines), getters
 
 
 def main():
@@ -176,11 +200,15 @@ def main():
     a = p.parse_args()
     dis = subprocess.run([a.spirv_dis, "--raw-id", a.input], check=True, capture_output=True, text=True).stdout
     try:
-        patched = patch(dis)
+        patched, getters = patch(dis)
+        binary = subprocess.run([a.spirv_as, "--preserve-numeric-ids", "--target-env", a.target_env, "-", "-o", "-"],
+                                input=patched.encode(), check=True, capture_output=True).stdout
+        if getters:
+            binary = retarget_getters(binary, getters)
     except PatchError as e:
         sys.exit("position_fetch.py: %s: %s" % (a.input, e))
-    subprocess.run([a.spirv_as, "--preserve-numeric-ids", "--target-env", a.target_env, "-", "-o", a.output],
-                   input=patched, check=True, text=True)
+    with open(a.output, "wb") as out:
+        out.write(binary)
 
 
 if __name__ == "__main__":

@@ -99,7 +99,8 @@ std::vector<uint32_t> spirv_words(const std::string& name) {
 // What shaders/position_fetch.py must have written: the capability, the built-in decoration
 // (hit shaders) or the instruction (ray query), the extension; and nothing of it elsewhere.
 struct FetchWords {
-    bool tracing_capability = false, query_capability = false, built_in = false, instruction = false, extension = false;
+    bool tracing_capability = false, query_capability = false, built_in = false, extension = false;
+    int instructions = 0;  // OpRayQueryGetIntersectionTriangleVertexPositionsKHR
 };
 FetchWords fetch_words(const std::string& name) {
     const auto w = spirv_words(name);
@@ -116,11 +117,12 @@ FetchWords fetch_words(const std::string& name) {
         if (op == 17 && w[i + 1] == 5336) f.tracing_capability = true;                 // OpCapability
         if (op == 17 && w[i + 1] == 5391) f.query_capability = true;
         if (op == 71 && count == 4 && w[i + 2] == 11 && w[i + 3] == 5335) f.built_in = true;  // OpDecorate BuiltIn
-        if (op == 5340 && count == 5) f.instruction = true;
+        if (op == 5340 && count == 5) ++f.instructions;
         if (op == 10 && std::string(reinterpret_cast<const char*>(&w[i + 1])) == "SPV_KHR_ray_tracing_position_fetch")
             f.extension = true;
         i += count;
     }
+    EXPECT_EQ(i, w.size()) << name << ": the last instruction overruns the module";
     return f;
 }
 
@@ -128,16 +130,19 @@ TEST(ShaderVariants, PositionVariantsFetchThroughTheExtensionAndOthersDoNot) {
     for (const char* name : {"probe.rchit.positions", "probe.rahit.positions", "probe.rahit.builtins.cullmask.log.positions"}) {
         const auto f = fetch_words(name);
         EXPECT_TRUE(f.tracing_capability && f.built_in && f.extension) << name;
-        EXPECT_FALSE(f.query_capability || f.instruction) << name;
+        EXPECT_FALSE(f.query_capability || f.instructions > 0) << name;
     }
     for (const char* name : {"probe.comp.positions", "probe.comp.log.positions", "query_fragment.frag.positions"}) {
         const auto f = fetch_words(name);
-        EXPECT_TRUE(f.query_capability && f.instruction && f.extension) << name;
+        // The six getters of fetchPositionsStandIn, each its own instruction (a raw-word
+        // instruction in the text would have been read as operands of the one before it).
+        EXPECT_TRUE(f.query_capability && f.extension) << name;
+        EXPECT_EQ(f.instructions, 6) << name;
         EXPECT_FALSE(f.tracing_capability || f.built_in) << name;
     }
     for (const char* name : {"probe.rchit", "probe.rahit", "probe.comp"}) {
         const auto f = fetch_words(name);
-        EXPECT_FALSE(f.tracing_capability || f.query_capability || f.built_in || f.instruction || f.extension) << name;
+        EXPECT_FALSE(f.tracing_capability || f.query_capability || f.built_in || f.instructions > 0 || f.extension) << name;
     }
 }
 #endif
