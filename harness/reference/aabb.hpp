@@ -60,7 +60,7 @@ inline bool touch_aabb(const PrimitiveRay& r, const double* box, AabbTouch& out)
     const RayFrame& f = *r.f;
     const double tmin = r.tmin, tmax0 = r.tmax0;
     const double S = std::max({r.o_abs, max_abs3(box), max_abs3(box + 3)});
-    const double t_pos = r.k_eps_kappa * S;
+    const double t_pos = r.k_eps_kappa * S + r.t_xform;
     out.t_pos = t_pos;
     const Slab& enlarged = out.enlarged = slab(f, box, box + 3, t_pos);
     if (!enlarged.hit || std::max(enlarged.t_enter, tmin) > std::min(enlarged.t_exit, tmax0)) return false;

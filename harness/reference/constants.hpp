@@ -30,6 +30,15 @@ inline constexpr double tiny = 1e-300;
 // K_pos (T_pos = K_pos ε S κ): strict and lenient.
 inline constexpr double k_pos_strict = 64.0;
 inline constexpr double k_pos_lenient = 256.0;
+// T_xform, added to every T_pos of an instance (section T): an implementation moves the ray into
+// object space with the fp32 instance matrix, o' = W o + w, W = L^-1 and w = -L^-1 T computed in
+// fp32 (or the geometry into world space, L v + T). Each component of o' is then within
+// (gamma_4 + gamma_3) ||L^-1||inf (|o|inf + |T|inf) <= 8u (...) = 4 eps (...) of the exact one (u = 2^-24:
+// gamma_4 for W o + w, three products and three sums deep; gamma_3 for w = -L^-1 T), apart from
+// the error of L^-1 itself, which is at the scale of o' and in T_pos's k_pos eps kappa S already.
+// An origin off by d (|d|inf <= that) moves the ray's position across the triangle's plane by at
+// most |d|_2 <= sqrt(3) |d|inf.
+inline constexpr double xform_scale = 4 * eps32 * 1.7320508075688772;
 // T_bary's absolute floor (CTS parity).
 inline constexpr double bary_floor = 1e-3;
 // T_t = T_pos / (|d| max(|cos θ|, t_cos_floor)) + t_relative |t|: no T_t exceeds

@@ -16,7 +16,8 @@ namespace asb::reference {
 struct PrimitiveRay {
     const RayFrame* f;  // the object-space ray
     const ResolvedTolerances* tol;
-    double k_eps_kappa;  // K_pos ε κ: T_pos = k_eps_kappa S (section T)
+    double k_eps_kappa;  // K_pos ε κ: T_pos = k_eps_kappa S + t_xform (section T)
+    double t_xform;      // T_xform: what the fp32 instance transform may move the object ray by
     double o_abs;        // |o|∞ (object space)
     double pad;          // no T_pos inside the BLAS exceeds it
     double tmin, tmax0;  // the ray's interval as given (t_far shrinks apart from it)

@@ -183,7 +183,7 @@ struct ExpectedBlas {
 
 struct ExpectedBatch {
     // The cached binary format (to_bytes); part of content_key, so a new version never reads old files.
-    static constexpr uint32_t format_version = 6;
+    static constexpr uint32_t format_version = 7;
     io::Digest content_key;
     std::string batch;
     uint64_t ray_count = 0;

@@ -90,7 +90,7 @@ inline bool test_triangle(const PrimitiveRay& r, const double* v, TriangleTest& 
     if (!h.plane_hit) return false;
     const double S =
         std::max({r.o_abs, max_abs3(v), max_abs3(v + 3), max_abs3(v + 6), std::abs(h.t) * max_abs3(f.d)});
-    const double t_pos = r.k_eps_kappa * S;
+    const double t_pos = r.k_eps_kappa * S + r.t_xform;
     const bool grazing = std::abs(h.cos_theta) <= tol.face;
     double t_tol =
         t_pos / (f.d_len * std::max(std::abs(h.cos_theta), t_cos_floor)) + t_relative * std::abs(h.t);

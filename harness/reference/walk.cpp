@@ -2,7 +2,9 @@
 // steps down the wide BVH, nearest subtree first, each leaf's candidates made as it is reached:
 // candidates.cpp), and a group of rays through a TLAS of one instance, their walks' steps in turn.
 // (trace_ray_group is here, beside the steps it interleaves, so that they are inlined into it.)
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <utility>
 
@@ -40,8 +42,13 @@ void ReferenceScene::Impl::begin_walk(const TraceContext& ctx, const RefInstance
     w.wide = &rb.bvh.wide;
     w.ray.k_eps_kappa = ctx.tol.k_pos * eps32 * inst.kappa;
     w.ray.o_abs = max_abs3(o);
+    // T_xform (constants.hpp): what the fp32 transform of a world origin this large, through a
+    // translation this large, may move the object ray by.
+    const double* m = inst.m;
+    const double translation = std::max({std::abs(m[3]), std::abs(m[7]), std::abs(m[11])});
+    w.ray.t_xform = xform_scale * inst.inv_norm * (max_abs3(ray.origin) + translation);
     // Bound on T_pos for anything inside the BLAS: S <= |o| + 2 max|V| (|t d| <= |o| + max|V| inside).
-    w.ray.pad = w.ray.k_eps_kappa * 2 * (w.ray.o_abs + rb.max_abs) + tiny;
+    w.ray.pad = w.ray.k_eps_kappa * 2 * (w.ray.o_abs + rb.max_abs) + w.ray.t_xform + tiny;
     w.t_band = t_cos_floor_inverse * w.ray.pad / f.d_len;
     w.ray.tmin = ray.tmin;
     w.ray.tmax0 = ray.tmax;

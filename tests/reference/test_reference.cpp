@@ -409,6 +409,27 @@ TEST(Reference, WatertightSharedEdgeAndClosedFan) {
     EXPECT_FALSE(std::isfinite(g.rays[0].watertight_t));
 }
 
+// T_xform (docs/oracle.md, section T): through a translation of 8000 an fp32 implementation may
+// move the object ray by up to 4 eps sqrt(3) (|o| + |T|), about 0.0132 here, where T_pos alone is
+// 3e-5; so a ray 0.0069 beside the shared diagonal of a quad may hit either triangle, and one
+// 0.0276 beside it may not. Without the translation the nearer ray is certain.
+TEST(Reference, InstanceTranslationWidensTheEdgeBand) {
+    auto quad = triangles({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, {0, 1, 2, 0, 2, 3});
+    const model::Matrix3x4 far = {1, 0, 0, 8000, 0, 1, 0, 8000, 0, 0, 1, 8000};
+    const float step = 1.0f / 2048;  // ulp(8000): every origin below is exact in fp32
+    const float near_d = 10 * step, far_d = 40 * step;  // distances d sqrt(2) to the diagonal
+    auto translated = make_scene({{quad}}, {instance(0, far)});
+    auto e = trace(translated, batch({ray({8000.5f + near_d, 8000.5f - near_d, 8001}, {0, 0, -1}),
+                                      ray({8000.5f + far_d, 8000.5f - far_d, 8001}, {0, 0, -1})}));
+    EXPECT_EQ(reference::acceptable(e, e.rays[0]).size(), 2u);  // either triangle of the edge
+    EXPECT_TRUE(e.rays[0].miss_allowed);                          // (a miss is R2.1's, a SHOULD)
+    EXPECT_TRUE(std::isfinite(e.rays[0].watertight_t));
+    EXPECT_EQ(only_hit(e, 1).primitive_id, 0u);  // x > y: the triangle (0, 1, 2)
+    auto at_origin = make_scene({{quad}}, {instance(0)});
+    auto o = trace(at_origin, batch({ray({0.5f + near_d, 0.5f - near_d, 1}, {0, 0, -1})}));
+    EXPECT_EQ(only_hit(o, 0).primitive_id, 0u);
+}
+
 TEST(Reference, DecodesEveryVertexFormatStrideAndRange) {
     EXPECT_EQ(reference::half_to_float(0x3C00), 1.0f);
     EXPECT_EQ(reference::half_to_float(0xC000), -2.0f);
