@@ -30,7 +30,6 @@
 #define STAGE_CLOSEST_HIT 3u
 #define STAGE_MISS 4u
 
-#define LOG_CAPACITY 16u
 #define LOG_KIND_ANY_HIT 1u
 #define LOG_KIND_INTERSECTION 2u
 
@@ -63,9 +62,10 @@ layout(std430, set = 0, binding = 3) buffer BuiltinsRecords { uint builtinWords[
 #endif
 
 #if PROBE_LOG
-// 4 header words + 16 entries of 4 words.
+// A header of 4 words, word 0 the capacity of each ray's log (written by the host before each
+// trace: check.any_hit_log_capacity), then per ray 4 header words (the count) + capacity entries
+// of 4 words.
 layout(std430, set = 0, binding = 4) buffer InvocationLogs { uint logWords[]; };
-#define LOG_RAY_WORDS (4u + 4u * LOG_CAPACITY)
 #endif
 
 // x + y * width + z * width * height: the batch's rays in launch order (3D launches included).
@@ -119,9 +119,10 @@ void putLaunch(uint base) {
 
 #if PROBE_LOG
 void appendLog(uint kind, uint geometry, uint instance, uint primitive, float t) {
-    uint base = rayIndex() * LOG_RAY_WORDS;
+    uint capacity = logWords[0];
+    uint base = 4u + rayIndex() * (4u + 4u * capacity);
     uint slot = atomicAdd(logWords[base], 1u);
-    if (slot < LOG_CAPACITY) {
+    if (slot < capacity) {
         uint e = base + 4u + slot * 4u;
         logWords[e] = (kind << 24) | (geometry & 0xFFFFFFu);
         logWords[e + 1u] = instance;

@@ -510,8 +510,8 @@ struct Judge {
 
     void check_log(const scene::Ray& r, double committed, bool terminated) {
         const probes::InvocationLog& log = rec.logs[ray->ray];
-        const uint32_t n = std::min(log.count, probes::log_capacity);
-        const bool overflow = log.count > probes::log_capacity;
+        const auto n = static_cast<uint32_t>(log.entries.size());
+        const bool overflow = log.count > rec.log_capacity || log.count > n;
         std::map<std::tuple<uint32_t, uint32_t, uint32_t>, uint32_t> any_hit_count;
         std::map<std::tuple<uint32_t, uint32_t, uint32_t>, bool> intersected;
         std::map<uint32_t, std::vector<uint32_t>> group_hits;  // watertight group -> primitives with any-hit
@@ -566,7 +566,12 @@ struct Judge {
                 watertight_violation("any_hit", "log", "one candidate per shared edge / closed fan",
                                      std::to_string(prims.size()) + " triangles of one group");
         if (overflow) {
+            // What the log lost cannot be judged: said, never passed as if complete.
             ++v.log_overflows;
+            report("record", "log", rule_log_overflow,
+                   "at most " + std::to_string(rec.log_capacity) +
+                       " any-hit and intersection invocations (check.any_hit_log_capacity)",
+                   std::to_string(log.count) + " invocations, " + std::to_string(n) + " logged");
             return;
         }
         if (const Candidate* c = committed_candidate) {
@@ -608,13 +613,13 @@ struct Judge {
             const auto* p = reinterpret_cast<const unsigned char*>(&record);
             return std::all_of(p, p + sizeof record, [](unsigned char b) { return b == 0; });
         };
-        auto check = [&](const char* what, const auto& records) {
-            if (ray->ray < records.size() && !zero(records[ray->ray]))
-                report("record", what, "R6 zero-sized launch", "untouched (all zero, as cleared)", "written");
+        auto check = [&](const char* what, bool written) {
+            if (written) report("record", what, "R6 zero-sized launch", "untouched (all zero, as cleared)", "written");
         };
-        check("hit_record", rec.hits);
-        check("builtins", rec.builtins);
-        check("invocation_log", rec.logs);
+        const uint32_t i = ray->ray;
+        check("hit_record", i < rec.hits.size() && !zero(rec.hits[i]));
+        check("builtins", i < rec.builtins.size() && !zero(rec.builtins[i]));
+        check("invocation_log", i < rec.logs.size() && (rec.logs[i].count != 0 || !rec.logs[i].entries.empty()));
     }
 
     // The ray's stated expectation, after the reference's checks: a difference is the device's

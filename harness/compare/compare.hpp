@@ -18,6 +18,9 @@ namespace asb::compare {
 
 // The label of a precision-class warning (docs/oracle.md, R2.4): a SHOULD, a failure when strict.
 inline constexpr const char* rule_precision = "R2.4 precision";
+// The label of a ray whose invocation log overflowed its capacity (check.any_hit_log_capacity):
+// the log cannot show what it lost, so the ray is not judged complete, a failure of the case.
+inline constexpr const char* rule_log_overflow = "any-hit log capacity";
 
 struct CompareOptions {
     uint32_t max_mismatching_rays = 20;  // rays kept in full in BatchVerdict::first_mismatches

@@ -45,10 +45,10 @@ struct BatchVerdict {
     // or of the reference: rule "E2 oracle disagreement", counted here and not in failures).
     uint64_t statements_checked = 0;
     uint64_t oracle_disagreements = 0;
-    uint64_t log_overflows = 0;
+    uint64_t log_overflows = 0;  // rays whose invocation log overflowed (each also an "any-hit log capacity" failure)
     // Cases with a precision class (model/precision.hpp): the largest error in ulps of each class
     // judged ("t", "barycentrics", "object_ray", "matrices"), for the stress metrics. Not in results.json.
-    std::map<std::string, double> precision_max_ulps;  // rays whose invocation log overflowed: only the logged entries were checked
+    std::map<std::string, double> precision_max_ulps;
     std::map<std::string, uint64_t> failures_by_rule;
     std::map<std::string, uint64_t> warnings_by_rule;
     std::map<std::string, ErrorStats> errors;  // by field name

@@ -378,6 +378,8 @@ struct Check {
     std::vector<Api> apis{Api::pipeline};
     std::vector<Metric> timed;                 // empty: nothing is timed beyond one measurement of each step
     std::optional<uint32_t> reference_sample;  // check a seeded sample of this many rays
+    // Entries of each ray's any-hit / intersection log (the any_hit_log probe); unset: 16.
+    std::optional<uint32_t> any_hit_log_capacity;
     Tolerances tolerances;
     // Beside each steady-state timing, the isolated figure: one operation after the device idled.
     bool isolated_timings = false;

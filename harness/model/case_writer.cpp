@@ -533,6 +533,7 @@ std::string case_to_json_text(const Case& c) {
     write_enum_list(w, "apis", api_names, c.check.apis);
     write_enum_list(w, "timed", metric_names, c.check.timed);
     if (c.check.reference_sample) w.member_u("reference_sample", *c.check.reference_sample);
+    if (c.check.any_hit_log_capacity) w.member_u("any_hit_log_capacity", *c.check.any_hit_log_capacity);
     if (c.check.isolated_timings) {
         w.key("isolated_timings");
         w.boolean(true);

@@ -56,7 +56,8 @@ constexpr std::string_view expectation_keys[] = {"outcome",   "t",         "t_to
 constexpr std::string_view sbt_keys[] = {"hit_groups", "miss_shaders"};
 constexpr std::string_view hit_group_keys[] = {"closest_hit", "any_hit", "any_hit_action", "intersection"};
 constexpr std::string_view check_keys[] = {"probes",     "apis",           "timed", "reference_sample",
-                                           "tolerances", "isolated_timings", "regression_threshold"};
+                                           "tolerances", "isolated_timings", "regression_threshold",
+                                           "any_hit_log_capacity"};
 constexpr std::string_view tolerances_keys[] = {"k_pos", "t_abs", "bary_abs", "strict"};
 constexpr std::string_view stress_keys[] = {"series", "x", "precision_ulps"};
 constexpr std::string_view precision_keys[] = {"t", "barycentrics", "object_ray", "matrices"};

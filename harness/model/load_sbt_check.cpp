@@ -1,4 +1,5 @@
 // The shader binding table, what to check and time, and the stress point of a case.
+#include <algorithm>
 #include <cmath>
 
 #include "io/text_format.hpp"
@@ -47,6 +48,19 @@ void read_tolerances(const Value& t, Tolerances& tolerances) {
     tolerances.bary_abs = read_bounded("bary_abs", 0, 1);
     if (t.has("strict"))
         if (auto x = t["strict"].boolean("strict")) tolerances.strict = *x;
+}
+
+// check.any_hit_log_capacity: entries of each ray's invocation log, 1 to 1024; only with the
+// any_hit_log probe, which is the only one that has a log.
+void read_log_capacity(const Value& v, Check& c) {
+    if (!v.has("any_hit_log_capacity")) return;
+    const Value& x = v["any_hit_log_capacity"];
+    if (auto n = x.u32("any_hit_log_capacity", 1, 1024, "each entry is 16 bytes per ray")) {
+        if (std::find(c.probes.begin(), c.probes.end(), ProbeSet::any_hit_log) == c.probes.end())
+            x.fail("any_hit_log_capacity sizes the any_hit_log probe's log, but check.probes lacks \"any_hit_log\"");
+        else
+            c.any_hit_log_capacity = *n;
+    }
 }
 
 }  // namespace
@@ -98,6 +112,7 @@ void read_check(CaseBuilder& b, const Value& v) {
             else
                 v["regression_threshold"].fail("regression_threshold is a relative change in (0, 10] (0.05 is 5%)");
         }
+    read_log_capacity(v, c);
 }
 
 namespace {

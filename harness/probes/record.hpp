@@ -2,7 +2,13 @@
 // Read back by the Vulkan stage, judged by the comparator. No Vulkan, no JSON.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <span>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace asb::probes {
@@ -70,8 +76,12 @@ struct BuiltinsRecord {
     StageBuiltins stage[stage_count];
 };
 
-// Invocation log: every any-hit and intersection invocation of a ray, in order, up to capacity.
-inline constexpr uint32_t log_capacity = 16;
+// Invocation log: every any-hit and intersection invocation of a ray, in order, up to its
+// capacity (check.any_hit_log_capacity). On the device (shaders/record.glsl) the buffer holds a
+// header of 4 words, word 0 the capacity, then per ray 4 words (the count, 3 unused) and
+// `capacity` entries; read back, each ray's log keeps its count and the entries that fitted.
+inline constexpr uint32_t default_log_capacity = 16;
+inline constexpr uint32_t max_log_capacity = 1024;
 inline constexpr uint32_t log_kind_any_hit = 1;
 inline constexpr uint32_t log_kind_intersection = 2;
 struct LogEntry {
@@ -80,18 +90,54 @@ struct LogEntry {
     uint32_t primitive_id;
     float t;  // any-hit: gl_HitTEXT; intersection: the t it reported (or -1 when it reported none)
 };
+static_assert(sizeof(LogEntry) == 16);
 struct InvocationLog {
-    uint32_t count;  // may exceed log_capacity; entries past it are lost
-    uint32_t pad[3];
-    LogEntry entries[log_capacity];
+    uint32_t count = 0;             // invocations of the ray; above the capacity the log overflowed
+    std::vector<LogEntry> entries;  // the first min(count, capacity), in order
+
+    // One more invocation, kept while the log has room (what the probe's appendLog does).
+    void append(const LogEntry& e, uint32_t capacity) {
+        if (entries.size() < capacity) entries.push_back(e);
+        ++count;
+    }
+    // The entries that `keep` accepts, count reduced by those dropped (a device that did not make them).
+    template <typename Keep>
+    uint32_t keep_only(Keep keep) {
+        const size_t before = entries.size();
+        std::erase_if(entries, [&](const LogEntry& e) { return !keep(e); });
+        const auto dropped = static_cast<uint32_t>(before - entries.size());
+        count -= dropped;
+        return dropped;
+    }
 };
-static_assert(sizeof(InvocationLog) == 16 + 16 * log_capacity);
+inline constexpr size_t log_header_bytes = 16;
+inline constexpr size_t log_ray_bytes(uint32_t capacity) { return 16 + sizeof(LogEntry) * size_t{capacity}; }
+inline constexpr size_t log_buffer_bytes(size_t rays, uint32_t capacity) {
+    return log_header_bytes + rays * log_ray_bytes(capacity);
+}
+
+// The logs of `rays` rays from the bytes of the device's log buffer (log_buffer_bytes long).
+inline std::vector<InvocationLog> read_logs(std::span<const std::byte> bytes, size_t rays, uint32_t capacity) {
+    if (bytes.size() < log_buffer_bytes(rays, capacity))
+        throw std::runtime_error("invocation log buffer of " + std::to_string(bytes.size()) + " bytes, " +
+                                 std::to_string(log_buffer_bytes(rays, capacity)) + " expected");
+    std::vector<InvocationLog> logs(rays);
+    for (size_t r = 0; r < rays; ++r) {
+        const std::byte* at = bytes.data() + log_header_bytes + r * log_ray_bytes(capacity);
+        InvocationLog& log = logs[r];
+        std::memcpy(&log.count, at, sizeof log.count);
+        log.entries.resize(std::min(log.count, capacity));
+        if (!log.entries.empty()) std::memcpy(log.entries.data(), at + 16, log.entries.size() * sizeof(LogEntry));
+    }
+    return logs;
+}
 
 // Everything one trace of one batch produced. Vectors are empty for probe sets not run.
 struct BatchRecords {
     std::vector<HitRecord> hits;
     std::vector<BuiltinsRecord> builtins;
     std::vector<InvocationLog> logs;
+    uint32_t log_capacity = default_log_capacity;  // of each ray's log, when logs were recorded
 };
 
 }  // namespace asb::probes

@@ -19,6 +19,7 @@ ProbeNeeds probe_needs(const model::Case& c, bool scene_has_aabbs, bool device_h
     };
     n.builtins = wants(model::ProbeSet::builtins);
     n.log = wants(model::ProbeSet::any_hit_log);
+    if (c.check.any_hit_log_capacity) n.log_capacity = *c.check.any_hit_log_capacity;
     n.cull_mask = n.builtins && device_has_maintenance1;
     for (const auto& b : c.ray_batches)
         if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))

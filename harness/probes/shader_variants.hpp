@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/case_model.hpp"
+#include "probes/record.hpp"
 
 namespace asb::probes {
 
@@ -18,6 +19,7 @@ struct ProbeNeeds {
     bool primitive_culling = false;  // some batch uses SkipTriangles / SkipAABBs ray flags
     bool any_hit = false;            // some hit group has an any-hit shader
     bool intersection = false;       // the scene has AABBs and some hit group has an intersection shader
+    uint32_t log_capacity = default_log_capacity;  // entries of each ray's log (check.any_hit_log_capacity)
 };
 
 struct ShaderSet {

@@ -160,7 +160,7 @@ void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
         bindings_.push_back({3, &builtins_});
     }
     if (needs_.log) {
-        logs_ = vk::Buffer(device_, n * sizeof(InvocationLog), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+        logs_ = vk::Buffer(device_, log_buffer_bytes(n, needs_.log_capacity), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
         bindings_.push_back({4, &logs_});
     }
     if (aabb_table) bindings_.push_back({5, aabb_table});
@@ -179,8 +179,13 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
     // invocation logs always, so that every repetition does the same work), then a barrier that
     // orders the trace after the clears and after the structure builds.
     command.prepare = [this, stage, clear_records](VkCommandBuffer cmd) {
-        for (const vk::Buffer* b : {&hits_, &builtins_, &logs_})
-            if (*b && (clear_records || b == &logs_)) device_.fn().vkCmdFillBuffer(cmd, b->handle(), 0, VK_WHOLE_SIZE, 0);
+        for (const vk::Buffer* b : {&hits_, &builtins_})
+            if (*b && clear_records) device_.fn().vkCmdFillBuffer(cmd, b->handle(), 0, VK_WHOLE_SIZE, 0);
+        // The logs' header holds their capacity, the rest is cleared: two fills of disjoint ranges.
+        if (logs_) {
+            device_.fn().vkCmdFillBuffer(cmd, logs_.handle(), 0, log_header_bytes, needs_.log_capacity);
+            device_.fn().vkCmdFillBuffer(cmd, logs_.handle(), log_header_bytes, VK_WHOLE_SIZE, 0);
+        }
         vk::barrier(device_, cmd,
                     VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR,
                     VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR, stage,
@@ -305,7 +310,10 @@ BatchRecords BatchTracer::read_back() {
     };
     copy_into(out.hits, hits_);
     if (builtins_) copy_into(out.builtins, builtins_);
-    if (logs_) copy_into(out.logs, logs_);
+    if (logs_) {
+        out.log_capacity = needs_.log_capacity;
+        out.logs = read_logs(vk::download(device_, commands_, logs_), n, needs_.log_capacity);
+    }
     return out;
 }
 

@@ -17,7 +17,8 @@ bool wants(const model::Case& c, model::ProbeSet set) {
 uint64_t record_bytes_per_ray(const model::Case& c) {
     uint64_t bytes = sizeof(probes::HitRecord);
     if (wants(c, model::ProbeSet::builtins)) bytes += sizeof(probes::BuiltinsRecord);
-    if (wants(c, model::ProbeSet::any_hit_log)) bytes += sizeof(probes::InvocationLog);
+    if (wants(c, model::ProbeSet::any_hit_log))
+        bytes += probes::log_ray_bytes(c.check.any_hit_log_capacity.value_or(probes::default_log_capacity));
     return bytes;
 }
 

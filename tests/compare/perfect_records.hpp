@@ -114,10 +114,8 @@ inline probes::BatchRecords perfect_records(const reference::ExpectedBatch& e, c
         auto log_entry = [&](uint32_t kind, const reference::Candidate& c, float t) {
             if (!logs) return;
             auto& log = rec.logs[er.ray];
-            if (log.count < probes::log_capacity)
-                log.entries[log.count] =
-                    probes::LogEntry{kind << 24 | c.geometry_index, c.instance_id, c.primitive_id, t};
-            ++log.count;
+            log.append(probes::LogEntry{kind << 24 | c.geometry_index, c.instance_id, c.primitive_id, t},
+                       rec.log_capacity);
         };
         for (uint32_t k = 0; k < er.candidate_count; ++k) {
             const auto& c = e.candidates[er.first_candidate + k];

@@ -60,7 +60,7 @@ TEST(Candidates, DroppingAnyOneCandidateFromTheDeviceRecordIsCaught) {
         for (uint32_t drop = 0; drop < log.count; ++drop) {
             auto mutated = clean;
             auto& m = mutated.logs[ray];
-            for (uint32_t i = drop; i + 1 < m.count; ++i) m.entries[i] = m.entries[i + 1];
+            m.entries.erase(m.entries.begin() + drop);
             --m.count;
             const bool any_hit = log.entries[drop].kind_and_geometry >> 24 == probes::log_kind_any_hit;
             const auto v = compare::compare_batch(f.expected, f.batch, mutated, {});
@@ -73,7 +73,7 @@ TEST(Candidates, DroppingAnyOneCandidateFromTheDeviceRecordIsCaught) {
 TEST(Candidates, TheOrderOfCandidatesIsFree) {
     const auto f = candidate_fixture();
     auto reversed = perfect_records(f.expected, f.batch, false, true);
-    for (auto& log : reversed.logs) std::reverse(log.entries, log.entries + log.count);
+    for (auto& log : reversed.logs) std::reverse(log.entries.begin(), log.entries.end());
     EXPECT_EQ(compare::compare_batch(f.expected, f.batch, reversed, {}).failures, 0u);
 }
 

@@ -247,12 +247,12 @@ TEST(Compare, BuiltinAndLogMutationsAreCaught) {
         {"R4 intersection MUST NOT",
          [&](auto& r) {
              auto& log = r.logs[hit_ray];
-             log.entries[log.count++] = probes::LogEntry{probes::log_kind_intersection << 24, 0, 1, -1.0f};
+             log.append(probes::LogEntry{probes::log_kind_intersection << 24, 0, 1, -1.0f}, r.log_capacity);
          }},
         {"R5.4 any-hit MUST NOT",
          [&](auto& r) {
              auto& log = r.logs[hit_ray];
-             log.entries[log.count++] = probes::LogEntry{probes::log_kind_any_hit << 24, 0, 3, 10.0f};
+             log.append(probes::LogEntry{probes::log_kind_any_hit << 24, 0, 3, 10.0f}, r.log_capacity);
          }},
     };
     for (const auto& c : cases) {
@@ -264,27 +264,15 @@ TEST(Compare, BuiltinAndLogMutationsAreCaught) {
     // The intersection MUST set: drop every logged intersection of the AABB rays.
     auto rec = clean;
     uint32_t dropped = 0;
-    for (auto& log : rec.logs) {
-        uint32_t kept = 0;
-        for (uint32_t i = 0; i < log.count; ++i)
-            if (log.entries[i].kind_and_geometry >> 24 != probes::log_kind_intersection)
-                log.entries[kept++] = log.entries[i];
-        dropped += log.count - kept;
-        log.count = kept;
-    }
+    for (auto& log : rec.logs)
+        dropped += log.keep_only([](const probes::LogEntry& e) { return e.kind_and_geometry >> 24 != probes::log_kind_intersection; });
     ASSERT_GT(dropped, 0u);
     EXPECT_GT(judge(f, rec).failures_by_rule["R4 intersection MUST"], 0u);
     // Any-hit MUST: the sphere group ignores even primitives; drop the logged any-hits.
     rec = clean;
     dropped = 0;
-    for (auto& log : rec.logs) {
-        uint32_t kept = 0;
-        for (uint32_t i = 0; i < log.count; ++i)
-            if (log.entries[i].kind_and_geometry >> 24 != probes::log_kind_any_hit)
-                log.entries[kept++] = log.entries[i];
-        dropped += log.count - kept;
-        log.count = kept;
-    }
+    for (auto& log : rec.logs)
+        dropped += log.keep_only([](const probes::LogEntry& e) { return e.kind_and_geometry >> 24 != probes::log_kind_any_hit; });
     ASSERT_GT(dropped, 0u);
     EXPECT_GT(judge(f, rec).failures_by_rule["R5.4 any-hit MUST"], 0u);
 }
@@ -387,9 +375,8 @@ TEST(Compare, WatertightnessIsAWarningUnlessStrict) {
     auto twice = perfect_records(e, b);
     auto& log = twice.logs[0];
     log = probes::InvocationLog{};
-    log.entries[0] = probes::LogEntry{probes::log_kind_any_hit << 24, 0, 0, 1.0f};
-    log.entries[1] = probes::LogEntry{probes::log_kind_any_hit << 24, 0, 1, 1.0f};
-    log.count = 2;
+    log.append(probes::LogEntry{probes::log_kind_any_hit << 24, 0, 0, 1.0f}, twice.log_capacity);
+    log.append(probes::LogEntry{probes::log_kind_any_hit << 24, 0, 1, 1.0f}, twice.log_capacity);
     twice.hits[0].any_hit_invocations = 2;
     auto w = compare::compare_batch(e, b, twice, {});
     EXPECT_EQ(w.watertight_violations, 1u) << summary(w);
@@ -543,7 +530,7 @@ std::vector<ToleranceField> toleranced_fields() {
         {"any_hit", "log_t",
          [](const Fixture& f, probes::BatchRecords& r, const reference::ExpectedRay& er) {
              auto& log = r.logs[er.ray];
-             for (uint32_t i = 0; i < std::min(log.count, probes::log_capacity); ++i) {
+             for (uint32_t i = 0; i < log.entries.size(); ++i) {
                  auto& e = log.entries[i];
                  if (e.kind_and_geometry >> 24 != probes::log_kind_any_hit) continue;
                  const auto* c = sole_candidate(f, er, e.instance_id, e.kind_and_geometry & 0xFFFFFF, e.primitive_id);

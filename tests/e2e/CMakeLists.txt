@@ -11,7 +11,8 @@ foreach(name IN ITEMS devices smoke_passes smoke_corrupted_fails bad_case_is_rej
                      compare_throttled_b_is_slower reference_cache_corruption_is_caught
                      oversized_case_is_skipped_with_its_estimate benchmark_smoke
                      unsupported_builds_are_skipped measure_mesh_table measure_bad_input
-                     bare_case_name_missing_mesh binary_batch_validates binary_batch_runs)
+                     bare_case_name_missing_mesh binary_batch_validates binary_batch_runs
+                     any_hit_log_overflow_is_a_failure)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
   set(labels e2e)

@@ -90,6 +90,35 @@ check(r["device"]["driver_name"] == "llvmpipe", r["device"])
 check(any(b["operation"] == "build" for b in r["cases"][0]["builds"]), "no build records")
 EOF_PY
     ;;
+  any_hit_log_overflow_is_a_failure)
+    # 20 any-hits on one ray (tests/e2e/cases/any_hit_log_layers.json): at a capacity of 32 the log
+    # holds them and the case passes; at 8, and at the default 16, it overflows, and the case fails
+    # naming the ray and the capacity instead of passing on the entries that fitted.
+    layers="$src/tests/e2e/cases/any_hit_log_layers.json"
+    run run "$layers" --no-baseline --reports "$work/r32" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "20 invocations in a log of 32 must pass, got $rc: $out"
+    sed 's/"any_hit_log_capacity": 32/"any_hit_log_capacity": 8/' "$layers" >"$work/cap8.json"
+    sed 's/, "any_hit_log_capacity": 32//' "$layers" >"$work/default.json"
+    for capacity in 8 16; do
+      file="$work/cap$capacity.json"
+      [ "$capacity" -eq 16 ] && file="$work/default.json"
+      run run "$file" --no-baseline --reports "$work/r$capacity" --cache-dir "$work/c"
+      [ "$rc" -eq 1 ] || fail "an overflowing log (capacity $capacity) must fail the case (exit 1), got $rc: $out"
+      pycheck "$work/r$capacity/latest/results.json" "$capacity" <<'EOF_PY' || fail "capacity $capacity: not a log overflow failure naming ray 0"
+import json
+case = json.load(open(sys.argv[1]))["cases"][0]
+capacity = sys.argv[2]
+check(case["verdict"] == "failed", case["verdict"], case["reason"])
+check("any-hit log capacity" in case["reason"], case["reason"])
+batch = case["batches"][0]
+check(batch["failures_by_rule"] == {"any-hit log capacity": 1}, batch["failures_by_rule"])
+m = batch["first_mismatches"][0]
+check(m["ray"] == 0 and m["rule"] == "any-hit log capacity", m)
+check(m["expected"].startswith("at most " + capacity + " "), m["expected"])
+check(m["observed"] == "20 invocations, " + capacity + " logged", m["observed"])
+EOF_PY
+    done
+    ;;
   smoke_corrupted_fails)
     # The shipped binary has no such hook: the test binary's environment hook shifts instance 0.
     out=$(ASBENCH_TEST_CORRUPT_INSTANCE=1 "$ASBENCH_TESTING" run "$src/cases/quick/smoke.json" --tier all \

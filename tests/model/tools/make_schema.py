@@ -198,6 +198,8 @@ defs={
  "check":obj({"probes":enum_list(["hit","builtins","any_hit_log"]),"apis":enum_list(["pipeline","ray_query","ray_query@fragment","ray_query@vertex","ray_query@raygen","ray_query@closest_hit"]),
    "timed":enum_list(["blas_build","tlas_build","compaction","update","trace","serialization","reference","copy"]),
    "reference_sample":{"type":"integer","minimum":1,"maximum":4294967295},"tolerances":ref("tolerances"),
+   "any_hit_log_capacity":{"type":"integer","minimum":1,"maximum":1024,
+     "description":"entries of each ray's any_hit_log (default 16); a ray with more invocations fails as a log overflow"},
    "isolated_timings":{"type":"boolean","description":"beside each steady-state timing, the figure of one operation after the device idled"},
    "regression_threshold":{"type":"number","exclusiveMinimum":0,"maximum":10,
      "description":"relative change of a timing that counts as a regression, replacing the device class's"}}),
@@ -284,6 +286,8 @@ rules=[
  ("hit_group",{"if":{"required":["any_hit_action"]},"then":{"required":["any_hit"],"properties":{"any_hit":{"const":True}}}}),
  ("check/properties/probes",{"minItems":1}),
  ("check/properties/apis",{"minItems":1}),
+ ("check",{"if":{"required":["any_hit_log_capacity"]},
+           "then":{"required":["probes"],"properties":{"probes":{"contains":{"const":"any_hit_log"}}}}}),
 ]
 for path, extra in rules:
     target=defs
