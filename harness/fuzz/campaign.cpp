@@ -14,10 +14,20 @@ double since(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// A wrong committed outcome (R5.5): the device missed, or committed a primitive (or a hit) the
+// reference does not accept. A build that makes its triangles from the wrong vertices (lavapipe's
+// firstVertex applied twice) shows any of these, depending only on where the wrong triangles land
+// beside the ray, so for a known bug they are one symptom; the features keep bugs apart.
+bool wrong_committed_outcome(const Symptom& s) {
+    return (s.rule == "R5.5 miss" && s.stage == "record" && s.field == "outcome") ||
+           (s.rule == "R5.5 closest hit" && s.field == "primitive");
+}
+
 bool same_bug_symptom(const Symptom& a, const Symptom& b) {
     // The API is left out: a known case traced through both APIs shows the bug in both.
-    return a.verdict == b.verdict && a.rule == b.rule && a.stage == b.stage && a.field == b.field &&
-           a.outcome == b.outcome;
+    if (a.verdict != b.verdict) return false;
+    if (wrong_committed_outcome(a) && wrong_committed_outcome(b)) return true;
+    return a.rule == b.rule && a.stage == b.stage && a.field == b.field && a.outcome == b.outcome;
 }
 
 // The failing rays of a result that show the symptom, as the shrinker's hint.

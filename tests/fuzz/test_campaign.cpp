@@ -95,6 +95,32 @@ TEST(FuzzCampaign, KnownBugIsRecognized) {
     }
 }
 
+// A build from the wrong vertices misses, hits another primitive or hits where nothing may be hit,
+// as the wrong triangles happen to lie (docs/fuzzing.md, seeds 2003, 2005, 2023): for a known bug
+// these are one symptom, while the features still keep other bugs apart.
+TEST(FuzzCampaign, WrongCommittedOutcomesAreOneKnownSymptom) {
+    fuzz::Symptom missed{"failed", "R5.5 miss", "record", "outcome", "miss", "pipeline"};
+    fuzz::KnownFailure k{"api.range_first_vertex", "double shift", {missed}, {"first_vertex", "indexed", "primitive_count"}};
+    fuzz::Signature other_primitive{{"failed", "R5.5 closest hit", "closest_hit", "primitive", "value", "pipeline"},
+                                    {"api:pipeline", "first_vertex", "primitive_count"}};
+    fuzz::Signature hit_instead{{"failed", "R5.5 closest hit", "closest_hit", "primitive", "hit", "ray_query"},
+                                {"first_vertex", "indexed"}};
+    EXPECT_EQ(fuzz::match_known(other_primitive, {k}), "api.range_first_vertex");
+    EXPECT_EQ(fuzz::match_known(hit_instead, {k}), "api.range_first_vertex");
+    // A feature the known case lacks: another bug with the same symptom.
+    auto snorm = other_primitive;
+    snorm.features.insert("vertex_format:r16g16_snorm");
+    EXPECT_FALSE(fuzz::match_known(snorm, {k}));
+    // Another symptom than a wrong committed outcome is not folded in.
+    fuzz::Signature t_only{{"failed", "R1.2 hit t", "closest_hit", "t", "value", "pipeline"}, {"first_vertex"}};
+    EXPECT_FALSE(fuzz::match_known(t_only, {k}));
+    fuzz::Signature miss_shader{{"failed", "R5.5 miss", "miss", "invocations", "value", "pipeline"}, {"first_vertex"}};
+    EXPECT_FALSE(fuzz::match_known(miss_shader, {k}));
+    // And a crash is not a wrong outcome.
+    fuzz::Signature crashed{{"crashed", "R5.5 miss", "record", "outcome", "miss", "pipeline"}, {"first_vertex"}};
+    EXPECT_FALSE(fuzz::match_known(crashed, {k}));
+}
+
 TEST(FuzzCampaign, TimeBudgetStopsIt) {
     auto o = options();
     o.max_cases = 0;
