@@ -439,7 +439,13 @@ model::Case generate_case(uint64_t seed, const GenerateOptions& o) {
     add_sbt(c, k, blas_is_aabbs);
 
     if (c.chance(0.3)) k.check.probes.push_back(model::ProbeSet::builtins);
-    if (c.chance(0.2)) k.check.probes.push_back(model::ProbeSet::any_hit_log);
+    if (c.chance(0.2)) {
+        k.check.probes.push_back(model::ProbeSet::any_hit_log);
+        // Room for every primitive of every instance reached four times (an intersection, a
+        // sphere's two reports and a duplicate any-hit), so that no generated log overflows.
+        const uint64_t room = 4ull * o.max_geometries * o.max_primitives * o.max_instances;
+        k.check.any_hit_log_capacity = static_cast<uint32_t>(std::clamp<uint64_t>(room, 16, 1024));
+    }
     if (c.chance(o.ray_query_weight)) k.check.apis.push_back(model::Api::ray_query);
     return k;
 }

@@ -308,6 +308,7 @@ void flag_candidates(Candidates& out) {
     if (base.check.probes.size() > 1)
         out.add([](Case& c) {
             c.check.probes = {model::ProbeSet::hit};
+            c.check.any_hit_log_capacity.reset();  // a log's capacity needs the log
             return true;
         });
     if (base.check.apis.size() > 1)
