@@ -535,6 +535,7 @@ std::string case_to_json_text(const Case& c) {
     if (!c.check.query_readback.empty())
         write_enum_list(w, "query_readback", structure_query_names, c.check.query_readback);
     if (c.check.reference_sample) w.member_u("reference_sample", *c.check.reference_sample);
+    if (c.check.any_hit_log_capacity) w.member_u("any_hit_log_capacity", *c.check.any_hit_log_capacity);
     if (c.check.isolated_timings) {
         w.key("isolated_timings");
         w.boolean(true);

@@ -108,7 +108,8 @@ FetchWords fetch_words(const std::string& name) {
     EXPECT_GT(w.size(), 5u) << name;
     if (w.size() <= 5) return f;
     EXPECT_EQ(w[0], 0x07230203u) << name;
-    for (size_t i = 5; i < w.size();) {
+    size_t i = 5;
+    while (i < w.size()) {
         const uint32_t count = w[i] >> 16, op = w[i] & 0xFFFF;
         if (count == 0 || i + count > w.size()) {
             ADD_FAILURE() << name << ": malformed instruction at word " << i;
