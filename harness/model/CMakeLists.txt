@@ -8,6 +8,7 @@ add_library(asb_model STATIC
   load_geometry.cpp
   load_structures.cpp
   load_rays.cpp
+  load_ray_arguments.cpp
   load_launch.cpp
   load_expect.cpp
   load_reports.cpp

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "model/launch.hpp"
+#include "model/ray_arguments.hpp"
 #include "model/expectation.hpp"
 #include "model/precision.hpp"
 
@@ -331,6 +332,8 @@ struct RayBatch {
     uint32_t sbt_stride = 1;
     uint32_t miss_index = 0;
     uint32_t pipeline_flags = 0;  // pipeline_flag bits of the pipeline this batch is traced with
+    PerRayArguments per_ray;      // model/ray_arguments.hpp
+    bool raw_arguments = false;   // values above their widths pass to the device unmasked
     Launch launch;                // model/launch.hpp
     BatchExpectations expect;     // stated expectations (model/expectation.hpp)
 

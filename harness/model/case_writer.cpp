@@ -149,12 +149,16 @@ class Writer {
     bool pending_key_ = false;
 };
 
-void write_name_list(Writer& w, std::string_view key, std::span<const NamedValue> table, uint32_t bits) {
-    w.key(key);
+void write_names(Writer& w, std::span<const NamedValue> table, uint32_t bits) {
     w.begin_array(true);
     for (const auto& entry : table)
         if (bits & entry.value) w.string(entry.name);
     w.end_array();
+}
+
+void write_name_list(Writer& w, std::string_view key, std::span<const NamedValue> table, uint32_t bits) {
+    w.key(key);
+    write_names(w, table, bits);
 }
 
 template <class Enum>
@@ -164,6 +168,29 @@ void write_enum_list(Writer& w, std::string_view key, std::span<const NamedValue
     w.begin_array(true);
     for (auto v : values) w.string(name_of(table, static_cast<uint32_t>(v)));
     w.end_array();
+}
+
+void write_per_ray(Writer& w, const PerRayArguments& p) {
+    w.key("per_ray");
+    w.begin_object();
+    if (!p.flags.empty()) {
+        w.key("flags");
+        w.begin_array(false);
+        for (const uint32_t bits : p.flags) write_names(w, ray_flag_names, bits);
+        w.end_array();
+    }
+    const std::pair<std::string_view, const std::vector<uint32_t>*> lists[] = {
+        {"cull_mask", &p.cull_mask}, {"sbt_offset", &p.sbt_offset}, {"sbt_stride", &p.sbt_stride},
+        {"miss_index", &p.miss_index}};
+    for (const auto& [key, list] : lists) {
+        if (list->empty()) continue;
+        w.key(key);
+        w.begin_array(true);
+        for (const uint32_t v : *list) w.unsigned_number(v);
+        w.end_array();
+    }
+    if (p.seed) w.member_u("seed", *p.seed);
+    w.end_object();
 }
 
 void write_vec3(Writer& w, const Vec3& v) {
@@ -465,6 +492,8 @@ void write_ray_batch(Writer& w, const RayBatch& b) {
     w.member_u("sbt_offset", b.sbt_offset);
     w.member_u("sbt_stride", b.sbt_stride);
     w.member_u("miss_index", b.miss_index);
+    if (b.raw_arguments) w.member("raw_arguments", true);
+    if (!b.per_ray.empty()) write_per_ray(w, b.per_ray);
     write_name_list(w, "pipeline_flags", pipeline_flag_names, b.pipeline_flags);
     if (b.launch != Launch{}) {
         w.key("launch");

@@ -112,6 +112,17 @@ void read_instance(CaseBuilder& b, const Source& s, const Value& v);
 // The TLAS members besides "instances" (the case file's TLAS only).
 void read_tlas_rest(CaseBuilder& b, const Source& s, const Value& v);
 void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v);
+// The batch's flags' combinations, cull_mask, sbt_offset, sbt_stride, miss_index,
+// "raw_arguments" and "per_ray" (load_ray_arguments.cpp); after its pipeline_flags.
+void read_trace_arguments(const Value& v, Origin& origin, RayBatch& batch);
+// The batch's miss indices and SBT record offset / stride pairs its rays may trace with, masked
+// to their widths, each with the pointer (under the batch) of the value that chose it.
+struct TraceChoice {
+    uint32_t value = 0;
+    std::string pointer;
+};
+std::vector<TraceChoice> miss_index_choices(const RayBatch& batch);
+std::vector<std::pair<TraceChoice, TraceChoice>> sbt_choices(const RayBatch& batch);
 // The batch's "launch" (load_launch.cpp); read after its rays.
 void read_launch(const Value& v, Origin& origin, RayBatch& batch);
 void read_sbt(CaseBuilder& b, const Value& v);

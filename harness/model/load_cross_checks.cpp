@@ -163,10 +163,14 @@ void check_ray_batches(const CaseBuilder& b, const Names& names) {
     }
     for (std::size_t bi = 0; bi < c.ray_batches.size(); ++bi) {
         const RayBatch& batch = c.ray_batches[bi];
-        if (batch.miss_index >= c.sbt.miss_shaders)
-            b.batch_origins[bi].fail("/miss_index",
-                                     "miss_index " + std::to_string(batch.miss_index) + " is beyond the " +
-                                         std::to_string(c.sbt.miss_shaders) + " miss shader(s) of the sbt");
+        for (const TraceChoice& miss : miss_index_choices(batch)) {
+            if (miss.value < c.sbt.miss_shaders) continue;
+            b.batch_origins[bi].fail(miss.pointer, "miss_index " + std::to_string(miss.value) +
+                                                       (batch.raw_arguments ? " (its low 16 bits)" : "") +
+                                                       " is beyond the " + std::to_string(c.sbt.miss_shaders) +
+                                                       " miss shader(s) of the sbt");
+            break;
+        }
         // A launch is a pipeline's: ray queries are dispatched one invocation a ray.
         const bool pipeline_only = c.check.apis.size() == 1 && c.check.apis[0] == Api::pipeline;
         if (batch.launch != Launch{} && !pipeline_only)
@@ -184,16 +188,26 @@ void check_instance_hit_groups(const CaseBuilder& b, std::size_t i, std::size_t 
     const Blas& blas = c.blases[blas_index];
     const std::size_t group_count = c.sbt.hit_groups.size();
     const Origin& o = b.instance_origins[i];
-    for (const RayBatch& batch : c.ray_batches) {
+    for (std::size_t bi = 0; bi < c.ray_batches.size(); ++bi) {
+        const RayBatch& batch = c.ray_batches[bi];
+        // With per-ray or raw arguments, the value that chose the pair is named (masked, R5.6).
+        const bool name_value = batch.raw_arguments || !batch.per_ray.empty();
+        for (const auto& [offset, stride] : sbt_choices(batch))
         for (std::size_t g = 0; g < blas.geometries.size(); ++g) {
-            const uint64_t index = uint64_t{instance.sbt_offset} + g * batch.sbt_stride + batch.sbt_offset;
+            const uint64_t index = uint64_t{instance.sbt_offset} + g * stride.value + offset.value;
             const std::string context = "instance " + std::to_string(i) + " (BLAS " + quote_text(blas.name) +
                                         ") traced by ray batch " + quote_text(batch.name) + " (sbt_offset " +
-                                        std::to_string(batch.sbt_offset) + ", sbt_stride " +
-                                        std::to_string(batch.sbt_stride) + "): geometry " + std::to_string(g);
+                                        std::to_string(offset.value) + ", sbt_stride " +
+                                        std::to_string(stride.value) + (batch.raw_arguments ? ", masked" : "") +
+                                        "): geometry " + std::to_string(g);
             if (index >= group_count) {
-                o.fail("", context + " reaches hit group " + std::to_string(index) + ", but the sbt has " +
-                               std::to_string(group_count) + " hit group(s)");
+                const std::string message = context + " reaches hit group " + std::to_string(index) +
+                                            ", but the sbt has " + std::to_string(group_count) + " hit group(s)";
+                if (name_value)
+                    b.batch_origins[bi].fail(offset.pointer, message + " (with the sbt_stride at " +
+                                                                 b.batch_origins[bi].pointer + stride.pointer + ")");
+                else
+                    o.fail("", message);
                 return;
             }
             const HitGroup& group = c.sbt.hit_groups[index];

@@ -46,7 +46,8 @@ constexpr std::string_view instance_change_keys[] = {"instance", "transform", "c
 constexpr std::string_view ray_batch_keys[] = {"name",       "rays",       "generator",      "tmin",
                                                "tmax",       "flags",      "cull_mask",      "sbt_offset",
                                                "sbt_stride", "miss_index", "pipeline_flags", "launch",
-                                               "expect"};
+                                               "expect",     "per_ray",    "raw_arguments"};
+constexpr std::string_view per_ray_keys[] = {"flags", "cull_mask", "sbt_offset", "sbt_stride", "miss_index", "seed"};
 constexpr std::string_view launch_keys[] = {"command", "size", "acceleration_structure"};
 constexpr std::string_view ray_keys[] = {"origin", "direction", "tmin", "tmax", "expect"};
 constexpr std::string_view expectation_keys[] = {"outcome",   "t",         "t_tolerance",   "instance",
@@ -83,6 +84,7 @@ constexpr ObjectKeys key_table[] = {
     {"frame", frame_keys},
     {"instance_change", instance_change_keys},
     {"ray_batch", ray_batch_keys},
+    {"per_ray", per_ray_keys},
     {"launch", launch_keys},
     {"ray", ray_keys},
     {"expectation", expectation_keys},

@@ -4,42 +4,12 @@
 #include "io/text_format.hpp"
 #include "model/load_context.hpp"
 #include "model/load_tables.hpp"
-#include "model/spec_widths.hpp"
 
 namespace asb::model::load {
 
 namespace {
 
 using io::format_number;
-
-void check_ray_flags(const Origin& o, const RayBatch& b) {
-    const auto count = [&](std::initializer_list<uint32_t> bits) {
-        int n = 0;
-        for (auto bit : bits) n += (b.flags & bit) ? 1 : 0;
-        return n;
-    };
-    using namespace ray_flag;
-    if (count({opaque, no_opaque, cull_opaque, cull_no_opaque}) > 1)
-        o.fail("/flags",
-               "at most one of the ray flags opaque, no_opaque, cull_opaque and cull_no_opaque may be set "
-               "(VUID-RuntimeSpirv-OpTraceRayKHR-06893)");
-    if ((b.flags & skip_triangles) && (b.flags & skip_aabbs))
-        o.fail("/flags",
-               "the ray flags skip_triangles and skip_aabbs must not be used together "
-               "(VUID-RuntimeSpirv-OpTraceRayKHR-06552)");
-    if (count({skip_triangles, cull_back_facing_triangles, cull_front_facing_triangles}) > 1)
-        o.fail("/flags",
-               "at most one of the ray flags skip_triangles, cull_back_facing_triangles and "
-               "cull_front_facing_triangles may be set (VUID-RuntimeSpirv-OpTraceRayKHR-06892)");
-    if ((b.flags & skip_triangles) && (b.pipeline_flags & pipeline_flag::skip_aabbs))
-        o.fail("/pipeline_flags",
-               "the ray flag skip_triangles must not be used with the pipeline flag skip_aabbs "
-               "(VUID-RuntimeSpirv-OpTraceRayKHR-06553)");
-    if ((b.flags & skip_aabbs) && (b.pipeline_flags & pipeline_flag::skip_triangles))
-        o.fail("/pipeline_flags",
-               "the ray flag skip_aabbs must not be used with the pipeline flag skip_triangles "
-               "(VUID-RuntimeSpirv-OpTraceRayKHR-06554)");
-}
 
 // Finite origin and direction, a non-zero direction, 0 <= tmin <= tmax.
 bool check_ray(const Value& v, const Ray& ray) {
@@ -167,21 +137,6 @@ void read_batch_rays(const Source& s, const Value& v, Origin& origin, RayBatch& 
                                format_number(*batch_tmax));
 }
 
-// cull_mask, sbt_offset, sbt_stride and miss_index: the other arguments of traceRayEXT.
-void read_trace_arguments(const Value& v, RayBatch& batch) {
-    if (v.has("cull_mask"))
-        if (auto x = v["cull_mask"].u32("cull_mask", 0, cull_mask_mask, "8 bits")) batch.cull_mask = *x;
-    if (v.has("sbt_offset"))
-        if (auto x = v["sbt_offset"].u32("sbt_offset", 0, sbt_record_offset_mask, "GLSL uses only its 4 low bits"))
-            batch.sbt_offset = *x;
-    if (v.has("sbt_stride"))
-        if (auto x = v["sbt_stride"].u32("sbt_stride", 0, sbt_record_stride_mask, "GLSL uses only its 4 low bits"))
-            batch.sbt_stride = *x;
-    if (v.has("miss_index"))
-        if (auto x = v["miss_index"].u32("miss_index", 0, miss_index_mask, "GLSL uses only its 16 low bits"))
-            batch.miss_index = *x;
-}
-
 }  // namespace
 
 void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v) {
@@ -200,13 +155,12 @@ void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v) {
     if (v.has("flags")) {
         if (auto bits = v["flags"].flag_bits("ray flag", ray_flag_names)) batch.flags = *bits;
     }
-    read_trace_arguments(v, batch);
     if (v.has("pipeline_flags")) {
         if (auto bits = v["pipeline_flags"].flag_bits("pipeline flag", pipeline_flag_names))
             batch.pipeline_flags = *bits;
     }
+    read_trace_arguments(v, origin, batch);
     if (v.has("launch")) read_launch(v["launch"], origin, batch);
-    check_ray_flags(origin, batch);
     if (v.has("expect")) {
         if (auto e = read_expectation(v["expect"]))
             batch.expect.every_ray = *e;

@@ -260,6 +260,7 @@ bad_case_rules = {
     "expect_exact_any_hit_without_no_duplicate": "stated_expectation", "expect_hit_kind_with_ray_query": "stated_expectation",
     "expect_skip_closest_hit_t": "stated_expectation", "expect_t_outside_interval": "stated_expectation",
     "launch_size_not_ray_count": "launch_size", "launch_with_ray_query": "launch_api",
+    "per_ray_miss_index_masked_beyond": "sbt_reach", "per_ray_sbt_offset_beyond": "sbt_reach",
 }
 bad_dir = os.path.join(model_tests, "bad_cases")
 checked = []
