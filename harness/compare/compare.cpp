@@ -81,9 +81,12 @@ struct Judge {
     BatchVerdict v;
     std::map<std::string, std::vector<double>> ulp_samples;
     uint32_t mismatching_rays = 0;
+    // A batch's own arguments, for an expectation that lists no argument sets.
+    reference::ExpectedArguments batch_arguments;
 
     // Per-ray state.
     const ExpectedRay* ray = nullptr;
+    const reference::ExpectedArguments* args = nullptr;  // the ray's traceRayEXT arguments
     const Candidate* committed_candidate = nullptr;  // the matched committed hit of the hit record
     std::vector<Mismatch> ray_mismatches;
     bool ray_failed = false;
@@ -215,14 +218,14 @@ struct Judge {
         if (inst >= ex.instances.size()) return "R6 InstanceId range";
         const auto& ei = ex.instances[inst];
         if (!ei.active) return "R3 inactive instance";
-        if (!ei.visible) return "R3 instance mask";
+        if (!reference::visible(ei, *args)) return "R3 instance mask";
         if (ei.blas >= 0 && static_cast<size_t>(ei.blas) < ex.blases.size()) {
             const auto& eb = ex.blases[static_cast<size_t>(ei.blas)];
             if (geo >= eb.geometries.size()) return "R6 GeometryIndex range";
             const auto& g = eb.geometries[geo];
             if (prim >= g.primitive_count) return "R6 PrimitiveId range";
             if (std::binary_search(g.inactive.begin(), g.inactive.end(), prim)) return "R3 inactive";
-            if (!g.reachable) return "R5.3 skip triangles/AABBs";
+            if (!reference::reachable(g, *args)) return "R5.3 skip triangles/AABBs";
         }
         if (const Candidate* c = find_candidate(inst, geo, prim, t)) {
             if (c->dropped != reference::DropReason::none) return reference::rule_of(c->dropped);
@@ -271,9 +274,15 @@ struct Judge {
                        r.direction[a]);
         }
         check_bits(stage, "tmin", "R6 RayTmin", b.tmin, r.tmin);
-        check_exact(stage, "incoming_flags", "R6 IncomingRayFlags", b.incoming_flags, batch.flags);
-        if (b.cull_mask != 0)
-            check_exact(stage, "cull_mask", "R6 CullMask", b.cull_mask, batch.cull_mask & model::cull_mask_mask);
+        check_exact(stage, "incoming_flags", "R6 IncomingRayFlags", b.incoming_flags, args->flags);
+        // Where the probes did not read gl_CullMaskEXT (no maintenance1) the field stays 0.
+        if (rec.cull_mask_recorded || b.cull_mask != 0) {
+            check_exact(stage, "cull_mask", "R6 CullMask", b.cull_mask & model::cull_mask_mask,
+                        args->cull_mask & model::cull_mask_mask);
+            if ((b.cull_mask & ~model::cull_mask_mask) != 0)
+                report(stage, "cull_mask", "R6 CullMask upper bits", "upper 24 bits zero (GLSL_EXT_ray_cull_mask)",
+                       hex(b.cull_mask), Severity::warning);
+        }
     }
 
     void check_launch(const std::string& stage, const probes::StageBuiltins& b) {
@@ -317,8 +326,8 @@ struct Judge {
     // Returns the committed t and whether the committed hit terminated the ray.
     std::pair<double, bool> check_hit_record(const scene::Ray& r) {
         const probes::HitRecord& h = rec.hits[ray->ray];
-        const bool skip_chit = batch.flags & model::ray_flag::skip_closest_hit_shader;
-        const bool first_hit = batch.flags & model::ray_flag::terminate_on_first_hit;
+        const bool skip_chit = args->flags & model::ray_flag::skip_closest_hit_shader;
+        const bool first_hit = args->flags & model::ray_flag::terminate_on_first_hit;
         double committed = inf;
         bool terminated = false;
         if (h.outcome == probes::outcome_closest_hit) {
@@ -489,14 +498,14 @@ struct Judge {
 
     void check_intersection_target(const std::string& stage, uint32_t inst, uint32_t geo, uint32_t prim) {
         std::string why;
-        if (inst >= ex.instances.size() || !ex.instances[inst].visible) {
+        if (inst >= ex.instances.size() || !reference::visible(ex.instances[inst], *args)) {
             why = "instance not visible";
         } else {
             const auto& ei = ex.instances[inst];
             const auto& eb = ex.blases.at(static_cast<size_t>(ei.blas));
             if (geo >= eb.geometries.size() || !eb.geometries[geo].is_aabb)
                 why = "not an AABB geometry";
-            else if (!eb.geometries[geo].reachable)
+            else if (!reference::reachable(eb.geometries[geo], *args))
                 why = "AABBs skipped";
             else if (prim >= eb.geometries[geo].primitive_count)
                 why = "primitive out of range";
@@ -638,7 +647,7 @@ struct Judge {
         const model::Expectation e = opt.stated->for_ray(ray->ray);
         if (e.empty()) return;
         ++v.statements_checked;
-        const bool skip_chit = batch.flags & model::ray_flag::skip_closest_hit_shader;
+        const bool skip_chit = args->flags & model::ray_flag::skip_closest_hit_shader;
         const bool reference_failed = ray_failed;
         for (const auto& d : stated_differences(e, rec.hits[ray->ray], skip_chit)) {
             if (reference_failed) {
@@ -663,6 +672,7 @@ struct Judge {
         v.rays = ex.ray_count;
         for (const ExpectedRay& er : ex.rays) {
             ray = &er;
+            args = er.arguments < ex.arguments.size() ? &ex.arguments[er.arguments] : &batch_arguments;
             committed_candidate = nullptr;
             ray_mismatches.clear();
             ray_failed = false;
@@ -706,22 +716,29 @@ struct Judge {
 
 std::string reproduce_string(const scene::RayBatch& batch, uint32_t ray) {
     const scene::Ray& r = batch.rays.at(ray);
+    const scene::RayArguments a = batch.arguments(ray);
     char buf[512];
     std::snprintf(
         buf, sizeof buf,
         "batch=%s ray=%u origin=(%.9g, %.9g, %.9g) direction=(%.9g, %.9g, %.9g) tmin=%.9g tmax=%.9g "
         "flags=0x%x cull_mask=0x%x sbt_offset=%u sbt_stride=%u miss_index=%u pipeline_flags=0x%x",
         batch.name.c_str(), ray, r.origin[0], r.origin[1], r.origin[2], r.direction[0], r.direction[1],
-        r.direction[2], r.tmin, r.tmax, batch.flags, batch.cull_mask, batch.sbt_offset, batch.sbt_stride,
-        batch.miss_index, batch.pipeline_flags);
+        r.direction[2], r.tmin, r.tmax, a.flags, a.cull_mask, a.sbt_offset, a.sbt_stride, a.miss_index,
+        batch.pipeline_flags);
     return buf;
 }
 
 BatchVerdict compare_batch(const reference::ExpectedBatch& expected, const scene::RayBatch& batch,
                            const probes::BatchRecords& records, const CompareOptions& options) {
-    Judge j{expected, batch, records, options, options.strict.value_or(expected.tolerances.strict),
-            {},       {},    0,       nullptr, nullptr,
-            {},       false};
+    Judge j{expected, batch,   records, options, options.strict.value_or(expected.tolerances.strict),
+            {},       {},      0,       {},      nullptr,
+            nullptr,  nullptr, {},      false};
+    const scene::RayArguments a = batch.batch_arguments();
+    j.batch_arguments = {a.flags, a.cull_mask, a.sbt_offset, a.sbt_stride, a.miss_index,
+                         (a.flags & model::ray_flag::skip_triangles) ||
+                             (batch.pipeline_flags & model::pipeline_flag::skip_triangles),
+                         (a.flags & model::ray_flag::skip_aabbs) ||
+                             (batch.pipeline_flags & model::pipeline_flag::skip_aabbs)};
     j.run();
     return std::move(j.v);
 }

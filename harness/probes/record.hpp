@@ -112,6 +112,8 @@ struct BatchRecords {
     std::vector<BuiltinsRecord> builtins;
     std::vector<InvocationLog> logs;
     std::vector<PositionRecord> positions;
+    // The built-ins' cull_mask is gl_CullMaskEXT (the maintenance1 variant ran), not left 0.
+    bool cull_mask_recorded = false;
 };
 
 }  // namespace asb::probes

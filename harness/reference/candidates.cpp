@@ -90,8 +90,8 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
     const scene::Instance& si = raw_instances[inst.index];
     const RefBlas& rb = *inst.blas;
     const auto& sbt = scene->sbt;
-    const scene::RayBatch& batch = *ctx.batch;
-    const uint32_t flags = batch.flags;
+    const scene::RayArguments& args = ctx.args;
+    const uint32_t flags = args.flags;
     const PrimitiveRay& ray = w.ray;
     const uint32_t inst_flags = si.flags & instance_flags_mask;
     const Facing facing = facing_rules(flags, inst_flags);
@@ -105,8 +105,8 @@ void ReferenceScene::Impl::leaf_candidates(const TraceContext& ctx, const Instan
         c.primitive_id = j;
         c.is_aabb = geo.is_aabb;
         c.hit_group = (si.sbt_offset & instance_sbt_offset_mask) +
-                      g * (batch.sbt_stride & sbt_record_stride_mask) +
-                      (batch.sbt_offset & sbt_record_offset_mask);
+                      g * (args.sbt_stride & sbt_record_stride_mask) +
+                      (args.sbt_offset & sbt_record_offset_mask);
         c.no_duplicate_any_hit = (geo.flags & model::geometry_flag::no_duplicate_any_hit) != 0;
         s.opaque = final_opacity(geo.flags, inst_flags, flags);
         s.hg = c.hit_group < sbt.hit_groups.size() ? &sbt.hit_groups[c.hit_group] : nullptr;

@@ -13,6 +13,7 @@ namespace asb::reference {
 using model::cull_mask_mask;
 using model::instance_custom_index_mask;
 using model::instance_flags_mask;
+using model::instance_mask_mask;
 using model::instance_sbt_offset_mask;
 using model::low_bits;
 using model::miss_index_mask;

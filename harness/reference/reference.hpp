@@ -145,6 +145,7 @@ struct Candidate {
 
 struct ExpectedRay {
     uint32_t ray = 0;                // index in the batch
+    uint32_t arguments = 0;          // its traceRayEXT arguments: ExpectedBatch::arguments[arguments]
     uint8_t undefined = 0;           // UNDEF inputs (R1.1) or an SBT index past the table: skip
     uint8_t miss_allowed = 1;        // no certain confirmed candidate
     uint8_t terminate_possible = 0;  // TerminateOnFirstHit, or a terminating any-hit candidate
@@ -158,7 +159,7 @@ struct ExpectedRay {
 // The per-instance data a stage reads (O2W, W2O) and the instance identity.
 struct ExpectedInstance {
     uint8_t active = 0;         // a non-null BLAS reference
-    uint8_t visible = 0;        // active and (mask & cull mask & 0xFF) != 0
+    uint32_t mask = 0;          // low 8 bits; visible to a ray when active and mask & its cull mask != 0
     uint32_t custom_index = 0;  // low 24 bits
     uint32_t sbt_offset = 0;
     uint32_t flags = 0;
@@ -173,7 +174,6 @@ struct ExpectedInstance {
 // The per-geometry data of one BLAS state, for rule naming and intersection MUST NOT checks.
 struct ExpectedGeometry {
     uint8_t is_aabb = 0;
-    uint8_t reachable = 0;  // not dropped by SkipTriangles/SkipAABBs (ray or pipeline) or opacity culling
     uint32_t primitive_count = 0;
     std::vector<uint32_t> inactive;  // sorted primitive ids with NaN x
 };
@@ -181,15 +181,33 @@ struct ExpectedBlas {
     std::vector<ExpectedGeometry> geometries;
 };
 
+// The traceRayEXT arguments of some of the batch's rays, as traced (bits above their widths
+// included, model/spec_widths.hpp), and what their flags and the pipeline's skip.
+struct ExpectedArguments {
+    uint32_t flags = 0, cull_mask = 0xFF, sbt_offset = 0, sbt_stride = 1, miss_index = 0;
+    uint8_t skip_triangles = 0, skip_aabbs = 0;  // SkipTriangles / SkipAABBs of the ray or the pipeline (R5.3)
+};
+// R3: an instance is visible to a ray when it is active and its mask shares a bit with the low 8
+// bits of the ray's cull mask.
+inline bool visible(const ExpectedInstance& i, const ExpectedArguments& a) {
+    return i.active && (i.mask & a.cull_mask & 0xFFu) != 0;
+}
+// R5.3: a geometry is reachable unless the ray or the pipeline skips its kind.
+inline bool reachable(const ExpectedGeometry& g, const ExpectedArguments& a) {
+    return g.is_aabb ? !a.skip_aabbs : !a.skip_triangles;
+}
+
 struct ExpectedBatch {
     // The cached binary format (to_bytes); part of content_key, so a new version never reads old files.
-    static constexpr uint32_t format_version = 6;
+    static constexpr uint32_t format_version = 7;
     io::Digest content_key;
     std::string batch;
     uint64_t ray_count = 0;
     uint32_t flags = 0, cull_mask = 0, pipeline_flags = 0, launch_width = 0, launch_height = 1;
     uint32_t miss_shader_count = 0;
     ResolvedTolerances tolerances;
+    // The distinct argument sets of the rays: one for a batch without per-ray arguments.
+    std::vector<ExpectedArguments> arguments;
     std::vector<ExpectedRay> rays;  // the checked rays, in ray order (all of them unless sampled)
     std::vector<Candidate> candidates;
     std::vector<ExpectedInstance> instances;

@@ -79,9 +79,12 @@ struct ReferenceScene::Impl {
     Bvh tlas;  // its leaves index `instances`
 
     // What every ray of a batch shares (trace.cpp's make_context).
+    // What the rays of one argument set share (every ray of a batch without per-ray arguments).
     struct TraceContext {
         const scene::RayBatch* batch;
         ResolvedTolerances tol;
+        scene::RayArguments args;  // as traced, unmasked
+        uint32_t argument_set;     // ExpectedBatch::arguments index
         bool skip_triangles, skip_aabbs, no_shrink;
     };
 

@@ -96,7 +96,7 @@ struct Reader {
 // 0/1 are packed into bits; box_entry is stored for AABBs only, watertight_t only when finite.
 
 constexpr uint8_t ray_undefined = 1, ray_miss_allowed = 2, ray_terminate_possible = 4, ray_watertight = 8;
-constexpr size_t ray_bytes_max = 4 + 2 + 4 + 4 + 1 + 8 + 8;
+constexpr size_t ray_bytes_max = 4 + 4 + 2 + 4 + 4 + 1 + 8 + 8;
 constexpr size_t ray_bytes_min = ray_bytes_max - 8;  // without watertight_t
 
 void write_ray(Writer& w, const ExpectedRay& r) {
@@ -104,12 +104,13 @@ void write_ray(Writer& w, const ExpectedRay& r) {
     const uint8_t bits = (r.undefined ? ray_undefined : 0) | (r.miss_allowed ? ray_miss_allowed : 0) |
                          (r.terminate_possible ? ray_terminate_possible : 0) |
                          (watertight ? ray_watertight : 0);
-    w.put(r.ray), w.put(static_cast<uint16_t>(r.miss_shader)), w.put(r.candidate_count);
+    w.put(r.ray), w.put(r.arguments), w.put(static_cast<uint16_t>(r.miss_shader)), w.put(r.candidate_count);
     w.put(r.acceptable_count), w.put(bits), w.put(r.candidates_complete_to);
     if (watertight) w.put(r.watertight_t);
 }
 void read_ray(Reader& rd, ExpectedRay& r) {
-    r.ray = rd.get<uint32_t>(), r.miss_shader = rd.get<uint16_t>(), r.candidate_count = rd.get<uint32_t>();
+    r.ray = rd.get<uint32_t>(), r.arguments = rd.get<uint32_t>();
+    r.miss_shader = rd.get<uint16_t>(), r.candidate_count = rd.get<uint32_t>();
     r.acceptable_count = rd.get<uint32_t>();
     const auto bits = rd.get<uint8_t>();
     r.undefined = (bits & ray_undefined) != 0, r.miss_allowed = (bits & ray_miss_allowed) != 0;
@@ -157,7 +158,7 @@ void read_candidate(Reader& rd, Candidate& c) {
 
 template <typename IO, typename I>
 void instance_fields(IO& io, I& i) {
-    io.field(i.active), io.field(i.visible), io.field(i.custom_index), io.field(i.sbt_offset),
+    io.field(i.active), io.field(i.mask), io.field(i.custom_index), io.field(i.sbt_offset),
         io.field(i.flags);
     io.field(i.blas);
     for (auto& m : i.o2w) io.field(m);
@@ -166,7 +167,14 @@ void instance_fields(IO& io, I& i) {
     for (auto& m : i.w2o_tol) io.field(m);
     io.field(i.kappa), io.field(i.inv_norm);
 }
-constexpr size_t instance_bytes = 2 + 3 * 4 + 4 + 8 * (12 + 1 + 12 + 12 + 2);
+constexpr size_t instance_bytes = 1 + 4 * 4 + 4 + 8 * (12 + 1 + 12 + 12 + 2);
+template <typename IO, typename A>
+void argument_fields(IO& io, A& a) {
+    io.field(a.flags), io.field(a.cull_mask), io.field(a.sbt_offset), io.field(a.sbt_stride),
+        io.field(a.miss_index);
+    io.field(a.skip_triangles), io.field(a.skip_aabbs);
+}
+constexpr size_t argument_bytes = 5 * 4 + 2;
 template <typename IO, typename T>
 void tolerance_fields(IO& io, T& t) {
     io.field(t.k_pos), io.field(t.t_abs), io.field(t.bary_abs), io.field(t.face), io.field(t.strict);
@@ -176,7 +184,8 @@ void tolerance_fields(IO& io, T& t) {
 
 std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
     size_t bound = 256 + b.batch.size() + b.rays.size() * ray_bytes_max +
-                   b.candidates.size() * candidate_bytes_max + b.instances.size() * instance_bytes;
+                   b.candidates.size() * candidate_bytes_max + b.instances.size() * instance_bytes +
+                   b.arguments.size() * argument_bytes;
     for (const auto& bl : b.blases) {
         bound += 8;
         for (const auto& g : bl.geometries) bound += 16 + g.inactive.size() * sizeof(uint32_t);
@@ -191,6 +200,8 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
         w.put(b.launch_height);
     w.put(b.miss_shader_count);
     tolerance_fields(w, b.tolerances);
+    w.put(static_cast<uint64_t>(b.arguments.size()));
+    for (const auto& a : b.arguments) argument_fields(w, a);
     w.put(static_cast<uint64_t>(b.rays.size()));
     uint64_t candidate_total = 0;
     for (const auto& r : b.rays) candidate_total += r.candidate_count;
@@ -208,7 +219,7 @@ std::vector<std::byte> to_bytes(const ExpectedBatch& b) {
     for (const auto& bl : b.blases) {
         w.put(static_cast<uint64_t>(bl.geometries.size()));
         for (const auto& g : bl.geometries) {
-            w.put(g.is_aabb), w.put(g.reachable), w.put(g.primitive_count);
+            w.put(g.is_aabb), w.put(g.primitive_count);
             w.put_vector(g.inactive);
         }
     }
@@ -230,6 +241,10 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
     b.launch_width = r.get<uint32_t>(), b.launch_height = r.get<uint32_t>();
     b.miss_shader_count = r.get<uint32_t>();
     tolerance_fields(r, b.tolerances);
+    const auto nargs = r.get<uint64_t>();
+    if (nargs > bytes.size() / argument_bytes) throw std::runtime_error("ExpectedBatch: bad argument set count");
+    b.arguments.resize(nargs);
+    for (auto& a : b.arguments) argument_fields(r, a);
     const auto nrays = r.get<uint64_t>();
     const auto ncand = r.get<uint64_t>();
     if (nrays > bytes.size() / ray_bytes_min) throw std::runtime_error("ExpectedBatch: bad ray count");
@@ -240,6 +255,7 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
     uint64_t next = 0;
     for (auto& ray : b.rays) {
         read_ray(r, ray);
+        if (ray.arguments >= b.arguments.size()) throw std::runtime_error("ExpectedBatch: bad argument set");
         if (ray.candidate_count > ncand - next)
             throw std::runtime_error("ExpectedBatch: candidate range out of bounds");
         ray.first_candidate = static_cast<uint32_t>(next);
@@ -259,8 +275,7 @@ ExpectedBatch from_bytes(std::span<const std::byte> bytes) {
         if (ng > bytes.size()) throw std::runtime_error("ExpectedBatch: bad geometry count");
         bl.geometries.resize(ng);
         for (auto& g : bl.geometries) {
-            g.is_aabb = r.get<uint8_t>(), g.reachable = r.get<uint8_t>(),
-            g.primitive_count = r.get<uint32_t>();
+            g.is_aabb = r.get<uint8_t>(), g.primitive_count = r.get<uint32_t>();
             g.inactive = r.get_vector<uint32_t>();
         }
     }
@@ -337,6 +352,12 @@ io::Digest content_key(const SceneState& state, const scene::RayBatch& batch, co
     f.value(batch.launch_width), f.value(batch.launch_height), f.value(batch.flags), f.value(batch.cull_mask);
     f.value(batch.sbt_offset), f.value(batch.sbt_stride), f.value(batch.miss_index),
         f.value(batch.pipeline_flags);
+    if (batch.per_ray()) {
+        f.value(batch.argument_sets.size());
+        for (const auto& a : batch.argument_sets)
+            f.value(a.flags), f.value(a.cull_mask), f.value(a.sbt_offset), f.value(a.sbt_stride), f.value(a.miss_index);
+        f.bytes(batch.argument_of_ray.data(), batch.argument_of_ray.size() * sizeof(uint32_t));
+    }
     const ResolvedTolerances t = resolve(options.tolerances);
     f.value(t.k_pos), f.value(t.t_abs), f.value(t.bary_abs), f.value(t.face), f.value(t.strict);
     f.value(options.sample.has_value());

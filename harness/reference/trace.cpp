@@ -16,30 +16,53 @@ using Impl = ReferenceScene::Impl;
 
 namespace {
 
-// What every ray of the batch shares: its flags' consequences (R5.3 SkipTriangles / SkipAABBs, of
-// the ray or the pipeline) and whether t_far may shrink past a certain hit (not when a first hit
-// may terminate the ray: any candidate may then be the committed one).
-Impl::TraceContext make_context(const scene::RayBatch& batch, const ResolvedTolerances& tol,
-                                const model::ShaderBindingTable& sbt) {
+// What the rays of one argument set share: their flags' consequences (R5.3 SkipTriangles /
+// SkipAABBs, of the ray or the pipeline) and whether t_far may shrink past a certain hit (not when
+// a first hit may terminate the ray: any candidate may then be the committed one).
+Impl::TraceContext make_context(const scene::RayBatch& batch, const scene::RayArguments& args, uint32_t set,
+                                const ResolvedTolerances& tol, const model::ShaderBindingTable& sbt) {
     Impl::TraceContext ctx{};
     ctx.batch = &batch;
     ctx.tol = tol;
-    ctx.skip_triangles = (batch.flags & model::ray_flag::skip_triangles) ||
+    ctx.args = args;
+    ctx.argument_set = set;
+    ctx.skip_triangles = (args.flags & model::ray_flag::skip_triangles) ||
                          (batch.pipeline_flags & model::pipeline_flag::skip_triangles);
-    ctx.skip_aabbs = (batch.flags & model::ray_flag::skip_aabbs) ||
+    ctx.skip_aabbs = (args.flags & model::ray_flag::skip_aabbs) ||
                      (batch.pipeline_flags & model::pipeline_flag::skip_aabbs);
-    ctx.no_shrink = batch.flags & model::ray_flag::terminate_on_first_hit;
+    ctx.no_shrink = args.flags & model::ray_flag::terminate_on_first_hit;
     for (const auto& hg : sbt.hit_groups)
         if (hg.any_hit && hg.any_hit_action == model::AnyHitAction::terminate) ctx.no_shrink = true;
     return ctx;
 }
 
+// One context per argument set of the batch (its own arguments when it has no per-ray ones).
+std::vector<Impl::TraceContext> make_contexts(const scene::RayBatch& batch, const ResolvedTolerances& tol,
+                                              const model::ShaderBindingTable& sbt) {
+    std::vector<Impl::TraceContext> out;
+    if (!batch.per_ray()) {
+        out.push_back(make_context(batch, batch.batch_arguments(), 0, tol, sbt));
+        return out;
+    }
+    for (uint32_t k = 0; k < batch.argument_sets.size(); ++k)
+        out.push_back(make_context(batch, batch.argument_sets[k], k, tol, sbt));
+    return out;
+}
+
+ExpectedArguments expected_arguments(const Impl::TraceContext& ctx) {
+    ExpectedArguments a;
+    a.flags = ctx.args.flags, a.cull_mask = ctx.args.cull_mask, a.sbt_offset = ctx.args.sbt_offset;
+    a.sbt_stride = ctx.args.sbt_stride, a.miss_index = ctx.args.miss_index;
+    a.skip_triangles = ctx.skip_triangles, a.skip_aabbs = ctx.skip_aabbs;
+    return a;
+}
+
 // The instance table's entry of instance `si` (`ref`: its traced instance, nullptr when it is
 // inactive, empty or not invertible).
-ExpectedInstance expected_instance(const scene::Instance& si, const RefInstance* ref, uint32_t cull_mask) {
+ExpectedInstance expected_instance(const scene::Instance& si, const RefInstance* ref) {
     ExpectedInstance ei;
     ei.active = si.blas >= 0;
-    ei.visible = ei.active && (si.mask & cull_mask & cull_mask_mask) != 0;
+    ei.mask = si.mask & instance_mask_mask;
     ei.custom_index = si.custom_index & instance_custom_index_mask;
     ei.sbt_offset = si.sbt_offset & instance_sbt_offset_mask;
     ei.flags = si.flags & instance_flags_mask;
@@ -63,12 +86,11 @@ ExpectedInstance expected_instance(const scene::Instance& si, const RefInstance*
 }
 
 // The BLAS table's entry of one traced BLAS state.
-ExpectedBlas expected_blas(const RefBlas& rb, bool skip_triangles, bool skip_aabbs) {
+ExpectedBlas expected_blas(const RefBlas& rb) {
     ExpectedBlas eb;
     for (const auto& g : rb.geometries) {
         ExpectedGeometry eg;
         eg.is_aabb = g.is_aabb;
-        eg.reachable = g.is_aabb ? !skip_aabbs : !skip_triangles;
         eg.primitive_count = g.primitive_count;
         for (uint32_t j = 0; j < g.primitive_count; ++j)
             if (!g.active[j]) eg.inactive.push_back(j);
@@ -78,7 +100,7 @@ ExpectedBlas expected_blas(const RefBlas& rb, bool skip_triangles, bool skip_aab
 }
 
 // Traces the checked rays into out.rays and out.candidates.
-void trace_rays(const Impl& im, const Impl::TraceContext& ctx, const scene::RayBatch& batch,
+void trace_rays(const Impl& im, const std::vector<Impl::TraceContext>& contexts, const scene::RayBatch& batch,
                 const TraceOptions& options, ExpectedBatch& out) {
     // The rays to check.
     const auto n = static_cast<uint32_t>(batch.rays.size());
@@ -114,15 +136,21 @@ void trace_rays(const Impl& im, const Impl::TraceContext& ctx, const scene::RayB
         scratch.edge_info.clear();
         const size_t begin = c * chunk, end = std::min(checked, (c + 1) * chunk);
         auto ray_index = [&](size_t i) { return sampled ? sample[i] : static_cast<uint32_t>(i); };
+        auto set_of = [&](size_t i) { return batch.per_ray() ? batch.argument_of_ray[ray_index(i)] : 0u; };
         if (groups)
-            for (size_t i = begin; i < end; i += TraceScratch::group_size) {
-                const int count = static_cast<int>(std::min<size_t>(TraceScratch::group_size, end - i));
+            // A group is consecutive rays of one argument set.
+            for (size_t i = begin; i < end;) {
+                const uint32_t set = set_of(i);
+                int count = 0;
                 uint32_t indices[TraceScratch::group_size];
-                for (int k = 0; k < count; ++k) indices[k] = ray_index(i + k);
-                im.trace_ray_group(ctx, indices, &out.rays[i], count, scratch);
+                while (count < TraceScratch::group_size && i + count < end && set_of(i + count) == set)
+                    indices[count] = ray_index(i + count), ++count;
+                im.trace_ray_group(contexts[set], indices, &out.rays[i], count, scratch);
+                i += count;
             }
         else
-            for (size_t i = begin; i < end; ++i) im.trace_ray(ctx, ray_index(i), out.rays[i], scratch);
+            for (size_t i = begin; i < end; ++i)
+                im.trace_ray(contexts[set_of(i)], ray_index(i), out.rays[i], scratch);
         return scratch.candidates;
     };
     ordered_chunks<TraceScratch>(chunks, threads, trace_chunk, append);
@@ -152,15 +180,16 @@ void ReferenceScene::trace(const scene::RayBatch& batch, const TraceOptions& opt
     out.launch_height = batch.launch_height;
     out.miss_shader_count = impl_->scene->sbt.miss_shaders;
     out.tolerances = resolve(options.tolerances);
-    const Impl::TraceContext ctx = make_context(batch, out.tolerances, impl_->scene->sbt);
+    const std::vector<Impl::TraceContext> contexts = make_contexts(batch, out.tolerances, impl_->scene->sbt);
+    out.arguments.clear();
+    for (const auto& ctx : contexts) out.arguments.push_back(expected_arguments(ctx));
     for (uint32_t i = 0; i < impl_->raw_instances.size(); ++i) {
         const int32_t slot = impl_->instance_slot[i];
         const RefInstance* ref = slot >= 0 ? &impl_->instances[static_cast<size_t>(slot)] : nullptr;
-        out.instances.push_back(expected_instance(impl_->raw_instances[i], ref, batch.cull_mask));
+        out.instances.push_back(expected_instance(impl_->raw_instances[i], ref));
     }
-    for (const auto& rb : impl_->blases)
-        out.blases.push_back(expected_blas(rb, ctx.skip_triangles, ctx.skip_aabbs));
-    trace_rays(*impl_, ctx, batch, options, out);
+    for (const auto& rb : impl_->blases) out.blases.push_back(expected_blas(rb));
+    trace_rays(*impl_, contexts, batch, options, out);
 }
 
 }  // namespace asb::reference

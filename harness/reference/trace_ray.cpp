@@ -26,7 +26,8 @@ bool ReferenceScene::Impl::begin_ray(const TraceContext& ctx, uint32_t index, Ex
     const scene::Ray& ray = ctx.batch->rays[index];
     out = ExpectedRay{};  // the result's storage is reused: every field is written here
     out.ray = index;
-    out.miss_shader = ctx.batch->miss_index & miss_index_mask;
+    out.arguments = ctx.argument_set;
+    out.miss_shader = ctx.args.miss_index & miss_index_mask;
     out.first_candidate = static_cast<uint32_t>(first);
     out.watertight_t = inf;
     if (!finite_ray(ray) || out.miss_shader >= scene->sbt.miss_shaders) {
@@ -42,7 +43,7 @@ void ReferenceScene::Impl::trace_ray(const TraceContext& ctx, uint32_t index, Ex
     const size_t first = cands.size();
     if (!begin_ray(ctx, index, out, first)) return;
     const scene::Ray& ray = ctx.batch->rays[index];
-    const uint32_t cull_mask = ctx.batch->cull_mask & cull_mask_mask;
+    const uint32_t cull_mask = ctx.args.cull_mask & cull_mask_mask;
     RayBuffers buf{&scratch.candidates, &scratch.edge_info, &scratch.frame, &scratch.frame_valid};
     double t_far = ray.tmax;
     bool undefined = false;
@@ -104,7 +105,7 @@ void ReferenceScene::Impl::finish_ray(const TraceContext& ctx, const scene::Ray&
         if (c.any_hit == AnyHitBehaviour::terminate) any_terminate = true;
         if (c.certain && c.dropped == DropReason::none && c.t < t_best) t_best = c.t, tol_best = c.t_tol;
     }
-    const bool first_hit = ctx.batch->flags & model::ray_flag::terminate_on_first_hit;
+    const bool first_hit = ctx.args.flags & model::ray_flag::terminate_on_first_hit;
     out.miss_allowed = t_best == inf;
     out.terminate_possible = first_hit || any_terminate;
     for (size_t k = first; k < cands.size(); ++k) {

@@ -117,7 +117,7 @@ void ReferenceScene::Impl::trace_ray_group(const TraceContext& ctx, const uint32
     // What trace_ray does for each ray when the TLAS is one instance (its root a leaf of one):
     // the instance box test, the mask, the walk, the grouping and the acceptable hits.
     const RefInstance& inst = instances[0];
-    const uint32_t cull_mask = ctx.batch->cull_mask & cull_mask_mask;
+    const uint32_t cull_mask = ctx.args.cull_mask & cull_mask_mask;
     const bool visible = cull_mask != 0 && (raw_instances[inst.index].mask & cull_mask) != 0;
     struct Side {
         const scene::Ray* ray;

@@ -9,6 +9,7 @@ add_library(asb_scene STATIC
   scene.cpp
   generators.cpp
   ray_generators.cpp
+  ray_arguments.cpp
   encoding.cpp
   content_hash.cpp
   counts.cpp

@@ -78,6 +78,12 @@ io::Digest hash_ray_batch(const RayBatch& batch) {
         hasher.add_u32(static_cast<uint32_t>(batch.launch_command));
         hasher.add_u32(batch.null_tlas ? 1 : 0);
     }
+    if (batch.per_ray()) {
+        hasher.add_u64(batch.argument_sets.size());
+        for (const RayArguments& a : batch.argument_sets)
+            for (uint32_t word : {a.flags, a.cull_mask, a.sbt_offset, a.sbt_stride, a.miss_index}) hasher.add_u32(word);
+        hasher.add_bytes(std::as_bytes(std::span(batch.argument_of_ray)));
+    }
     return hasher.finish();
 }
 

@@ -475,6 +475,7 @@ class SceneBuilder {
             batch.inexact_targets = generated.inexact_targets;
         }
         apply_launch(model_batch.launch, pointer + "/launch/size", batch);
+        assign_ray_arguments(model_batch, batch);
         batch.content_hash = hash_ray_batch(batch);
         return batch;
     }

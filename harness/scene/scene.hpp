@@ -109,6 +109,19 @@ struct Ray {
 };
 static_assert(sizeof(Ray) == 32, "Ray is uploaded as-is (std430 vec4 pairs)");
 
+// The traceRayEXT arguments of one ray, as the case gives them: in a raw batch
+// (model::RayBatch::raw_arguments) with bits above their widths, which the device must ignore
+// and the reference masks (model/spec_widths.hpp).
+struct RayArguments {
+    uint32_t flags = 0;
+    uint32_t cull_mask = 0xFF;
+    uint32_t sbt_offset = 0;
+    uint32_t sbt_stride = 1;
+    uint32_t miss_index = 0;
+    bool operator==(const RayArguments&) const = default;
+};
+static_assert(sizeof(RayArguments) == 20, "uploaded as five words a ray (shaders/probe.rgen)");
+
 struct RayBatch {
     std::string name;
     std::vector<Ray> rays;
@@ -125,6 +138,15 @@ struct RayBatch {
     uint32_t sbt_stride = 1;
     uint32_t miss_index = 0;
     uint32_t pipeline_flags = 0;
+    // Per-ray arguments (model "per_ray"): the distinct sets and each ray's index into them,
+    // carried to the device in the ray buffer; both empty when every ray takes the batch's own.
+    std::vector<RayArguments> argument_sets;
+    std::vector<uint32_t> argument_of_ray;
+    bool per_ray() const { return !argument_of_ray.empty(); }
+    RayArguments batch_arguments() const { return {flags, cull_mask, sbt_offset, sbt_stride, miss_index}; }
+    RayArguments arguments(size_t ray) const {
+        return per_ray() ? argument_sets[argument_of_ray[ray]] : batch_arguments();
+    }
     io::Digest content_hash;  // of the rays and the trace parameters
     // Aimed rays at the nearest fp32 point to an edge point, not exactly on the edge (generators.hpp).
     uint64_t inexact_targets = 0;
@@ -156,6 +178,9 @@ struct SceneError {
     std::string missing_file;  // set when the error is an input file that does not exist
     bool optional = false;     // that file is one the case marks optional (model::MeshFile::optional)
 };
+
+// The batch's per-ray arguments (model "per_ray", ray_arguments.cpp) for its rays.
+void assign_ray_arguments(const model::RayBatch& model_batch, RayBatch& batch);
 
 // Expands generators, reads mesh files (relative to case_dir), encodes vertex formats and
 // lays out the device bytes. Throws SceneError.

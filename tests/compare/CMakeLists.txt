@@ -1,4 +1,4 @@
-add_executable(test_compare test_compare.cpp test_candidates.cpp test_positions.cpp)
+add_executable(test_compare test_compare.cpp test_candidates.cpp test_positions.cpp test_ray_arguments.cpp)
 target_link_libraries(test_compare PRIVATE asb_compare GTest::gtest_main)
 target_include_directories(test_compare PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/../reference)
 gtest_discover_tests(test_compare PROPERTIES LABELS unit)

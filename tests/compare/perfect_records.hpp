@@ -49,8 +49,9 @@ inline void fill_ray_builtins(probes::StageBuiltins& s, const scene::RayBatch& b
     s.launch_size[0] = b.launch_width, s.launch_size[1] = b.launch_height, s.launch_size[2] = b.launch_depth;
     for (int a = 0; a < 3; ++a) s.world_origin[a] = r.origin[a], s.world_direction[a] = r.direction[a];
     s.tmin = r.tmin;
-    s.incoming_flags = b.flags;
-    s.cull_mask = b.cull_mask & 0xFF;
+    const scene::RayArguments a = b.arguments(ray);
+    s.incoming_flags = a.flags;
+    s.cull_mask = a.cull_mask & 0xFF;
 }
 
 inline probes::BatchRecords perfect_records(const reference::ExpectedBatch& e, const scene::RayBatch& b,
@@ -77,10 +78,10 @@ inline probes::BatchRecords perfect_records(const reference::ExpectedBatch& e, c
             rg.incoming_flags = rg.cull_mask = 0;
         }
         const double committed = best ? best->t : std::numeric_limits<double>::infinity();
-        const bool terminated = best && ((b.flags & model::ray_flag::terminate_on_first_hit) ||
+        const bool terminated = best && ((b.arguments(er.ray).flags & model::ray_flag::terminate_on_first_hit) ||
                                          best->any_hit == reference::AnyHitBehaviour::terminate);
         if (best) {
-            const bool chit = best->has_closest_hit && !(b.flags & model::ray_flag::skip_closest_hit_shader);
+            const bool chit = best->has_closest_hit && !(b.arguments(er.ray).flags & model::ray_flag::skip_closest_hit_shader);
             h.outcome = chit ? probes::outcome_closest_hit : probes::outcome_unwritten;
             h.closest_hit_invocations = chit ? 1 : 0;
             h.t = static_cast<float>(best->t);

@@ -1,4 +1,4 @@
-add_executable(test_reference test_reference.cpp test_decode_formats.cpp)
+add_executable(test_reference test_reference.cpp test_decode_formats.cpp test_ray_arguments.cpp)
 target_link_libraries(test_reference PRIVATE asb_reference GTest::gtest_main)
 target_include_directories(test_reference PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(test_reference PROPERTIES LABELS unit)
