@@ -160,6 +160,7 @@ int run_selected(const RunArgs& a, const Selected& selection, const std::string&
     const isolation::TestHooks hooks = isolation::test_hooks();
     options.tamper_device_instances = hooks.tamper_device_instances;
     options.tamper_device_records = hooks.tamper_device_records;
+    options.tamper_device_arguments = hooks.tamper_device_arguments;
     install_stop_handlers();  // before any worker exists, so none is orphaned by a ^C
 
     // Isolated, the parent never loads the driver: the persistent worker that runs the cases (a new

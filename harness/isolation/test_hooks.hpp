@@ -20,6 +20,9 @@ struct TestHooks {
     std::function<void(std::vector<scene::Instance>&)> tamper_device_instances;
     // What the device recorded (asbench_testing: ray 0 of every batch made wrong).
     std::function<void(probes::BatchRecords&)> tamper_device_records;
+    // The per-ray arguments the device traces with (asbench_testing: one ray's miss index, cull
+    // mask or SBT offset with its lowest bit flipped).
+    std::function<void(scene::RayBatch&)> tamper_device_arguments;
 };
 
 TestHooks test_hooks();

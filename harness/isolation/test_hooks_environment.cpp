@@ -6,6 +6,8 @@
 // hit's t grows by 0.125, a miss (or an unwritten record) becomes a closest hit at t = 1;
 // ASBENCH_TEST_CORRUPT_POSITIONS=1 moves one coordinate (y of V1) of the first fetched committed
 // position of every batch by one ulp.
+// ASBENCH_TEST_CORRUPT_RAY_ARGUMENT=FIELD:N (FIELD miss_index, cull_mask or sbt_offset) flips the
+// lowest bit of that argument of ray N of every batch with per-ray arguments, on the device side only.
 #include <cmath>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -63,6 +65,28 @@ void exhaust_memory() {
     throw std::runtime_error("test hook: the address-space limit did not stop the allocations");
 }
 
+// ASBENCH_TEST_CORRUPT_RAY_ARGUMENT's FIELD:N: ray N of a per-ray batch gets a set of its own,
+// a copy of its set with the field's lowest bit flipped.
+std::function<void(scene::RayBatch&)> corrupt_ray_argument(const std::string& spec) {
+    const auto colon = spec.find(':');
+    const std::string field = spec.substr(0, colon);
+    uint32_t scene::RayArguments::*member = nullptr;
+    if (field == "miss_index") member = &scene::RayArguments::miss_index;
+    if (field == "cull_mask") member = &scene::RayArguments::cull_mask;
+    if (field == "sbt_offset") member = &scene::RayArguments::sbt_offset;
+    if (member == nullptr || colon == std::string::npos)
+        throw std::runtime_error("test hook: ASBENCH_TEST_CORRUPT_RAY_ARGUMENT is FIELD:RAY, FIELD one of "
+                                 "miss_index, cull_mask, sbt_offset; found " + spec);
+    const auto ray = static_cast<size_t>(std::stoul(spec.substr(colon + 1)));
+    return [member, ray](scene::RayBatch& batch) {
+        if (!batch.per_ray() || ray >= batch.rays.size()) return;
+        scene::RayArguments a = batch.arguments(ray);
+        a.*member ^= 1u;
+        batch.argument_of_ray[ray] = static_cast<uint32_t>(batch.argument_sets.size());
+        batch.argument_sets.push_back(a);
+    };
+}
+
 }  // namespace
 
 TestHooks test_hooks() {
@@ -101,6 +125,8 @@ TestHooks test_hooks() {
                 return;
             }
         };
+    if (const std::string spec = environment("ASBENCH_TEST_CORRUPT_RAY_ARGUMENT"); !spec.empty())
+        hooks.tamper_device_arguments = corrupt_ray_argument(spec);
     if (environment("ASBENCH_TEST_CORRUPT_INSTANCE") == "1")
         hooks.tamper_device_instances = [](std::vector<scene::Instance>& instances) {
             if (!instances.empty()) instances[0].transform[3] += 1.0f;

@@ -50,6 +50,9 @@ struct RunOptions {
     // Changes what the device recorded, before the comparison (the test binary's hook makes ray 0
     // of every batch wrong: a stated expectation must then fail with the reference). Empty: none.
     std::function<void(probes::BatchRecords&)> tamper_device_records;
+    // Changes the per-ray arguments the device traces a batch with, never the reference's (the test
+    // binary's hook gives one ray another miss index, cull mask or SBT offset). Empty: none.
+    std::function<void(scene::RayBatch&)> tamper_device_arguments;
     MetricMeasurer measure;  // empty: the steady state with the options above
 };
 
