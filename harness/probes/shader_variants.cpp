@@ -22,7 +22,7 @@ ProbeNeeds probe_needs(const model::Case& c, bool scene_has_aabbs, bool device_h
     n.positions = wants(model::ProbeSet::positions);
     n.cull_mask = n.builtins && device_has_maintenance1;
     for (const auto& b : c.ray_batches)
-        if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
+        if (model::any_ray_flags(b.per_ray, b.flags) & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
             n.primitive_culling = true;
     for (const auto& h : c.sbt.hit_groups) {
         n.any_hit = n.any_hit || h.any_hit;

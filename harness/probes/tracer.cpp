@@ -111,6 +111,19 @@ std::vector<uint32_t> ray_query_hit_group_words(const std::vector<model::HitGrou
     return words;
 }
 
+std::vector<std::byte> ray_buffer_bytes(const scene::RayBatch& batch) {
+    const auto* rays = reinterpret_cast<const std::byte*>(batch.rays.data());
+    std::vector<std::byte> bytes(rays, rays + batch.rays.size() * sizeof(scene::Ray));
+    if (!batch.per_ray()) return bytes;
+    bytes.reserve(bytes.size() + batch.rays.size() * sizeof(scene::RayArguments));
+    for (size_t i = 0; i < batch.rays.size(); ++i) {
+        const scene::RayArguments a = batch.arguments(i);
+        const auto* p = reinterpret_cast<const std::byte*>(&a);
+        bytes.insert(bytes.end(), p, p + sizeof a);
+    }
+    return bytes;
+}
+
 BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const vk::RayTracingPipeline& pipeline,
                          const scene::RayBatch& batch, const ProbeNeeds& needs, const vk::Buffer* aabb_table)
     : device_(device),
@@ -150,9 +163,7 @@ BatchTracer::BatchTracer(vk::Device& device, vk::Commands& commands, const Query
 
 void BatchTracer::bind_records(const vk::Buffer* aabb_table) {
     const size_t n = std::max<size_t>(batch_.rays.size(), 1);
-    auto ray_bytes = std::span(reinterpret_cast<const std::byte*>(batch_.rays.data()),
-                               batch_.rays.size() * sizeof(scene::Ray));
-    rays_ = vk::make_buffer_with(device_, commands_, ray_bytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
+    rays_ = vk::make_buffer_with(device_, commands_, ray_buffer_bytes(batch_), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     hits_ = vk::Buffer(device_, n * sizeof(HitRecord), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT);
     bindings_ = {{1, &rays_}, {2, &hits_}};
     if (needs_.builtins) {
@@ -209,12 +220,15 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
         };
     }
     VkDescriptorSet set = descriptors.handle();
-    command.record = [this, rays, launch, issue, set](VkCommandBuffer cmd) {
+    command.record = [this, rays, batch_rays, launch, issue, set](VkCommandBuffer cmd) {
         const auto& fn = device_.fn();
-        const uint32_t push[8] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
-                                  batch_.sbt_stride, batch_.miss_index, rays,
-                                  hit_group_count_,  launch.width};
+        uint32_t push[8] = {batch_.flags,      batch_.cull_mask,  batch_.sbt_offset,
+                            batch_.sbt_stride, batch_.miss_index, rays,
+                            hit_group_count_,  launch.width};
         if (pipeline_) {
+            // probe.rgen: where the per-ray arguments start, after every ray of the batch (also
+            // when this trace launches fewer).
+            push[6] = batch_.per_ray() ? 8 * batch_rays : 0u;
             fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->handle());
             fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, pipeline_->layout(), 0, 1,
                                        &set, 0, nullptr);
@@ -222,7 +236,7 @@ vk::RepeatedCommand BatchTracer::command(VkAccelerationStructureKHR tlas, uint32
                                   VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_MISS_BIT_KHR |
                                       VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR | VK_SHADER_STAGE_ANY_HIT_BIT_KHR |
                                       VK_SHADER_STAGE_INTERSECTION_BIT_KHR,
-                                  0, 6 * sizeof(uint32_t), push);
+                                  0, pipeline_push_constant_bytes, push);
             if (issue) trace_rays(cmd, launch);
         } else {
             if (issue) record_query(cmd, push, rays, launch);
@@ -309,6 +323,7 @@ BatchRecords BatchTracer::read_back() {
     };
     copy_into(out.hits, hits_);
     if (builtins_) copy_into(out.builtins, builtins_);
+    out.cull_mask_recorded = builtins_ && needs_.cull_mask;
     if (logs_) copy_into(out.logs, logs_);
     if (positions_) copy_into(out.positions, positions_);
     return out;

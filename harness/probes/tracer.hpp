@@ -57,6 +57,14 @@ struct QueryProgram {
     const vk::DescriptorSet& descriptors() const;
 };
 
+// The ray buffer (binding 1): the rays (scene::Ray), then, for a batch with per-ray arguments,
+// five words a ray (scene::RayArguments: flags, cull mask, SBT offset, SBT stride, miss index),
+// which probe.rgen traces with in place of the push constants.
+std::vector<std::byte> ray_buffer_bytes(const scene::RayBatch& batch);
+// The ray-tracing probe's push constants: flags, cull mask, SBT offset and stride, miss index,
+// ray count and the word where per-ray arguments start, 0 without (shaders/probe.rgen).
+inline constexpr uint32_t pipeline_push_constant_bytes = 7 * sizeof(uint32_t);
+
 // Everything bound for one batch: rays in, records out.
 class BatchTracer {
   public:

@@ -108,7 +108,7 @@ vk::DeviceFeatures needed_features(const model::Case& c, const vk::Capabilities&
             // for it: enabled too where present, so that --validate judges the driver, not the layer.
             f.trace_rays_indirect = f.trace_rays_indirect || caps.trace_rays_indirect;
         }
-        if (b.flags & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
+        if (model::any_ray_flags(b.per_ray, b.flags) & (model::ray_flag::skip_triangles | model::ray_flag::skip_aabbs))
             f.primitive_culling =
                 require(caps.primitive_culling, "rayTraversalPrimitiveCulling (Skip* ray flags)");
         // VUID-VkRayTracingPipelineCreateInfoKHR-rayTraversalPrimitiveCulling-03596/03597

@@ -124,8 +124,9 @@ std::vector<std::string> coverage_items(const model::Case& c, const probes::Prob
                 if (stage != "raygen") items.insert("builtin:gl_CullMaskEXT@" + stage);
     }
     for (const auto& b : c.ray_batches) {
+        const uint32_t flags = model::any_ray_flags(b.per_ray, b.flags);
         for (uint32_t bit = 1; bit <= model::ray_flag::skip_aabbs; bit <<= 1)
-            if (b.flags & bit) items.insert(std::string("ray_flag:") + ray_flag_name(bit));
+            if (flags & bit) items.insert(std::string("ray_flag:") + ray_flag_name(bit));
         if (b.pipeline_flags & model::pipeline_flag::skip_triangles)
             items.insert("pipeline_flag:skip_triangles");
         if (b.pipeline_flags & model::pipeline_flag::skip_aabbs) items.insert("pipeline_flag:skip_aabbs");
@@ -133,6 +134,8 @@ std::vector<std::string> coverage_items(const model::Case& c, const probes::Prob
         if (b.sbt_offset != 0) items.insert("control:sbt_record_offset");
         if (b.sbt_stride != 1) items.insert("control:sbt_record_stride");
         if (b.miss_index != 0) items.insert("control:miss_index");
+        if (!b.per_ray.empty()) items.insert("control:per_ray_arguments");
+        if (b.raw_arguments) items.insert("control:raw_arguments");
     }
     for (const auto& h : c.sbt.hit_groups) {
         if (!h.any_hit) continue;

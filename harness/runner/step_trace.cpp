@@ -2,6 +2,7 @@
 // through every API it checks, the reference result of each batch, and the comparison.
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 #include "compare/compare.hpp"
 #include "reference/positions.hpp"
@@ -95,6 +96,7 @@ const vk::RayTracingPipeline& CaseTracer::pipeline_for(uint32_t flags) {
     d.miss_shaders = ctx_.scene.sbt.miss_shaders;
     d.flags = flags;
     d.bindings = {needs_.builtins, needs_.log, needs_.intersection, needs_.positions};
+    d.push_constant_bytes = probes::pipeline_push_constant_bytes;
     const auto& shared =
         session_pipeline(ds.ray_tracing_pipelines, ray_tracing_pipeline_key(shaders_, d), ctx_.ledger, [&] {
             d.raygen = &ds.spirv.module(ctx_.device, shaders_.raygen);
@@ -194,6 +196,18 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
                                       ": pipeline skip flags have no ray-query equivalent");
         return;
     }
+    if (query && batch.per_ray()) {
+        ctx_.ledger.skipped.push_back("ray query of batch " + batch.name +
+                                      ": per-ray arguments are traced by the pipeline's raygen only");
+        return;
+    }
+    // The device's view of the batch: itself, or a tampered copy (a test hook's).
+    std::optional<scene::RayBatch> tampered;
+    if (ctx_.options.tamper_device_arguments && !query) {
+        tampered = batch;
+        ctx_.options.tamper_device_arguments(*tampered);
+    }
+    const scene::RayBatch& device_batch = tampered ? *tampered : batch;
     std::unique_ptr<probes::BatchTracer> tracer;
     const void* pipeline = nullptr;
     if (query) {
@@ -207,8 +221,8 @@ void CaseTracer::trace_batch(const reference::SceneState& state, const scene::Ra
     } else {
         const vk::RayTracingPipeline& bound = pipeline_for(batch.pipeline_flags);
         pipeline = &bound;
-        tracer = std::make_unique<probes::BatchTracer>(ctx_.device, ctx_.session.commands, bound, batch, needs_,
-                                                       aabb_table_.get());
+        tracer = std::make_unique<probes::BatchTracer>(ctx_.device, ctx_.session.commands, bound, device_batch,
+                                                       needs_, aabb_table_.get());
     }
     const VkAccelerationStructureKHR tlas = tlas_.structure.handle();
     if (!batch.rays.empty() && ctx_.session.dispatched_pipelines.insert(pipeline).second) {

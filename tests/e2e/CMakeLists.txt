@@ -38,3 +38,12 @@ foreach(name IN ITEMS amber_ports_pass amber_mutations_barycentrics amber_mutati
   set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "e2e;device"
                        ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>" SKIP_RETURN_CODE 77)
 endforeach()
+
+# Per-ray and raw traceRayEXT arguments (tests/e2e/ray_arguments.sh): the quick cases under the
+# validation layer, and a device-side change of one ray's argument that the comparison catches.
+foreach(name IN ITEMS ray_arguments_cases_pass ray_arguments_mutation_caught)
+  add_test(NAME e2e.${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ray_arguments.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
+  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "e2e;device"
+                       ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>" SKIP_RETURN_CODE 77)
+endforeach()
