@@ -39,8 +39,10 @@ std::optional<uint32_t> read_argument(const Value& v, const NumericArgument& a, 
     return v.u32(a.key, 0, a.mask, limit);
 }
 
-// The VUIDs of OpTraceRayKHR on the combinations of ray flags and pipeline flags.
-void check_ray_flags(const Origin& o, const std::string& at, uint32_t flags, uint32_t pipeline_flags) {
+// The VUIDs of OpTraceRayKHR on the combinations of ray flags (reported at `at`) and with the
+// pipeline flags (at `pipeline_at`).
+void check_ray_flags(const Origin& o, const std::string& at, const std::string& pipeline_at, uint32_t flags,
+                     uint32_t pipeline_flags) {
     const auto count = [&](std::initializer_list<uint32_t> bits) {
         int n = 0;
         for (auto bit : bits) n += (flags & bit) ? 1 : 0;
@@ -57,10 +59,10 @@ void check_ray_flags(const Origin& o, const std::string& at, uint32_t flags, uin
         o.fail(at, "at most one of the ray flags skip_triangles, cull_back_facing_triangles and "
                    "cull_front_facing_triangles may be set (VUID-RuntimeSpirv-OpTraceRayKHR-06892)");
     if ((flags & skip_triangles) && (pipeline_flags & pipeline_flag::skip_aabbs))
-        o.fail(at, "the ray flag skip_triangles must not be used with the pipeline flag skip_aabbs "
+        o.fail(pipeline_at, "the ray flag skip_triangles must not be used with the pipeline flag skip_aabbs "
                    "(VUID-RuntimeSpirv-OpTraceRayKHR-06553)");
     if ((flags & skip_aabbs) && (pipeline_flags & pipeline_flag::skip_triangles))
-        o.fail(at, "the ray flag skip_aabbs must not be used with the pipeline flag skip_triangles "
+        o.fail(pipeline_at, "the ray flag skip_aabbs must not be used with the pipeline flag skip_triangles "
                    "(VUID-RuntimeSpirv-OpTraceRayKHR-06554)");
 }
 
@@ -109,7 +111,8 @@ void read_per_ray(const Value& v, Origin& origin, RayBatch& batch) {
         ok = false;
     }
     for (std::size_t k = 0; k < p.flags.size(); ++k)
-        check_ray_flags(origin, "/per_ray/flags/" + std::to_string(k), p.flags[k], batch.pipeline_flags);
+        check_ray_flags(origin, "/per_ray/flags/" + std::to_string(k), "/per_ray/flags/" + std::to_string(k),
+                        p.flags[k], batch.pipeline_flags);
     if (!ok) origin.valid = false;
 }
 
@@ -130,7 +133,7 @@ void read_trace_arguments(const Value& v, Origin& origin, RayBatch& batch) {
         if (auto raw = v["raw_arguments"].boolean("raw_arguments")) batch.raw_arguments = *raw;
     if (v.has("flags"))
         if (auto bits = v["flags"].flag_bits("ray flag", ray_flag_names)) batch.flags = *bits;
-    check_ray_flags(origin, "/flags", batch.flags, batch.pipeline_flags);
+    check_ray_flags(origin, "/flags", "/pipeline_flags", batch.flags, batch.pipeline_flags);
     for (const auto& a : numeric_arguments)
         if (v.has(a.key))
             if (auto x = read_argument(v[a.key], a, batch.raw_arguments)) batch.*a.batch_value = *x;

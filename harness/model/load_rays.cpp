@@ -152,9 +152,6 @@ void read_ray_batch(CaseBuilder& b, const Source& s, const Value& v) {
         batch.name = "batch" + std::to_string(b.result.ray_batches.size());
     }
     read_batch_rays(s, v, origin, batch);
-    if (v.has("flags")) {
-        if (auto bits = v["flags"].flag_bits("ray flag", ray_flag_names)) batch.flags = *bits;
-    }
     if (v.has("pipeline_flags")) {
         if (auto bits = v["pipeline_flags"].flag_bits("pipeline flag", pipeline_flag_names))
             batch.pipeline_flags = *bits;

@@ -44,6 +44,10 @@ endforeach()
 foreach(name IN ITEMS ray_arguments_cases_pass ray_arguments_mutation_caught)
   add_test(NAME e2e.${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ray_arguments.sh $<TARGET_FILE:asbench> ${CMAKE_SOURCE_DIR} ${name})
-  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "e2e;device"
+  set(labels e2e device)
+  if(name STREQUAL "ray_arguments_mutation_caught")
+    list(APPEND labels slow)  # five runs: 11 s on lavapipe here
+  endif()
+  set_tests_properties(e2e.${name} PROPERTIES TIMEOUT 300 LABELS "${labels}"
                        ENVIRONMENT "ASBENCH_TESTING=$<TARGET_FILE:asbench_testing>" SKIP_RETURN_CODE 77)
 endforeach()
