@@ -158,6 +158,8 @@ struct BatchRecords {
     std::vector<InvocationLog> logs;
     std::vector<PositionRecord> positions;
     uint32_t log_capacity = default_log_capacity;  // of each ray's log, when logs were recorded
+    // The built-ins' cull_mask is gl_CullMaskEXT (the maintenance1 variant ran), not left 0.
+    bool cull_mask_recorded = false;
 };
 
 }  // namespace asb::probes
