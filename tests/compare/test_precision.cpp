@@ -46,26 +46,27 @@ TEST(Precision, TOverTheToleranceIsAWarningWithAClassAndAFailureWithout) {
     const Offset f = offset_fixture();
     auto rec = perfect_records(f.expected, f.batch, false, false);
     ASSERT_EQ(compare::compare_batch(f.expected, f.batch, rec).failures, 0u);
-    // Every hit t moved by 1000 or 4000 ulps of t = 3: both over T_t here (about 1e-4, 420 ulps),
-    // the first under a 2000-ulp threshold, the second over it.
+    // Every hit t moved by 8000 or 32000 ulps of t = 3: both over T_t here (about 9e-4, 3900 ulps,
+    // most of it the fp32 error of the instance's translation by 1000), the first under a
+    // 16000-ulp threshold, the second over it.
     const double ulp3 = std::nextafter(3.0f, 4.0f) - 3.0;
     for (uint32_t i = 0; i < 16; ++i) {
         ASSERT_EQ(rec.hits[i].outcome, probes::outcome_closest_hit);
-        rec.hits[i].t = static_cast<float>(3.0 + (i % 2 ? 4000 : 1000) * ulp3);
+        rec.hits[i].t = static_cast<float>(3.0 + (i % 2 ? 32000 : 8000) * ulp3);
     }
     const compare::CompareOptions all{.max_mismatching_rays = 1000, .strict = std::nullopt};
     const auto must = compare::compare_batch(f.expected, f.batch, rec, all);
-    EXPECT_EQ(must.failures_by_rule.at("R1.2 hit t"), 16u) << "the object-space T_t is below 1000 ulps";
+    EXPECT_EQ(must.failures_by_rule.at("R1.2 hit t"), 16u) << "T_t is below 8000 ulps";
 
     model::PrecisionThresholds thresholds;
-    thresholds.t = 2000;
+    thresholds.t = 16000;
     compare::CompareOptions with_class = all;
     with_class.precision = &thresholds;
     const auto warned = compare::compare_batch(f.expected, f.batch, rec, with_class);
     EXPECT_EQ(warned.failures, 0u);
     EXPECT_EQ(warned.warnings_by_rule.at(compare::rule_precision), 8u);
     EXPECT_EQ(count_rule(warned, compare::rule_precision, compare::Severity::warning), 8u);
-    EXPECT_NEAR(warned.precision_max_ulps.at("t"), 4000, 1);
+    EXPECT_NEAR(warned.precision_max_ulps.at("t"), 32000, 8);
 
     with_class.strict = true;
     const auto strict = compare::compare_batch(f.expected, f.batch, rec, with_class);

@@ -261,6 +261,8 @@ bad_case_rules = {
     "expect_skip_closest_hit_t": "stated_expectation", "expect_t_outside_interval": "stated_expectation",
     "launch_size_not_ray_count": "launch_size", "launch_with_ray_query": "launch_api",
     "per_ray_miss_index_masked_beyond": "sbt_reach", "per_ray_sbt_offset_beyond": "sbt_reach",
+    "positions_default_blas": "build_flag_needed", "positions_without_data_access": "build_flag_needed",
+    "query_readback_compacted_without_allow_compaction": "build_flag_needed",
 }
 bad_dir = os.path.join(model_tests, "bad_cases")
 checked = []
