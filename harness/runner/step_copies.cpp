@@ -58,9 +58,12 @@ std::set<uint64_t> referenced_blases(const std::vector<scene::Instance>& instanc
 std::string check_header_handles(CaseContext& ctx, const vk::SerializedStructure& serialized,
                                  const std::set<uint64_t>& expected, const vk::AccelerationStructure& src) {
     const auto& handles = serialized.header.blas_handles;
-    const std::set<uint64_t> listed(handles.begin(), handles.end());
+    // R7.9: a zero handle stands for an inactive instance's null reference; the others are BLASes.
+    std::set<uint64_t> listed(handles.begin(), handles.end());
+    const bool has_null = listed.erase(0) > 0;
     std::string text = "header lists " + std::to_string(handles.size()) + " bottom-level handle(s), " +
-                       std::to_string(listed.size()) + " distinct; ";
+                       std::to_string(listed.size()) + " distinct non-zero" + (has_null ? " and null ones" : "") +
+                       "; ";
     if (listed == expected) {
         text += "as a set they equal the " + std::to_string(expected.size()) + " referenced BLAS address(es)";
     } else {

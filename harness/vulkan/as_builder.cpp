@@ -246,6 +246,7 @@ bool AsBuilder::patch_blas_handles(SerializedStructure& serialized,
                                    const std::vector<std::pair<uint64_t, uint64_t>>& patch) {
     auto& handles = serialized.header.blas_handles;
     for (auto& handle : handles) {
+        if (handle == 0) continue;  // a null reference (an inactive instance) has no new handle
         const auto it = std::find_if(patch.begin(), patch.end(), [&](const auto& p) { return p.first == handle; });
         if (it == patch.end()) return false;
         handle = it->second;

@@ -106,7 +106,7 @@ class AsBuilder {
     SerializedStructure serialize(const AccelerationStructure& src, const OperationTimer& timer = {});
     // Rewrites the header's bottom-level handles through `patch` (old address -> new) in device
     // memory, as deserializing a top-level structure over new BLASes requires; false when a
-    // handle has no entry.
+    // non-zero handle has no entry (a zero one, an inactive instance's null reference, stays zero).
     bool patch_blas_handles(SerializedStructure& serialized, const std::vector<std::pair<uint64_t, uint64_t>>& patch);
     // The copy back into a new structure of `type` (timed as "deserialize").
     CopiedStructure deserialize(const SerializedStructure& serialized, VkAccelerationStructureTypeKHR type,
