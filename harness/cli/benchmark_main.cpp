@@ -190,12 +190,14 @@ int main(int argc, char** argv) {
                     options.min_warmup_seconds = warmup_seconds;
                     const measure::RepeatOptions repeat =
                         runner::repeat_options(options, pool->physical().caps.is_cpu);
+                    bool measured = false;
                     options.measure = [&](const std::string& name, const measure::Submit& submit,
                                           const measure::PlainLoop& plain_loop) {
                         if (name != metric) {
                             const auto once = submit(1);
                             return measure::single_measurement(once.device_seconds.at(0), once.cpu_wall_seconds);
                         }
+                        measured = true;
                         return benchmark_loop(state, submit, plain_loop, plain_loop_repetitions, repeat);
                     };
                     auto outcome = runner::run_case(*case_model, case_path, *pool, options);
@@ -203,6 +205,12 @@ int main(int argc, char** argv) {
                     if (outcome.verdict != result::Verdict::passed && outcome.verdict != result::Verdict::warned) {
                         state.SkipWithError(
                             (std::string(result::to_string(outcome.verdict)) + ": " + outcome.reason).c_str());
+                        return;
+                    }
+                    // A metric the case names but did not time here (an API the device lacks, such
+                    // as ray query): Google Benchmark must hear so, or it aborts on a fixed count.
+                    if (!measured) {
+                        state.SkipWithError(("not timed on this device: " + metric).c_str());
                         return;
                     }
                     state.SetItemsProcessed(static_cast<int64_t>(items_of(outcome, metric) *
