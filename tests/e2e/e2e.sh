@@ -91,24 +91,40 @@ check(any(b["operation"] == "build" for b in r["cases"][0]["builds"]), "no build
 EOF_PY
     ;;
   position_fetch_is_checked)
-    # Position fetch (positions.fetch): passes clean and under --validate (exempt, with the reason
-    # in its result), is skipped where the device lacks the extension, and one ulp of one fetched
-    # coordinate in the device's record fails it.
+    # Position fetch (positions.fetch): runs under --validate (exempt, with the reason in its
+    # result) and is judged against the baseline: lavapipe 25.0.7 fetches the first geometry's
+    # vertices for a hit on the second (its expected failure), so only the first geometry's
+    # batches must pass there. Skipped where the device lacks the extension. One ulp of one
+    # fetched coordinate in the device's record fails the case made of the first geometry alone.
     "$asbench" devices 2>&1 | grep -q "position fetch: yes" || { echo "SKIP: the device lacks VK_KHR_ray_tracing_position_fetch"; exit 77; }
-    run run "$src/cases/quick/positions_fetch.json" --validate --no-baseline --reports "$work/r" --cache-dir "$work/c"
-    [ "$rc" -eq 0 ] || fail "positions.fetch must pass under --validate (exempt), got $rc: $out"
-    pycheck "$work/r/latest/results.json" <<'EOF_PY' || fail "positions.fetch did not pass, exempt from validation, in every place"
+    run run "$src/cases/quick/positions_fetch.json" --validate --baselines "$src/baselines" --reports "$work/r" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "positions.fetch must pass or fail as its baseline expects under --validate (exempt), got $rc: $out"
+    pycheck "$work/r/latest/results.json" <<'EOF_PY' || fail "positions.fetch was not judged, exempt from validation, in every place"
 import json
 case = json.load(open(sys.argv[1]))["cases"][0]
-check(case["verdict"] == "passed", case["verdict"], case.get("reason"))
+check(case["verdict"] in ("passed", "expected_failure"), case["verdict"], case.get("reason"))
 check(case["facts"]["validation"].startswith("exempt from --validate: Debian 12's validation layer"), case["facts"])
 for item in ["any_hit", "closest_hit", "ray_query"]:
     check(case["facts"].get("covers:position_fetch:" + item) == "yes", item, case["facts"])
 batches = {b["batch"]: b for b in case["batches"]}
 for name in ["plain", "moved", "plain [ray_query]", "moved [ray_query]"]:
     check(batches[name]["errors"]["positions"]["count"] > 0, name, batches[name]["errors"])
+for name in ["plain", "plain [ray_query]"]:
+    check(batches[name]["failures"] == 0, name, batches[name]["failures_by_rule"])
 EOF_PY
-    out=$(ASBENCH_TEST_CORRUPT_POSITIONS=1 "$ASBENCH_TESTING" run "$src/cases/quick/positions_fetch.json" \
+    python3 - "$src/cases/quick/positions_fetch.json" "$work/plain.json" <<'EOF_PY' || fail "cannot write the plain-only case"
+import json, sys
+case = json.load(open(sys.argv[1]))
+case["name"] = "positions.fetch_plain"
+case["geometries"] = [g for g in case["geometries"] if g["name"] == "plain"]
+for blas in case["blases"]:
+    blas["geometries"] = ["plain"]
+case["ray_batches"] = [b for b in case["ray_batches"] if b["name"] == "plain"]
+json.dump(case, open(sys.argv[2], "w"), indent=1)
+EOF_PY
+    run run "$work/plain.json" --no-baseline --reports "$work/p" --cache-dir "$work/c"
+    [ "$rc" -eq 0 ] || fail "the first geometry alone must pass, got $rc: $out"
+    out=$(ASBENCH_TEST_CORRUPT_POSITIONS=1 "$ASBENCH_TESTING" run "$work/plain.json" \
       --no-baseline --reports "$work/t" --cache-dir "$work/c" 2>&1)
     rc=$?
     [ "$rc" -eq 1 ] || fail "one ulp of one fetched coordinate must fail the case (exit 1), got $rc: $out"
