@@ -6,7 +6,7 @@
 
 #include "scene_builders.hpp"
 #include "vulkan/as_builder.hpp"
-#include "vulkan_fixture.hpp"
+#include "structures_fixture.hpp"
 
 namespace asb {
 namespace {
@@ -19,38 +19,13 @@ constexpr uint32_t allow_compaction = VK_BUILD_ACCELERATION_STRUCTURE_ALLOW_COMP
 constexpr size_t header_bytes = 2 * VK_UUID_SIZE + 3 * 8;
 constexpr size_t header_handle_count_offset = 2 * VK_UUID_SIZE + 16;
 
-class AsBuilderTest : public testing::VulkanTest {
+class AsBuilderTest : public testing::StructuresTest {
   protected:
-    void SetUp() override {
-        VulkanTest::SetUp();
-        if (HasFatalFailure()) return;
-        scratch_.emplace(device());
-        builder_.emplace(device(), commands(), *scratch_);
-        scene_ = testing::make_scene({{testing::grid(8, 8, 8.0f)}, {testing::grid(4, 4, 4.0f, 1.0f)}},
-                                     {testing::instance(0), testing::instance(1)});
+    scene::Scene make_test_scene() const override {
+        return testing::make_scene({{testing::grid(8, 8, 8.0f)}, {testing::grid(4, 4, 4.0f, 1.0f)}},
+                                   {testing::instance(0), testing::instance(1)});
     }
-    void release() override {
-        structures_.clear();
-        inputs_.clear();
-        builder_.reset();
-        scratch_.reset();
-    }
-    vk::AsBuilder& builder() { return *builder_; }
-    vk::Scratch& scratch() { return *scratch_; }
-
-    // A built BLAS of scene BLAS `index`, kept until the test ends.
-    vk::AccelerationStructure& built_blas(size_t index, uint32_t flags) {
-        inputs_.push_back(std::make_unique<vk::BuildInputs>(
-            vk::make_blas_inputs(device(), commands(), scene_.blases.at(index).built, flags)));
-        const vk::BuildSizes sizes = vk::query_build_sizes(device(), *inputs_.back());
-        structures_.push_back(std::make_unique<vk::AccelerationStructure>(
-            device(), VK_ACCELERATION_STRUCTURE_TYPE_BOTTOM_LEVEL_KHR, sizes.acceleration_structure));
-        const double seconds =
-            builder().build(*inputs_.back(), VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr, *structures_.back());
-        EXPECT_GE(seconds, 0.0);
-        return *structures_.back();
-    }
-    const vk::BuildInputs& last_inputs() const { return *inputs_.back(); }
+    vk::AccelerationStructure& built_blas(size_t index, uint32_t flags) { return built(static_cast<int>(index), flags); }
 
     std::vector<std::byte> serialized_bytes(const vk::AccelerationStructure& structure) {
         vk::SerializedMemory memory = builder().serialization_memory(structure);
@@ -59,14 +34,6 @@ class AsBuilderTest : public testing::VulkanTest {
         return {bytes.begin() + static_cast<long>(memory.offset),
                 bytes.begin() + static_cast<long>(memory.offset + memory.size)};
     }
-
-    scene::Scene scene_;
-
-  private:
-    std::optional<vk::Scratch> scratch_;
-    std::optional<vk::AsBuilder> builder_;
-    std::vector<std::unique_ptr<vk::BuildInputs>> inputs_;
-    std::vector<std::unique_ptr<vk::AccelerationStructure>> structures_;
 };
 
 TEST_F(AsBuilderTest, BlasInputsSizesAndBuild) {

@@ -8,55 +8,24 @@
 #include "scene_builders.hpp"
 #include "vulkan/as_builder.hpp"
 #include "vulkan/query_readback.hpp"
-#include "vulkan_fixture.hpp"
+#include "structures_fixture.hpp"
 
 namespace asb {
 namespace {
 
 constexpr uint32_t allow_compaction = VK_BUILD_ACCELERATION_STRUCTURE_ALLOW_COMPACTION_BIT_KHR;
 
-class QueryReadbackTest : public testing::VulkanTest {
+class QueryReadbackTest : public testing::StructuresTest {
   protected:
-    void SetUp() override {
-        VulkanTest::SetUp();
-        if (HasFatalFailure()) return;
-        scratch_.emplace(device());
-        builder_.emplace(device(), commands(), *scratch_);
-        scene_ = testing::make_scene({{testing::grid(8, 8, 8.0f)}, {testing::grid(2, 2, 4.0f, 1.0f)}},
-                                     {testing::instance(0), testing::instance(1), testing::instance(0)});
+    scene::Scene make_test_scene() const override {
+        return testing::make_scene({{testing::grid(8, 8, 8.0f)}, {testing::grid(2, 2, 4.0f, 1.0f)}},
+                                   {testing::instance(0), testing::instance(1), testing::instance(0)});
     }
     vk::DeviceFeatures features(const vk::Capabilities& caps) const override {
         vk::DeviceFeatures f;
         f.maintenance1 = caps.maintenance1;
         return f;
     }
-    void release() override {
-        structures_.clear();
-        inputs_.clear();
-        builder_.reset();
-        scratch_.reset();
-    }
-
-    // A built structure (scene BLAS `index`, or the TLAS over the BLASes built so far when
-    // index < 0) and its build size, kept until the test ends.
-    const vk::AccelerationStructure& built(int index, uint32_t flags, VkDeviceSize* size = nullptr) {
-        if (index >= 0) {
-            inputs_.push_back(std::make_unique<vk::BuildInputs>(
-                vk::make_blas_inputs(device(), commands(), scene_.blases.at(index).built, flags)));
-        } else {
-            std::vector<VkDeviceAddress> addresses;
-            for (const auto& s : structures_) addresses.push_back(s->address());
-            inputs_.push_back(std::make_unique<vk::BuildInputs>(
-                vk::make_tlas_inputs(device(), commands(), scene_.tlas.instances, addresses, flags)));
-        }
-        const vk::BuildSizes sizes = vk::query_build_sizes(device(), *inputs_.back());
-        if (size) *size = sizes.acceleration_structure;
-        structures_.push_back(std::make_unique<vk::AccelerationStructure>(device(), inputs_.back()->type,
-                                                                          sizes.acceleration_structure));
-        builder_->build(*inputs_.back(), VK_BUILD_ACCELERATION_STRUCTURE_MODE_BUILD_KHR, nullptr, *structures_.back());
-        return *structures_.back();
-    }
-
     // lavapipe 25.0 reports an acceleration-structure query that was reset and never written as
     // available (availability 1), where vkCmdResetQueryPool makes it unavailable (R7.11): the
     // driver bug api.query_readback keeps as its expected failure there. Asserted as found, so that
@@ -89,14 +58,6 @@ class QueryReadbackTest : public testing::VulkanTest {
             EXPECT_EQ(read.bytes_changed, 0u);
         }
     }
-
-    scene::Scene scene_;
-    std::optional<vk::AsBuilder> builder_;
-
-  private:
-    std::optional<vk::Scratch> scratch_;
-    std::vector<std::unique_ptr<vk::BuildInputs>> inputs_;
-    std::vector<std::unique_ptr<vk::AccelerationStructure>> structures_;
 };
 
 TEST(QueryReadMode, SixteenDistinctModesWithTheirFlags) {
@@ -121,7 +82,7 @@ TEST_F(QueryReadbackTest, CompactedSizeOfTwoBlasesAgreesInEveryMode) {
     const auto& a = built(0, allow_compaction, &size_a);
     const auto& b = built(1, allow_compaction, &size_b);
     const auto type = VK_QUERY_TYPE_ACCELERATION_STRUCTURE_COMPACTED_SIZE_KHR;
-    const std::vector<uint64_t> single = {builder_->query(a, type), builder_->query(b, type)};
+    const std::vector<uint64_t> single = {builder().query(a, type), builder().query(b, type)};
     const auto rb = vk::read_back_queries(device(), commands(), {&a, &b}, type);
     EXPECT_EQ(rb.type, type);
     expect_consistent(rb, single);
@@ -134,7 +95,7 @@ TEST_F(QueryReadbackTest, SerializationSizeMatchesTheSerializedHeader) {
     const auto& a = built(0, 0);
     const auto rb = vk::read_back_queries(device(), commands(), {&a},
                                           VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SERIALIZATION_SIZE_KHR);
-    const auto serialized = builder_->serialize(a);
+    const auto serialized = builder().serialize(a);
     expect_consistent(rb, {serialized.header.serialized_size});
     EXPECT_EQ(serialized.memory.size, serialized.header.serialized_size);
 }
@@ -146,8 +107,8 @@ TEST_F(QueryReadbackTest, Maintenance1SizeAndBottomLevelPointers) {
     built(1, 0);
     const auto& tlas = built(-1, 0, &tlas_size);
     const auto sizes = vk::read_back_queries(device(), commands(), {&a, &tlas}, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SIZE_KHR);
-    const std::vector<uint64_t> single = {builder_->query(a, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SIZE_KHR),
-                                          builder_->query(tlas, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SIZE_KHR)};
+    const std::vector<uint64_t> single = {builder().query(a, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SIZE_KHR),
+                                          builder().query(tlas, VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SIZE_KHR)};
     expect_consistent(sizes, single);
     EXPECT_GT(single[0], 0u);
     EXPECT_LE(single[0], blas_size);
@@ -155,7 +116,7 @@ TEST_F(QueryReadbackTest, Maintenance1SizeAndBottomLevelPointers) {
     // The pointer count is the header's handle count (spec, the serialized header).
     const auto pointers = vk::read_back_queries(device(), commands(), {&tlas},
                                                 VK_QUERY_TYPE_ACCELERATION_STRUCTURE_SERIALIZATION_BOTTOM_LEVEL_POINTERS_KHR);
-    const auto serialized = builder_->serialize(tlas);
+    const auto serialized = builder().serialize(tlas);
     expect_consistent(pointers, {serialized.header.blas_handles.size()});
 }
 
