@@ -6,6 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <string>
+
+#include <unistd.h>
 
 #include "io/checked_file.hpp"
 
@@ -26,7 +29,10 @@ void write_bytes(const fs::path& p, const std::string& b) {
 class CheckedFile : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir_ = fs::path(::testing::TempDir()) / "asbench-checked-file";
+        // One folder per test and process: ctest runs these tests as parallel processes.
+        dir_ = fs::path(::testing::TempDir()) /
+               ("asbench-checked-file-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                "-" + std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
         path_ = dir_ / (key_.hex() + ".bin");  // entries are named for their key

@@ -1,6 +1,8 @@
 // The runner's host-side helpers, without a device: the features a case needs from a device,
 // the names of the metrics it times, the stress metrics, the reference cache (its disk entries
 // and its rebuild of the reference scene when the traced state changes) and the coverage items.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -203,7 +205,7 @@ scene::Scene two_levels(float z) {
 }
 
 TEST(ReferenceCache, ComputesOnceThenReadsTheDiskEntry) {
-    const fs::path dir = fs::path(::testing::TempDir()) / "asbench-reference-cache";
+    const fs::path dir = fs::path(::testing::TempDir()) / ("asbench-reference-cache-" + std::to_string(::getpid()));
     fs::remove_all(dir);
     const scene::Scene s = two_levels(0);
     const auto batch = testing::batch({testing::ray({0.5f, 0.5f, 3}, {0, 0, -1})});
