@@ -81,24 +81,24 @@ asb_shader_variant(probe.rchit rchit PROBE_POSITIONS)
 asb_shader_variant(probe.rchit rchit PROBE_BUILTINS PROBE_POSITIONS)
 asb_shader_variant(probe.rchit rchit PROBE_BUILTINS PROBE_CULL_MASK PROBE_POSITIONS)
 
-# Any-hit and intersection: additionally with the invocation log.
+# Any-hit and intersection: additionally with the invocation log; any-hit also recording the
+# fetched positions of its triangle candidates. Each define set is written once, "," between
+# defines ("-": none).
 foreach(pair IN ITEMS "probe.rahit;rahit" "probe.rint;rint")
   list(GET pair 0 src)
   list(GET pair 1 ext)
-  asb_shader_variant(${src} ${ext})
-  asb_shader_variant(${src} ${ext} PROBE_LOG)
-  asb_shader_variant(${src} ${ext} PROBE_BUILTINS)
-  asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_LOG)
-  asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_CULL_MASK)
-  asb_shader_variant(${src} ${ext} PROBE_BUILTINS PROBE_CULL_MASK PROBE_LOG)
+  foreach(set IN ITEMS "-" "PROBE_LOG" "PROBE_BUILTINS" "PROBE_BUILTINS,PROBE_LOG" "PROBE_BUILTINS,PROBE_CULL_MASK"
+                       "PROBE_BUILTINS,PROBE_CULL_MASK,PROBE_LOG")
+    set(defines "")
+    if(NOT set STREQUAL "-")
+      string(REPLACE "," ";" defines "${set}")
+    endif()
+    asb_shader_variant(${src} ${ext} ${defines})
+    if(src STREQUAL "probe.rahit")
+      asb_shader_variant(${src} ${ext} ${defines} PROBE_POSITIONS)
+    endif()
+  endforeach()
 endforeach()
-# Any-hit recording the fetched positions of its triangle candidates.
-foreach(defines IN ITEMS "" "PROBE_LOG" "PROBE_BUILTINS" "PROBE_BUILTINS;PROBE_LOG" "PROBE_BUILTINS;PROBE_CULL_MASK"
-                         "PROBE_BUILTINS;PROBE_CULL_MASK;PROBE_LOG")
-  asb_shader_variant(probe.rahit rahit ${defines} PROBE_POSITIONS)
-endforeach()
-
-
 
 # Ray query: the loop of ray_query_loop.glsl in compute, vertex, fragment, raygen and
 # closest-hit, each plain and with the invocation log; the fragment stage's full-screen
